@@ -1,0 +1,28 @@
+#pragma once
+// One registration function per subcommand (CLI11's subcommand-in-files pattern): each binds
+// its flags to the library's parameter structs and installs a callback that runs it.
+#include <CLI/CLI.hpp>
+
+namespace fl::app {
+
+// Exit codes shared by every subcommand (documented in the README).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 1;   // unreadable / malformed input, I/O failure
+inline constexpr int kExitUsage = 2;      // bad command line
+inline constexpr int kExitInternal = 3;   // a bug: please report
+inline constexpr int kExitInterrupted = 130;
+
+void add_extract_command(CLI::App& app);
+#ifdef FL_HAVE_GENERATE
+void add_generate_command(CLI::App& app);
+void add_evaluate_command(CLI::App& app);
+#endif
+void add_bench_command(CLI::App& app);
+#ifdef FL_HAVE_RENDER
+void add_render_command(CLI::App& app);
+#endif
+#ifdef FL_HAVE_VIEWER
+void add_view_command(CLI::App& app);
+#endif
+
+}  // namespace fl::app

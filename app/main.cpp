@@ -1,0 +1,65 @@
+// featurelines command-line tool: a thin layer over the library. This file holds the only
+// catch in the program: every error becomes one line on stderr and a distinct exit code.
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "featurelines/cancel.h"
+#include "featurelines/errors.h"
+
+namespace {
+extern "C" void on_interrupt(int) { fl::request_cancel(); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+
+  CLI::App app{
+      "featurelines: surface-feature lines (sharp edges, fillet boundaries, direction turns,\n"
+      "convex/concave boundaries) on triangle meshes, by the normal tensor framework."};
+  app.set_version_flag("--version", std::string("featurelines ") + FL_VERSION);
+  app.require_subcommand(1);
+  fl::app::add_extract_command(app);
+#ifdef FL_HAVE_GENERATE
+  fl::app::add_generate_command(app);
+  fl::app::add_evaluate_command(app);
+#endif
+  fl::app::add_bench_command(app);
+#ifdef FL_HAVE_RENDER
+  fl::app::add_render_command(app);
+#endif
+#ifdef FL_HAVE_VIEWER
+  fl::app::add_view_command(app);
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "featurelines: error: " << e.what() << " (see --help)\n";
+    return fl::app::kExitUsage;
+  } catch (const fl::Cancelled&) {
+    std::cerr << "featurelines: interrupted; no output written\n";
+    return fl::app::kExitInterrupted;
+  } catch (const fl::InvalidInput& e) {
+    std::cerr << "featurelines: error: " << e.what() << '\n';
+    return fl::app::kExitBadInput;
+  } catch (const fl::IoError& e) {
+    std::cerr << "featurelines: error: " << e.what() << '\n';
+    return fl::app::kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "featurelines: error: out of memory\n";
+    return fl::app::kExitInternal;
+  } catch (const std::exception& e) {
+    std::cerr << "featurelines: internal error: " << e.what() << '\n';
+    return fl::app::kExitInternal;
+  }
+  return fl::app::kExitOk;
+}

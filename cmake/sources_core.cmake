@@ -1,0 +1,15 @@
+# Core numerics, detection, tracing and the pipeline (one .cpp per stage).
+list(APPEND FL_CORE_SOURCES
+  src/cancel.cpp
+  src/mesh.cpp
+  src/normal_tensor.cpp
+  src/saliency.cpp
+  src/tensor_smoothing.cpp
+  src/curvature.cpp
+)
+list(APPEND FL_APP_SOURCES
+  app/main.cpp
+)
+list(APPEND FL_TEST_SOURCES
+  tests/mesh_test.cpp
+)

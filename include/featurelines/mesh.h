@@ -1,0 +1,90 @@
+#pragma once
+//! \file mesh.h
+//! \brief The compact indexed triangle mesh with CSR adjacency that every stage reads.
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace fl {
+
+//! What build_mesh found and did while cleaning the face list (never fatal).
+struct MeshReport {
+  std::size_t n_degenerate_faces_dropped = 0;  //!< faces with a repeated index or zero area
+  std::size_t n_duplicate_faces_dropped = 0;   //!< faces with the same vertex set as an earlier one
+  std::size_t n_boundary_edges = 0;            //!< edges with exactly one incident face
+  std::size_t n_nonmanifold_edges = 0;         //!< edges with three or more incident faces
+  std::size_t n_nonmanifold_vertices = 0;      //!< vertices whose faces form more than one fan
+  std::size_t n_isolated_vertices = 0;         //!< vertices referenced by no face (kept, ignored)
+  std::size_t n_components = 0;                //!< connected components of the face graph
+};
+
+//! Indexed triangle mesh: positions (#V×3 double, row-major flat) and triangles (#F×3 uint32),
+//! plus CSR adjacency built once by build_mesh(). Vertex i is the input's vertex i.
+struct TriMesh {
+  std::vector<double> positions;         //!< 3·#V, x y z per vertex
+  std::vector<std::uint32_t> triangles;  //!< 3·#F, counter-clockwise seen from outside
+
+  // CSR adjacency. vertex_faces[vf_offsets[v] .. vf_offsets[v+1]) are the faces around v;
+  // vertex_vertices[vv_offsets[v] .. vv_offsets[v+1]) its 1-ring neighbours, sorted by index.
+  std::vector<std::uint32_t> vf_offsets, vertex_faces;
+  std::vector<std::uint32_t> vv_offsets, vertex_vertices;
+  std::vector<std::uint8_t> is_boundary;   //!< #V; 1 where the vertex lies on an open boundary
+  std::vector<std::uint32_t> component;    //!< #V; component id (isolated vertices: UINT32_MAX)
+  double mean_edge_length = 0.0;           //!< ē over the unique edges; the unit of lengths
+  MeshReport report;
+
+  std::size_t n_vertices() const { return positions.size() / 3; }
+  std::size_t n_faces() const { return triangles.size() / 3; }
+  Eigen::Vector3d position(std::size_t v) const {
+    return {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
+  }
+  std::span<const std::uint32_t> faces_of(std::size_t v) const {
+    return {vertex_faces.data() + vf_offsets[v], vertex_faces.data() + vf_offsets[v + 1]};
+  }
+  std::span<const std::uint32_t> neighbours_of(std::size_t v) const {
+    return {vertex_vertices.data() + vv_offsets[v], vertex_vertices.data() + vv_offsets[v + 1]};
+  }
+  std::uint32_t corner(std::size_t f, int i) const { return triangles[3 * f + i]; }
+  bool is_isolated(std::size_t v) const { return vf_offsets[v] == vf_offsets[v + 1]; }
+};
+
+//! \brief Builds the mesh: drops degenerate and duplicate faces (counted in report), builds the
+//! CSR adjacency, boundary flags, components, non-manifold counts and ē.
+//! \param positions 3·#V coordinates, all finite (checked: throws InvalidInput otherwise).
+//! \param triangles 3·#F indices < #V (checked: throws InvalidInput otherwise).
+//! \throw InvalidInput when no face survives cleaning (empty mesh).
+TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> triangles);
+
+//! Reusable scratch for k_ring(): a visit stamp per vertex, so that a query costs O(ring size).
+struct RingScratch {
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t current = 0;
+};
+
+//! \brief The vertices within \p k edges of \p v, excluding v itself, in breadth-first order
+//! (1-ring first, each ring sorted by index so that results never depend on scheduling).
+void k_ring(const TriMesh& mesh, std::uint32_t v, int k, RingScratch& scratch,
+            std::vector<std::uint32_t>& out);
+
+//! The k-ring of every vertex in CSR form (same order as k_ring()), built once and shared by the
+//! stages that use the same neighbourhood.
+struct RingAdjacency {
+  int k = 0;
+  std::vector<std::uint32_t> offsets;   //!< #V+1
+  std::vector<std::uint32_t> vertices;  //!< ring members, 1-ring first
+  std::span<const std::uint32_t> of(std::size_t v) const {
+    return {vertices.data() + offsets[v], vertices.data() + offsets[v + 1]};
+  }
+};
+//! \brief k-rings of all vertices (k ≥ 1). For k = 1 this copies the 1-ring CSR. Parallel.
+RingAdjacency ring_adjacency(const TriMesh& mesh, int k);
+
+//! Unit face normals (#F×3 flat) and the corner angles (#F×3), computed once and shared.
+struct FaceGeometry {
+  std::vector<double> normals;  //!< 3·#F unit normals (zero for zero-area faces)
+  std::vector<double> areas;    //!< #F
+};
+FaceGeometry face_geometry(const TriMesh& mesh);
+
+}  // namespace fl

@@ -1,0 +1,39 @@
+#pragma once
+//! \file normal_tensor.h
+//! \brief The per-vertex normal tensor of the paper's Eq. (1) and its eigen-decomposition.
+#include <vector>
+
+#include "featurelines/mesh.h"
+
+namespace fl {
+
+//! Symmetric 3×3 tensors stored as 6 doubles per vertex: a00 a01 a02 a11 a12 a22.
+inline constexpr int kTensorStride = 6;
+
+//! Output of normal_tensors().
+struct NormalTensorResult {
+  //! 6·#V. A_n = Σ_f w_f N_f N_fᵀ / Σ_f w_f over the faces around V_n (Eq. 1), with Nelson
+  //! Max's weights w_f = sin(α_f) / (|e_a|·|e_b|) (α_f the corner angle at V_n, e_a, e_b the two
+  //! edges leaving V_n in f). Normalised so that trace(A_n) = 1. Zero for isolated vertices.
+  std::vector<double> tensors;
+  //! 3·#V unit vertex normals Σ_f w_f N_f (Max's normal): the face orientation that E1 is made
+  //! to agree with. Zero for isolated vertices.
+  std::vector<double> orientation;
+};
+
+//! \brief Eq. (1): normal tensors with Max's weights. Parallel over vertices.
+NormalTensorResult normal_tensors(const TriMesh& mesh, const FaceGeometry& faces);
+
+//! Eigen-decomposition of the tensors: σ1 ≥ σ2 ≥ σ3 and E1, E2, E3 (3·#V each).
+//! E1 is flipped to agree with the orientation normal; E3 = E1 × E2 (right-handed frame).
+struct TensorFrames {
+  std::vector<double> sigma;  //!< 3·#V
+  std::vector<double> e1, e2, e3;
+};
+
+//! \brief Decomposes every tensor with Eigen's SelfAdjointEigenSolver. Parallel over vertices.
+//! \param orientation 3·#V normals used only for the sign of E1 (NormalTensorResult::orientation).
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation);
+
+}  // namespace fl

@@ -1,0 +1,309 @@
+// Mesh cleaning and CSR adjacency. Everything here is built once per run, so it favours flat
+// arrays and counting sorts over hash maps, and parallel loops in which each vertex writes only
+// its own slot (results never depend on the thread count).
+#include "featurelines/mesh.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <unordered_set>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+namespace {
+
+Eigen::Vector3d point(const std::vector<double>& p, std::uint32_t v) {
+  return {p[3 * std::size_t(v)], p[3 * std::size_t(v) + 1], p[3 * std::size_t(v) + 2]};
+}
+
+// A face is geometrically degenerate when its area vanishes relative to its longest edge
+// squared: such a face has no normal, and Max's weight (sin / product of edge lengths) is
+// undefined on it. The relative test keeps the decision scale-free.
+bool is_zero_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
+  const double longest2 = std::max({ab.squaredNorm(), ac.squaredNorm(), bc.squaredNorm()});
+  if (longest2 == 0.0) return true;
+  return ab.cross(ac).norm() <= 1e-12 * longest2;
+}
+
+struct FaceKey {
+  std::uint32_t a, b, c;
+  bool operator==(const FaceKey&) const = default;
+};
+struct FaceKeyHash {
+  std::size_t operator()(const FaceKey& k) const noexcept {
+    std::uint64_t h = k.a * 0x9E3779B97F4A7C15ull;
+    h ^= (k.b + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2));
+    h ^= (k.c + 0x94D049BB133111EBull + (h << 6) + (h >> 2));
+    return static_cast<std::size_t>(h);
+  }
+};
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+}  // namespace
+
+TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> triangles) {
+  if (positions.size() % 3 != 0) throw InvalidInput("positions must hold 3 values per vertex");
+  if (triangles.size() % 3 != 0) throw InvalidInput("triangles must hold 3 indices per face");
+  const std::size_t nv = positions.size() / 3;
+  if (nv >= std::numeric_limits<std::uint32_t>::max())
+    throw InvalidInput("too many vertices for 32-bit indices");
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    if (!std::isfinite(positions[i]))
+      throw InvalidInput("vertex " + std::to_string(i / 3) + ": coordinate is not finite");
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    if (triangles[i] >= nv)
+      throw InvalidInput("face " + std::to_string(i / 3) + ": vertex index " +
+                         std::to_string(triangles[i]) + " out of range (" + std::to_string(nv) +
+                         " vertices)");
+
+  TriMesh mesh;
+  mesh.positions = std::move(positions);
+
+  // Drop degenerate and duplicate faces, keeping the first occurrence and the input order.
+  {
+    const std::size_t nf_in = triangles.size() / 3;
+    std::unordered_set<FaceKey, FaceKeyHash> seen;
+    seen.reserve(nf_in * 2);
+    std::size_t out = 0;
+    for (std::size_t f = 0; f < nf_in; ++f) {
+      const std::uint32_t a = triangles[3 * f], b = triangles[3 * f + 1], c = triangles[3 * f + 2];
+      if (a == b || b == c || a == c ||
+          is_zero_area(point(mesh.positions, a), point(mesh.positions, b),
+                       point(mesh.positions, c))) {
+        ++mesh.report.n_degenerate_faces_dropped;
+        continue;
+      }
+      std::uint32_t k[3] = {a, b, c};
+      std::sort(k, k + 3);
+      if (!seen.insert({k[0], k[1], k[2]}).second) {
+        ++mesh.report.n_duplicate_faces_dropped;
+        continue;
+      }
+      triangles[3 * out] = a;
+      triangles[3 * out + 1] = b;
+      triangles[3 * out + 2] = c;
+      ++out;
+    }
+    triangles.resize(3 * out);
+    triangles.shrink_to_fit();
+  }
+  mesh.triangles = std::move(triangles);
+  const std::size_t nf = mesh.n_faces();
+  if (nf == 0) throw InvalidInput("mesh has no usable faces");
+
+  // vertex -> faces by a counting sort: faces appear in increasing index order per vertex.
+  mesh.vf_offsets.assign(nv + 1, 0);
+  for (std::uint32_t v : mesh.triangles) ++mesh.vf_offsets[v + 1];
+  std::partial_sum(mesh.vf_offsets.begin(), mesh.vf_offsets.end(), mesh.vf_offsets.begin());
+  mesh.vertex_faces.resize(mesh.triangles.size());
+  {
+    std::vector<std::uint32_t> cursor(mesh.vf_offsets.begin(), mesh.vf_offsets.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int i = 0; i < 3; ++i)
+        mesh.vertex_faces[cursor[mesh.triangles[3 * f + i]]++] = static_cast<std::uint32_t>(f);
+  }
+
+  // vertex -> vertices: two parallel passes (count, then fill) over per-vertex sorted sets.
+  std::vector<std::uint32_t> degree(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    std::vector<std::uint32_t> local;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      local.clear();
+      for (std::uint32_t f : mesh.faces_of(v))
+        for (int i = 0; i < 3; ++i)
+          if (mesh.triangles[3 * f + i] != v) local.push_back(mesh.triangles[3 * f + i]);
+      std::sort(local.begin(), local.end());
+      degree[v] = static_cast<std::uint32_t>(std::unique(local.begin(), local.end()) - local.begin());
+    }
+  });
+  mesh.vv_offsets.assign(nv + 1, 0);
+  for (std::size_t v = 0; v < nv; ++v) mesh.vv_offsets[v + 1] = mesh.vv_offsets[v] + degree[v];
+  mesh.vertex_vertices.resize(mesh.vv_offsets[nv]);
+  mesh.is_boundary.assign(nv, 0);
+  // Per-vertex partial counts, summed in a fixed order afterwards (deterministic).
+  std::vector<std::uint32_t> boundary_edges(nv, 0), nonmanifold_edges(nv, 0);
+  std::vector<std::uint8_t> nonmanifold_vertex(nv, 0);
+  std::vector<double> edge_length_sum(nv, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    std::vector<std::uint32_t> local, fan_parent;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      local.clear();
+      const auto faces = mesh.faces_of(v);
+      for (std::uint32_t f : faces)
+        for (int i = 0; i < 3; ++i)
+          if (mesh.triangles[3 * f + i] != v) local.push_back(mesh.triangles[3 * f + i]);
+      std::sort(local.begin(), local.end());
+      local.erase(std::unique(local.begin(), local.end()), local.end());
+      std::copy(local.begin(), local.end(), mesh.vertex_vertices.begin() + mesh.vv_offsets[v]);
+
+      // Edge (v,u): the faces around v that also contain u. One face = boundary edge, three or
+      // more = non-manifold edge. Faces sharing an edge at v belong to one fan (union-find).
+      fan_parent.resize(faces.size());
+      std::iota(fan_parent.begin(), fan_parent.end(), 0u);
+      const Eigen::Vector3d pv = mesh.position(v);
+      for (std::uint32_t u : local) {
+        std::uint32_t count = 0, first = 0;
+        for (std::uint32_t j = 0; j < faces.size(); ++j) {
+          const std::uint32_t* t = &mesh.triangles[3 * std::size_t(faces[j])];
+          if (t[0] == u || t[1] == u || t[2] == u) {
+            if (count == 0) first = j;
+            else fan_parent[find_root(fan_parent, j)] = find_root(fan_parent, first);
+            ++count;
+          }
+        }
+        if (count == 1) mesh.is_boundary[v] = 1;
+        if (u > v) {
+          if (count == 1) ++boundary_edges[v];
+          if (count >= 3) ++nonmanifold_edges[v];
+          edge_length_sum[v] += (mesh.position(u) - pv).norm();
+        }
+      }
+      std::uint32_t fans = 0;
+      for (std::uint32_t j = 0; j < faces.size(); ++j) fans += find_root(fan_parent, j) == j;
+      nonmanifold_vertex[v] = fans > 1;
+    }
+  });
+
+  double total_length = 0.0;
+  std::size_t n_edges = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    total_length += edge_length_sum[v];
+    mesh.report.n_boundary_edges += boundary_edges[v];
+    mesh.report.n_nonmanifold_edges += nonmanifold_edges[v];
+    mesh.report.n_nonmanifold_vertices += nonmanifold_vertex[v];
+    mesh.report.n_isolated_vertices += mesh.is_isolated(v);
+    for (std::uint32_t u : mesh.neighbours_of(v)) n_edges += u > v;
+  }
+  mesh.mean_edge_length = n_edges ? total_length / double(n_edges) : 0.0;
+
+  // Connected components by union-find over the faces; labels in order of first vertex.
+  {
+    std::vector<std::uint32_t> parent(nv);
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const std::uint32_t a = find_root(parent, mesh.triangles[3 * f]);
+      for (int i = 1; i < 3; ++i) {
+        const std::uint32_t b = find_root(parent, mesh.triangles[3 * f + i]);
+        if (a != b) parent[b] = a;
+      }
+    }
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    mesh.component.assign(nv, kNone);
+    std::vector<std::uint32_t> label_of_root(nv, kNone);
+    std::uint32_t next = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (mesh.is_isolated(v)) continue;
+      const std::uint32_t r = find_root(parent, static_cast<std::uint32_t>(v));
+      if (label_of_root[r] == kNone) label_of_root[r] = next++;
+      mesh.component[v] = label_of_root[r];
+    }
+    mesh.report.n_components = next;
+  }
+  return mesh;
+}
+
+void k_ring(const TriMesh& mesh, std::uint32_t v, int k, RingScratch& scratch,
+            std::vector<std::uint32_t>& out) {
+  out.clear();
+  if (scratch.stamp.size() != mesh.n_vertices()) {
+    scratch.stamp.assign(mesh.n_vertices(), 0);
+    scratch.current = 0;
+  }
+  if (++scratch.current == 0) {  // wrapped: clear the stamps once every 2^32 queries
+    std::fill(scratch.stamp.begin(), scratch.stamp.end(), 0);
+    scratch.current = 1;
+  }
+  const std::uint32_t mark = scratch.current;
+  scratch.stamp[v] = mark;
+  std::size_t ring_begin = 0;
+  for (std::uint32_t u : mesh.neighbours_of(v)) {  // already sorted
+    scratch.stamp[u] = mark;
+    out.push_back(u);
+  }
+  for (int depth = 2; depth <= k; ++depth) {
+    const std::size_t ring_end = out.size();
+    for (std::size_t i = ring_begin; i < ring_end; ++i)
+      for (std::uint32_t u : mesh.neighbours_of(out[i]))
+        if (scratch.stamp[u] != mark) {
+          scratch.stamp[u] = mark;
+          out.push_back(u);
+        }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(ring_end), out.end());
+    ring_begin = ring_end;
+  }
+}
+
+RingAdjacency ring_adjacency(const TriMesh& mesh, int k) {
+  RingAdjacency ring;
+  ring.k = k;
+  const std::size_t nv = mesh.n_vertices();
+  if (k <= 1) {
+    ring.offsets = mesh.vv_offsets;
+    ring.vertices = mesh.vertex_vertices;
+    return ring;
+  }
+  // Two passes (sizes, then contents) keep the CSR exact without per-vertex allocations.
+  std::vector<std::uint32_t> sizes(nv);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    RingScratch scratch;
+    std::vector<std::uint32_t> out;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, out);
+      sizes[v] = static_cast<std::uint32_t>(out.size());
+    }
+  });
+  ring.offsets.assign(nv + 1, 0);
+  std::uint64_t total = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    total += sizes[v];
+    if (total >= std::numeric_limits<std::uint32_t>::max())
+      throw InvalidInput("k-ring adjacency too large for 32-bit offsets; use a smaller ring");
+    ring.offsets[v + 1] = static_cast<std::uint32_t>(total);
+  }
+  ring.vertices.resize(total);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    RingScratch scratch;
+    std::vector<std::uint32_t> out;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, out);
+      std::copy(out.begin(), out.end(), ring.vertices.begin() + ring.offsets[v]);
+    }
+  });
+  return ring;
+}
+
+FaceGeometry face_geometry(const TriMesh& mesh) {
+  const std::size_t nf = mesh.n_faces();
+  FaceGeometry g;
+  g.normals.resize(3 * nf);
+  g.areas.resize(nf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) {
+      const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
+      const Eigen::Vector3d n = (mesh.position(mesh.corner(f, 1)) - a)
+                                    .cross(mesh.position(mesh.corner(f, 2)) - a);
+      const double len = n.norm();
+      g.areas[f] = 0.5 * len;
+      const Eigen::Vector3d unit = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+      for (int i = 0; i < 3; ++i) g.normals[3 * f + i] = unit[i];
+    }
+  });
+  return g;
+}
+
+}  // namespace fl

@@ -1,0 +1,89 @@
+// Eq. (1) of the paper: the normal (voting) tensor of each vertex, with Nelson Max's weights.
+// Max's weight sin(α)/(|a||b|) = |a×b| / (|a|²|b|²) is exact for vertices on a sphere and, unlike
+// area weights, lets small faces near a vertex count as much as large ones further away.
+#include "featurelines/normal_tensor.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+namespace fl {
+
+NormalTensorResult normal_tensors(const TriMesh& mesh, const FaceGeometry& faces) {
+  const std::size_t nv = mesh.n_vertices();
+  NormalTensorResult r;
+  r.tensors.assign(kTensorStride * nv, 0.0);
+  r.orientation.assign(3 * nv, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+      double weight_sum = 0.0;
+      const Eigen::Vector3d p = mesh.position(v);
+      for (std::uint32_t f : mesh.faces_of(v)) {
+        int i = 0;
+        while (mesh.corner(f, i) != v) ++i;
+        const Eigen::Vector3d ea = mesh.position(mesh.corner(f, (i + 1) % 3)) - p;
+        const Eigen::Vector3d eb = mesh.position(mesh.corner(f, (i + 2) % 3)) - p;
+        const double la2 = ea.squaredNorm(), lb2 = eb.squaredNorm();
+        if (la2 == 0.0 || lb2 == 0.0) continue;
+        const double w = ea.cross(eb).norm() / (la2 * lb2);
+        const Eigen::Vector3d n(faces.normals[3 * f], faces.normals[3 * f + 1],
+                                faces.normals[3 * f + 2]);
+        a.noalias() += w * n * n.transpose();
+        normal += w * n;
+        weight_sum += w;
+      }
+      if (weight_sum <= 0.0) continue;
+      a /= weight_sum;
+      double* t = &r.tensors[kTensorStride * v];
+      t[0] = a(0, 0), t[1] = a(0, 1), t[2] = a(0, 2), t[3] = a(1, 1), t[4] = a(1, 2), t[5] = a(2, 2);
+      const double len = normal.norm();
+      if (len > 0)
+        for (int k = 0; k < 3; ++k) r.orientation[3 * v + k] = normal[k] / len;
+    }
+  });
+  return r;
+}
+
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation) {
+  const std::size_t nv = tensors.size() / kTensorStride;
+  TensorFrames fr;
+  fr.sigma.assign(3 * nv, 0.0);
+  fr.e1.assign(3 * nv, 0.0);
+  fr.e2.assign(3 * nv, 0.0);
+  fr.e3.assign(3 * nv, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      const double* t = &tensors[kTensorStride * v];
+      Eigen::Matrix3d a;
+      a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
+      const Eigen::Vector3d o(orientation[3 * v], orientation[3 * v + 1], orientation[3 * v + 2]);
+      if (a.trace() <= 0.0) {  // isolated vertex: keep a valid frame so outputs stay finite
+        fr.e1[3 * v + 2] = 1.0, fr.e2[3 * v] = 1.0, fr.e3[3 * v + 1] = 1.0;
+        continue;
+      }
+      // The iterative solver rather than computeDirect(): the closed form loses accuracy when
+      // two eigenvalues nearly coincide (σ2 ≈ σ3 ≈ 0 on every flat vertex).
+      solver.compute(a);
+      // Eigen sorts eigenvalues in increasing order: column 2 is E1.
+      Eigen::Vector3d e1 = solver.eigenvectors().col(2);
+      Eigen::Vector3d e2 = solver.eigenvectors().col(1);
+      if (e1.dot(o) < 0) e1 = -e1;
+      const Eigen::Vector3d e3 = e1.cross(e2);
+      for (int k = 0; k < 3; ++k) {
+        fr.sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
+        fr.e1[3 * v + k] = e1[k];
+        fr.e2[3 * v + k] = e2[k];
+        fr.e3[3 * v + k] = e3[k];
+      }
+    }
+  });
+  return fr;
+}
+
+}  // namespace fl
