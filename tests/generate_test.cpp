@@ -1,0 +1,245 @@
+// Analytic facts about the generated shapes: topology, enclosed volume, vertices on the exact
+// surface, exact curvature, truth curves on the surface, tessellation modes and noise.
+#include "featurelines/generate.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include "featurelines/errors.h"
+
+namespace {
+
+using fl::GeneratedMesh;
+constexpr double kPi = std::numbers::pi;
+
+Eigen::Vector3d vertex(const GeneratedMesh& m, std::size_t v) {
+  return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+}
+
+struct Topology {
+  std::size_t n_edges = 0, n_boundary = 0, n_nonmanifold = 0;
+  bool consistently_oriented = true;  // every interior edge used once in each direction
+};
+
+Topology topology(const GeneratedMesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  for (std::size_t f = 0; f < m.n_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      ++directed[{m.triangles[3 * f + k], m.triangles[3 * f + (k + 1) % 3]}];
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> undirected;
+  Topology t;
+  for (const auto& [e, n] : directed) {
+    if (n != 1) t.consistently_oriented = false;
+    undirected[{std::min(e.first, e.second), std::max(e.first, e.second)}] += n;
+  }
+  for (const auto& [e, n] : undirected) {
+    if (n == 1) ++t.n_boundary;
+    if (n > 2) ++t.n_nonmanifold;
+    if (n == 2 && !(directed.count({e.second, e.first}) && directed.count(e)))
+      t.consistently_oriented = false;
+  }
+  t.n_edges = undirected.size();
+  return t;
+}
+
+long euler(const GeneratedMesh& m) {
+  return static_cast<long>(m.n_vertices()) - static_cast<long>(topology(m).n_edges) +
+         static_cast<long>(m.n_faces());
+}
+
+void expect_closed_manifold(const GeneratedMesh& m) {
+  const Topology t = topology(m);
+  EXPECT_EQ(t.n_boundary, 0u) << m.name;
+  EXPECT_EQ(t.n_nonmanifold, 0u) << m.name;
+  EXPECT_TRUE(t.consistently_oriented) << m.name;
+  EXPECT_EQ(euler(m), m.euler_characteristic) << m.name;
+}
+
+double max_vertex_distance(const GeneratedMesh& m) {
+  double d = 0.0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) d = std::max(d, m.surface_distance(vertex(m, v)));
+  return d;
+}
+
+TEST(Generate, PlaneIsFlatWithOpenBoundary) {
+  const GeneratedMesh m = fl::generate_plane(10, 2.0);
+  EXPECT_EQ(m.n_vertices(), 121u);
+  EXPECT_EQ(m.n_faces(), 200u);
+  const Topology t = topology(m);
+  EXPECT_EQ(t.n_boundary, 40u);  // 4 sides × 10 edges
+  EXPECT_EQ(euler(m), 1);
+  EXPECT_EQ(max_vertex_distance(m), 0.0);
+  // Mean edge length: 220 axis edges of 0.2 and 100 diagonals of 0.2√2.
+  EXPECT_NEAR(m.mean_edge_length, (220 * 0.2 + 100 * 0.2 * std::sqrt(2.0)) / 320.0, 1e-12);
+  // Normals +z: every triangle counter-clockwise seen from above.
+  for (std::size_t f = 0; f < m.n_faces(); ++f) {
+    const Eigen::Vector3d a = vertex(m, m.triangles[3 * f]), b = vertex(m, m.triangles[3 * f + 1]),
+                          c = vertex(m, m.triangles[3 * f + 2]);
+    EXPECT_GT((b - a).cross(c - a).z(), 0.0);
+  }
+}
+
+TEST(Generate, SphereIsClosedOutwardAndOnTheSphere) {
+  for (double r : {0.01, 1.0, 100.0}) {
+    const GeneratedMesh m = fl::generate_sphere(r, 3);
+    EXPECT_EQ(m.n_faces(), 20u * 64u);
+    EXPECT_EQ(m.n_vertices(), 10u * 64u + 2u);
+    expect_closed_manifold(m);
+    EXPECT_LT(max_vertex_distance(m), 1e-12 * r);
+    // An inscribed polyhedron: volume below the sphere's, approaching it as O(ē²/r²).
+    const double vol = fl::enclosed_volume(m.positions, m.triangles);
+    const double rel = (m.exact_volume - vol) / m.exact_volume;
+    EXPECT_GT(rel, 0.0);
+    EXPECT_LT(rel, 1.5 * std::pow(m.mean_edge_length / r, 2));
+    for (std::size_t v = 0; v < m.n_vertices(); v += 37) {
+      EXPECT_DOUBLE_EQ(m.mean_curvature[v], 1.0 / r);
+      EXPECT_DOUBLE_EQ(m.gaussian_curvature[v], 1.0 / (r * r));
+    }
+  }
+}
+
+TEST(Generate, CylinderIsAnOpenTube) {
+  const GeneratedMesh m = fl::generate_cylinder(0.5, 3.0, 32, 12);
+  EXPECT_EQ(m.n_vertices(), 32u * 13u);
+  const Topology t = topology(m);
+  EXPECT_EQ(t.n_boundary, 64u);
+  EXPECT_EQ(t.n_nonmanifold, 0u);
+  EXPECT_TRUE(t.consistently_oriented);
+  EXPECT_EQ(euler(m), 0);
+  EXPECT_LT(max_vertex_distance(m), 1e-14);
+  EXPECT_DOUBLE_EQ(m.mean_curvature[5], 1.0);
+  EXPECT_DOUBLE_EQ(m.gaussian_curvature[5], 0.0);
+  // Outward: the normal of each face points away from the axis.
+  for (std::size_t f = 0; f < m.n_faces(); f += 7) {
+    const Eigen::Vector3d a = vertex(m, m.triangles[3 * f]), b = vertex(m, m.triangles[3 * f + 1]),
+                          c = vertex(m, m.triangles[3 * f + 2]);
+    const Eigen::Vector3d centre = (a + b + c) / 3.0;
+    EXPECT_GT((b - a).cross(c - a).dot(Eigen::Vector3d(centre.x(), centre.y(), 0.0)), 0.0);
+  }
+}
+
+TEST(Generate, TorusTable2LayoutAndCurvature) {
+  const fl::TorusParams p;  // R 2, r 1, 96 × 48
+  const GeneratedMesh m = fl::generate_torus(p);
+  EXPECT_EQ(m.n_vertices(), 96u * 48u);
+  EXPECT_EQ(m.n_faces(), 2u * 96u * 48u);
+  expect_closed_manifold(m);
+  EXPECT_EQ(m.euler_characteristic, 0);
+  EXPECT_LT(max_vertex_distance(m), 1e-12);
+  // Vertex (i, j) = index i·nv + j at u = 2πi/nu, v = 2πj/nv.
+  for (int i : {0, 17, 95})
+    for (int j : {0, 12, 24, 31}) {
+      const std::size_t v = static_cast<std::size_t>(i * 48 + j);
+      const double u = 2 * kPi * i / 96, w = 2 * kPi * j / 48;
+      const Eigen::Vector3d expect((2 + std::cos(w)) * std::cos(u), (2 + std::cos(w)) * std::sin(u),
+                                   std::sin(w));
+      EXPECT_LT((vertex(m, v) - expect).norm(), 1e-14);
+      EXPECT_NEAR(m.gaussian_curvature[v], std::cos(w) / (2 + std::cos(w)), 1e-14);
+      EXPECT_NEAR(m.mean_curvature[v], (2 + 2 * std::cos(w)) / (2 * (2 + std::cos(w))), 1e-14);
+    }
+  // Outer equator: H = (R + 2r)/(2r(R + r)) = 2/3, K = 1/3; inner: H = 0, K = −1.
+  EXPECT_NEAR(m.mean_curvature[0], 2.0 / 3.0, 1e-14);
+  EXPECT_NEAR(m.gaussian_curvature[24], -1.0, 1e-14);
+  EXPECT_NEAR(m.mean_curvature[24], 0.0, 1e-14);
+  // The split diagonal of quad (0,0) is (0,0)–(1,1): the first face holds vertices 0, 48, 49.
+  EXPECT_EQ(std::set<std::uint32_t>(m.triangles.begin(), m.triangles.begin() + 3),
+            (std::set<std::uint32_t>{0, 48, 49}));
+  const double vol = fl::enclosed_volume(m.positions, m.triangles);
+  EXPECT_NEAR(vol / m.exact_volume, 1.0, 2.0 * std::pow(m.mean_edge_length, 2));
+  EXPECT_LT(vol, m.exact_volume);
+  // Gauss–Bonnet on the exact K: the area-weighted sum vanishes on a torus; the per-vertex
+  // samples over a uniform (u, v) grid weighted by the area element r(R + r cos v) do too.
+  double gb = 0.0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double w = 2 * kPi * static_cast<double>(v % 48) / 48;
+    gb += m.gaussian_curvature[v] * (2 + std::cos(w));
+  }
+  EXPECT_NEAR(gb, 0.0, 1e-9);
+}
+
+TEST(Generate, CubeIsClosedWithTwelveSharpEdges) {
+  const GeneratedMesh m = fl::generate_cube(2.0, 5);
+  EXPECT_EQ(m.n_vertices(), 6u * 5u * 5u + 2u);
+  EXPECT_EQ(m.n_faces(), 6u * 2u * 25u);
+  expect_closed_manifold(m);
+  EXPECT_NEAR(fl::enclosed_volume(m.positions, m.triangles), 8.0, 1e-12);
+  EXPECT_EQ(max_vertex_distance(m), 0.0);
+  ASSERT_EQ(m.truth.size(), 12u);
+  for (const auto& line : m.truth) {
+    EXPECT_TRUE(line.c0);
+    EXPECT_EQ(line.cause, fl::LineCause::sharp);
+    EXPECT_EQ(line.kind, fl::LineKind::convex);
+    EXPECT_NEAR(fl::polyline_length(line), 2.0, 1e-12);
+    for (std::size_t k = 1; k < line.points.size(); ++k)
+      EXPECT_LE((line.points[k] - line.points[k - 1]).norm(), 0.25 * m.mean_edge_length + 1e-12);
+    for (const auto& p : line.points) {
+      EXPECT_LT(m.surface_distance(p), 1e-12);
+      // On an edge: two coordinates at ±1.
+      int n_at_face = 0;
+      for (int a = 0; a < 3; ++a) n_at_face += std::abs(std::abs(p[a]) - 1.0) < 1e-12;
+      EXPECT_GE(n_at_face, 2);
+    }
+  }
+}
+
+TEST(Generate, FlipTurnsInsideOut) {
+  GeneratedMesh m = fl::generate_cube(1.0, 3);
+  GeneratedMesh s = fl::generate_sphere(2.0, 2);
+  fl::flip_orientation(m);
+  fl::flip_orientation(s);
+  EXPECT_NEAR(fl::enclosed_volume(m.positions, m.triangles), -1.0, 1e-12);
+  EXPECT_LT(fl::enclosed_volume(s.positions, s.triangles), 0.0);
+  EXPECT_DOUBLE_EQ(s.mean_curvature[0], -0.5);
+  EXPECT_DOUBLE_EQ(s.gaussian_curvature[0], 0.25);
+  for (const auto& line : m.truth) EXPECT_EQ(line.kind, fl::LineKind::concave);
+  EXPECT_TRUE(topology(m).consistently_oriented);
+}
+
+TEST(Generate, NoiseIsBoundedAndDeterministic) {
+  const GeneratedMesh clean = fl::generate_torus({2.0, 1.0, 48, 24});
+  GeneratedMesh a = clean, b = clean, c = clean;
+  const double F = 0.3;
+  fl::add_noise(a, F, 7);
+  fl::add_noise(b, F, 7);
+  fl::add_noise(c, F, 8);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_NE(a.positions, c.positions);
+  double max_d = 0.0, mean_d = 0.0;
+  Eigen::Vector3d mean_dir = Eigen::Vector3d::Zero();
+  for (std::size_t v = 0; v < clean.n_vertices(); ++v) {
+    const Eigen::Vector3d d = vertex(a, v) - vertex(clean, v);
+    max_d = std::max(max_d, d.norm());
+    mean_d += d.norm();
+    mean_dir += d;
+  }
+  const double n = static_cast<double>(clean.n_vertices());
+  const double bound = F * clean.mean_edge_length;
+  EXPECT_LE(max_d, bound * (1 + 1e-12));
+  EXPECT_GT(max_d, 0.95 * bound);
+  // L uniform on [0, F·ē]: mean F·ē/2 (±5 standard errors).
+  EXPECT_NEAR(mean_d / n, bound / 2, 5 * bound / std::sqrt(12.0 * n));
+  // Isotropic: the mean displacement vector is near zero.
+  EXPECT_LT((mean_dir / n).norm(), 5 * bound / std::sqrt(3.0 * n));
+  EXPECT_EQ(a.mean_edge_length, clean.mean_edge_length);
+  GeneratedMesh z = clean;
+  fl::add_noise(z, 0.0, 7);
+  EXPECT_EQ(z.positions, clean.positions);
+}
+
+TEST(Generate, RejectsBadParameters) {
+  EXPECT_THROW(fl::generate_plane(0, 1.0), fl::InvalidInput);
+  EXPECT_THROW(fl::generate_sphere(-1.0, 2), fl::InvalidInput);
+  EXPECT_THROW(fl::generate_torus({1.0, 1.0, 10, 10}), fl::InvalidInput);
+  EXPECT_THROW(fl::generate_cube(1.0, 0), fl::InvalidInput);
+  EXPECT_THROW(fl::generate_part("teapot"), fl::InvalidInput);
+  EXPECT_THROW(fl::tessellation_from_string("random"), fl::InvalidInput);
+  GeneratedMesh m = fl::generate_sphere(1.0, 1);
+  EXPECT_THROW(fl::add_noise(m, -0.1, 1), fl::InvalidInput);
+}
+
+}  // namespace
