@@ -26,7 +26,9 @@ int main(int argc, char** argv) {
   fl::app::add_generate_command(app);
   fl::app::add_evaluate_command(app);
 #endif
+#ifdef FL_HAVE_BENCH_COMMAND
   fl::app::add_bench_command(app);
+#endif
 #ifdef FL_HAVE_RENDER
   fl::app::add_render_command(app);
 #endif

@@ -6,9 +6,13 @@ list(APPEND FL_CORE_SOURCES
   src/saliency.cpp
   src/tensor_smoothing.cpp
   src/curvature.cpp
+  src/detection.cpp
+  src/tracing.cpp
+  src/pipeline.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
+  app/cmd_extract.cpp
 )
 list(APPEND FL_TEST_SOURCES
   tests/mesh_test.cpp

@@ -1,0 +1,57 @@
+#pragma once
+//! \file detection.h
+//! \brief Points on surface-feature lines: the conditions C0–C3 of the paper's §3.2 and the
+//! consistency filter along ±E3.
+#include <cstdint>
+#include <vector>
+
+#include "featurelines/curvature.h"
+#include "featurelines/saliency.h"
+
+namespace fl {
+
+//! Bits of the PLY `feature` property (pinned by the output contract).
+enum FeatureBit : std::uint8_t {
+  kFeatureSharp = 1,       //!< C0: IsSharpVtx
+  kFeatureGap = 2,         //!< C1: HasCurvatureGap
+  kFeatureOrthogonal = 4,  //!< C2: IsOrthogonal
+  kFeatureSign = 8,        //!< C3: IsConvexConcave
+};
+
+struct DetectionParams {
+  //! e of §3.2 (C1): unitless, > 1. A curvature gap is a ratio |k1(V)/k1(V')| > e or < 1/e.
+  //! Larger = only stronger jumps count. Default 2 (the paper's, after ref. [25]).
+  double gap_ratio = 2.0;
+  //! Depth of the ±E2 / ±E3 neighbour search: 1 = CAD, 2 = noisy (the paper's §3.3).
+  int ring = 1;
+  //! Flat-curvature floor, in units of 1/ē: |k| below it counts as 0 ("flat"), so that ratios
+  //! of near-zero curvatures (noise) are never gaps. Larger = weak curvature ignored. Range
+  //! (0, 1). The default is a few hundredths of 1/ē (method-notes §1).
+  double flat_curvature = 0.03;
+  //! C2: the two sides' dominant directions must differ by more than this angle off parallel,
+  //! in degrees (0, 90]. The paper says "mutually orthogonal"; 45° is halfway.
+  double orthogonal_angle_deg = 45.0;
+  //! Directions and signs are only trusted where the curvature is clearly anisotropic,
+  //! |k2| ≤ anisotropy·|k1| (method-notes §3: on spheres and equal saddles E2 is undefined).
+  //! Unitless in (0, 1]; smaller = stricter.
+  double anisotropy = 0.6;
+  //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
+  bool consistency_filter = true;
+};
+
+struct DetectionResult {
+  std::vector<std::uint8_t> feature;    //!< #V bitmask of FeatureBit, after the filter
+  std::vector<std::int8_t> convexity;   //!< #V: +1 convex, −1 concave, 0 flat / inflection
+  std::size_t n_sharp = 0, n_gap = 0, n_orthogonal = 0, n_sign = 0;  //!< points per condition
+  std::size_t n_points = 0;         //!< vertices with any bit set
+  std::size_t n_filtered_out = 0;   //!< candidates removed by the consistency filter
+};
+
+//! \brief Evaluates C0–C3 on every vertex, then the ±E3 consistency filter. Parallel.
+//! \param frames tensor eigenvectors (after smoothing on the noisy path).
+DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& frames,
+                                      const std::vector<Saliency>& saliency,
+                                      const Curvatures& curvature,
+                                      const DetectionParams& params = {});
+
+}  // namespace fl

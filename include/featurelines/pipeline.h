@@ -1,0 +1,81 @@
+#pragma once
+//! \file pipeline.h
+//! \brief extract(): the whole method, stage by stage, with timings; and the output writers.
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "featurelines/cancel.h"
+#include "featurelines/curvature.h"
+#include "featurelines/detection.h"
+#include "featurelines/io.h"
+#include "featurelines/normal_tensor.h"
+#include "featurelines/saliency.h"
+#include "featurelines/tensor_smoothing.h"
+#include "featurelines/tracing.h"
+
+namespace fl {
+
+//! Every parameter of the method, each stage's own struct with the paper's defaults. The CLI
+//! binds its flags to these fields and lines.json dumps them.
+struct ExtractParams {
+  SaliencyParams saliency;
+  //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
+  bool smooth = false;
+  SmoothingParams smoothing;
+  CurvatureParams curvature;
+  DetectionParams detection;
+  TracingParams tracing;
+
+  //! The paper's settings for noisy scans: tensor smoothing (10 iterations, 2-ring), 2-ring
+  //! curvature and neighbour search, sharp lines averaged over their band.
+  static ExtractParams noisy();
+  //! Sets the neighbourhood ring of curvature, detection and smoothing at once (`--ring`).
+  void set_ring(int ring);
+};
+
+//! Everything extract() computed, per vertex in input order.
+struct ExtractResult {
+  TensorFrames frames;
+  std::vector<Saliency> saliency;
+  Curvatures curvature;
+  DetectionResult detection;
+  TracingResult tracing;
+  std::size_t n_surface = 0, n_crease = 0, n_corner = 0;
+  //! Stage name and wall time in milliseconds, in run order.
+  std::vector<std::pair<std::string, double>> timings_ms;
+};
+
+//! \brief Runs the method: face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
+//! detection and §3.3 lines. \param progress optional; called between and inside stages.
+ExtractResult extract(const TriMesh& mesh, const ExtractParams& params = {},
+                      const ProgressFn& progress = {});
+
+//! How the vertex PLY is coloured: by line kind (red convex, blue concave, green inflection,
+//! grey otherwise; Fig. 1) or by continuity (red C0, yellow C1; Fig. 2).
+enum class ColourScheme { kinds, c0c1 };
+
+//! Per-vertex attributes of STEM.vertices.ply from a result.
+VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& result,
+                                      ColourScheme colours = ColourScheme::kinds);
+
+//! What lines.json records about the run besides the lines.
+struct RunInfo {
+  std::string input;                  //!< the input path as given
+  std::vector<std::string> warnings;  //!< reader and mesh warnings, one line each
+  std::vector<std::pair<std::string, double>> extra_timings_ms;  //!< e.g. read, write
+};
+
+//! Writes STEM.lines.json ("featurelines.lines/1", docs/formats.md). Atomic.
+void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
+                      const ExtractResult& result, const ExtractParams& params,
+                      const RunInfo& info);
+
+//! Writes the lines as OBJ polylines (`v` + `l`, one group per kind). Atomic.
+void write_lines_obj(const std::filesystem::path& path, const std::vector<FeatureLine>& lines);
+
+//! Human-readable warnings for what build_mesh() found (empty when the mesh is clean).
+std::vector<std::string> mesh_warnings(const MeshReport& report);
+
+}  // namespace fl

@@ -1,0 +1,55 @@
+#pragma once
+//! \file tracing.h
+//! \brief Line creation of the paper's §3.3: representative points, tracing along ±E3, chains
+//! split by kind, joined through corners, closed loops, spur removal, interpolation.
+#include <vector>
+
+#include "featurelines/detection.h"
+#include "featurelines/lines.h"
+
+namespace fl {
+
+struct TracingParams {
+  //! Radius of the centroid of §3.3 ("its 2- or 3-ring"), in rings, 1..4. Larger = smoother,
+  //! sparser representative points.
+  int centroid_ring = 2;
+  //! Longest link between two representative points, in mean edge lengths ē (> 0). Larger =
+  //! bridges bigger holes in a band of points, at the risk of joining parallel lines.
+  double max_link = 3.5;
+  //! Half-angle of the cone around ±E3 in which the next representative is searched, degrees.
+  double link_angle_deg = 40.0;
+  //! Chains shorter than this (in ē) are spurs and dropped; closed loops are always kept.
+  double min_length = 4.0;
+  //! Runs of fewer representative points than this take the kind of their neighbours before
+  //! a chain is split where its kind changes (a flickering kind is noise, not a new line).
+  int min_kind_run = 3;
+  //! Spacing of the interpolated C1 lines (centripetal Catmull–Rom), in ē (> 0).
+  double resample_spacing = 1.0;
+  //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
+  //! (the centre of a blurred curvature step; method-notes §5). Off = the literal points.
+  bool recentre_gap_points = true;
+  //! C0 points are their own representatives and C0 lines run through the crease vertices
+  //! (on CAD tessellations the mesh edges are the sharp edges). Off (the --noisy path): sharp
+  //! points are averaged like the others, since a noisy crease is a band, not a vertex row.
+  bool sharp_on_vertices = true;
+};
+
+struct TracingResult {
+  std::vector<FeatureLine> lines;
+  std::size_t n_representatives = 0;
+  std::size_t n_spurs_dropped = 0;
+};
+
+//! \brief Builds the feature lines from the detected points (DetectionResult::feature).
+//! C0 lines follow the crease vertices themselves (mesh edges, no interpolation); C1 lines are
+//! interpolated through the centroids of their band and projected onto the surface.
+TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
+                          const std::vector<Saliency>& saliency, const Curvatures& curvature,
+                          const DetectionResult& detection, const TracingParams& params = {});
+
+//! Closest point on the mesh to \p point, searching the faces around the vertex nearest to it,
+//! found by greedy descent from \p hint. Returns the point; \p vertex receives the nearest vertex.
+Eigen::Vector3d project_to_mesh(const TriMesh& mesh, const Eigen::Vector3d& point,
+                                std::uint32_t hint, std::uint32_t* vertex = nullptr);
+
+}  // namespace fl

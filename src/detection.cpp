@@ -1,0 +1,200 @@
+// §3.2: the points on surface-feature lines. The paper gives C0 and C1 in detail and says C2
+// and C3 are "formulated in a similar manner"; docs/method.md records how each is read here and
+// why (the method notes' §1–§3: curvature ramps, crease-contaminated estimates, undefined
+// dominant directions).
+#include "featurelines/detection.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) {
+  return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
+}
+
+struct Context {
+  const TriMesh& mesh;
+  const TensorFrames& frames;
+  const std::vector<Saliency>& saliency;
+  const Curvatures& curv;
+  const DetectionParams& params;
+  RingAdjacency ring;
+  double floor;  // flat-curvature floor, 1/length
+
+  // A curvature value that may be compared: not measuring a crease, not a degenerate fit.
+  bool valid(std::uint32_t u) const {
+    return !curv.near_sharp[u] && !curv.degenerate[u] && !mesh.is_isolated(u);
+  }
+  bool flat(std::uint32_t u) const { return std::abs(curv.k1[u]) < floor; }
+  bool anisotropic(std::uint32_t u) const {
+    return std::abs(curv.k2[u]) <= params.anisotropy * std::abs(curv.k1[u]);
+  }
+  // The dominant direction and the sign of k1 are meaningful here.
+  bool reliable(std::uint32_t u) const { return valid(u) && !flat(u) && anisotropic(u); }
+  double magnitude(std::uint32_t u) const { return std::max(std::abs(curv.k1[u]), floor); }
+  bool gap(std::uint32_t a, std::uint32_t b) const {
+    const double r = magnitude(a) / magnitude(b);
+    return r > params.gap_ratio || r < 1.0 / params.gap_ratio;
+  }
+
+  // The ring vertex of v best aligned with direction dir (projected on v's tangent plane);
+  // none unless within 60° of dir. "Nearest neighbour in the direction" of §3.2.
+  std::uint32_t along(std::uint32_t v, const Eigen::Vector3d& dir) const {
+    const Eigen::Vector3d p = mesh.position(v), n = vec(frames.e1, v);
+    std::uint32_t best = kNone;
+    double best_cos = 0.5;
+    for (std::uint32_t u : ring.of(v)) {
+      if (mesh.is_isolated(u)) continue;
+      Eigen::Vector3d d = mesh.position(u) - p;
+      d -= d.dot(n) * n;
+      const double len = d.norm();
+      if (len == 0.0) continue;
+      const double c = d.dot(dir) / len;
+      if (c > best_cos) best_cos = c, best = u;
+    }
+    return best;
+  }
+
+  // The direction across which the curvature is compared at v (E2 of the paper). Where v's own
+  // estimate is flat or isotropic (e.g. exactly on an inflection line, where k1 ≈ 0), the
+  // dominant line field of the reliable 1-ring neighbours stands in. Zero if none.
+  Eigen::Vector3d across(std::uint32_t v) const {
+    if (reliable(v)) return vec(curv.d1, v);
+    Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
+    for (std::uint32_t u : mesh.neighbours_of(v))
+      if (reliable(u)) {
+        const Eigen::Vector3d d = vec(curv.d1, u);
+        field.noalias() += std::abs(curv.k1[u]) * d * d.transpose();
+      }
+    if (field.trace() <= 0.0) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d n = vec(frames.e1, v);
+    const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - n * n.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(proj * field * proj);
+    Eigen::Vector3d t = solver.eigenvectors().col(2);
+    return t.normalized();
+  }
+};
+
+}  // namespace
+
+DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& frames,
+                                      const std::vector<Saliency>& saliency,
+                                      const Curvatures& curvature, const DetectionParams& params) {
+  if (!(params.gap_ratio > 1.0)) throw InvalidInput("gap ratio e must be > 1");
+  if (params.ring < 1 || params.ring > 4) throw InvalidInput("detection ring must be in 1..4");
+  if (!(params.flat_curvature > 0.0)) throw InvalidInput("flat curvature floor must be > 0");
+  if (!(params.orthogonal_angle_deg > 0.0 && params.orthogonal_angle_deg <= 90.0))
+    throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
+  const std::size_t nv = mesh.n_vertices();
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  Context ctx{mesh, frames, saliency, curvature, params, ring_adjacency(mesh, params.ring),
+              params.flat_curvature / ebar};
+  const double cos_orthogonal = std::cos(params.orthogonal_angle_deg * std::numbers::pi / 180.0);
+
+  DetectionResult r;
+  std::vector<std::uint8_t> raw(nv, 0);
+  r.convexity.assign(nv, 0);
+  std::vector<double> along_e3(3 * nv, 0.0);  // the line direction used by the filter
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      if (mesh.is_isolated(v)) continue;
+      const Eigen::Vector3d n = vec(frames.e1, v);
+      // Convexity. On crease vertices k1 measures the crease and its sign is unreliable after
+      // smoothing; the side of the 1-ring relative to the tangent plane tells it robustly
+      // (method-notes §6): neighbours below the plane = convex.
+      if (saliency[v] != Saliency::surface) {
+        double side = 0.0;
+        const Eigen::Vector3d p = mesh.position(v);
+        for (std::uint32_t u : mesh.neighbours_of(v)) {
+          const Eigen::Vector3d d = mesh.position(u) - p;
+          const double len = d.norm();
+          if (len > 0) side += d.dot(n) / len;
+        }
+        r.convexity[v] = side < 0 ? 1 : (side > 0 ? -1 : 0);
+        raw[v] |= kFeatureSharp;  // C0: IsSharpVtx
+        for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = frames.e3[3 * v + k];
+        continue;
+      }
+      if (!ctx.flat(v) && !curvature.degenerate[v])
+        r.convexity[v] = curvature.k1[v] > 0 ? 1 : -1;
+
+      const Eigen::Vector3d t = ctx.across(v);
+      if (t.squaredNorm() == 0.0) continue;
+      const Eigen::Vector3d s = n.cross(t);
+      for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
+      if (!ctx.valid(v)) continue;
+      const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
+      if (f == kNone || b == kNone) continue;
+
+      // C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
+      // and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
+      // (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
+      // V_F), with one side stable, and V itself not flat (method-notes §1).
+      if (!ctx.flat(v)) {
+        bool c1 = false;
+        const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
+        const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;
+        const bool f_stable = ff != kNone && ctx.valid(ff) && !ctx.gap(f, ff);
+        const bool b_stable = bb != kNone && ctx.valid(bb) && !ctx.gap(b, bb);
+        if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
+        if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
+        if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+        if (c1) raw[v] |= kFeatureGap;
+      }
+      if (ctx.reliable(f) && ctx.reliable(b)) {
+        // C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
+        if (std::abs(vec(curvature.d1, f).dot(vec(curvature.d1, b))) < cos_orthogonal)
+          raw[v] |= kFeatureOrthogonal;
+        // C3, IsConvexConcave: k1 changes sign across V along E2.
+        if (curvature.k1[f] * curvature.k1[b] < 0) {
+          raw[v] |= kFeatureSign;
+          r.convexity[v] = 0;  // an inflection point is neither side
+        }
+      }
+    }
+  });
+
+  // Consistency filter (§3.2, last paragraph): isolated points are noise. Corners are kept:
+  // their E3 is undefined and they are where lines meet.
+  r.feature.assign(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      if (!raw[v]) continue;
+      if (!params.consistency_filter || saliency[v] == Saliency::corner) {
+        r.feature[v] = raw[v];
+        continue;
+      }
+      const Eigen::Vector3d s = vec(along_e3, v);
+      const std::uint32_t right = ctx.along(v, s), left = ctx.along(v, -s);
+      if ((right != kNone && raw[right]) || (left != kNone && raw[left])) r.feature[v] = raw[v];
+    }
+  });
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (raw[v] && !r.feature[v]) ++r.n_filtered_out;
+    const std::uint8_t fb = r.feature[v];
+    r.n_points += fb != 0;
+    r.n_sharp += (fb & kFeatureSharp) != 0;
+    r.n_gap += (fb & kFeatureGap) != 0;
+    r.n_orthogonal += (fb & kFeatureOrthogonal) != 0;
+    r.n_sign += (fb & kFeatureSign) != 0;
+  }
+  return r;
+}
+
+}  // namespace fl

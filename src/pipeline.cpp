@@ -1,0 +1,240 @@
+// extract(): chains the stages and records their wall times. --noisy only changes parameters.
+#include "featurelines/pipeline.h"
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+namespace {
+
+class StageTimer {
+ public:
+  StageTimer(std::vector<std::pair<std::string, double>>& out, const ProgressFn& progress)
+      : out_(out), progress_(progress) {}
+  template <class Fn>
+  auto run(const char* name, Fn&& fn) {
+    throw_if_cancelled();
+    if (progress_) progress_(name, 0.0);
+    const auto start = std::chrono::steady_clock::now();
+    if constexpr (std::is_void_v<decltype(fn())>) {
+      fn();
+      finish(name, start);
+    } else {
+      auto value = fn();
+      finish(name, start);
+      return value;
+    }
+  }
+
+ private:
+  void finish(const char* name, std::chrono::steady_clock::time_point start) {
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out_.emplace_back(name, ms);
+    if (progress_) progress_(name, 1.0);
+  }
+  std::vector<std::pair<std::string, double>>& out_;
+  const ProgressFn& progress_;
+};
+
+}  // namespace
+
+ExtractParams ExtractParams::noisy() {
+  ExtractParams p;
+  p.smooth = true;
+  p.set_ring(2);
+  p.tracing.sharp_on_vertices = false;
+  return p;
+}
+
+void ExtractParams::set_ring(int ring) {
+  if (ring < 1 || ring > 4) throw InvalidInput("ring must be in 1..4");
+  smoothing.ring = ring;
+  curvature.ring = ring;
+  detection.ring = ring;
+}
+
+ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
+  ExtractResult r;
+  StageTimer timer(r.timings_ms, progress);
+  const FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
+  NormalTensorResult tensors =
+      timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
+  if (params.smooth && params.smoothing.iterations > 0) {
+    timer.run("smoothing", [&] {
+      const RingAdjacency ring = ring_adjacency(mesh, params.smoothing.ring);
+      smooth_tensors(mesh, ring, tensors.tensors, tensors.orientation, params.smoothing);
+    });
+  }
+  r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+  r.saliency = timer.run("saliency", [&] {
+    if (!params.smooth) return classify_saliency(r.frames, params.saliency);
+    // The smoothed tensor integrates normals over about sqrt(t)·r rings and is no longer
+    // rank one on a curved surface (every vertex of the noisy torus would be a crease).
+    // Eq. (2) is therefore evaluated on Eq. (1) rebuilt from the denoised normals.
+    const NormalTensorResult revoted = normal_tensors(
+        mesh, face_normals_from_vertices(mesh, faces.normals, r.frames.e1));
+    return classify_saliency(decompose_tensors(revoted.tensors, revoted.orientation),
+                             params.saliency);
+  });
+  for (Saliency s : r.saliency) {
+    r.n_surface += s == Saliency::surface;
+    r.n_crease += s == Saliency::crease;
+    r.n_corner += s == Saliency::corner;
+  }
+  r.curvature = timer.run("curvature", [&] {
+    return principal_curvatures(mesh, r.frames, r.saliency, params.curvature);
+  });
+  r.detection = timer.run("points", [&] {
+    return detect_feature_points(mesh, r.frames, r.saliency, r.curvature, params.detection);
+  });
+  r.tracing = timer.run("lines", [&] {
+    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing);
+  });
+  return r;
+}
+
+VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& result,
+                                      ColourScheme colours) {
+  const std::size_t nv = mesh.n_vertices();
+  VertexPlyAttributes a;
+  a.normals.assign(result.frames.e1.begin(), result.frames.e1.end());
+  a.k1.assign(result.curvature.k1.begin(), result.curvature.k1.end());
+  a.k2.assign(result.curvature.k2.begin(), result.curvature.k2.end());
+  a.e2.assign(result.curvature.d1.begin(), result.curvature.d1.end());
+  a.e3.assign(result.curvature.d2.begin(), result.curvature.d2.end());
+  a.saliency.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) a.saliency[v] = static_cast<std::uint8_t>(result.saliency[v]);
+  a.feature = result.detection.feature;
+  a.convexity = result.detection.convexity;
+  a.rgb.assign(3 * nv, 160);  // grey: no feature
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::uint8_t f = result.detection.feature[v];
+    if (!f) continue;
+    std::uint8_t rgb[3];
+    if (colours == ColourScheme::c0c1) {
+      if (f & kFeatureSharp) rgb[0] = 220, rgb[1] = 30, rgb[2] = 30;
+      else rgb[0] = 240, rgb[1] = 210, rgb[2] = 20;
+    } else if (f & kFeatureSign) {
+      rgb[0] = 30, rgb[1] = 170, rgb[2] = 60;
+    } else if (result.detection.convexity[v] < 0) {
+      rgb[0] = 30, rgb[1] = 60, rgb[2] = 220;
+    } else {
+      rgb[0] = 220, rgb[1] = 30, rgb[2] = 30;
+    }
+    for (int k = 0; k < 3; ++k) a.rgb[3 * v + k] = rgb[k];
+  }
+  return a;
+}
+
+std::vector<std::string> mesh_warnings(const MeshReport& m) {
+  std::vector<std::string> w;
+  auto add = [&](std::size_t n, const char* what) {
+    if (n) w.push_back(std::to_string(n) + " " + what);
+  };
+  add(m.n_degenerate_faces_dropped, "degenerate faces dropped");
+  add(m.n_duplicate_faces_dropped, "duplicate faces dropped");
+  add(m.n_nonmanifold_edges, "non-manifold edges");
+  add(m.n_nonmanifold_vertices, "non-manifold vertices");
+  add(m.n_boundary_edges, "open boundary edges");
+  add(m.n_isolated_vertices, "isolated vertices (kept, ignored)");
+  if (m.n_components > 1) w.push_back(std::to_string(m.n_components) + " connected components");
+  return w;
+}
+
+namespace {
+
+nlohmann::json params_json(const ExtractParams& p) {
+  return {
+      {"crease_angle_deg", p.saliency.crease_angle_deg},
+      {"smooth", p.smooth},
+      {"smooth_iterations", p.smoothing.iterations},
+      {"smooth_ring", p.smoothing.ring},
+      {"min_anisotropic_ratio", p.smoothing.min_anisotropic_ratio},
+      {"curvature_ring", p.curvature.ring},
+      {"exclude_sharp_neighbours", p.curvature.exclude_sharp_neighbours},
+      {"gap_ratio", p.detection.gap_ratio},
+      {"detection_ring", p.detection.ring},
+      {"flat_curvature", p.detection.flat_curvature},
+      {"orthogonal_angle_deg", p.detection.orthogonal_angle_deg},
+      {"anisotropy", p.detection.anisotropy},
+      {"consistency_filter", p.detection.consistency_filter},
+      {"centroid_ring", p.tracing.centroid_ring},
+      {"max_link", p.tracing.max_link},
+      {"link_angle_deg", p.tracing.link_angle_deg},
+      {"min_length", p.tracing.min_length},
+      {"min_kind_run", p.tracing.min_kind_run},
+      {"resample_spacing", p.tracing.resample_spacing},
+      {"recentre_gap_points", p.tracing.recentre_gap_points},
+      {"sharp_on_vertices", p.tracing.sharp_on_vertices},
+  };
+}
+
+// Fixed precision keeps outputs diffable across runs and thread counts.
+double round_to(double x, double scale) { return std::round(x * scale) / scale; }
+
+}  // namespace
+
+void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
+                      const ExtractResult& result, const ExtractParams& params,
+                      const RunInfo& info) {
+  nlohmann::json doc;
+  doc["format"] = "featurelines.lines/1";
+  doc["input"] = info.input;
+  doc["vertices"] = mesh.n_vertices();
+  doc["faces"] = mesh.n_faces();
+  doc["mean_edge_length"] = mesh.mean_edge_length;
+  doc["parameters"] = params_json(params);
+  nlohmann::json timings = nlohmann::json::object();
+  double total = 0.0;
+  for (const auto& [name, ms] : info.extra_timings_ms) timings[name] = round_to(ms, 1000), total += ms;
+  for (const auto& [name, ms] : result.timings_ms) timings[name] = round_to(ms, 1000), total += ms;
+  timings["total"] = round_to(total, 1000);
+  doc["timings_ms"] = timings;
+  doc["warnings"] = info.warnings;
+  doc["saliency"] = {{"surface", result.n_surface}, {"crease", result.n_crease}, {"corner", result.n_corner}};
+  const DetectionResult& d = result.detection;
+  doc["points"] = {{"total", d.n_points}, {"C0", d.n_sharp}, {"C1", d.n_gap},
+                   {"C2", d.n_orthogonal}, {"C3", d.n_sign}, {"filtered_out", d.n_filtered_out}};
+  nlohmann::json lines = nlohmann::json::array();
+  for (const FeatureLine& l : result.tracing.lines) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& p : l.points) pts.push_back({p[0], p[1], p[2]});
+    lines.push_back({{"id", l.id}, {"continuity", l.c0 ? "C0" : "C1"}, {"kind", to_string(l.kind)},
+                     {"cause", to_string(l.cause)}, {"closed", l.closed}, {"points", pts}});
+  }
+  doc["lines"] = std::move(lines);
+  AtomicFile file(path, false);
+  file.stream() << doc.dump(1) << '\n';
+  file.commit();
+}
+
+void write_lines_obj(const std::filesystem::path& path, const std::vector<FeatureLine>& lines) {
+  AtomicFile file(path, false);
+  std::ostream& out = file.stream();
+  out << "# featurelines feature lines: one group per kind, one l record per line\n";
+  char buf[128];
+  std::size_t next_index = 1;
+  for (LineKind kind : {LineKind::convex, LineKind::concave, LineKind::inflection}) {
+    bool any = false;
+    for (const FeatureLine& l : lines) {
+      if (l.kind != kind || l.points.size() < 2) continue;
+      if (!any) out << "g " << to_string(kind) << '\n', any = true;
+      for (const auto& p : l.points) {
+        std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p[0], p[1], p[2]);
+        out << buf;
+      }
+      out << 'l';
+      for (std::size_t i = 0; i < l.points.size(); ++i) out << ' ' << next_index + i;
+      if (l.closed) out << ' ' << next_index;
+      out << '\n';
+      next_index += l.points.size();
+    }
+  }
+  file.commit();
+}
+
+}  // namespace fl

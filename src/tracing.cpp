@@ -1,0 +1,500 @@
+// §3.3: from the band of characteristic points to lines. The paper sketches it in one
+// paragraph (representatives = projected centroids of 2- or 3-ring neighbourhoods, traced along
+// E3, interpolated); docs/method.md records each step chosen here and why.
+#include "featurelines/tracing.h"
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include "featurelines/cancel.h"
+#include "featurelines/errors.h"
+
+namespace fl {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) {
+  return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
+}
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// The ring vertex of v best aligned with dir in v's tangent plane (within 60°), as in detection.
+std::uint32_t along(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v,
+                    const Eigen::Vector3d& dir) {
+  const Eigen::Vector3d p = mesh.position(v), n = vec(normals, v);
+  std::uint32_t best = kNone;
+  double best_cos = 0.5;
+  for (std::uint32_t u : mesh.neighbours_of(v)) {
+    Eigen::Vector3d d = mesh.position(u) - p;
+    d -= d.dot(n) * n;
+    const double len = d.norm();
+    if (len == 0.0) continue;
+    const double c = d.dot(dir) / len;
+    if (c > best_cos) best_cos = c, best = u;
+  }
+  return best;
+}
+
+struct Representative {
+  Eigen::Vector3d position;
+  Eigen::Vector3d direction;  // unit, sign-free line direction
+  std::uint32_t vertex;       // nearest mesh vertex (projection hint)
+  bool c0;
+  bool corner;
+  LineKind kind;
+  std::uint8_t bits;  // OR of the feature bits gathered
+};
+
+LineKind kind_of(std::uint8_t bits, std::int8_t convexity) {
+  if (bits & kFeatureSign) return LineKind::inflection;
+  return convexity < 0 ? LineKind::concave : LineKind::convex;
+}
+
+// Centripetal Catmull–Rom (α = 1/2) through pts, sampled densely; used for C1 lines only.
+std::vector<Eigen::Vector3d> catmull_rom(const std::vector<Eigen::Vector3d>& pts, bool closed,
+                                         int samples_per_segment) {
+  const std::size_t n = pts.size();
+  if (n < 3) return pts;
+  auto at = [&](long i) -> const Eigen::Vector3d& {
+    if (closed) return pts[static_cast<std::size_t>((i % long(n) + long(n)) % long(n))];
+    return pts[static_cast<std::size_t>(std::clamp(i, 0L, long(n) - 1))];
+  };
+  std::vector<Eigen::Vector3d> out;
+  const long segments = closed ? long(n) : long(n) - 1;
+  for (long i = 0; i < segments; ++i) {
+    Eigen::Vector3d p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+    if (!closed && i == 0) p0 = p1 + (p1 - p2);  // mirror the missing end point
+    if (!closed && i == segments - 1) p3 = p2 + (p2 - p1);
+    const double t0 = 0.0;
+    const double t1 = t0 + std::sqrt(std::max((p1 - p0).norm(), 1e-12));
+    const double t2 = t1 + std::sqrt(std::max((p2 - p1).norm(), 1e-12));
+    const double t3 = t2 + std::sqrt(std::max((p3 - p2).norm(), 1e-12));
+    for (int s = 0; s < samples_per_segment; ++s) {
+      const double t = t1 + (t2 - t1) * s / samples_per_segment;
+      const Eigen::Vector3d a1 = (t1 - t) / (t1 - t0) * p0 + (t - t0) / (t1 - t0) * p1;
+      const Eigen::Vector3d a2 = (t2 - t) / (t2 - t1) * p1 + (t - t1) / (t2 - t1) * p2;
+      const Eigen::Vector3d a3 = (t3 - t) / (t3 - t2) * p2 + (t - t2) / (t3 - t2) * p3;
+      const Eigen::Vector3d b1 = (t2 - t) / (t2 - t0) * a1 + (t - t0) / (t2 - t0) * a2;
+      const Eigen::Vector3d b2 = (t3 - t) / (t3 - t1) * a2 + (t - t1) / (t3 - t1) * a3;
+      out.push_back((t2 - t) / (t2 - t1) * b1 + (t - t1) / (t2 - t1) * b2);
+    }
+  }
+  if (!closed) out.push_back(pts.back());
+  return out;
+}
+
+// Resamples a polyline at (about) equal arclength steps, keeping both end points.
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& pts, bool closed,
+                                      double spacing) {
+  std::vector<Eigen::Vector3d> path = pts;
+  if (closed && !pts.empty()) path.push_back(pts.front());
+  double total = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
+  if (path.size() < 2 || total <= 0.0) return pts;
+  const int steps = std::max(closed ? 3 : 1, int(std::round(total / spacing)));
+  const double step = total / steps;
+  std::vector<Eigen::Vector3d> out{path.front()};
+  double travelled = 0.0, next = step;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double seg = (path[i] - path[i - 1]).norm();
+    while (seg > 0 && next <= travelled + seg + 1e-12 && int(out.size()) < steps) {
+      out.push_back(path[i - 1] + (path[i] - path[i - 1]) * ((next - travelled) / seg));
+      next += step;
+    }
+    travelled += seg;
+  }
+  if (!closed) out.push_back(path.back());
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d project_to_mesh(const TriMesh& mesh, const Eigen::Vector3d& point,
+                                std::uint32_t hint, std::uint32_t* vertex) {
+  std::uint32_t v = hint;
+  double best = (mesh.position(v) - point).squaredNorm();
+  // Greedy descent to the nearest vertex; bounded so that a pathological mesh cannot hang it.
+  for (int step = 0; step < 100000; ++step) {
+    std::uint32_t next = v;
+    for (std::uint32_t u : mesh.neighbours_of(v)) {
+      const double d = (mesh.position(u) - point).squaredNorm();
+      if (d < best) best = d, next = u;
+    }
+    if (next == v) break;
+    v = next;
+  }
+  if (vertex) *vertex = v;
+  Eigen::Vector3d closest = mesh.position(v);
+  double closest_d = best;
+  auto try_faces = [&](std::uint32_t w) {
+    for (std::uint32_t f : mesh.faces_of(w)) {
+      const Eigen::Vector3d c = closest_on_triangle(point, mesh.position(mesh.corner(f, 0)),
+                                                    mesh.position(mesh.corner(f, 1)),
+                                                    mesh.position(mesh.corner(f, 2)));
+      const double d = (c - point).squaredNorm();
+      if (d < closest_d) closest_d = d, closest = c;
+    }
+  };
+  try_faces(v);
+  for (std::uint32_t u : mesh.neighbours_of(v)) try_faces(u);
+  return closest;
+}
+
+TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
+                          const std::vector<Saliency>& saliency, const Curvatures& curvature,
+                          const DetectionResult& detection, const TracingParams& params) {
+  if (params.centroid_ring < 1 || params.centroid_ring > 4)
+    throw InvalidInput("centroid ring must be in 1..4");
+  if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0))
+    throw InvalidInput("tracing lengths must be positive");
+  const std::size_t nv = mesh.n_vertices();
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  TracingResult result;
+
+  // 1. Point positions. C1 gap points are moved across their band to the half-plateau
+  //    crossing of |k1| (the centre of a blurred curvature step), others stay on their vertex.
+  std::vector<Eigen::Vector3d> point_pos(nv);
+  std::vector<std::uint32_t> points;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (detection.feature[v]) points.push_back(static_cast<std::uint32_t>(v));
+  for (std::uint32_t v : points) {
+    point_pos[v] = mesh.position(v);
+    const std::uint8_t bits = detection.feature[v];
+    if (!params.recentre_gap_points || (bits & kFeatureSharp) || !(bits & kFeatureGap)) continue;
+    const Eigen::Vector3d t = vec(curvature.d1, v);
+    // A 1-D profile across the band: up to 4 steps each way, stopping at invalid estimates.
+    std::array<std::vector<std::uint32_t>, 2> side;
+    for (int s = 0; s < 2; ++s) {
+      std::uint32_t cur = v;
+      const Eigen::Vector3d dir = s == 0 ? t : Eigen::Vector3d(-t);
+      for (int step = 0; step < 4; ++step) {
+        const std::uint32_t nxt = along(mesh, frames.e1, cur, dir);
+        if (nxt == kNone || curvature.near_sharp[nxt] || curvature.degenerate[nxt]) break;
+        side[s].push_back(nxt);
+        cur = nxt;
+      }
+    }
+    auto plateau = [&](const std::vector<std::uint32_t>& s) {
+      double m = 0.0;
+      for (std::uint32_t u : s) m = std::max(m, std::abs(curvature.k1[u]));
+      return m;
+    };
+    const int high = plateau(side[0]) >= plateau(side[1]) ? 0 : 1;
+    std::vector<std::uint32_t> profile(side[1 - high].rbegin(), side[1 - high].rend());
+    profile.push_back(v);
+    profile.insert(profile.end(), side[high].begin(), side[high].end());
+    const double target = 0.5 * std::max(plateau(side[high]), std::abs(curvature.k1[v]));
+    for (std::size_t i = 1; i < profile.size(); ++i) {
+      const double a = std::abs(curvature.k1[profile[i - 1]]), b = std::abs(curvature.k1[profile[i]]);
+      if (b >= target && a < target) {
+        const double frac = (target - a) / (b - a);
+        const Eigen::Vector3d q = mesh.position(profile[i - 1]) +
+                                  frac * (mesh.position(profile[i]) - mesh.position(profile[i - 1]));
+        if ((q - mesh.position(v)).norm() <= 3.0 * ebar) point_pos[v] = q;
+        break;
+      }
+    }
+  }
+  throw_if_cancelled();
+
+  // 2. Representative points: sharp points on CAD meshes are their own representatives (so C0
+  //    lines run on mesh edges); everything else is the projected centroid of the same-class
+  //    points in the centroid ring, covering those points.
+  std::vector<Representative> reps;
+  std::vector<std::uint8_t> covered(nv, 0);
+  RingScratch scratch;
+  std::vector<std::uint32_t> ring;
+  for (std::uint32_t v : points) {
+    const bool c0 = detection.feature[v] & kFeatureSharp;
+    if (c0 && params.sharp_on_vertices) {
+      reps.push_back({mesh.position(v), vec(frames.e3, v), v, true,
+                      saliency[v] == Saliency::corner, kind_of(detection.feature[v], detection.convexity[v]),
+                      detection.feature[v]});
+      continue;
+    }
+    if (covered[v]) continue;
+    k_ring(mesh, v, params.centroid_ring, scratch, ring);
+    ring.push_back(v);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
+    std::uint8_t bits = 0;
+    int votes[3] = {0, 0, 0};
+    int count = 0;
+    bool corner = false;
+    for (std::uint32_t u : ring) {
+      const std::uint8_t fb = detection.feature[u];
+      if (!fb || bool(fb & kFeatureSharp) != c0) continue;
+      if (covered[u] && u != v) continue;
+      covered[u] = 1;
+      centroid += point_pos[u];
+      const Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
+      field.noalias() += d * d.transpose();
+      bits |= fb;
+      ++votes[int(kind_of(fb, detection.convexity[u]))];
+      corner = corner || saliency[u] == Saliency::corner;
+      ++count;
+    }
+    centroid /= count;
+    std::uint32_t near = v;
+    const Eigen::Vector3d q = project_to_mesh(mesh, centroid, v, &near);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
+    const int kind = int(std::max_element(votes, votes + 3) - votes);
+    reps.push_back({q, solver.eigenvectors().col(2), near, c0, corner && c0,
+                    static_cast<LineKind>(kind), bits});
+  }
+  result.n_representatives = reps.size();
+  throw_if_cancelled();
+
+  // 3. Link representatives along ±E3: each picks its best successor in a cone around each
+  //    direction; a link is kept when it is mutual. Corners are left for step 5.
+  const double max_link = params.max_link * ebar;
+  const double cos_link = std::cos(params.link_angle_deg * std::numbers::pi / 180.0);
+  auto cell_of = [&](const Eigen::Vector3d& p) {
+    return std::array<long long, 3>{(long long)std::floor(p[0] / max_link),
+                                    (long long)std::floor(p[1] / max_link),
+                                    (long long)std::floor(p[2] / max_link)};
+  };
+  auto key = [](const std::array<long long, 3>& c) {
+    return (std::uint64_t(c[0]) * 73856093ull) ^ (std::uint64_t(c[1]) * 19349663ull) ^
+           (std::uint64_t(c[2]) * 83492791ull);
+  };
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t i = 0; i < reps.size(); ++i) grid[key(cell_of(reps[i].position))].push_back(i);
+  auto for_near = [&](const Eigen::Vector3d& p, auto&& fn) {
+    const auto c = cell_of(p);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == grid.end()) continue;
+          for (std::uint32_t j : it->second) fn(j);
+        }
+  };
+  std::vector<std::array<std::uint32_t, 2>> best(reps.size(), {kNone, kNone});
+  for (std::uint32_t i = 0; i < reps.size(); ++i) {
+    if (reps[i].corner) continue;
+    std::array<double, 2> best_score = {std::numeric_limits<double>::infinity(),
+                                        std::numeric_limits<double>::infinity()};
+    for_near(reps[i].position, [&](std::uint32_t j) {
+      if (j == i || reps[j].corner || reps[j].c0 != reps[i].c0) return;
+      const Eigen::Vector3d d = reps[j].position - reps[i].position;
+      const double len = d.norm();
+      if (len <= 1e-12 * ebar || len > max_link) return;
+      const double c = reps[i].direction.dot(d) / len;
+      if (std::abs(reps[i].direction.dot(reps[j].direction)) < 0.5) return;  // crossing lines
+      const int s = c >= 0 ? 0 : 1;
+      if (std::abs(c) < cos_link) return;
+      const double score = len * (1.0 + 2.0 * (1.0 - std::abs(c)));
+      if (score < best_score[s] || (score == best_score[s] && j < best[i][s]))
+        best_score[s] = score, best[i][s] = j;
+    });
+  }
+  std::vector<std::vector<std::uint32_t>> links(reps.size());
+  for (std::uint32_t i = 0; i < reps.size(); ++i)
+    for (int s = 0; s < 2; ++s) {
+      const std::uint32_t j = best[i][s];
+      if (j == kNone || j < i) continue;
+      if (best[j][0] == i || best[j][1] == i) {
+        links[i].push_back(j);
+        links[j].push_back(i);
+      }
+    }
+  // A pair linked from both of i's sides at once would give a duplicate link.
+  for (auto& l : links) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+
+  // 4. Chains: walk from the ends, then the remaining cycles (closed loops).
+  struct Chain {
+    std::vector<std::uint32_t> reps;
+    bool closed = false;
+  };
+  std::vector<Chain> chains;
+  std::vector<std::uint8_t> used(reps.size(), 0);
+  auto walk = [&](std::uint32_t start) {
+    Chain ch;
+    std::uint32_t prev = kNone, cur = start;
+    while (cur != kNone && !used[cur]) {
+      used[cur] = 1;
+      ch.reps.push_back(cur);
+      std::uint32_t next = kNone;
+      for (std::uint32_t j : links[cur])
+        if (j != prev && !used[j]) {
+          next = j;
+          break;
+        }
+      if (next == kNone && ch.reps.size() > 2)
+        for (std::uint32_t j : links[cur])
+          if (j == start && prev != start) ch.closed = true;
+      prev = cur;
+      cur = next;
+    }
+    return ch;
+  };
+  for (std::uint32_t i = 0; i < reps.size(); ++i)
+    if (!used[i] && !reps[i].corner && links[i].size() <= 1) chains.push_back(walk(i));
+  for (std::uint32_t i = 0; i < reps.size(); ++i)
+    if (!used[i] && !reps[i].corner) chains.push_back(walk(i));
+
+  // 5. Corners: an open chain end that points at a corner within reach ends on it; a corner
+  //    reached by exactly two chains of one kind joins them into one line through it.
+  std::vector<std::vector<std::pair<std::uint32_t, int>>> at_corner(reps.size());
+  std::vector<std::array<std::uint32_t, 2>> end_corner(chains.size(), {kNone, kNone});
+  for (std::uint32_t c = 0; c < chains.size(); ++c) {
+    Chain& ch = chains[c];
+    if (ch.closed || !reps[ch.reps.front()].c0) continue;
+    for (int e = 0; e < 2; ++e) {
+      const std::uint32_t end = e == 0 ? ch.reps.front() : ch.reps.back();
+      const std::uint32_t inner = ch.reps.size() > 1 ? (e == 0 ? ch.reps[1] : ch.reps[ch.reps.size() - 2]) : kNone;
+      Eigen::Vector3d out_dir = inner != kNone ? Eigen::Vector3d(reps[end].position - reps[inner].position)
+                                               : reps[end].direction;
+      if (out_dir.norm() > 0) out_dir.normalize();
+      std::uint32_t best_corner = kNone;
+      double best_d = max_link;
+      for_near(reps[end].position, [&](std::uint32_t j) {
+        if (!reps[j].corner) return;
+        const Eigen::Vector3d d = reps[j].position - reps[end].position;
+        const double len = d.norm();
+        if (len > best_d) return;
+        if (len > 1e-12 && inner != kNone && out_dir.dot(d) / len < 0.5) return;
+        best_d = len, best_corner = j;
+      });
+      if (best_corner != kNone) {
+        end_corner[c][e] = best_corner;
+        at_corner[best_corner].push_back({c, e});
+      }
+    }
+  }
+  // Add corner points to chain ends, then join pairs through corners.
+  for (std::uint32_t c = 0; c < chains.size(); ++c) {
+    if (end_corner[c][0] != kNone) chains[c].reps.insert(chains[c].reps.begin(), end_corner[c][0]);
+    if (end_corner[c][1] != kNone) chains[c].reps.push_back(end_corner[c][1]);
+  }
+  std::vector<std::uint8_t> merged(chains.size(), 0);
+  for (std::uint32_t corner = 0; corner < reps.size(); ++corner) {
+    const auto& ends = at_corner[corner];
+    if (ends.size() != 2 || ends[0].first == ends[1].first) continue;
+    auto [a, ea] = ends[0];
+    auto [b, eb] = ends[1];
+    if (merged[a] || merged[b]) continue;
+    if (reps[chains[a].reps[chains[a].reps.size() / 2]].kind != reps[chains[b].reps[chains[b].reps.size() / 2]].kind) continue;
+    std::vector<std::uint32_t> ra = chains[a].reps, rb = chains[b].reps;
+    if (ea == 0) std::reverse(ra.begin(), ra.end());  // ra now ends at the corner
+    if (eb == 1) std::reverse(rb.begin(), rb.end());  // rb now starts at the corner
+    ra.insert(ra.end(), rb.begin() + 1, rb.end());
+    chains[a].reps = std::move(ra);
+    merged[b] = 1;
+    if (chains[a].reps.front() == chains[a].reps.back() && chains[a].reps.size() > 3) {
+      chains[a].reps.pop_back();
+      chains[a].closed = true;
+    }
+  }
+
+  // 6. Kinds: smooth out short runs, then split where the kind changes.
+  std::vector<Chain> pieces;
+  for (std::uint32_t c = 0; c < chains.size(); ++c) {
+    if (merged[c]) continue;
+    Chain& ch = chains[c];
+    const std::size_t n = ch.reps.size();
+    std::vector<LineKind> kinds(n);
+    for (std::size_t i = 0; i < n; ++i) kinds[i] = reps[ch.reps[i]].kind;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::size_t i = 0;
+      while (i < n) {
+        std::size_t j = i;
+        while (j < n && kinds[j] == kinds[i]) ++j;
+        if (j - i < std::size_t(params.min_kind_run) && !(i == 0 && j == n)) {
+          const std::size_t left_len = i > 0 ? i : 0, right_len = n - j;
+          const LineKind k = (i > 0 && (right_len == 0 || left_len >= right_len)) ? kinds[i - 1] : kinds[j < n ? j : i];
+          for (std::size_t x = i; x < j; ++x) kinds[x] = k;
+        }
+        i = j;
+      }
+    }
+    std::size_t start = 0;
+    bool split = false;
+    for (std::size_t i = 1; i <= n; ++i)
+      if (i == n || kinds[i] != kinds[start]) {
+        Chain piece;
+        piece.reps.assign(ch.reps.begin() + long(start), ch.reps.begin() + long(i));
+        if (i < n) split = true;
+        piece.closed = ch.closed && !split && i == n && start == 0;
+        for (std::uint32_t r : piece.reps) reps[r].kind = kinds[start];
+        pieces.push_back(std::move(piece));
+        start = i;
+      }
+  }
+
+  // 7. Drop spurs; interpolate and project; emit.
+  for (Chain& ch : pieces) {
+    std::vector<Eigen::Vector3d> pts;
+    for (std::uint32_t r : ch.reps) pts.push_back(reps[r].position);
+    FeatureLine line;
+    line.closed = ch.closed;
+    line.points = pts;
+    if (!ch.closed && polyline_length(line) < params.min_length * ebar) {
+      ++result.n_spurs_dropped;
+      continue;
+    }
+    if (pts.size() < 2) {
+      ++result.n_spurs_dropped;
+      continue;
+    }
+    const Representative& mid = reps[ch.reps[ch.reps.size() / 2]];
+    line.c0 = mid.c0;
+    line.kind = mid.kind;
+    std::size_t votes[4] = {0, 0, 0, 0};
+    for (std::uint32_t r : ch.reps) {
+      const std::uint8_t b = reps[r].bits;
+      votes[0] += (b & kFeatureSharp) != 0;
+      votes[1] += (b & kFeatureGap) != 0;
+      votes[2] += (b & kFeatureOrthogonal) != 0;
+      votes[3] += (b & kFeatureSign) != 0;
+    }
+    line.cause = line.c0 ? LineCause::sharp
+                         : static_cast<LineCause>(1 + (std::max_element(votes + 1, votes + 4) - (votes + 1)));
+    if (!(line.c0 && params.sharp_on_vertices)) {
+      std::vector<Eigen::Vector3d> dense = catmull_rom(pts, ch.closed, 8);
+      dense = resample(dense, ch.closed, params.resample_spacing * ebar);
+      std::uint32_t hint = reps[ch.reps.front()].vertex;
+      for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
+      line.points = std::move(dense);
+    }
+    line.id = static_cast<int>(result.lines.size());
+    result.lines.push_back(std::move(line));
+  }
+  return result;
+}
+
+}  // namespace fl
