@@ -8,7 +8,9 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <limits>
 #include <set>
+#include <string>
 
 #include "featurelines/errors.h"
 
@@ -240,6 +242,213 @@ TEST(Generate, RejectsBadParameters) {
   EXPECT_THROW(fl::tessellation_from_string("random"), fl::InvalidInput);
   GeneratedMesh m = fl::generate_sphere(1.0, 1);
   EXPECT_THROW(fl::add_noise(m, -0.1, 1), fl::InvalidInput);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// CAD-like parts
+// ---------------------------------------------------------------------------------------------
+
+double point_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+double point_polyline(const Eigen::Vector3d& p, const fl::FeatureLine& l) {
+  double d = std::numeric_limits<double>::max();
+  const std::size_t n = l.points.size();
+  for (std::size_t k = 0; k + 1 < n + (l.closed ? 1 : 0); ++k)
+    d = std::min(d, point_segment(p, l.points[k], l.points[(k + 1) % n]));
+  return d;
+}
+
+// Vertices within tol of the curve.
+std::size_t vertices_on(const GeneratedMesh& m, const fl::FeatureLine& l, double tol) {
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) n += point_polyline(vertex(m, v), l) <= tol;
+  return n;
+}
+
+double min_angle_deg(const GeneratedMesh& m) {
+  double best = 180.0;
+  for (std::size_t f = 0; f < m.n_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = vertex(m, m.triangles[3 * f + k]);
+      const Eigen::Vector3d b = vertex(m, m.triangles[3 * f + (k + 1) % 3]);
+      const Eigen::Vector3d c = vertex(m, m.triangles[3 * f + (k + 2) % 3]);
+      const double cosang = (b - a).normalized().dot((c - a).normalized());
+      best = std::min(best, std::acos(std::clamp(cosang, -1.0, 1.0)) * 180.0 / kPi);
+    }
+  return best;
+}
+
+struct PartCase {
+  std::string name;
+  fl::Tessellation tess;
+};
+
+class PartTest : public ::testing::TestWithParam<PartCase> {};
+
+TEST_P(PartTest, ClosedOutwardOnTheSurfaceWithExactTruth) {
+  const auto& c = GetParam();
+  fl::PartParams p;
+  p.tess = c.tess;
+  p.resolution = 8;
+  const GeneratedMesh m = fl::generate_part(c.name, p);
+  SCOPED_TRACE(c.name + " " + fl::to_string(c.tess));
+  EXPECT_GT(m.n_faces(), 1000u);
+  EXPECT_LT(m.n_faces(), 20000u);
+  expect_closed_manifold(m);
+  const double ebar = m.mean_edge_length;
+  EXPECT_LT(max_vertex_distance(m), 1e-9 * ebar);
+  // Inscribed polyhedron: volume error of order ē² × curvature × area, far below ē × area.
+  const double vol = fl::enclosed_volume(m.positions, m.triangles);
+  EXPECT_GT(vol, 0.0);
+  EXPECT_NEAR(vol / m.exact_volume, 1.0, 0.5 * ebar * ebar);
+  if (c.tess == fl::Tessellation::aligned) {
+    EXPECT_GT(min_angle_deg(m), 10.0);
+  } else {
+    EXPECT_GT(min_angle_deg(m), 4.0);
+  }
+  ASSERT_FALSE(m.truth.empty());
+  for (const auto& l : m.truth) {
+    EXPECT_EQ(l.c0, l.cause == fl::LineCause::sharp);
+    const std::size_t n = l.points.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      EXPECT_LT(m.surface_distance(l.points[k]), 1e-9 * ebar);
+      if (k + 1 < n || l.closed) {
+        EXPECT_LE((l.points[(k + 1) % n] - l.points[k]).norm(), 0.25 * ebar * (1 + 1e-9));
+      }
+    }
+    const double len = fl::polyline_length(l);
+    // Irregular C0 vertices slide along the exact curve, off the truth chords by their sagitta.
+    const double tol = c.tess == fl::Tessellation::aligned ? 1e-9 * ebar : 1e-2 * ebar;
+    const std::size_t on = vertices_on(m, l, tol);
+    if (c.tess == fl::Tessellation::aligned || l.c0) {
+      // A vertex every edge length or so along the curve.
+      EXPECT_GE(static_cast<double>(on), 0.5 * len / ebar) << "curve " << l.id;
+    } else {
+      // Irregular: C1 curves cross triangles; a vertex lands near one only by chance.
+      EXPECT_LE(static_cast<double>(vertices_on(m, l, 1e-3 * ebar)), 0.05 * len / ebar)
+          << "curve " << l.id;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Parts, PartTest,
+    ::testing::Values(PartCase{"cube", fl::Tessellation::aligned},
+                      PartCase{"cube", fl::Tessellation::irregular},
+                      PartCase{"rounded-box", fl::Tessellation::aligned},
+                      PartCase{"rounded-box", fl::Tessellation::irregular},
+                      PartCase{"inflection", fl::Tessellation::aligned},
+                      PartCase{"inflection", fl::Tessellation::irregular},
+                      PartCase{"revolved", fl::Tessellation::aligned},
+                      PartCase{"revolved", fl::Tessellation::irregular}),
+    [](const auto& info) {
+      std::string n = info.param.name + "_" + fl::to_string(info.param.tess);
+      std::replace(n.begin(), n.end(), '-', '_');
+      return n;
+    });
+
+std::map<fl::LineCause, int> count_causes(const GeneratedMesh& m) {
+  std::map<fl::LineCause, int> n;
+  for (const auto& l : m.truth) ++n[l.cause];
+  return n;
+}
+
+TEST(GenerateParts, CurveInventory) {
+  using fl::LineCause;
+  using fl::LineKind;
+  // Rounded box: one closed tangent-line loop per face, convex gap; the loop of face ±x is the
+  // rectangle |y| = 0.7, |z| = 0.5 at x = ±1.3: perimeter 4·(0.7 + 0.5).
+  const GeneratedMesh rb = fl::generate_part("rounded-box");
+  ASSERT_EQ(rb.truth.size(), 6u);
+  for (const auto& l : rb.truth) {
+    EXPECT_TRUE(l.closed);
+    EXPECT_EQ(l.cause, LineCause::gap);
+    EXPECT_EQ(l.kind, LineKind::convex);
+  }
+  EXPECT_NEAR(fl::polyline_length(rb.truth[0]), 4.0 * (0.7 + 0.5), 1e-12);
+  // Inflection: one sign line, two gap lines (convex, concave), four sharp edges along y and
+  // the two end-wall loops.
+  const GeneratedMesh in = fl::generate_part("inflection");
+  auto n = count_causes(in);
+  EXPECT_EQ(n[LineCause::sign], 1);
+  EXPECT_EQ(n[LineCause::gap], 2);
+  EXPECT_EQ(n[LineCause::sharp], 6);
+  int n_inflection = 0, n_concave = 0;
+  for (const auto& l : in.truth) {
+    n_inflection += l.kind == LineKind::inflection;
+    n_concave += l.kind == LineKind::concave;
+    if (!l.closed) {
+      EXPECT_NEAR(fl::polyline_length(l), 2.0, 1e-12);
+    }
+  }
+  EXPECT_EQ(n_inflection, 1);
+  EXPECT_EQ(n_concave, 1);
+  // The inflection line lies where both arcs meet: x = 1 + 0.8 sin 60°, z = 1.5 − 0.8(1 − cos 60°).
+  for (const auto& l : in.truth) {
+    if (l.cause != LineCause::sign) continue;
+    EXPECT_NEAR(l.points[0].x(), 1.0 + 0.8 * std::sin(kPi / 3), 1e-12);
+    EXPECT_NEAR(l.points[0].z(), 1.5 - 0.4, 1e-12);
+  }
+  // Revolved: four sharp rims, four gap circles, one orthogonal circle (ρ = 1.9, z = 1.3).
+  const GeneratedMesh rv = fl::generate_part("revolved");
+  n = count_causes(rv);
+  EXPECT_EQ(n[LineCause::sharp], 4);
+  EXPECT_EQ(n[LineCause::gap], 4);
+  EXPECT_EQ(n[LineCause::orthogonal], 1);
+  for (const auto& l : rv.truth) {
+    if (l.cause != LineCause::orthogonal) continue;
+    {
+      EXPECT_NEAR(std::hypot(l.points[3].x(), l.points[3].y()), 1.9, 1e-12);
+      EXPECT_NEAR(l.points[3].z(), 1.3, 1e-12);
+      EXPECT_NEAR(fl::polyline_length(l), 2 * kPi * 1.9, 0.01);
+    }
+  }
+  // The sample part has sharp edges and both convex and concave fillets.
+  const GeneratedMesh sm = fl::generate_part("sample");
+  std::set<fl::LineKind> kinds;
+  for (const auto& l : sm.truth)
+    if (!l.c0) kinds.insert(l.kind);
+  EXPECT_TRUE(kinds.count(LineKind::convex) && kinds.count(LineKind::concave));
+  EXPECT_GT(count_causes(sm)[LineCause::sharp], 0);
+}
+
+TEST(GenerateParts, ResolutionScalesSizeAndVolumeConverges) {
+  for (const std::string name : {"rounded-box", "inflection", "revolved"}) {
+    fl::PartParams lo, hi;
+    lo.resolution = 6;
+    hi.resolution = 24;
+    const GeneratedMesh a = fl::generate_part(name, lo), b = fl::generate_part(name, hi);
+    const double ratio = static_cast<double>(b.n_faces()) / static_cast<double>(a.n_faces());
+    EXPECT_GT(ratio, 10.0) << name;  // ~16 = (24/6)²
+    EXPECT_LT(ratio, 22.0) << name;
+    EXPECT_NEAR(b.mean_edge_length * 24, a.mean_edge_length * 6, 0.3 * a.mean_edge_length * 6);
+    const double ea = std::abs(fl::enclosed_volume(a.positions, a.triangles) - a.exact_volume);
+    const double eb = std::abs(fl::enclosed_volume(b.positions, b.triangles) - b.exact_volume);
+    EXPECT_LT(eb, ea / 8.0) << name;  // second order: ~1/16
+  }
+}
+
+TEST(GenerateParts, DeterministicPerSeedAndIrregularDiffers) {
+  fl::PartParams p;
+  p.tess = fl::Tessellation::irregular;
+  p.seed = 3;
+  const GeneratedMesh a = fl::generate_part("revolved", p), b = fl::generate_part("revolved", p);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.triangles, b.triangles);
+  p.seed = 4;
+  EXPECT_NE(fl::generate_part("revolved", p).positions, a.positions);
+}
+
+TEST(GenerateParts, FlippedPartHasConcaveTruth) {
+  GeneratedMesh m = fl::generate_part("rounded-box");
+  fl::flip_orientation(m);
+  EXPECT_LT(fl::enclosed_volume(m.positions, m.triangles), 0.0);
+  for (const auto& l : m.truth) EXPECT_EQ(l.kind, fl::LineKind::concave);
 }
 
 }  // namespace
