@@ -1,0 +1,234 @@
+// STL reader (binary and ascii) with exact vertex welding. Our own rather than assimp's: see
+// docs/io.md. STL stores every triangle corner separately, so corners with bitwise-equal
+// coordinates are merged (first occurrence order) to recover the shared-vertex mesh; nothing
+// is snapped to a tolerance, because a tolerance would weld distinct CAD vertices.
+#include <bit>
+#include <cstring>
+
+#include "detail/io_common.h"
+
+namespace fl {
+namespace {
+
+using detail::fail;
+
+// Open-addressing table from exact positions to vertex ids. std::unordered_map costs a node
+// allocation per unique vertex; a flat table of ids into `positions` is several times faster
+// on the ten million corners of a large binary STL.
+class Welder {
+ public:
+  explicit Welder(std::vector<double>& positions) : positions_(positions) { rehash(1024); }
+
+  std::uint32_t insert(double x, double y, double z, bool& welded) {
+    // -0.0 and +0.0 compare equal but differ in bits; adding 0.0 maps -0.0 to +0.0.
+    x += 0.0;
+    y += 0.0;
+    z += 0.0;
+    if (2 * (count_ + 1) > slots_.size()) rehash(2 * slots_.size());
+    std::size_t s = hash(x, y, z) & (slots_.size() - 1);
+    while (slots_[s] != kEmpty) {
+      const std::uint32_t id = slots_[s];
+      const double* p = positions_.data() + 3 * static_cast<std::size_t>(id);
+      if (p[0] == x && p[1] == y && p[2] == z) {
+        welded = true;
+        return id;
+      }
+      s = (s + 1) & (slots_.size() - 1);
+    }
+    const auto id = static_cast<std::uint32_t>(count_++);
+    slots_[s] = id;
+    positions_.push_back(x);
+    positions_.push_back(y);
+    positions_.push_back(z);
+    welded = false;
+    return id;
+  }
+
+ private:
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+
+  static std::size_t hash(double x, double y, double z) {
+    std::uint64_t h = std::bit_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull;
+    h ^= std::bit_cast<std::uint64_t>(y) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
+    h ^= std::bit_cast<std::uint64_t>(z) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+    return static_cast<std::size_t>(h);
+  }
+
+  void rehash(std::size_t n_slots) {
+    slots_.assign(n_slots, kEmpty);
+    for (std::size_t id = 0; id < count_; ++id) {
+      const double* p = positions_.data() + 3 * id;
+      std::size_t s = hash(p[0], p[1], p[2]) & (n_slots - 1);
+      while (slots_[s] != kEmpty) s = (s + 1) & (n_slots - 1);
+      slots_[s] = static_cast<std::uint32_t>(id);
+    }
+  }
+
+  std::vector<double>& positions_;
+  std::vector<std::uint32_t> slots_;
+  std::size_t count_ = 0;
+};
+
+void check_finite(const std::string& name, std::size_t facet, double x, double y, double z) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+    fail(name, "facet " + std::to_string(facet) + ": vertex coordinate is not a finite number");
+  }
+}
+
+MeshData read_binary(std::string_view bytes, const std::string& name, std::uint64_t n) {
+  MeshData data;
+  data.report.format = "stl-binary";
+  if (n == 0) fail(name, "no faces (binary STL with 0 triangles)");
+  // 2^32 triangles would need 200 GiB; the size check above already bounds n by the file.
+  data.report.n_file_faces = static_cast<std::size_t>(n);
+  data.report.n_file_vertices = static_cast<std::size_t>(3 * n);
+  data.triangles.resize(static_cast<std::size_t>(3 * n));
+  // A closed mesh has about half as many vertices as faces.
+  data.positions.reserve(static_cast<std::size_t>(n / 2 + 3) * 3);
+  Welder welder(data.positions);
+  std::size_t welded = 0;
+  const char* p = bytes.data() + 84;
+  for (std::size_t f = 0; f < n; ++f, p += 50) {
+    float v[9];
+    std::memcpy(v, p + 12, sizeof v);  // skip the 12-byte facet normal; recomputed downstream
+    for (int c = 0; c < 3; ++c) {
+      const double x = v[3 * c], y = v[3 * c + 1], z = v[3 * c + 2];
+      check_finite(name, f, x, y, z);
+      bool w = false;
+      data.triangles[3 * f + static_cast<std::size_t>(c)] = welder.insert(x, y, z, w);
+      welded += w;
+    }
+  }
+  data.report.n_welded_vertices = welded;
+  return data;
+}
+
+bool equals_nocase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != b[i]) return false;
+  }
+  return true;
+}
+
+MeshData read_ascii(std::string_view bytes, const std::string& name) {
+  MeshData data;
+  data.report.format = "stl-ascii";
+  detail::Cursor cursor(bytes, 0, false);
+  Welder welder(data.positions);
+  std::size_t welded = 0, facet = 0;
+  std::vector<std::uint32_t> corners;
+  auto where = [&] { return ", line " + std::to_string(cursor.last_line()); };
+  auto expect = [&](std::string_view keyword) {
+    const std::string_view t = cursor.next();
+    if (t.empty()) fail(name, "facet " + std::to_string(facet) + ": unexpected end of file, expected '" + std::string(keyword) + "' (truncated file?)");
+    if (!equals_nocase(t, keyword)) {
+      fail(name, "facet " + std::to_string(facet) + ": expected '" + std::string(keyword) + "', found " + detail::quote(t) + where());
+    }
+  };
+  std::string_view t = cursor.next();
+  // A file may hold several solids one after another.
+  while (!t.empty()) {
+    if (!equals_nocase(t, "solid")) fail(name, "expected 'solid', found " + detail::quote(t) + where());
+    cursor.skip_line();  // the solid's name
+    while (true) {
+      t = cursor.next();
+      if (t.empty()) fail(name, "no 'endsolid' (truncated file?)");
+      if (equals_nocase(t, "endsolid")) {
+        cursor.skip_line();
+        break;
+      }
+      if (!equals_nocase(t, "facet")) {
+        fail(name, "facet " + std::to_string(facet) + ": expected 'facet' or 'endsolid', found " + detail::quote(t) + where());
+      }
+      cursor.skip_line();  // "normal ni nj nk": ignored, normals are recomputed downstream
+      expect("outer");
+      expect("loop");
+      corners.clear();
+      while (true) {
+        t = cursor.next();
+        if (t.empty()) fail(name, "facet " + std::to_string(facet) + ": unexpected end of file (truncated file?)");
+        if (equals_nocase(t, "endloop")) break;
+        if (!equals_nocase(t, "vertex")) fail(name, "facet " + std::to_string(facet) + ": expected 'vertex' or 'endloop', found " + detail::quote(t) + where());
+        double xyz[3];
+        for (double& value : xyz) {
+          const std::string_view number = cursor.next();
+          if (number.empty()) fail(name, "facet " + std::to_string(facet) + ": unexpected end of file (truncated file?)");
+          if (!detail::parse_double(number, value)) {
+            fail(name, "facet " + std::to_string(facet) + ": " + detail::quote(number) + " is not a number" + where());
+          }
+          if (!std::isfinite(value)) {
+            fail(name, "facet " + std::to_string(facet) + ": coordinate " + detail::quote(number) + " is not a finite number" + where());
+          }
+        }
+        bool w = false;
+        corners.push_back(welder.insert(xyz[0], xyz[1], xyz[2], w));
+        welded += w;
+      }
+      if (corners.size() < 3) {
+        fail(name, "facet " + std::to_string(facet) + ": " + std::to_string(corners.size()) + " vertices, a face needs at least three" + where());
+      }
+      if (corners.size() > 3) ++data.report.n_polygons_triangulated;
+      data.report.n_file_vertices += corners.size();
+      detail::append_fan(data.triangles, corners.data(), corners.size());
+      expect("endfacet");
+      ++facet;
+    }
+    t = cursor.next();
+  }
+  if (facet == 0) fail(name, "no faces (ascii STL without facets)");
+  if (cursor.saw_cr()) data.report.warnings.push_back("CRLF line endings");
+  data.report.n_file_faces = facet;
+  data.report.n_welded_vertices = welded;
+  return data;
+}
+
+}  // namespace
+
+MeshData read_stl(std::string_view bytes, const std::string& name) {
+  if (bytes.empty()) fail(name, "empty file");
+  // Binary vs ascii: the size rule decides first. Many exporters write binary files whose
+  // 80-byte header begins with "solid", so the text prefix alone cannot be trusted.
+  std::uint64_t n = 0;
+  if (bytes.size() >= 84) {
+    std::uint32_t n32 = 0;
+    std::memcpy(&n32, bytes.data() + 80, 4);
+    n = n32;
+  }
+  const std::uint64_t expected = 84 + 50 * n;
+  std::size_t lead = 0;
+  while (lead < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[lead]))) ++lead;
+  const bool says_solid = equals_nocase(bytes.substr(lead, 5), "solid");
+  // Ascii STL never contains a NUL byte; binary headers and float data nearly always do.
+  const bool has_nul = std::memchr(bytes.data(), '\0', bytes.size()) != nullptr;
+  MeshData data;
+  if (bytes.size() >= 84 && bytes.size() == expected) {
+    data = read_binary(bytes, name, n);
+    if (says_solid) {
+      data.report.warnings.push_back("binary STL whose header starts with 'solid' (read as binary: the size matches 84 + 50 * triangles)");
+    }
+  } else if (says_solid && !has_nul) {
+    data = read_ascii(bytes, name);
+  } else if (const std::string kind = detail::sniff_format(bytes);
+             !kind.empty() && kind != "binary data" && kind != "ascii STL") {
+    fail(name, "not an STL file (the content looks like " + kind + ")");
+  } else if (bytes.size() >= 84 && bytes.size() > expected) {
+    data = read_binary(bytes, name, n);
+    data.report.warnings.push_back(std::to_string(bytes.size() - expected) + " bytes after the last triangle ignored");
+  } else {
+    const std::string kind = detail::sniff_format(bytes);
+    std::string what = bytes.size() < 84
+        ? "not an STL file (" + std::to_string(bytes.size()) + " bytes: too short for binary, no 'solid' for ascii)"
+        : "truncated binary STL: the header says " + std::to_string(n) + " triangles (" +
+              std::to_string(expected) + " bytes), the file has " + std::to_string(bytes.size()) + " bytes";
+    if (!kind.empty()) what += "; the content looks like " + kind;
+    fail(name, what);
+  }
+  detail::finish_report(data);
+  return data;
+}
+
+}  // namespace fl
