@@ -1,0 +1,32 @@
+#pragma once
+//! \file scene_files.h
+//! \brief Loads what `render` and `view` show from the tool's output files: STEM.vertices.ply
+//! (or any mesh io.h reads) and optionally STEM.lines.json. Owns the arrays.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "featurelines/lines.h"
+
+namespace fl::render {
+
+struct SceneFiles {
+  std::string name;                      //!< the mesh file name, for titles and messages
+  std::vector<double> positions;         //!< 3·#V
+  std::vector<std::uint32_t> triangles;  //!< 3·#F
+  // Per-vertex properties of a vertices.ply; empty when the file does not have them.
+  std::vector<double> k1, k2;
+  std::vector<std::uint8_t> feature, saliency;
+  std::vector<std::int8_t> convexity;
+  std::vector<FeatureLine> lines;
+};
+
+//! \brief Reads the mesh (with its vertex properties) and the lines file if given.
+//! \throw InvalidInput / IoError from the readers, prefixed with nothing more: their messages
+//! already name the file.
+SceneFiles load_scene_files(const std::filesystem::path& mesh,
+                            const std::optional<std::filesystem::path>& lines);
+
+}  // namespace fl::render
