@@ -4,9 +4,11 @@ list(APPEND FL_CORE_SOURCES
   src/generate.cpp
   src/generate_parts.cpp
   src/lines.cpp
+  src/evaluate.cpp
 )
 list(APPEND FL_APP_SOURCES
 )
 list(APPEND FL_TEST_SOURCES
   tests/generate_test.cpp
+  tests/evaluate_test.cpp
 )

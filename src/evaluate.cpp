@@ -1,0 +1,254 @@
+// Line recall / precision against exact truth curves. Both sets are resampled at a fixed step
+// so that every measure is a length integral (a line with many short segments does not weigh
+// more than one with few long ones); nearest-segment queries go through a uniform bucket grid.
+#include "featurelines/evaluate.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+
+namespace {
+
+struct Segment {
+  Eigen::Vector3d a, b;
+  std::uint32_t line;  // index of the polyline it belongs to
+};
+
+struct Sample {
+  Eigen::Vector3d p;
+  double weight;  // length it stands for
+  std::uint32_t line;
+};
+
+std::vector<Segment> segments_of(const std::vector<FeatureLine>& lines) {
+  std::vector<Segment> out;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const auto& pts = lines[l].points;
+    const auto id = static_cast<std::uint32_t>(l);
+    if (pts.size() == 1) out.push_back({pts[0], pts[0], id});
+    for (std::size_t k = 1; k < pts.size(); ++k) out.push_back({pts[k - 1], pts[k], id});
+    if (lines[l].closed && pts.size() > 2) out.push_back({pts.back(), pts.front(), id});
+  }
+  return out;
+}
+
+// Midpoints of equal pieces no longer than step, each weighted by its piece length.
+std::vector<Sample> samples_of(const std::vector<Segment>& segs, double step) {
+  std::vector<Sample> out;
+  for (const auto& s : segs) {
+    const double len = (s.b - s.a).norm();
+    if (len == 0) continue;
+    const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil(len / step)));
+    for (std::size_t k = 0; k < n; ++k)
+      out.push_back({s.a + (s.b - s.a) * ((k + 0.5) / static_cast<double>(n)), len / n, s.line});
+  }
+  return out;
+}
+
+double point_segment(const Eigen::Vector3d& p, const Segment& s) {
+  const Eigen::Vector3d d = s.b - s.a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0 ? std::clamp((p - s.a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (s.a + t * d - p).norm();
+}
+
+// Uniform grid of cell h; a segment is listed in every cell its bounding box touches.
+class SegmentGrid {
+ public:
+  SegmentGrid(const std::vector<Segment>& segs, double h) : segs_(segs), h_(h) {
+    lo_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+    hi_ = -lo_;
+    for (const auto& s : segs) {
+      lo_ = lo_.cwiseMin(s.a).cwiseMin(s.b);
+      hi_ = hi_.cwiseMax(s.a).cwiseMax(s.b);
+    }
+    // Keep the cell count bounded for sets much larger than τ.
+    if (!segs.empty()) {
+      const Eigen::Vector3d ext = hi_ - lo_;
+      while ((ext / h_).array().ceil().prod() > 8.0e6) h_ *= 2;
+    }
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const auto c0 = cell(segs[i].a.cwiseMin(segs[i].b)), c1 = cell(segs[i].a.cwiseMax(segs[i].b));
+      for (auto x = c0[0]; x <= c1[0]; ++x)
+        for (auto y = c0[1]; y <= c1[1]; ++y)
+          for (auto z = c0[2]; z <= c1[2]; ++z) cells_[key({x, y, z})].push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+
+  // Distance to and index of the nearest segment (max() and UINT32_MAX when empty).
+  std::pair<double, std::uint32_t> nearest(const Eigen::Vector3d& p) const {
+    double best = std::numeric_limits<double>::max();
+    std::uint32_t arg = UINT32_MAX;
+    if (segs_.empty()) return {best, arg};
+    const auto c = cell(p);
+    const auto lo = cell(lo_), hi = cell(hi_);
+    std::int64_t max_ring = 0;
+    for (int k = 0; k < 3; ++k) max_ring = std::max({max_ring, c[k] - lo[k], hi[k] - c[k]});
+    for (std::int64_t r = 0; r <= max_ring; ++r) {
+      for (auto x = c[0] - r; x <= c[0] + r; ++x)
+        for (auto y = c[1] - r; y <= c[1] + r; ++y)
+          for (auto z = c[2] - r; z <= c[2] + r; ++z) {
+            // Only the shell of ring r (the inside was searched before).
+            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+            auto it = cells_.find(key({x, y, z}));
+            if (it == cells_.end()) continue;
+            for (auto i : it->second) {
+              const double d = point_segment(p, segs_[i]);
+              if (d < best || (d == best && i < arg)) {
+                best = d;
+                arg = i;
+              }
+            }
+          }
+      // Cells beyond ring r are at least r·h away from p.
+      if (best <= static_cast<double>(r) * h_) break;
+    }
+    return {best, arg};
+  }
+
+ private:
+  std::array<std::int64_t, 3> cell(const Eigen::Vector3d& p) const {
+    return {static_cast<std::int64_t>(std::floor(p.x() / h_)),
+            static_cast<std::int64_t>(std::floor(p.y() / h_)),
+            static_cast<std::int64_t>(std::floor(p.z() / h_))};
+  }
+  static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
+    // 21 bits per axis: ample for 8e6 cells around any origin.
+    auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v) & 0x1fffffu; };
+    return (u(c[0]) << 42) | (u(c[1]) << 21) | u(c[2]);
+  }
+  const std::vector<Segment>& segs_;
+  double h_;
+  Eigen::Vector3d lo_, hi_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+struct Match {
+  double distance;        // in model units
+  std::uint32_t nearest;  // line index in the other set (UINT32_MAX: none)
+};
+
+std::vector<Match> match(const std::vector<Sample>& from, const SegmentGrid& grid,
+                         const std::vector<Segment>& segs) {
+  std::vector<Match> out(from.size());
+  tbb::parallel_for(std::size_t{0}, from.size(), [&](std::size_t i) {
+    const auto [d, s] = grid.nearest(from[i].p);
+    out[i] = {d, s == UINT32_MAX ? UINT32_MAX : segs[s].line};
+  });
+  return out;
+}
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
+                                const std::vector<FeatureLine>& lines, double mean_edge_length,
+                                const EvaluateParams& params) {
+  if (!(mean_edge_length > 0) || !std::isfinite(mean_edge_length))
+    throw InvalidInput("evaluate: the mean edge length must be > 0 (store it in the truth file "
+                       "or pass --edge-length)");
+  if (!(params.tau > 0) || !std::isfinite(params.tau))
+    throw InvalidInput("evaluate: tau must be > 0");
+  if (!(params.step > 0) || !std::isfinite(params.step))
+    throw InvalidInput("evaluate: step must be > 0");
+  const double e = mean_edge_length, tau = params.tau * e;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  const auto tseg = segments_of(truth), lseg = segments_of(lines);
+  const auto tsam = samples_of(tseg, params.step * e), lsam = samples_of(lseg, params.step * e);
+  const SegmentGrid tgrid(tseg, tau), lgrid(lseg, tau);
+  const auto t2l = match(tsam, lgrid, lseg);
+  const auto l2t = match(lsam, tgrid, tseg);
+
+  EvaluationResult r;
+  r.mean_edge_length = e;
+  r.tau = params.tau;
+  // Fixed-order sums: the same result for any thread count.
+  double found = 0;
+  std::array<double, 4> cause_len{}, cause_found{};
+  for (std::size_t i = 0; i < tsam.size(); ++i) {
+    const auto c = static_cast<std::size_t>(truth[tsam[i].line].cause);
+    r.truth_length += tsam[i].weight;
+    cause_len[c] += tsam[i].weight;
+    if (t2l[i].distance <= tau) {
+      found += tsam[i].weight;
+      cause_found[c] += tsam[i].weight;
+    }
+  }
+  double correct = 0, kind_ok = 0, dist_sum = 0;
+  std::vector<std::pair<double, double>> dist;  // (distance in ē, weight)
+  dist.reserve(lsam.size());
+  for (std::size_t i = 0; i < lsam.size(); ++i) {
+    const double w = lsam[i].weight;
+    r.extracted_length += w;
+    if (l2t[i].nearest == UINT32_MAX) continue;
+    const double d = l2t[i].distance / e;
+    dist.emplace_back(d, w);
+    dist_sum += d * w;
+    if (l2t[i].distance <= tau) {
+      correct += w;
+      if (lines[lsam[i].line].kind == truth[l2t[i].nearest].kind) kind_ok += w;
+    }
+  }
+  r.recall = r.truth_length > 0 ? found / r.truth_length : nan;
+  r.precision = r.extracted_length > 0 ? correct / r.extracted_length : nan;
+  r.f1 = (std::isfinite(r.recall) && std::isfinite(r.precision) && r.recall + r.precision > 0)
+             ? 2 * r.recall * r.precision / (r.recall + r.precision)
+             : 0.0;
+  r.kind_accuracy = correct > 0 ? kind_ok / correct : nan;
+  for (std::size_t c = 0; c < 4; ++c)
+    r.per_cause[c] = {cause_len[c], cause_len[c] > 0 ? cause_found[c] / cause_len[c] : nan};
+  if (dist.empty() || r.extracted_length <= 0) {
+    r.mean_distance = r.p95_distance = nan;
+  } else {
+    double total = 0;
+    for (const auto& [d, w] : dist) total += w;
+    r.mean_distance = dist_sum / total;
+    std::sort(dist.begin(), dist.end());
+    double acc = 0;
+    r.p95_distance = dist.back().first;
+    for (const auto& [d, w] : dist) {
+      acc += w;
+      if (acc >= 0.95 * total) {
+        r.p95_distance = d;
+        break;
+      }
+    }
+  }
+  return r;
+}
+
+std::string evaluation_json(const EvaluationResult& r) {
+  nlohmann::json j;
+  j["format"] = "featurelines.evaluation/1";
+  j["mean_edge_length"] = r.mean_edge_length;
+  j["tau"] = r.tau;
+  j["truth_length"] = r.truth_length;
+  j["extracted_length"] = r.extracted_length;
+  j["recall"] = number_or_null(r.recall);
+  j["precision"] = number_or_null(r.precision);
+  j["f1"] = number_or_null(r.f1);
+  j["kind_accuracy"] = number_or_null(r.kind_accuracy);
+  j["mean_distance"] = number_or_null(r.mean_distance);
+  j["p95_distance"] = number_or_null(r.p95_distance);
+  nlohmann::json pc = nlohmann::json::object();
+  for (std::size_t c = 0; c < 4; ++c)
+    pc[to_string(static_cast<LineCause>(c))] = {{"truth_length", r.per_cause[c].truth_length},
+                                                {"recall", number_or_null(r.per_cause[c].recall)}};
+  j["per_cause"] = std::move(pc);
+  return j.dump(2) + "\n";
+}
+
+}  // namespace fl
