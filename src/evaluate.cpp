@@ -84,35 +84,59 @@ class SegmentGrid {
     }
   }
 
-  // Distance to and index of the nearest segment (max() and UINT32_MAX when empty).
-  std::pair<double, std::uint32_t> nearest(const Eigen::Vector3d& p) const {
-    double best = std::numeric_limits<double>::max();
-    std::uint32_t arg = UINT32_MAX;
-    if (segs_.empty()) return {best, arg};
+  // Distance to and index of the nearest segment (max() and UINT32_MAX when empty). With
+  // max_ring ≥ 0 the search gives up after that ring and returns exact = false unless the
+  // answer was already certain.
+  struct Hit {
+    double distance = std::numeric_limits<double>::max();
+    std::uint32_t index = UINT32_MAX;
+    bool exact = true;
+  };
+  Hit nearest(const Eigen::Vector3d& p, std::int64_t max_ring = -1) const {
+    Hit h;
+    if (segs_.empty()) return h;
     const auto c = cell(p);
     const auto lo = cell(lo_), hi = cell(hi_);
-    std::int64_t max_ring = 0;
-    for (int k = 0; k < 3; ++k) max_ring = std::max({max_ring, c[k] - lo[k], hi[k] - c[k]});
-    for (std::int64_t r = 0; r <= max_ring; ++r) {
-      for (auto x = c[0] - r; x <= c[0] + r; ++x)
-        for (auto y = c[1] - r; y <= c[1] + r; ++y)
-          for (auto z = c[2] - r; z <= c[2] + r; ++z) {
-            // Only the shell of ring r (the inside was searched before).
-            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
-            auto it = cells_.find(key({x, y, z}));
-            if (it == cells_.end()) continue;
-            for (auto i : it->second) {
-              const double d = point_segment(p, segs_[i]);
-              if (d < best || (d == best && i < arg)) {
-                best = d;
-                arg = i;
-              }
-            }
-          }
-      // Cells beyond ring r are at least r·h away from p.
-      if (best <= static_cast<double>(r) * h_) break;
+    // Rings before r0 hold no cell of the bounding box; rings after r1 hold none either.
+    std::int64_t r0 = 0, r1 = 0;
+    for (int k = 0; k < 3; ++k) {
+      r0 = std::max({r0, lo[k] - c[k], c[k] - hi[k]});
+      r1 = std::max({r1, c[k] - lo[k], hi[k] - c[k]});
     }
-    return {best, arg};
+    auto visit = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      auto it = cells_.find(key({x, y, z}));
+      if (it == cells_.end()) return;
+      for (auto i : it->second) {
+        const double d = point_segment(p, segs_[i]);
+        if (d < h.distance || (d == h.distance && i < h.index)) {
+          h.distance = d;
+          h.index = i;
+        }
+      }
+    };
+    for (std::int64_t r = r0; r <= r1; ++r) {
+      if (max_ring >= 0 && r > r0 + max_ring) {
+        h.exact = false;
+        return h;
+      }
+      const auto x0 = std::max(c[0] - r, lo[0]), x1 = std::min(c[0] + r, hi[0]);
+      const auto y0 = std::max(c[1] - r, lo[1]), y1 = std::min(c[1] + r, hi[1]);
+      const auto z0 = std::max(c[2] - r, lo[2]), z1 = std::min(c[2] + r, hi[2]);
+      // Only the shell of ring r: whole z columns where x or y is on the shell, else its two
+      // z faces.
+      for (auto x = x0; x <= x1; ++x)
+        for (auto y = y0; y <= y1; ++y) {
+          if (std::abs(x - c[0]) == r || std::abs(y - c[1]) == r) {
+            for (auto z = z0; z <= z1; ++z) visit(x, y, z);
+          } else {
+            if (c[2] - r >= z0) visit(x, y, c[2] - r);
+            if (r > 0 && c[2] + r <= z1) visit(x, y, c[2] + r);
+          }
+        }
+      // Cells beyond ring r are at least r·h away from p.
+      if (h.distance <= static_cast<double>(r) * h_) break;
+    }
+    return h;
   }
 
  private:
@@ -137,12 +161,16 @@ struct Match {
   std::uint32_t nearest;  // line index in the other set (UINT32_MAX: none)
 };
 
-std::vector<Match> match(const std::vector<Sample>& from, const SegmentGrid& grid,
-                         const std::vector<Segment>& segs) {
+// Fine grid (cell τ) for the near answers that decide recall and precision, coarse grid
+// (cell 16τ) for far points, so that a spurious line far from the truth stays cheap.
+std::vector<Match> match(const std::vector<Sample>& from, const std::vector<Segment>& segs,
+                         double tau) {
+  const SegmentGrid fine(segs, tau), coarse(segs, 16 * tau);
   std::vector<Match> out(from.size());
   tbb::parallel_for(std::size_t{0}, from.size(), [&](std::size_t i) {
-    const auto [d, s] = grid.nearest(from[i].p);
-    out[i] = {d, s == UINT32_MAX ? UINT32_MAX : segs[s].line};
+    auto h = fine.nearest(from[i].p, 16);
+    if (!h.exact) h = coarse.nearest(from[i].p);
+    out[i] = {h.distance, h.index == UINT32_MAX ? UINT32_MAX : segs[h.index].line};
   });
   return out;
 }
@@ -168,9 +196,8 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
 
   const auto tseg = segments_of(truth), lseg = segments_of(lines);
   const auto tsam = samples_of(tseg, params.step * e), lsam = samples_of(lseg, params.step * e);
-  const SegmentGrid tgrid(tseg, tau), lgrid(lseg, tau);
-  const auto t2l = match(tsam, lgrid, lseg);
-  const auto l2t = match(lsam, tgrid, tseg);
+  const auto t2l = match(tsam, lseg, tau);
+  const auto l2t = match(lsam, tseg, tau);
 
   EvaluationResult r;
   r.mean_edge_length = e;
