@@ -9,6 +9,7 @@ import { LineSegmentsGeometry } from 'three/examples/jsm/lines/LineSegmentsGeome
 import { LineMaterial } from 'three/examples/jsm/lines/LineMaterial.js';
 
 const t0 = performance.now();
+performance.mark('fl-start');
 const data = JSON.parse(document.getElementById('fl-data').textContent);
 
 function decode(name, Type) {
@@ -39,6 +40,7 @@ const lineKind = decode('line_kind', Uint8Array);
 const lineC0 = decode('line_c0', Uint8Array);
 const lineClosed = decode('line_closed', Uint8Array);
 const nV = positions.length / 3;
+performance.mark('fl-decoded');
 const centre = data.centre;
 
 const SRGB = {
@@ -54,7 +56,9 @@ for (let k = 0; k < 3; ++k) document.getElementById('sw-' + k).style.background 
 
 // --- renderer, camera, lights -------------------------------------------------------------
 const container = document.getElementById('view');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// MSAA costs a software rasteriser (no GPU) seconds per frame on a million faces: big meshes
+// go without it. preserveDrawingBuffer keeps the last frame readable (tests, screenshots).
+const renderer = new THREE.WebGLRenderer({ antialias: indices.length < 3 * 300000, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio || 1);
 renderer.setSize(window.innerWidth, window.innerHeight);
 renderer.setClearColor(0xffffff, 1);
@@ -81,7 +85,7 @@ function homeView() {
     .multiplyScalar(Math.cos(el)).addScaledVector(up, Math.sin(el)).normalize();
   const vfov = camera.fov * Math.PI / 180;
   const hfov = 2 * Math.atan(Math.tan(vfov / 2) * camera.aspect);
-  const dist = 1.05 * radius / Math.sin(Math.min(vfov, hfov) / 2);
+  const dist = 1.2 * radius / Math.sin(Math.min(vfov, hfov) / 2);
   camera.position.copy(geometry.boundingSphere.center).addScaledVector(dir, dist);
   camera.lookAt(geometry.boundingSphere.center);
 }
@@ -298,10 +302,12 @@ buildLines();
 colorLines('kind');
 setField('none');
 updateVisibility();
+performance.mark('fl-built');
 renderer.render(scene, camera);
+performance.mark('fl-rendered');
 const loadMs = performance.now() - t0;
 document.getElementById('stats').textContent =
-  `${nV.toLocaleString()} vertices, ${(indices.length / 3).toLocaleString()} faces, ${data.n_lines} lines · ${loadMs.toFixed(0)} ms · drag: orbit, wheel: zoom, right-drag: pan, h: home`;
+  `${nV.toLocaleString()} vertices, ${(indices.length / 3).toLocaleString()} faces, ${data.n_lines} lines; opened in ${loadMs.toFixed(0)} ms. Drag: orbit, wheel: zoom, right-drag: pan, h: home view, click: inspect.`;
 
 // Test hooks (tests/viewer/viewer.test.mjs): frame readiness and screen positions.
 window.flViewer = {
