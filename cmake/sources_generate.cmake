@@ -7,7 +7,10 @@ list(APPEND FL_CORE_SOURCES
   src/evaluate.cpp
 )
 list(APPEND FL_APP_SOURCES
+  app/cmd_generate.cpp
+  app/cmd_evaluate.cpp
 )
+list(APPEND FL_APP_DEFINITIONS FL_HAVE_GENERATE)
 list(APPEND FL_TEST_SOURCES
   tests/generate_test.cpp
   tests/evaluate_test.cpp

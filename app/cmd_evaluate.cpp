@@ -1,0 +1,84 @@
+// `featurelines evaluate TRUTH LINES`: recall, precision, kind accuracy and distances of
+// extracted lines against exact truth (include/featurelines/evaluate.h).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "featurelines/errors.h"
+#include "featurelines/evaluate.h"
+#include "featurelines/lines.h"
+
+namespace fl::app {
+
+namespace {
+
+struct EvaluateOptions {
+  std::string truth, lines;
+  EvaluateParams params;
+  double edge_length = 0.0;  // 0: from the truth file
+  bool json = false;
+};
+
+std::string pct(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100.0 * v);
+  return buf;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+void run_evaluate(const EvaluateOptions& o) {
+  const TruthFile truth = read_truth_json(o.truth);
+  const TruthFile lines = read_truth_json(o.lines);
+  double e = o.edge_length > 0 ? o.edge_length : truth.mean_edge_length;
+  if (!(e > 0)) e = lines.mean_edge_length;
+  if (!(e > 0))
+    throw InvalidInput(o.truth + ": no \"mean_edge_length\"; pass --edge-length");
+  const EvaluationResult r = evaluate_lines(truth.curves, lines.curves, e, o.params);
+  if (o.json) {
+    std::cout << evaluation_json(r);
+    return;
+  }
+  std::cout << "tau " << num(r.tau) << " mean edge lengths (mean edge length " << r.mean_edge_length
+            << ")\n"
+            << "recall        " << pct(r.recall) << " of " << num(r.truth_length / e)
+            << " edge lengths of truth\n"
+            << "precision     " << pct(r.precision) << " of " << num(r.extracted_length / e)
+            << " edge lengths extracted\n"
+            << "f1            " << num(r.f1) << "\n"
+            << "kind accuracy " << pct(r.kind_accuracy) << "\n"
+            << "distance      mean " << num(r.mean_distance) << ", p95 " << num(r.p95_distance)
+            << " edge lengths (extracted -> truth)\n";
+  for (int c = 0; c < 4; ++c)
+    if (r.per_cause[c].truth_length > 0)
+      std::cout << "recall " << to_string(static_cast<LineCause>(c)) << std::string(11 - std::string(to_string(static_cast<LineCause>(c))).size(), ' ')
+                << pct(r.per_cause[c].recall) << "\n";
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app) {
+  auto o = std::make_shared<EvaluateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "Compare extracted lines (lines.json) with exact truth curves (truth.json).");
+  cmd->add_option("truth", o->truth, "Truth file (featurelines.truth/1)")->required();
+  cmd->add_option("lines", o->lines, "Lines file (featurelines.lines/1 or truth/1)")->required();
+  cmd->add_option("--tau", o->params.tau, "Match distance in mean edge lengths [default 1.5]")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--edge-length", o->edge_length,
+                  "Mean edge length in model units [default: the truth file's]")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", o->json, "Print the report as JSON (featurelines.evaluation/1)");
+  cmd->callback([o] { run_evaluate(*o); });
+}
+
+}  // namespace fl::app
