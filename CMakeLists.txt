@@ -37,6 +37,7 @@ set(FL_APP_DEFINITIONS)   # e.g. FL_HAVE_GENERATE, set by the fragments that pro
 include(cmake/sources_core.cmake)
 include(cmake/sources_io.cmake)
 include(cmake/sources_generate.cmake)
+include(cmake/sources_bench.cmake)
 
 add_library(featurelines_core ${FL_CORE_SOURCES})
 add_library(featurelines::core ALIAS featurelines_core)

@@ -1,0 +1,468 @@
+// `featurelines bench`: reproduces the paper's Table 2 (curvature accuracy on the torus) and a
+// Table-3-style speed report on generated meshes. `bench speed` measures every size in a fresh
+// child process (this executable re-invoked with the hidden `bench speed-one`), so that the
+// peak resident set size (getrusage ru_maxrss) belongs to that size alone.
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../bench/bench_common.h"
+#include "commands.h"
+#include "featurelines/curvature.h"
+#include "featurelines/errors.h"
+#include "featurelines/io.h"
+#include "featurelines/mesh.h"
+#include "featurelines/pipeline.h"
+
+namespace fl::app {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using bench::CurvatureErrors;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+json to_json(const CurvatureErrors& e) {
+  return {{"H_max", e.mean_curvature.max}, {"H_mean", e.mean_curvature.mean},
+          {"K_max", e.gaussian_curvature.max}, {"K_mean", e.gaussian_curvature.mean}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// bench curvature (Table 2)
+// ---------------------------------------------------------------------------------------------
+
+struct CurvatureOptions {
+  int seeds = 5;
+  bool json = false;
+};
+
+// Median and worst of each of the four numbers over the seeds, separately.
+struct SeedSummary {
+  CurvatureErrors median, worst;
+};
+
+SeedSummary summarise(const std::vector<CurvatureErrors>& runs) {
+  auto pick = [&](auto field) {
+    std::vector<double> v;
+    for (const auto& r : runs) v.push_back(field(r));
+    return std::pair{median(v), *std::max_element(v.begin(), v.end())};
+  };
+  SeedSummary s;
+  auto [a, b] = pick([](const CurvatureErrors& e) { return e.mean_curvature.max; });
+  auto [c, d] = pick([](const CurvatureErrors& e) { return e.mean_curvature.mean; });
+  auto [e, f] = pick([](const CurvatureErrors& x) { return x.gaussian_curvature.max; });
+  auto [g, h] = pick([](const CurvatureErrors& x) { return x.gaussian_curvature.mean; });
+  s.median = {{a, c}, {e, g}};
+  s.worst = {{b, d}, {f, h}};
+  return s;
+}
+
+std::vector<CurvatureErrors> noisy_runs(int seeds, const ExtractParams* params) {
+  std::vector<CurvatureErrors> out;
+  for (int s = 1; s <= seeds; ++s) {
+    const GeneratedMesh t = bench::table2_torus(std::uint64_t(s));
+    out.push_back(params ? bench::our_curvature_errors(t, *params) : bench::meyer_curvature_errors(t));
+  }
+  return out;
+}
+
+ExtractParams sweep_params(int ring, int iterations) {
+  ExtractParams p = ExtractParams::noisy();
+  p.set_ring(ring);
+  p.smooth = iterations > 0;
+  p.smoothing.iterations = iterations;
+  return p;
+}
+
+void run_curvature(const CurvatureOptions& o) {
+  const GeneratedMesh clean = bench::table2_torus(0);
+  const CurvatureErrors ours_clean = bench::our_curvature_errors(clean, ExtractParams{});
+  const CurvatureErrors meyer_clean = bench::meyer_curvature_errors(clean);
+  const ExtractParams noisy = ExtractParams::noisy();
+  const SeedSummary ours_noisy = summarise(noisy_runs(o.seeds, &noisy));
+  const SeedSummary meyer_noisy = summarise(noisy_runs(o.seeds, nullptr));
+
+  struct SweepRow {
+    int ring, iterations;
+    CurvatureErrors clean;
+    SeedSummary noisy;
+  };
+  std::vector<SweepRow> sweep;
+  for (int ring : {1, 2, 3})
+    for (int it : {0, 3, 5, 7, 10, 20}) {
+      const ExtractParams p = sweep_params(ring, it);
+      sweep.push_back({ring, it, bench::our_curvature_errors(clean, p),
+                       summarise(noisy_runs(o.seeds, &p))});
+    }
+
+  if (o.json) {
+    json doc;
+    doc["format"] = "featurelines.bench.curvature/1";
+    doc["torus"] = {{"R", 2.0}, {"r", 1.0}, {"nu", 96}, {"nv", 48}, {"noise_fraction", bench::kTable2Noise},
+                    {"seeds", o.seeds}};
+    doc["ours"] = {{"clean", to_json(ours_clean)},
+                   {"noisy_median", to_json(ours_noisy.median)},
+                   {"noisy_worst", to_json(ours_noisy.worst)}};
+    doc["meyer"] = {{"clean", to_json(meyer_clean)},
+                    {"noisy_median", to_json(meyer_noisy.median)},
+                    {"noisy_worst", to_json(meyer_noisy.worst)}};
+    doc["paper"] = {{"meyer", {{"clean", {{"H_max", 0.0318}, {"K_max", 0.147}}},
+                               {"noisy", {{"H_max", 9.539}, {"K_max", 57.15}}}}},
+                    {"normal_tensor", {{"clean", {{"H_max", 0.0572}, {"K_max", 0.359}}},
+                                       {"noisy", {{"H_max", 0.585}, {"K_max", 1.267}}}}}};
+    json rows = json::array();
+    for (const auto& r : sweep)
+      rows.push_back({{"ring", r.ring}, {"smoothing_iterations", r.iterations},
+                      {"clean", to_json(r.clean)}, {"noisy_median", to_json(r.noisy.median)},
+                      {"noisy_worst", to_json(r.noisy.worst)}});
+    doc["sweep"] = rows;
+    std::cout << doc.dump(2) << '\n';
+    return;
+  }
+
+  std::printf("Table 2: torus R=2 r=1 96x48 (%zu vertices); noisy = add_noise F=0.1, seeds 1..%d\n",
+              clean.n_vertices(), o.seeds);
+  std::printf("Eq. (6) maximum relative error (mean relative error in brackets)\n\n");
+  std::printf("%-40s | %-25s | %-25s | %-25s | %-25s\n", "method", "clean H", "clean K",
+              "noisy H (median/worst)", "noisy K (median/worst)");
+  auto cell = [](double max, double mean) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.4f (%.4f)", max, mean);
+    return std::string(b);
+  };
+  auto cell2 = [](double med, double worst) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.4f / %.4f", med, worst);
+    return std::string(b);
+  };
+  auto row = [&](const char* name, const CurvatureErrors& c, const SeedSummary& n) {
+    std::printf("%-40s | %-25s | %-25s | %-25s | %-25s\n", name,
+                cell(c.mean_curvature.max, c.mean_curvature.mean).c_str(),
+                cell(c.gaussian_curvature.max, c.gaussian_curvature.mean).c_str(),
+                cell2(n.median.mean_curvature.max, n.worst.mean_curvature.max).c_str(),
+                cell2(n.median.gaussian_curvature.max, n.worst.gaussian_curvature.max).c_str());
+  };
+  row("ours (clean: CAD 1-ring; noisy: --noisy)", ours_clean, ours_noisy);
+  row("Meyer et al. (meyer_curvatures)", meyer_clean, meyer_noisy);
+  std::printf("  noisy mean relative error, median over seeds: ours H %.4f K %.4f; Meyer H %.4f K %.4f\n",
+              ours_noisy.median.mean_curvature.mean, ours_noisy.median.gaussian_curvature.mean,
+              meyer_noisy.median.mean_curvature.mean, meyer_noisy.median.gaussian_curvature.mean);
+  std::printf("\nReference numbers (maximum relative error; not measured here)\n");
+  auto ref = [](const char* name, double ch, double ck, double nh, double nk) {
+    std::printf("%-40s | %-25.4g | %-25.4g | %-25.4g | %-25.4g\n", name, ch, ck, nh, nk);
+  };
+  ref("paper: Meyer et al.", 0.0318, 0.147, 9.539, 57.15);
+  ref("paper: normal tensor (their method)", 0.0572, 0.359, 0.585, 1.267);
+  ref("peer: Meyer via libigl", 0.0024, 0.0024, 7.34, 14.4);
+  ref("peer: libigl quadric fit (radius 5)", 0.092, 0.155, 0.41, 0.44);
+  ref("peer: CGAL jet fit (5-ring, degree 2)", 0.19, 0.093, 0.26, 0.20);
+
+  std::printf("\nSweep (ours, ExtractParams::noisy() with set_ring + smoothing.iterations;"
+              " 0 iterations = smoothing off)\n");
+  std::printf("%4s %5s | %-20s | %-25s | %-25s | %s\n", "ring", "iters", "clean H / K max",
+              "noisy H max (med/worst)", "noisy K max (med/worst)", "noisy H / K mean (med)");
+  for (const auto& r : sweep)
+    std::printf("%4d %5d | %8.4f / %-9.4f | %-25s | %-25s | %.4f / %.4f\n", r.ring, r.iterations,
+                r.clean.mean_curvature.max, r.clean.gaussian_curvature.max,
+                cell2(r.noisy.median.mean_curvature.max, r.noisy.worst.mean_curvature.max).c_str(),
+                cell2(r.noisy.median.gaussian_curvature.max, r.noisy.worst.gaussian_curvature.max).c_str(),
+                r.noisy.median.mean_curvature.mean, r.noisy.median.gaussian_curvature.mean);
+}
+
+// ---------------------------------------------------------------------------------------------
+// bench speed-one (child) and bench speed (parent)
+// ---------------------------------------------------------------------------------------------
+
+const std::array<const char*, 12> kStages = {"read",     "adjacency",  "face_geometry", "normal_tensor",
+                                             "smoothing", "eigen",     "saliency",      "curvature",
+                                             "points",    "lines",     "write",         "total"};
+
+struct SpeedOneOptions {
+  std::string input;
+  std::string outdir;
+  bool noisy = false;
+  int runs = 3;
+  int threads = 0;
+};
+
+// One whole CLI-like run: read, adjacency, extract, write. Returns stage → ms.
+std::map<std::string, double> one_run(const SpeedOneOptions& o, const ExtractParams& params,
+                                      std::uint64_t* hash) {
+  std::map<std::string, double> t;
+  RunInfo info;
+  info.input = o.input;
+  auto t0 = std::chrono::steady_clock::now();
+  MeshData data = read_mesh(o.input);
+  t["read"] = ms_since(t0);
+  info.extra_timings_ms.emplace_back("read", t["read"]);
+  t0 = std::chrono::steady_clock::now();
+  const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+  t["adjacency"] = ms_since(t0);
+  info.extra_timings_ms.emplace_back("adjacency", t["adjacency"]);
+  const ExtractResult r = extract(mesh, params);
+  for (const auto& [name, ms] : r.timings_ms) t[name] += ms;
+  t0 = std::chrono::steady_clock::now();
+  const fs::path dir(o.outdir);
+  write_vertex_ply(dir / "bench.vertices.ply", mesh, vertex_attributes(mesh, r));
+  write_lines_obj(dir / "bench.lines.obj", r.tracing.lines);
+  write_lines_json(dir / "bench.lines.json", mesh, r, params, info);
+  t["write"] = ms_since(t0);
+  double total = 0.0;
+  for (const auto& [name, ms] : t) total += ms;
+  t["total"] = total;
+  if (hash) {
+    std::uint64_t h = bench::fnv1a(r.curvature.k1.data(), r.curvature.k1.size() * sizeof(double));
+    h = bench::fnv1a(r.curvature.k2.data(), r.curvature.k2.size() * sizeof(double), h);
+    h = bench::fnv1a(r.detection.feature.data(), r.detection.feature.size(), h);
+    h = bench::fnv1a(r.saliency.data(), r.saliency.size() * sizeof(Saliency), h);
+    *hash = h;
+  }
+  return t;
+}
+
+void run_speed_one(const SpeedOneOptions& o) {
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  std::size_t(o.threads));
+  const ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
+  std::map<std::string, std::vector<double>> samples;
+  std::uint64_t hash = 0;
+  for (int i = 0; i < o.runs; ++i) {
+    std::uint64_t h = 0;
+    for (const auto& [name, ms] : one_run(o, params, &h)) samples[name].push_back(ms);
+    if (i > 0 && h != hash) throw std::runtime_error("bench speed-one: outputs differ between runs");
+    hash = h;
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  json doc;
+  json medians = json::object();
+  for (const auto& [name, v] : samples) medians[name] = median(v);
+  doc["median_ms"] = medians;
+  doc["runs"] = o.runs;
+  doc["threads"] = tbb::this_task_arena::max_concurrency();
+  doc["peak_rss_mb"] = double(ru.ru_maxrss) / 1024.0;
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  doc["output_hash"] = hex;
+  std::cout << doc.dump() << '\n';
+}
+
+struct SpeedOptions {
+  std::string sizes = "13k,120k,800k,3.3m";
+  int runs = 3;
+  bool json = false;
+  bool no_threads = false;
+  bool no_read = false;
+};
+
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw IoError("cannot resolve /proc/self/exe");
+  return p.string();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+json run_child(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
+               int runs, int threads) {
+  std::string cmd = shell_quote(exe) + " bench speed-one --input " + shell_quote(input.string()) +
+                    " --outdir " + shell_quote(outdir.string()) + " --runs " + std::to_string(runs);
+  if (noisy) cmd += " --noisy";
+  if (threads > 0) cmd += " --threads " + std::to_string(threads);
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) throw IoError("cannot start " + exe);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  if (status != 0) throw std::runtime_error("bench speed-one failed (status " + std::to_string(status) + ")");
+  return json::parse(out);
+}
+
+double time_read(const fs::path& file, int runs) {
+  std::vector<double> v;
+  for (int i = 0; i < runs; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const MeshData d = read_mesh(file);
+    v.push_back(ms_since(t0));
+    if (d.triangles.empty()) throw std::runtime_error("empty read");
+  }
+  return median(v);
+}
+
+void run_speed(const SpeedOptions& o) {
+  std::vector<std::size_t> sizes;
+  {
+    std::stringstream ss(o.sizes);
+    std::string item;
+    while (std::getline(ss, item, ',')) sizes.push_back(bench::parse_count(item));
+  }
+  if (sizes.empty()) throw InvalidInput("--sizes: no size given");
+  const std::string exe = self_exe();
+  const fs::path tmp = fs::temp_directory_path() / ("featurelines-bench-" + std::to_string(getpid()));
+  fs::create_directories(tmp / "out");
+  struct TmpGuard {
+    fs::path p;
+    ~TmpGuard() {
+      std::error_code ec;
+      fs::remove_all(p, ec);
+    }
+  } guard{tmp};
+
+  json rows = json::array();
+  json extra = json::object();
+  const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+  for (std::size_t target : sizes) {
+    for (bool noisy : {false, true}) {
+      GeneratedMesh g = bench::speed_mesh(target, noisy);
+      const fs::path ply = tmp / (std::string(noisy ? "noisy" : "clean") + ".ply");
+      write_mesh(ply, g.positions, g.triangles);
+      const std::size_t nf = g.n_faces(), nv = g.n_vertices();
+      if (target == largest && noisy && !o.no_read) {
+        const fs::path stl = tmp / "noisy.stl";
+        write_mesh(stl, g.positions, g.triangles);
+        g = GeneratedMesh{};
+        extra["read_ply_ms"] = time_read(ply, std::max(o.runs, 3));
+        extra["read_stl_ms"] = time_read(stl, std::max(o.runs, 3));
+        extra["read_faces"] = nf;
+        fs::remove(stl);
+      }
+      g = GeneratedMesh{};
+      json r = run_child(exe, ply, tmp / "out", noisy, o.runs, 0);
+      r["model"] = bench::speed_part_name() + "-" + std::to_string(target);
+      r["faces"] = nf;
+      r["vertices"] = nv;
+      r["smoothing"] = noisy;
+      if (!o.json) {
+        std::fprintf(stderr, "  measured %s %zu faces %s: total %.0f ms\n", bench::speed_part_name().c_str(),
+                     nf, noisy ? "noisy" : "clean", r["median_ms"]["total"].get<double>());
+      }
+      rows.push_back(r);
+      if (target == largest && noisy && !o.no_threads) {
+        // Side by side, alternating, so that machine noise hits both thread counts alike.
+        std::vector<double> t1, t2;
+        std::string h1, h2;
+        for (int i = 0; i < o.runs; ++i) {
+          const json a = run_child(exe, ply, tmp / "out", true, 1, 1);
+          const json b = run_child(exe, ply, tmp / "out", true, 1, 2);
+          t1.push_back(a["median_ms"]["total"].get<double>());
+          t2.push_back(b["median_ms"]["total"].get<double>());
+          h1 = a["output_hash"], h2 = b["output_hash"];
+          if (i == 0) {
+            extra["threads_1_stages_ms"] = a["median_ms"];
+            extra["threads_2_stages_ms"] = b["median_ms"];
+          }
+        }
+        extra["threads_faces"] = nf;
+        extra["threads_1_total_ms"] = median(t1);
+        extra["threads_2_total_ms"] = median(t2);
+        std::vector<double> ratio;
+        for (std::size_t i = 0; i < t1.size(); ++i) ratio.push_back(t1[i] / t2[i]);
+        extra["speedup_2_over_1"] = median(ratio);
+        extra["identical_outputs"] = h1 == h2;
+      }
+      fs::remove(ply);
+    }
+  }
+
+  if (o.json) {
+    json doc;
+    doc["format"] = "featurelines.bench.speed/1";
+    doc["rows"] = rows;
+    doc["extra"] = extra;
+    std::cout << doc.dump(2) << '\n';
+    return;
+  }
+  std::printf("Table 3 style: part '%s', medians of %d runs, ms (read..write = the CLI's stages)\n",
+              bench::speed_part_name().c_str(), o.runs);
+  std::printf("%-16s %9s %5s", "model", "faces", "smth");
+  for (const char* s : kStages) std::printf(" %9.9s", s);
+  std::printf(" %9s %7s %4s\n", "ns/face", "peakMB", "thr");
+  for (const json& r : rows) {
+    std::printf("%-16s %9zu %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
+                r["smoothing"].get<bool>() ? "yes" : "no");
+    const json& m = r["median_ms"];
+    for (const char* s : kStages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
+    std::printf(" %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
+                r["peak_rss_mb"].get<double>(), r["threads"].get<int>());
+  }
+  if (extra.contains("speedup_2_over_1"))
+    std::printf("threads on %zu faces --noisy: 1 thread %.0f ms, 2 threads %.0f ms, speed-up %.2fx, "
+                "outputs identical: %s\n",
+                extra["threads_faces"].get<std::size_t>(), extra["threads_1_total_ms"].get<double>(),
+                extra["threads_2_total_ms"].get<double>(), extra["speedup_2_over_1"].get<double>(),
+                extra["identical_outputs"].get<bool>() ? "yes" : "NO");
+  if (extra.contains("read_ply_ms"))
+    std::printf("read %zu faces: binary PLY %.0f ms, binary STL %.0f ms\n",
+                extra["read_faces"].get<std::size_t>(), extra["read_ply_ms"].get<double>(),
+                extra["read_stl_ms"].get<double>());
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: curvature accuracy (Table 2), speed (Table 3).");
+  bench->require_subcommand(1);
+
+  auto co = std::make_shared<CurvatureOptions>();
+  CLI::App* curv = bench->add_subcommand(
+      "curvature", "Table 2: Eq. (6) errors of H and K on the clean and noisy torus, ours vs Meyer.");
+  curv->add_option("--seeds", co->seeds, "Noise seeds 1..N for the noisy torus [default 5]")
+      ->check(CLI::Range(1, 1000));
+  curv->add_flag("--json", co->json, "Print JSON instead of the table");
+  curv->callback([co] { run_curvature(*co); });
+
+  auto so = std::make_shared<SpeedOptions>();
+  CLI::App* speed = bench->add_subcommand(
+      "speed", "Table 3: per-stage times and peak memory of whole runs on generated parts.");
+  speed->add_option("--sizes", so->sizes, "Comma-separated face counts [default 13k,120k,800k,3.3m]");
+  speed->add_option("--runs", so->runs, "Runs per size; medians are reported [default 3]")
+      ->check(CLI::Range(1, 100));
+  speed->add_flag("--json", so->json, "Print JSON instead of the table");
+  speed->add_flag("--no-threads", so->no_threads, "Skip the 1- vs 2-thread comparison");
+  speed->add_flag("--no-read", so->no_read, "Skip the PLY/STL read timing");
+  speed->callback([so] { run_speed(*so); });
+
+  auto one = std::make_shared<SpeedOneOptions>();
+  CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");
+  sone->group("");
+  sone->add_option("--input", one->input)->required();
+  sone->add_option("--outdir", one->outdir)->required();
+  sone->add_flag("--noisy", one->noisy);
+  sone->add_option("--runs", one->runs)->check(CLI::Range(1, 100));
+  sone->add_option("--threads", one->threads)->check(CLI::Range(1, 1024));
+  sone->callback([one] { run_speed_one(*one); });
+}
+
+}  // namespace fl::app

@@ -1,0 +1,61 @@
+#pragma once
+//! \file bench_common.h
+//! \brief Shared by `featurelines bench`, the Google Benchmark targets and tests/bench_test.cpp:
+//! the paper's Eq. (6) error measure on the Table-2 torus, and the generated meshes of the
+//! Table-3-style speed runs (parts at rising resolution, 1-to-4 midpoint subdivision).
+//! Bench-only code: it is never compiled into featurelines::core.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "featurelines/generate.h"
+#include "featurelines/pipeline.h"
+
+namespace fl::bench {
+
+//! Relative errors of one curvature field against the exact one, Eq. (6) of the paper:
+//! max_n |x_n − x̃_n| / max_n |x̃_n|, and the mean of |x_n − x̃_n| / max_n |x̃_n| beside it.
+struct RelativeError {
+  double max = 0.0;
+  double mean = 0.0;
+};
+
+//! Errors of mean curvature H = (k1 + k2)/2 and Gaussian curvature K = k1·k2.
+struct CurvatureErrors {
+  RelativeError mean_curvature, gaussian_curvature;
+};
+
+//! Eq. (6) over all vertices. \pre the three arrays have the same size, truth non-zero somewhere.
+RelativeError relative_error(const std::vector<double>& estimate, const std::vector<double>& truth);
+
+//! Errors of our estimator: build_mesh + extract() with \p params, H and K from k1, k2.
+CurvatureErrors our_curvature_errors(const GeneratedMesh& torus, const ExtractParams& params);
+
+//! Errors of Meyer et al.'s operators (meyer_curvatures()), the paper's Table-2 baseline.
+CurvatureErrors meyer_curvature_errors(const GeneratedMesh& torus);
+
+//! The Table-2 torus (R = 2, r = 1, 96×48), clean (seed 0) or with add_noise(F = 0.1, seed).
+GeneratedMesh table2_torus(std::uint64_t noise_seed = 0);
+
+//! Noise fraction F of Table 2's noisy torus (maximum displacement 0.1 ē).
+inline constexpr double kTable2Noise = 0.1;
+
+//! 1-to-4 midpoint subdivision in place: every triangle split into four by its edge midpoints
+//! (shared across the two faces of an edge). The geometry is unchanged; #F ×4.
+void subdivide_midpoint(std::vector<double>& positions, std::vector<std::uint32_t>& triangles);
+
+//! The part used by the speed runs ("sample" when it exists, else the first part name).
+std::string speed_part_name();
+
+//! \brief A generated part of about \p target_faces faces: the part at the resolution that
+//! gives that count, or (above resolution 200) a coarser one midpoint-subdivided s times.
+//! With \p noisy, add_noise(F = 0.1, seed 1) is applied to the final mesh.
+GeneratedMesh speed_mesh(std::size_t target_faces, bool noisy);
+
+//! Parses "13k", "120K", "3.3m", "5000" into a face count. \throw InvalidInput.
+std::size_t parse_count(const std::string& text);
+
+//! 64-bit FNV-1a of a byte range (for identical-output checks across thread counts).
+std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 14695981039346656037ull);
+
+}  // namespace fl::bench

@@ -1,0 +1,63 @@
+// Smoke test of the bench code (bench/bench_common.h): Eq. (6) on the Table-2 torus with loose
+// analytic bounds, and midpoint subdivision keeping the geometry. CI runs only this.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../bench/bench_common.h"
+#include "featurelines/curvature.h"
+#include "featurelines/errors.h"
+#include "featurelines/generate.h"
+#include "featurelines/pipeline.h"
+
+namespace fl {
+namespace {
+
+TEST(BenchRelativeError, IsEquationSix) {
+  const bench::RelativeError e = bench::relative_error({1.0, 2.5, -1.0}, {1.0, 2.0, -2.0});
+  EXPECT_DOUBLE_EQ(e.max, 0.5);             // max |d| = 1 over max |truth| = 2
+  EXPECT_DOUBLE_EQ(e.mean, 1.5 / 3.0 / 2.0);
+  EXPECT_THROW(bench::relative_error({1.0}, {0.0}), InvalidInput);
+}
+
+TEST(BenchCurvature, CleanTorusWithinLooseBounds) {
+  const GeneratedMesh torus = bench::table2_torus(0);
+  const bench::CurvatureErrors ours = bench::our_curvature_errors(torus, ExtractParams{});
+  // The paper's own method: 0.0572 / 0.359 (Table 2); loose bounds, a smoke test only.
+  EXPECT_LT(ours.mean_curvature.max, 0.1);
+  EXPECT_LT(ours.gaussian_curvature.max, 0.5);
+  const bench::CurvatureErrors meyer = bench::meyer_curvature_errors(torus);
+  EXPECT_LT(meyer.mean_curvature.max, 0.05);
+  EXPECT_LT(meyer.gaussian_curvature.max, 0.2);
+}
+
+TEST(BenchCurvature, NoisyTorusOursBeatsMeyer) {
+  const GeneratedMesh torus = bench::table2_torus(1);
+  const bench::CurvatureErrors ours = bench::our_curvature_errors(torus, ExtractParams::noisy());
+  const bench::CurvatureErrors meyer = bench::meyer_curvature_errors(torus);
+  EXPECT_LT(ours.mean_curvature.max, 1.0);
+  EXPECT_LT(ours.mean_curvature.max, meyer.mean_curvature.max);
+  EXPECT_LT(ours.gaussian_curvature.max, meyer.gaussian_curvature.max);
+}
+
+TEST(BenchSubdivision, QuadruplesFacesKeepsVolume) {
+  GeneratedMesh s = generate_sphere(1.0, 2);
+  const double volume = enclosed_volume(s.positions, s.triangles);
+  const std::size_t nv = s.n_vertices(), nf = s.n_faces();
+  bench::subdivide_midpoint(s.positions, s.triangles);
+  EXPECT_EQ(s.n_faces(), 4 * nf);
+  EXPECT_EQ(s.n_vertices(), nv + 3 * nf / 2);  // one new vertex per edge of a closed mesh
+  EXPECT_NEAR(enclosed_volume(s.positions, s.triangles), volume, 1e-12 * std::abs(volume) + 1e-12);
+}
+
+TEST(BenchSpeedMesh, HitsTheFaceCountRoughly) {
+  const GeneratedMesh g = bench::speed_mesh(5000, false);
+  EXPECT_GT(g.n_faces(), 3500u);
+  EXPECT_LT(g.n_faces(), 6500u);
+  EXPECT_EQ(bench::parse_count("13k"), 13000u);
+  EXPECT_EQ(bench::parse_count("3.3M"), 3300000u);
+  EXPECT_THROW(bench::parse_count("x"), InvalidInput);
+}
+
+}  // namespace
+}  // namespace fl
