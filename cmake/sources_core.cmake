@@ -16,4 +16,8 @@ list(APPEND FL_APP_SOURCES
 )
 list(APPEND FL_TEST_SOURCES
   tests/mesh_test.cpp
+  tests/normal_tensor_test.cpp
+  tests/saliency_test.cpp
+  tests/tensor_smoothing_test.cpp
+  tests/curvature_test.cpp
 )

@@ -48,28 +48,6 @@ NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>
   return r;
 }
 
-std::vector<double> face_normals_from_vertices(const TriMesh& mesh,
-                                               const std::vector<double>& face_normals,
-                                               const std::vector<double>& vertex_normals) {
-  const std::size_t nf = mesh.n_faces();
-  std::vector<double> out(3 * nf, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
-    for (std::size_t f = range.begin(); f != range.end(); ++f) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (int i = 0; i < 3; ++i) {
-        const std::size_t v = mesh.corner(f, i);
-        n += Eigen::Vector3d(vertex_normals[3 * v], vertex_normals[3 * v + 1], vertex_normals[3 * v + 2]);
-      }
-      const Eigen::Vector3d own(face_normals[3 * f], face_normals[3 * f + 1], face_normals[3 * f + 2]);
-      const double len = n.norm();
-      if (len <= 0.0) n = own;  // opposite corner normals cancel: keep the face's own
-      else n /= len;
-      for (int k = 0; k < 3; ++k) out[3 * f + k] = n[k];
-    }
-  });
-  return out;
-}
-
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation) {
   const std::size_t nv = tensors.size() / kTensorStride;

@@ -63,23 +63,24 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   const FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
+  // Eq. (2) on the unsmoothed tensor. On the noisy path the smoothed tensor is only used for
+  // normals, directions and curvatures: it integrates normals over about sqrt(t)·r rings, so
+  // on a curved surface it is no longer rank one (the whole noisy torus would be "crease") and
+  // next to a sharp edge it blends both sides (the crease band widens and drifts). The 45°
+  // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
   if (params.smooth && params.smoothing.iterations > 0) {
+    const TensorFrames raw =
+        timer.run("eigen_raw", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });
     timer.run("smoothing", [&] {
       const RingAdjacency ring = ring_adjacency(mesh, params.smoothing.ring);
       smooth_tensors(mesh, ring, tensors.tensors, tensors.orientation, params.smoothing);
     });
+    r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+  } else {
+    r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    r.saliency = timer.run("saliency", [&] { return classify_saliency(r.frames, params.saliency); });
   }
-  r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
-  r.saliency = timer.run("saliency", [&] {
-    if (!params.smooth) return classify_saliency(r.frames, params.saliency);
-    // The smoothed tensor integrates normals over about sqrt(t)·r rings and is no longer
-    // rank one on a curved surface (every vertex of the noisy torus would be a crease).
-    // Eq. (2) is therefore evaluated on Eq. (1) rebuilt from the denoised normals.
-    const NormalTensorResult revoted = normal_tensors(
-        mesh, face_normals_from_vertices(mesh, faces.normals, r.frames.e1));
-    return classify_saliency(decompose_tensors(revoted.tensors, revoted.orientation),
-                             params.saliency);
-  });
   for (Saliency s : r.saliency) {
     r.n_surface += s == Saliency::surface;
     r.n_crease += s == Saliency::crease;

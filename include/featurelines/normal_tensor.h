@@ -25,12 +25,6 @@ struct NormalTensorResult {
 //! \param face_normals 3·#F unit face normals (FaceGeometry::normals, or denoised ones).
 NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>& face_normals);
 
-//! Face normals rebuilt from vertex normals: each face's normal is the normalised mean of the
-//! (smoothed) E1 at its three corners, oriented like the face. Used on the noisy path to
-//! evaluate Eq. (2) on denoised normals (docs/method.md, "Saliency after smoothing").
-std::vector<double> face_normals_from_vertices(const TriMesh& mesh,
-                                               const std::vector<double>& face_normals,
-                                               const std::vector<double>& vertex_normals);
 
 //! Eigen-decomposition of the tensors: σ1 ≥ σ2 ≥ σ3 and E1, E2, E3 (3·#V each).
 //! E1 is flipped to agree with the orientation normal; E3 = E1 × E2 (right-handed frame).
