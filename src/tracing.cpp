@@ -233,7 +233,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   std::vector<Representative> reps;
   std::vector<std::uint8_t> covered(nv, 0);
   RingScratch scratch;
-  std::vector<std::uint32_t> ring;
+  std::vector<std::uint32_t> ring, gathered;
   for (std::uint32_t v : points) {
     const bool c0 = detection.feature[v] & kFeatureSharp;
     if (c0 && params.sharp_on_vertices) {
@@ -251,11 +251,17 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     int votes[3] = {0, 0, 0};
     int count = 0;
     bool corner = false;
+    gathered.clear();
+    const LineKind own_kind = kind_of(detection.feature[v], detection.convexity[v]);
     for (std::uint32_t u : ring) {
       const std::uint8_t fb = detection.feature[u];
-      if (!fb || bool(fb & kFeatureSharp) != c0) continue;
+      // Only points of the same class and kind: parallel convex and concave boundaries of a
+      // small fillet lie within one centroid ring of each other and must not average.
+      if (!fb || bool(fb & kFeatureSharp) != c0 || kind_of(fb, detection.convexity[u]) != own_kind)
+        continue;
       if (covered[u] && u != v) continue;
       covered[u] = 1;
+      gathered.push_back(u);
       centroid += point_pos[u];
       const Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
       field.noalias() += d * d.transpose();
@@ -267,6 +273,16 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     centroid /= count;
     std::uint32_t near = v;
     const Eigen::Vector3d q = project_to_mesh(mesh, centroid, v, &near);
+    // The line direction: the elongation of the band itself where it is clearly elongated;
+    // otherwise the points' k2 (or crease) directions. The band is the better witness: on a
+    // cylinder side of a boundary k2 runs along the axis, across the line.
+    Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+    for (std::uint32_t u : gathered) {
+      const Eigen::Vector3d d = point_pos[u] - centroid;
+      spread.noalias() += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> band(spread);
+    if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1]) field = spread;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
     const int kind = int(std::max_element(votes, votes + 3) - votes);
     reps.push_back({q, solver.eigenvectors().col(2), near, c0, corner && c0,
