@@ -20,4 +20,7 @@ list(APPEND FL_TEST_SOURCES
   tests/saliency_test.cpp
   tests/tensor_smoothing_test.cpp
   tests/curvature_test.cpp
+  tests/detection_test.cpp
+  tests/tracing_test.cpp
+  tests/cli_test.cpp
 )

@@ -1,0 +1,121 @@
+// The command-line contract: exit codes, one-line errors, no partial outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "featurelines/generate.h"
+#include "featurelines/io.h"
+#include "featurelines/lines.h"
+
+namespace fl {
+namespace {
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path() / ("fl_cli_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path out = dir / ("out" + std::to_string(counter)), err = dir / ("err" + std::to_string(counter++));
+  const std::string cmd = std::string(FL_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fl_cli_case_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(CliTest, ExtractWritesAllThreeOutputsAndASummary) {
+  const GeneratedMesh cube = generate_cube(2.0, 6);
+  write_mesh(dir_ / "cube.ply", cube.positions, cube.triangles);
+  const CliRun r = run("extract " + (dir_ / "cube.ply").string() + " -o " + (dir_ / "out").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("8 corner"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lines: 12"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "out/cube.vertices.ply"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/cube.lines.obj"));
+  const std::vector<FeatureLine> lines = read_lines_json(dir_ / "out/cube.lines.json");
+  EXPECT_EQ(lines.size(), 12u);
+  std::ifstream in(dir_ / "out/cube.lines.json");
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  EXPECT_EQ(doc["format"], "featurelines.lines/1");
+  EXPECT_EQ(doc["vertices"], cube.n_vertices());
+  EXPECT_EQ(doc["faces"], cube.n_faces());
+  EXPECT_EQ(doc["parameters"]["crease_angle_deg"], 45.0);
+  EXPECT_TRUE(doc["timings_ms"].contains("total"));
+  // The vertex PLY reads back with our properties, vertex i = vertex i.
+  const MeshData ply = read_mesh(dir_ / "out/cube.vertices.ply", {.keep_vertex_properties = true});
+  ASSERT_EQ(ply.positions.size(), cube.positions.size());
+  for (std::size_t i = 0; i < ply.positions.size(); ++i)  // stored as float
+    EXPECT_NEAR(ply.positions[i], cube.positions[i], 1e-6);
+  bool has_saliency = false;
+  for (const auto& p : ply.vertex_properties) has_saliency |= p.name == "saliency";
+  EXPECT_TRUE(has_saliency);
+  // OBJ polylines: 12 `l` records.
+  std::ifstream obj(dir_ / "out/cube.lines.obj");
+  int l_records = 0;
+  for (std::string line; std::getline(obj, line);) l_records += line.rfind("l ", 0) == 0;
+  EXPECT_EQ(l_records, 12);
+}
+
+TEST_F(CliTest, BadInputGivesOneLineErrorExitOneAndNoOutput) {
+  std::ofstream(dir_ / "broken.off") << "OFF\n4 2 0\n0 0 0\n1 0 0\n";  // truncated
+  std::ofstream(dir_ / "mesh.xyz") << "1 2 3\n";
+  fs::create_directories(dir_ / "adir.ply");
+  for (const std::string input : {"missing.ply", "broken.off", "mesh.xyz", "adir.ply"}) {
+    const CliRun r = run("extract " + (dir_ / input).string() + " -o " + (dir_ / "out").string());
+    EXPECT_EQ(r.code, 1) << input << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("featurelines: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    if (fs::exists(dir_ / "out")) {
+      EXPECT_TRUE(fs::is_empty(dir_ / "out")) << input;
+    }
+  }
+}
+
+TEST_F(CliTest, UsageErrorsExitTwoAndHelpExitsZero) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("extract").code, 2);
+  EXPECT_EQ(run("extract x.ply -o out --crease-angle abc").code, 2);
+  EXPECT_EQ(run("extract x.ply -o out --ring 9").code, 2);
+  const CliRun help = run("extract --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--noisy"), std::string::npos);
+  const CliRun version = run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_NE(version.out.find(FL_VERSION), std::string::npos);
+}
+
+TEST_F(CliTest, GenerateSampleThenExtractNoisyPath) {
+  const fs::path mesh = dir_ / "sample.ply";
+  ASSERT_EQ(run("generate sample --resolution 6 -o " + mesh.string()).code, 0);
+  const CliRun r = run("extract " + mesh.string() + " -o " + (dir_ / "out").string() + " --noisy --threads 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("noisy path"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "out/sample.lines.json"));
+}
+
+}  // namespace
+}  // namespace fl

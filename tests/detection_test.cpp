@@ -1,0 +1,99 @@
+#include "featurelines/detection.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "featurelines/errors.h"
+#include "featurelines/pipeline.h"
+#include "test_util.h"
+
+namespace fl {
+namespace {
+
+// Distance from p to the nearest truth curve (polyline).
+double distance_to_truth(const std::vector<FeatureLine>& truth, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  for (const FeatureLine& c : truth)
+    for (std::size_t i = 0; i + 1 < c.points.size(); ++i) {
+      const Eigen::Vector3d a = c.points[i], b = c.points[i + 1];
+      const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300), 0.0, 1.0);
+      best = std::min(best, (a + t * (b - a) - p).norm());
+    }
+  return best;
+}
+
+TEST(Detection, SmoothShapesHaveNoFeaturePoints) {
+  for (const GeneratedMesh& g : {generate_sphere(1.0, 4), generate_torus(), generate_plane(10, 2.0)}) {
+    const ExtractResult r = extract(test::mesh_of(g));
+    std::size_t interior_points = 0;
+    const TriMesh m = test::mesh_of(g);
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      interior_points += r.detection.feature[v] && !m.is_boundary[v];
+    EXPECT_EQ(interior_points, 0u) << g.name;
+  }
+}
+
+TEST(Detection, CubePointsAreExactlyTheEdgesWithTheirConvexity) {
+  for (bool inside_out : {false, true}) {
+    GeneratedMesh g = generate_cube(2.0, 8);
+    if (inside_out) flip_orientation(g);
+    const TriMesh m = test::mesh_of(g);
+    const ExtractResult r = extract(m);
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      const Eigen::Vector3d p = m.position(v);
+      const int on = (std::abs(std::abs(p.x()) - 1) < 1e-9) + (std::abs(std::abs(p.y()) - 1) < 1e-9) +
+                     (std::abs(std::abs(p.z()) - 1) < 1e-9);
+      if (on >= 2) {
+        EXPECT_EQ(r.detection.feature[v], kFeatureSharp) << v;
+        EXPECT_EQ(r.detection.convexity[v], inside_out ? -1 : 1) << v;
+      } else {
+        EXPECT_EQ(r.detection.feature[v], 0) << v;
+      }
+    }
+    EXPECT_EQ(r.detection.n_sharp, 8u + 12u * 7u);
+  }
+}
+
+TEST(Detection, FilletBoundariesAreFoundByTheCurvatureGap) {
+  // The rounded box has no sharp edge at all: only C1 boundaries where its flat faces meet the
+  // fillets. A dihedral-angle detector sees nothing here.
+  const GeneratedMesh g = generate_part("rounded-box", {});
+  const TriMesh m = test::mesh_of(g);
+  const ExtractResult r = extract(m);
+  EXPECT_EQ(r.detection.n_sharp, 0u);
+  ASSERT_GT(r.detection.n_gap, 100u);
+  // Every gap point lies within 1.5 mean edge lengths of an exact plane–fillet boundary.
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    if (r.detection.feature[v] & kFeatureGap) {
+      EXPECT_LT(distance_to_truth(g.truth, m.position(v)), 1.5 * m.mean_edge_length) << v;
+    }
+  }
+}
+
+TEST(Detection, InflectionLineIsFoundByTheSignChange) {
+  const GeneratedMesh g = generate_part("inflection", {});
+  const TriMesh m = test::mesh_of(g);
+  const ExtractResult r = extract(m);
+  std::vector<FeatureLine> sign_truth;
+  for (const FeatureLine& c : g.truth)
+    if (c.cause == LineCause::sign) sign_truth.push_back(c);
+  ASSERT_FALSE(sign_truth.empty());
+  std::size_t near = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (r.detection.feature[v] & kFeatureSign) {
+      EXPECT_EQ(r.detection.convexity[v], 0);
+      near += distance_to_truth(sign_truth, m.position(v)) < 1.5 * m.mean_edge_length;
+    }
+  EXPECT_GT(near, 10u);
+}
+
+TEST(Detection, RejectsBadParameters) {
+  const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
+  ExtractParams p;
+  p.detection.gap_ratio = 1.0;
+  EXPECT_THROW(extract(m, p), InvalidInput);
+}
+
+}  // namespace
+}  // namespace fl
