@@ -2,14 +2,19 @@
 // The whole file is read into memory first: every reader then parses a std::string_view, which
 // is what makes "count × record size must fit the remaining bytes" checkable before allocating,
 // and what the fuzzers call directly.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <cerrno>
 #include <cstring>
 #include <fast_float/fast_float.h>
 #include <fstream>
+#include <memory>
 #include <system_error>
 
 #include "detail/io_common.h"
@@ -122,17 +127,52 @@ std::string lower_extension(const std::filesystem::path& path) {
   return ext;
 }
 
-std::string read_whole_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open: " + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw IoError(path.string() + ": cannot determine the file size");
-  in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && !in.read(bytes.data(), size)) {
-    throw IoError(path.string() + ": read failed: " + std::strerror(errno));
+// The buffer is allocated uninitialised (std::string would zero it first: a full extra pass over
+// a 100+ MB file) and filled with POSIX read(), which also reports errno faithfully.
+// Large buffers are 2 MiB aligned and advised for transparent huge pages: page faults, not
+// parsing, dominate reading a 100 MB file on virtual machines, and huge pages take 512x fewer.
+struct FreeDeleter {
+  void operator()(char* p) const { std::free(p); }
+};
+
+struct FileBytes {
+  std::unique_ptr<char, FreeDeleter> data;
+  std::size_t size = 0;
+  std::string_view view() const { return {data.get(), size}; }
+};
+
+char* allocate_buffer(std::size_t size) {
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  if (size < kHuge) return static_cast<char*>(std::malloc(size + 1));
+  const std::size_t rounded = (size + kHuge) / kHuge * kHuge;
+  char* p = static_cast<char*>(std::aligned_alloc(kHuge, rounded));
+  if (p != nullptr) ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure is harmless
+  return p;
+}
+
+FileBytes read_whole_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(name + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw IoError(name + ": cannot stat: " + std::strerror(errno));
+  FileBytes bytes;
+  bytes.size = static_cast<std::size_t>(st.st_size);
+  bytes.data.reset(allocate_buffer(bytes.size));
+  if (!bytes.data) throw IoError(name + ": cannot allocate " + std::to_string(bytes.size) + " bytes");
+  std::size_t done = 0;
+  while (done < bytes.size) {
+    const ssize_t n = ::read(fd, bytes.data.get() + done, bytes.size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw IoError(name + ": read failed: " + std::strerror(errno));
+    if (n == 0) break;  // the file shrank while we read it: parse what is there
+    done += static_cast<std::size_t>(n);
   }
+  bytes.size = done;
   return bytes;
 }
 
@@ -155,7 +195,8 @@ MeshData read_mesh(const std::filesystem::path& path, const ReadOptions& options
   }
   // Only regular files: a FIFO or a device would block or never end.
   if (!std::filesystem::is_regular_file(status)) throw IoError(name + ": not a regular file");
-  const std::string bytes = read_whole_file(path);
+  const FileBytes file = read_whole_file(path);
+  const std::string_view bytes = file.view();
   if (ext == ".ply") return read_ply(bytes, name, options);
   if (ext == ".stl") return read_stl(bytes, name);
   if (ext == ".off") return read_off(bytes, name);

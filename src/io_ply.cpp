@@ -376,10 +376,30 @@ class BinaryBody {
 
   void read_faces(const Element& element, const Plan& plan, MeshData& data) {
     const std::size_t n = static_cast<std::size_t>(element.count);
-    data.triangles.reserve(3 * n);
     const Property& list = element.properties[plan.index_property];
     const std::size_t item = type_size(list.type);
-    for (std::size_t i = 0; i < n; ++i) {
+    std::size_t i = 0;
+    // Fast path for the layout nearly every writer uses (ours included): a face element with
+    // only `list uchar int|uint`, little endian, all triangles. It falls back to the general
+    // loop at the first record that is not a triangle.
+    if (element.properties.size() == 1 && list.count_type == Type::kU8 && !swap_ &&
+        (list.type == Type::kI32 || list.type == Type::kU32) &&
+        plan.n_vertices <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
+      data.triangles.resize(3 * n);
+      std::uint32_t* out = data.triangles.data();
+      for (; i < n && remaining() >= 13 && bytes_[pos_] == 3; ++i) {
+        std::uint32_t v[3];
+        std::memcpy(v, bytes_.data() + pos_ + 1, 12);
+        // A negative int index reads as >= 2^31 here, above the vertex count (checked above),
+        // so one unsigned comparison rejects both; the general loop then reports it.
+        if (v[0] >= plan.n_vertices || v[1] >= plan.n_vertices || v[2] >= plan.n_vertices) break;
+        std::memcpy(out + 3 * i, v, 12);
+        pos_ += 13;
+      }
+      data.triangles.resize(3 * i);
+    }
+    data.triangles.reserve(3 * n);
+    for (; i < n; ++i) {
       for (std::size_t k = 0; k < element.properties.size(); ++k) {
         const Property& p = element.properties[k];
         if (k != plan.index_property) {

@@ -17,7 +17,13 @@ using detail::fail;
 // on the ten million corners of a large binary STL.
 class Welder {
  public:
-  explicit Welder(std::vector<double>& positions) : positions_(positions) { rehash(1024); }
+  //! \p expected_vertices sizes the table up front (a closed mesh has about half as many
+  //! vertices as triangles), so that a large file does not rehash a dozen times.
+  Welder(std::vector<double>& positions, std::size_t expected_vertices) : positions_(positions) {
+    std::size_t slots = 1024;
+    while (slots < 2 * expected_vertices) slots *= 2;
+    rehash(slots);
+  }
 
   std::uint32_t insert(double x, double y, double z, bool& welded) {
     // -0.0 and +0.0 compare equal but differ in bits; adding 0.0 maps -0.0 to +0.0.
@@ -88,7 +94,7 @@ MeshData read_binary(std::string_view bytes, const std::string& name, std::uint6
   data.triangles.resize(static_cast<std::size_t>(3 * n));
   // A closed mesh has about half as many vertices as faces.
   data.positions.reserve(static_cast<std::size_t>(n / 2 + 3) * 3);
-  Welder welder(data.positions);
+  Welder welder(data.positions, static_cast<std::size_t>(n / 2));
   std::size_t welded = 0;
   const char* p = bytes.data() + 84;
   for (std::size_t f = 0; f < n; ++f, p += 50) {
@@ -118,7 +124,7 @@ MeshData read_ascii(std::string_view bytes, const std::string& name) {
   MeshData data;
   data.report.format = "stl-ascii";
   detail::Cursor cursor(bytes, 0, false);
-  Welder welder(data.positions);
+  Welder welder(data.positions, 0);
   std::size_t welded = 0, facet = 0;
   std::vector<std::uint32_t> corners;
   auto where = [&] { return ", line " + std::to_string(cursor.last_line()); };
