@@ -405,7 +405,7 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
     }
   }
   if (opt.points && !scene.feature.empty()) {
-    const double r_dot = std::max(2.0, 0.9 * line_px);
+    const double r_dot = 0.85 * line_px;  // line_px >= 2 px already
     for (int pass = 0; pass < 2; ++pass) {
       const double r = pass == 0 ? r_dot + std::max(1.0, 0.35 * line_px) : r_dot;
       const double bias = pass == 0 ? kPointBias * 0.75 : kPointBias;
@@ -519,10 +519,24 @@ std::string number(double v) {
   return buf;
 }
 
+struct LegendLayout {
+  int scale, bar_w, bar_h, margin;
+};
+LegendLayout legend_layout(int width, int height) {
+  return {std::max(1, std::min(width, height) / 300), std::max(8, width / 60),
+          std::max(40, height / 2), std::max(6, width / 50)};
+}
+const char* field_title(Field f) { return f == Field::k1 ? "k1" : f == Field::mean ? "mean" : "gaussian"; }
+
+// Width kept free of the model at the right edge for the legend, in final pixels.
+int legend_reserve(int width, int height, double range) {
+  const LegendLayout l = legend_layout(width, height);
+  const int labels = std::max(text_width(number(-range), l.scale), text_width("gaussian", l.scale) - l.bar_w);
+  return 2 * l.margin + l.bar_w + 4 * l.scale + labels;
+}
+
 void draw_legend(Image& img, Field f, double range) {
-  const int scale = std::max(1, std::min(img.width, img.height) / 300);
-  const int bar_w = std::max(8, img.width / 60), bar_h = std::max(40, img.height / 2);
-  const int margin = std::max(6, img.width / 50);
+  const auto [scale, bar_w, bar_h, margin] = legend_layout(img.width, img.height);
   const int x0 = img.width - margin - bar_w, y0 = (img.height - bar_h) / 2;
   const Rgb ink{40, 40, 40};
   fill_rect(img, x0 - 1, y0 - 1, bar_w + 2, bar_h + 2, ink);
@@ -540,7 +554,7 @@ void draw_legend(Image& img, Field f, double range) {
     fill_rect(img, x0 - 3 * scale, ys[i], 2 * scale, std::max(1, scale / 2), ink);
     draw_text(img, x0 - 4 * scale - tw, ys[i] - 7 * scale / 2, labels[i], scale, ink);
   }
-  const std::string title = f == Field::k1 ? "k1" : f == Field::mean ? "mean (k1+k2)/2" : "gauss k1k2";
+  const std::string title = field_title(f);
   const int tw = text_width(title, scale);
   draw_text(img, std::max(0, x0 + bar_w - tw), y0 - 12 * scale, title, scale, ink);
 }
@@ -668,6 +682,10 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
              {{w2, H - h2, W - w2, h2}, View::front},
              {{0, 0, w2, H - h2}, View::right},
              {{w2, 0, W - w2, H - h2}, View::top}};
+  } else if (opt.field != Field::none && opt.legend) {
+    // Keep the model clear of the colour bar on the right.
+    const int reserve = std::min(W / 3, legend_reserve(opt.width, opt.height, range) * ss);
+    cells = {{{0, 0, W - reserve, H}, opt.view}};
   } else {
     cells = {{{0, 0, W, H}, opt.view}};
   }

@@ -155,7 +155,7 @@ TEST(Render, PointsAreDotsColouredByConvexity) {
   RenderOptions o = small();
   o.points = true;
   const Image img = render_image(s, o);
-  EXPECT_GT(count(img, palette::convex), 100);
+  EXPECT_GT(count(img, palette::convex), 60);  // ~20 visible dots
   EXPECT_EQ(count(img, palette::concave), 0);
   o.points = false;
   EXPECT_EQ(count(render_image(s, o), palette::convex), 0);
