@@ -85,7 +85,7 @@ function homeView() {
     .multiplyScalar(Math.cos(el)).addScaledVector(up, Math.sin(el)).normalize();
   const vfov = camera.fov * Math.PI / 180;
   const hfov = 2 * Math.atan(Math.tan(vfov / 2) * camera.aspect);
-  const dist = 1.2 * radius / Math.sin(Math.min(vfov, hfov) / 2);
+  const dist = 0.95 * radius / Math.sin(Math.min(vfov, hfov) / 2);
   camera.position.copy(geometry.boundingSphere.center).addScaledVector(dir, dist);
   camera.lookAt(geometry.boundingSphere.center);
 }
@@ -218,7 +218,7 @@ if (feature) {
   ctx.beginPath(); ctx.arc(16, 16, 14, 0, 2 * Math.PI); ctx.fillStyle = '#fff'; ctx.fill();
   ctx.lineWidth = 3; ctx.strokeStyle = '#222'; ctx.stroke();
   points = new THREE.Points(g, new THREE.PointsMaterial({
-    size: 8, sizeAttenuation: false, vertexColors: true, map: new THREE.CanvasTexture(dot), alphaTest: 0.5,
+    size: 6, sizeAttenuation: false, vertexColors: true, map: new THREE.CanvasTexture(dot), alphaTest: 0.5,
   }));
   points.renderOrder = 2;
   points.visible = false;
