@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -197,9 +196,10 @@ void run_curvature(const CurvatureOptions& o) {
 // bench speed-one (child) and bench speed (parent)
 // ---------------------------------------------------------------------------------------------
 
-const std::array<const char*, 12> kStages = {"read",     "adjacency",  "face_geometry", "normal_tensor",
-                                             "smoothing", "eigen",     "saliency",      "curvature",
-                                             "points",    "lines",     "write",         "total"};
+// The pipeline's stages come from ExtractResult::timings_ms, so a new stage shows up as a column
+// without a change here; read, adjacency, write and total are the CLI's own.
+const std::vector<std::string> kFixedFirst = {"read", "adjacency"};
+const std::vector<std::string> kFixedLast = {"write", "total"};
 
 struct SpeedOneOptions {
   std::string input;
@@ -211,7 +211,7 @@ struct SpeedOneOptions {
 
 // One whole CLI-like run: read, adjacency, extract, write. Returns stage → ms.
 std::map<std::string, double> one_run(const SpeedOneOptions& o, const ExtractParams& params,
-                                      std::uint64_t* hash) {
+                                      std::uint64_t* hash, std::vector<std::string>* order) {
   std::map<std::string, double> t;
   RunInfo info;
   info.input = o.input;
@@ -224,7 +224,10 @@ std::map<std::string, double> one_run(const SpeedOneOptions& o, const ExtractPar
   t["adjacency"] = ms_since(t0);
   info.extra_timings_ms.emplace_back("adjacency", t["adjacency"]);
   const ExtractResult r = extract(mesh, params);
-  for (const auto& [name, ms] : r.timings_ms) t[name] += ms;
+  for (const auto& [name, ms] : r.timings_ms) {
+    t[name] += ms;
+    if (order) order->push_back(name);
+  }
   t0 = std::chrono::steady_clock::now();
   const fs::path dir(o.outdir);
   write_vertex_ply(dir / "bench.vertices.ply", mesh, vertex_attributes(mesh, r));
@@ -252,9 +255,11 @@ void run_speed_one(const SpeedOneOptions& o) {
   const ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
   std::map<std::string, std::vector<double>> samples;
   std::uint64_t hash = 0;
+  std::vector<std::string> order;
   for (int i = 0; i < o.runs; ++i) {
     std::uint64_t h = 0;
-    for (const auto& [name, ms] : one_run(o, params, &h)) samples[name].push_back(ms);
+    for (const auto& [name, ms] : one_run(o, params, &h, i == 0 ? &order : nullptr))
+      samples[name].push_back(ms);
     if (i > 0 && h != hash) throw std::runtime_error("bench speed-one: outputs differ between runs");
     hash = h;
   }
@@ -264,6 +269,11 @@ void run_speed_one(const SpeedOneOptions& o) {
   json medians = json::object();
   for (const auto& [name, v] : samples) medians[name] = median(v);
   doc["median_ms"] = medians;
+  doc["stages"] = order;
+  // CPU time is less sensitive than wall time to other jobs on a shared machine.
+  const double cpu_ms = 1e3 * (double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                               1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
+  doc["cpu_ms_per_run"] = cpu_ms / o.runs;
   doc["runs"] = o.runs;
   doc["threads"] = tbb::this_task_arena::max_concurrency();
   doc["peak_rss_mb"] = double(ru.ru_maxrss) / 1024.0;
@@ -349,13 +359,14 @@ void run_speed(const SpeedOptions& o) {
       const fs::path ply = tmp / (std::string(noisy ? "noisy" : "clean") + ".ply");
       write_mesh(ply, g.positions, g.triangles);
       const std::size_t nf = g.n_faces(), nv = g.n_vertices();
-      if (target == largest && noisy && !o.no_read) {
+      json read_times;
+      if (noisy && !o.no_read) {
         const fs::path stl = tmp / "noisy.stl";
         write_mesh(stl, g.positions, g.triangles);
         g = GeneratedMesh{};
-        extra["read_ply_ms"] = time_read(ply, std::max(o.runs, 3));
-        extra["read_stl_ms"] = time_read(stl, std::max(o.runs, 3));
-        extra["read_faces"] = nf;
+        read_times = {{"faces", nf}, {"ply_ms", time_read(ply, std::max(o.runs, 3))},
+                      {"stl_ms", time_read(stl, std::max(o.runs, 3))}};
+        extra["read"].push_back(read_times);
         fs::remove(stl);
       }
       g = GeneratedMesh{};
@@ -406,16 +417,28 @@ void run_speed(const SpeedOptions& o) {
   }
   std::printf("Table 3 style: part '%s', medians of %d runs, ms (read..write = the CLI's stages)\n",
               bench::speed_part_name().c_str(), o.runs);
+  // Union of the rows' stage lists, each new name inserted after its predecessor in its row.
+  std::vector<std::string> stages = kFixedFirst;
+  for (const json& r : rows) {
+    std::size_t at = kFixedFirst.size();
+    for (const auto& j : r["stages"]) {
+      const std::string name = j.get<std::string>();
+      auto it = std::find(stages.begin(), stages.end(), name);
+      if (it == stages.end()) it = stages.insert(stages.begin() + std::ptrdiff_t(at), name);
+      at = std::size_t(it - stages.begin()) + 1;
+    }
+  }
+  stages.insert(stages.end(), kFixedLast.begin(), kFixedLast.end());
   std::printf("%-16s %9s %5s", "model", "faces", "smth");
-  for (const char* s : kStages) std::printf(" %9.9s", s);
-  std::printf(" %9s %7s %4s\n", "ns/face", "peakMB", "thr");
+  for (const auto& s : stages) std::printf(" %9.9s", s.c_str());
+  std::printf(" %9s %9s %7s %4s\n", "ns/face", "cpu ms", "peakMB", "thr");
   for (const json& r : rows) {
     std::printf("%-16s %9zu %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
                 r["smoothing"].get<bool>() ? "yes" : "no");
     const json& m = r["median_ms"];
-    for (const char* s : kStages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
-    std::printf(" %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
-                r["peak_rss_mb"].get<double>(), r["threads"].get<int>());
+    for (const auto& s : stages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
+    std::printf(" %9.0f %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
+                r["cpu_ms_per_run"].get<double>(), r["peak_rss_mb"].get<double>(), r["threads"].get<int>());
   }
   if (extra.contains("speedup_2_over_1"))
     std::printf("threads on %zu faces --noisy: 1 thread %.0f ms, 2 threads %.0f ms, speed-up %.2fx, "
@@ -423,10 +446,10 @@ void run_speed(const SpeedOptions& o) {
                 extra["threads_faces"].get<std::size_t>(), extra["threads_1_total_ms"].get<double>(),
                 extra["threads_2_total_ms"].get<double>(), extra["speedup_2_over_1"].get<double>(),
                 extra["identical_outputs"].get<bool>() ? "yes" : "NO");
-  if (extra.contains("read_ply_ms"))
-    std::printf("read %zu faces: binary PLY %.0f ms, binary STL %.0f ms\n",
-                extra["read_faces"].get<std::size_t>(), extra["read_ply_ms"].get<double>(),
-                extra["read_stl_ms"].get<double>());
+  if (extra.contains("read"))
+    for (const json& r : extra["read"])
+      std::printf("read %zu faces (noisy): binary PLY %.1f ms, binary STL %.1f ms\n",
+                  r["faces"].get<std::size_t>(), r["ply_ms"].get<double>(), r["stl_ms"].get<double>());
 }
 
 }  // namespace
