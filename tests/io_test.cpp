@@ -296,6 +296,22 @@ TEST_F(IoTest, AtomicFileThrowsIoErrorForReadOnlyDirectory) {
   EXPECT_THROW(fl::write_mesh(ro / "out.off", kOctaPositions, kOctaTriangles), fl::IoError);
 }
 
+TEST_F(IoTest, AtomicFileThrowsIoErrorWhenParentIsAFileOrRenameFails) {
+  // Both fail for root too, unlike permission bits.
+  write("plain", "x");
+  EXPECT_THROW(fl::write_mesh(dir_ / "plain" / "out.ply", kOctaPositions, kOctaTriangles), fl::IoError);
+  fs::create_directory(dir_ / "target.ply");  // rename of a file onto a directory fails
+  try {
+    fl::write_mesh(dir_ / "target.ply", kOctaPositions, kOctaTriangles);
+    ADD_FAILURE() << "no error";
+  } catch (const fl::IoError& e) {
+    EXPECT_CONTAINS(e.what(), "cannot rename");
+  }
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) n += e.path().filename().string().find(".tmp-") != std::string::npos;
+  EXPECT_EQ(n, 0u) << "temporary left behind";
+}
+
 TEST_F(IoTest, WriteMeshRejectsUnknownExtensionAndBadIndices) {
   EXPECT_THROW(fl::write_mesh(dir_ / "out.xyz", kOctaPositions, kOctaTriangles), fl::InvalidInput);
   EXPECT_THROW(fl::write_mesh(dir_ / "out.ply", kOctaPositions, {0, 1, 6}), fl::InvalidInput);
