@@ -156,14 +156,39 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& f
         if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
         if (c1) raw[v] |= kFeatureGap;
       }
-      if (ctx.reliable(f) && ctx.reliable(b)) {
-        // C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
-        if (std::abs(vec(curvature.d1, f).dot(vec(curvature.d1, b))) < cos_orthogonal)
+      // C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour
+      // straddling the boundary has a mixed, unreliable estimate; then the next vertex along
+      // the same direction stands for that side (the turn is spread over two vertices,
+      // method-notes §4).
+      auto side_of = [&](std::uint32_t first, const Eigen::Vector3d& dir) -> std::uint32_t {
+        if (first == kNone) return kNone;
+        if (ctx.reliable(first)) return first;
+        const std::uint32_t next = ctx.valid(first) ? ctx.along(first, dir) : kNone;
+        return next != kNone && next != v && ctx.reliable(next) ? next : kNone;
+      };
+      // C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
+      // Checked across E2 and across E3: on the cylinder side of a cylinder–fillet boundary
+      // E2 runs along the boundary, and the turn is seen across E3.
+      for (const Eigen::Vector3d& dir : {t, s}) {
+        const std::uint32_t sf = side_of(ctx.along(v, dir), dir), sb = side_of(ctx.along(v, -dir), -dir);
+        if (sf != kNone && sb != kNone &&
+            std::abs(vec(curvature.d1, sf).dot(vec(curvature.d1, sb))) < cos_orthogonal)
           raw[v] |= kFeatureOrthogonal;
-        // C3, IsConvexConcave: k1 changes sign across V along E2.
-        if (curvature.k1[f] * curvature.k1[b] < 0) {
-          raw[v] |= kFeatureSign;
-          r.convexity[v] = 0;  // an inflection point is neither side
+      }
+      // C3, IsConvexConcave: k1 changes sign across V along E2, between two stable sides
+      // (each agreeing with the next vertex outward). Without the stability test the leaked
+      // ramps of two fillets facing each other across a narrow flat strip look like a sign
+      // change in the middle of the strip.
+      {
+        const std::uint32_t sf = side_of(f, t), sb = side_of(b, -t);
+        if (sf != kNone && sb != kNone && curvature.k1[sf] * curvature.k1[sb] < 0) {
+          const std::uint32_t ff = ctx.along(sf, t), bb = ctx.along(sb, -t);
+          const bool stable = ff != kNone && bb != kNone && ctx.valid(ff) && ctx.valid(bb) &&
+                              !ctx.gap(sf, ff) && !ctx.gap(sb, bb);
+          if (stable) {
+            raw[v] |= kFeatureSign;
+            r.convexity[v] = 0;  // an inflection point is neither side
+          }
         }
       }
     }

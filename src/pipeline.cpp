@@ -164,6 +164,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"anisotropy", p.detection.anisotropy},
       {"consistency_filter", p.detection.consistency_filter},
       {"centroid_ring", p.tracing.centroid_ring},
+      {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},
       {"link_angle_deg", p.tracing.link_angle_deg},
       {"min_length", p.tracing.min_length},

@@ -260,6 +260,9 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       if (!fb || bool(fb & kFeatureSharp) != c0 || kind_of(fb, detection.convexity[u]) != own_kind)
         continue;
       if (covered[u] && u != v) continue;
+      // Two boundaries of one small fillet can lie within the centroid ring of each other;
+      // after recentring they are apart, and a representative averages one of them only.
+      if ((point_pos[u] - point_pos[v]).norm() > params.max_gather * ebar) continue;
       covered[u] = 1;
       gathered.push_back(u);
       centroid += point_pos[u];

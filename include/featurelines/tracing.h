@@ -13,6 +13,9 @@ struct TracingParams {
   //! Radius of the centroid of §3.3 ("its 2- or 3-ring"), in rings, 1..4. Larger = smoother,
   //! sparser representative points.
   int centroid_ring = 2;
+  //! Points farther than this from the seed point (after recentring), in ē, are not averaged
+  //! into its representative even inside the centroid ring (> 0).
+  double max_gather = 1.5;
   //! Longest link between two representative points, in mean edge lengths ē (> 0). Larger =
   //! bridges bigger holes in a band of points, at the risk of joining parallel lines.
   double max_link = 3.5;
