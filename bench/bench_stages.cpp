@@ -25,6 +25,7 @@ struct StageInputs {
   NormalTensorResult tensors;  // after smoothing on the noisy path
   TensorFrames frames;
   std::vector<Saliency> saliency;
+  RingAdjacency curvature_ring, detection_ring;
   Curvatures curvature;
   DetectionResult detection;
 };
@@ -42,8 +43,11 @@ const StageInputs& inputs(const BenchMesh& m, const ExtractParams& p, bool noisy
                      s.tensors.orientation, p.smoothing);
     s.frames = decompose_tensors(s.tensors.tensors, s.tensors.orientation);
     s.saliency = classify_saliency(s.frames, p.saliency);
-    s.curvature = principal_curvatures(m.mesh, s.frames, s.saliency, p.curvature);
-    s.detection = detect_feature_points(m.mesh, s.frames, s.saliency, s.curvature, p.detection);
+    s.curvature_ring = ring_adjacency(m.mesh, p.curvature.ring);
+    s.detection_ring = ring_adjacency(m.mesh, p.detection.ring);
+    s.curvature = principal_curvatures(m.mesh, s.curvature_ring, s.frames, s.saliency, p.curvature);
+    s.detection = detect_feature_points(m.mesh, s.detection_ring, s.frames, s.saliency, s.curvature,
+                                        p.detection);
   }
   return *slot;
 }
@@ -103,7 +107,8 @@ void BM_curvature(benchmark::State& state) {
   const ExtractParams p = params_of(state);
   const StageInputs& in = inputs(m, p, state.range(2) != 0);
   for (auto _ : state)
-    benchmark::DoNotOptimize(principal_curvatures(m.mesh, in.frames, in.saliency, p.curvature));
+    benchmark::DoNotOptimize(
+        principal_curvatures(m.mesh, in.curvature_ring, in.frames, in.saliency, p.curvature));
   finish(state, m);
 }
 void BM_points(benchmark::State& state) {
@@ -111,7 +116,8 @@ void BM_points(benchmark::State& state) {
   const ExtractParams p = params_of(state);
   const StageInputs& in = inputs(m, p, state.range(2) != 0);
   for (auto _ : state)
-    benchmark::DoNotOptimize(detect_feature_points(m.mesh, in.frames, in.saliency, in.curvature, p.detection));
+    benchmark::DoNotOptimize(detect_feature_points(m.mesh, in.detection_ring, in.frames, in.saliency,
+                                                   in.curvature, p.detection));
   finish(state, m);
 }
 void BM_lines(benchmark::State& state) {

@@ -31,12 +31,13 @@ void store(std::vector<double>& a, std::size_t v, const Eigen::Vector3d& x) {
 
 }  // namespace
 
-Curvatures principal_curvatures(const TriMesh& mesh, const TensorFrames& frames,
+Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
+                                const TensorFrames& frames,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params) {
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("curvature ring must be in 1..4");
   const std::size_t nv = mesh.n_vertices();
-  const RingAdjacency ring = ring_adjacency(mesh, params.ring);
+  if (ring.k != params.ring) throw InvalidInput("curvature: ring adjacency of the wrong depth");
   Curvatures c;
   c.k1.assign(nv, 0.0);
   c.k2.assign(nv, 0.0);

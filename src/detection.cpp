@@ -31,7 +31,7 @@ struct Context {
   const std::vector<Saliency>& saliency;
   const Curvatures& curv;
   const DetectionParams& params;
-  RingAdjacency ring;
+  const RingAdjacency& ring;
   double floor;  // flat-curvature floor, 1/length
 
   // A curvature value that may be compared: not measuring a crease, not a degenerate fit.
@@ -90,7 +90,8 @@ struct Context {
 
 }  // namespace
 
-DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& frames,
+DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
+                                      const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
                                       const Curvatures& curvature, const DetectionParams& params) {
   if (!(params.gap_ratio > 1.0)) throw InvalidInput("gap ratio e must be > 1");
@@ -100,7 +101,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& f
     throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
-  Context ctx{mesh, frames, saliency, curvature, params, ring_adjacency(mesh, params.ring),
+  if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
+  Context ctx{mesh, frames, saliency, curvature, params, ring,
               params.flat_curvature / ebar};
   const double cos_orthogonal = std::cos(params.orthogonal_angle_deg * std::numbers::pi / 180.0);
 

@@ -2,6 +2,7 @@
 #include "featurelines/pipeline.h"
 
 #include <chrono>
+#include <map>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -60,6 +61,13 @@ void ExtractParams::set_ring(int ring) {
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   ExtractResult r;
   StageTimer timer(r.timings_ms, progress);
+  // Each neighbourhood depth is built once and shared by the stages that use it.
+  std::map<int, RingAdjacency> rings;
+  auto ring = [&](int k) -> const RingAdjacency& {
+    auto it = rings.find(k);
+    if (it == rings.end()) it = rings.emplace(k, ring_adjacency(mesh, k)).first;
+    return it->second;
+  };
   const FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
@@ -73,8 +81,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
         timer.run("eigen_raw", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
     r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });
     timer.run("smoothing", [&] {
-      const RingAdjacency ring = ring_adjacency(mesh, params.smoothing.ring);
-      smooth_tensors(mesh, ring, tensors.tensors, tensors.orientation, params.smoothing);
+      if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
+        throw InvalidInput("smoothing ring must be in 1..4");
+      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation,
+                     params.smoothing);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
   } else {
@@ -87,10 +97,16 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     r.n_corner += s == Saliency::corner;
   }
   r.curvature = timer.run("curvature", [&] {
-    return principal_curvatures(mesh, r.frames, r.saliency, params.curvature);
+    if (params.curvature.ring < 1 || params.curvature.ring > 4)
+      throw InvalidInput("curvature ring must be in 1..4");
+    return principal_curvatures(mesh, ring(params.curvature.ring), r.frames, r.saliency,
+                                params.curvature);
   });
   r.detection = timer.run("points", [&] {
-    return detect_feature_points(mesh, r.frames, r.saliency, r.curvature, params.detection);
+    if (params.detection.ring < 1 || params.detection.ring > 4)
+      throw InvalidInput("detection ring must be in 1..4");
+    return detect_feature_points(mesh, ring(params.detection.ring), r.frames, r.saliency,
+                                 r.curvature, params.detection);
   });
   r.tracing = timer.run("lines", [&] {
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing);

@@ -37,7 +37,10 @@ struct Curvatures {
 //! \brief Eq. (4): S = (E2 E3)ᵀ ∇E1ᵀ (E2 E3), with the normal gradient from least squares over
 //! the ring, ∇Nᵀ = R Wᵀ (W Wᵀ)⁻¹ of ref. [4] including the condition ∇Nᵀ·N = 0, then
 //! symmetrised; k1, k2 its eigenvalues ordered by magnitude. Parallel over vertices.
-Curvatures principal_curvatures(const TriMesh& mesh, const TensorFrames& frames,
+//! \param ring the params.ring-ring adjacency (ring_adjacency(mesh, params.ring)), shared with
+//! the other stages that use the same neighbourhood.
+Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
+                                const TensorFrames& frames,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params = {});
 

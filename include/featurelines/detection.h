@@ -49,7 +49,9 @@ struct DetectionResult {
 
 //! \brief Evaluates C0–C3 on every vertex, then the ±E3 consistency filter. Parallel.
 //! \param frames tensor eigenvectors (after smoothing on the noisy path).
-DetectionResult detect_feature_points(const TriMesh& mesh, const TensorFrames& frames,
+//! \param ring the params.ring-ring adjacency (ring_adjacency(mesh, params.ring)).
+DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
+                                      const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
                                       const Curvatures& curvature,
                                       const DetectionParams& params = {});
