@@ -452,6 +452,52 @@ void run_speed(const SpeedOptions& o) {
                   r["faces"].get<std::size_t>(), r["ply_ms"].get<double>(), r["stl_ms"].get<double>());
 }
 
+struct LinesOptions {
+  double resolution = 16.0;
+  bool json = false;
+};
+
+// Feature-line accuracy on the generated parts (docs/accuracy.md): every part in every mode,
+// by the tensor method and by the dihedral baseline, scored against the exact curves.
+void run_lines(const LinesOptions& o) {
+  nlohmann::json rows = nlohmann::json::array();
+  if (!o.json)
+    std::printf("| part | mode | method | faces | recall | precision | sharp | gap | orthogonal | sign | kind acc. | p95 dist |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  auto fmt = [](double x) {
+    char buf[32];
+    if (std::isnan(x)) return std::string("–");
+    std::snprintf(buf, sizeof buf, "%.3f", x);
+    return std::string(buf);
+  };
+  for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
+    for (const std::string mode : {"aligned", "irregular", "noisy"})
+      for (const std::string method : {"tensor", "dihedral"}) {
+        throw_if_cancelled();
+        // The revolved part is long in profile: half the resolution keeps it near the others' size.
+        const double res = part == "revolved" ? o.resolution / 2 : o.resolution;
+        const bench::LineAccuracyRow r = bench::line_accuracy({part, mode, method, res, 1});
+        const EvaluationResult& e = r.e;
+        if (o.json) {
+          nlohmann::json causes;
+          for (int k = 0; k < 4; ++k)
+            causes[to_string(static_cast<LineCause>(k))] =
+                std::isnan(e.per_cause[k].recall) ? nlohmann::json() : nlohmann::json(e.per_cause[k].recall);
+          rows.push_back({{"part", part}, {"mode", mode}, {"method", method}, {"faces", r.faces},
+                          {"recall", e.recall}, {"precision", std::isnan(e.precision) ? nlohmann::json() : nlohmann::json(e.precision)},
+                          {"per_cause_recall", causes}});
+          continue;
+        }
+        std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s |\n", part.c_str(),
+                    mode.c_str(), method.c_str(), r.faces, fmt(e.recall).c_str(), fmt(e.precision).c_str(),
+                    fmt(e.per_cause[0].recall).c_str(), fmt(e.per_cause[1].recall).c_str(),
+                    fmt(e.per_cause[2].recall).c_str(), fmt(e.per_cause[3].recall).c_str(),
+                    fmt(e.kind_accuracy).c_str(), fmt(e.p95_distance).c_str());
+        std::fflush(stdout);
+      }
+  if (o.json) std::printf("%s\n", rows.dump(1).c_str());
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -476,6 +522,13 @@ void add_bench_command(CLI::App& app) {
   speed->add_flag("--no-threads", so->no_threads, "Skip the 1- vs 2-thread comparison");
   speed->add_flag("--no-read", so->no_read, "Skip the PLY/STL read timing");
   speed->callback([so] { run_speed(*so); });
+
+  auto lo = std::make_shared<LinesOptions>();
+  CLI::App* lines = bench->add_subcommand(
+      "lines", "Feature-line accuracy on the generated parts (tau = 1.5 mean edge lengths), tensor method vs dihedral baseline.");
+  lines->add_option("--resolution", lo->resolution, "Part resolution [default 16]")->check(CLI::Range(4.0, 64.0));
+  lines->add_flag("--json", lo->json, "Print JSON instead of the table");
+  lines->callback([lo] { run_lines(*lo); });
 
   auto one = std::make_shared<SpeedOneOptions>();
   CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");

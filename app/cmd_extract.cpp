@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 #include "featurelines/mesh.h"
@@ -28,6 +29,8 @@ struct ExtractOptions {
   bool quiet = false;
   int threads = 0;
   std::string colours = "kinds";
+  std::string method = "tensor";
+  DihedralParams dihedral;
   std::optional<int> ring;
   std::optional<int> smooth_iterations;
   ExtractParams params;  // CAD defaults; --noisy swaps in ExtractParams::noisy() before overrides
@@ -71,7 +74,17 @@ void run_extract(const ExtractOptions& o) {
   info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
   for (auto& w : mesh_warnings(mesh.report)) info.warnings.push_back(std::move(w));
 
-  const ExtractResult result = extract(mesh, params, progress.callback());
+  ExtractResult result = extract(mesh, params, progress.callback());
+  if (o.method == "dihedral") {
+    // The baseline replaces only the lines; per-vertex outputs stay the tensor method's.
+    auto t = std::chrono::steady_clock::now();
+    DihedralParams dp = o.dihedral;
+    dp.min_length = params.tracing.min_length;
+    result.tracing.lines = dihedral_lines(mesh, dp);
+    result.timings_ms.emplace_back("dihedral_lines", ms_since(t));
+    info.method = "dihedral";
+    info.dihedral_angle_deg = dp.angle_deg;
+  }
 
   t0 = std::chrono::steady_clock::now();
   progress("write", 0.0);
@@ -148,6 +161,13 @@ void add_extract_command(CLI::App& app) {
                   "Vertex colours: kinds (red convex, blue concave, green inflection) or c0c1 "
                   "(red C0, yellow C1)")
       ->check(CLI::IsMember({"kinds", "c0c1"}));
+  cmd->add_option("--method", o->method,
+                  "Line method: tensor (the paper's) or dihedral (baseline: edges whose normals "
+                  "turn by more than --dihedral-angle, chained)")
+      ->check(CLI::IsMember({"tensor", "dihedral"}));
+  cmd->add_option("--dihedral-angle", o->dihedral.angle_deg,
+                  "Threshold of --method dihedral, degrees [default 45]")
+      ->check(CLI::Range(0.001, 179.999));
   cmd->add_flag("--ascii", o->ascii, "Write the vertex PLY as ascii instead of binary");
   cmd->add_option("--threads", o->threads, "Worker threads [default: all cores]")
       ->check(CLI::Range(1, 1024));

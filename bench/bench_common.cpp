@@ -136,3 +136,32 @@ std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h) {
 }
 
 }  // namespace fl::bench
+
+#include "featurelines/dihedral.h"
+
+namespace fl::bench {
+
+LineAccuracyRow line_accuracy(const LineAccuracyCase& c) {
+  PartParams pp;
+  pp.resolution = c.resolution;
+  pp.seed = c.seed;
+  pp.tess = c.mode == "aligned" ? Tessellation::aligned : Tessellation::irregular;
+  GeneratedMesh g = generate_part(c.part, pp);
+  const bool noisy = c.mode == "noisy";
+  if (noisy) add_noise(g, 0.1, c.seed);
+  const TriMesh mesh = build_mesh(g.positions, g.triangles);
+  LineAccuracyRow row;
+  row.c = c;
+  row.faces = mesh.n_faces();
+  std::vector<FeatureLine> lines;
+  if (c.method == "dihedral") {
+    lines = dihedral_lines(mesh, {});
+  } else {
+    lines = extract(mesh, noisy ? ExtractParams::noisy() : ExtractParams{}).tracing.lines;
+  }
+  // Distances in units of the clean mesh's mean edge length, as in the truth file.
+  row.e = evaluate_lines(g.truth, lines, g.mean_edge_length);
+  return row;
+}
+
+}  // namespace fl::bench

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "featurelines/generate.h"
+#include "featurelines/evaluate.h"
 #include "featurelines/pipeline.h"
 
 namespace fl::bench {
@@ -57,5 +58,25 @@ std::size_t parse_count(const std::string& text);
 
 //! 64-bit FNV-1a of a byte range (for identical-output checks across thread counts).
 std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 14695981039346656037ull);
+
+}  // namespace fl::bench
+
+namespace fl::bench {
+
+//! One row of the feature-line accuracy table (docs/accuracy.md): a generated part in one
+//! tessellation mode, extracted by one method, scored against its exact curves.
+struct LineAccuracyCase {
+  std::string part;          //!< a generate_part() name
+  std::string mode;          //!< "aligned", "irregular", or "noisy" (irregular + noise 0.1, --noisy)
+  std::string method;        //!< "tensor" or "dihedral"
+  double resolution = 16.0;  //!< PartParams::resolution
+  std::uint64_t seed = 1;
+};
+struct LineAccuracyRow {
+  LineAccuracyCase c;
+  std::size_t faces = 0;
+  EvaluationResult e;
+};
+LineAccuracyRow line_accuracy(const LineAccuracyCase& c);
 
 }  // namespace fl::bench

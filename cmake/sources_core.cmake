@@ -9,6 +9,7 @@ list(APPEND FL_CORE_SOURCES
   src/detection.cpp
   src/tracing.cpp
   src/pipeline.cpp
+  src/dihedral.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp

@@ -205,7 +205,9 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   doc["vertices"] = mesh.n_vertices();
   doc["faces"] = mesh.n_faces();
   doc["mean_edge_length"] = mesh.mean_edge_length;
+  doc["method"] = info.method;
   doc["parameters"] = params_json(params);
+  if (info.method == "dihedral") doc["parameters"]["dihedral_angle_deg"] = info.dihedral_angle_deg;
   nlohmann::json timings = nlohmann::json::object();
   double total = 0.0;
   for (const auto& [name, ms] : info.extra_timings_ms) timings[name] = round_to(ms, 1000), total += ms;

@@ -63,6 +63,8 @@ VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& 
 //! What lines.json records about the run besides the lines.
 struct RunInfo {
   std::string input;                  //!< the input path as given
+  std::string method = "tensor";      //!< "tensor" (the paper's) or "dihedral" (baseline)
+  double dihedral_angle_deg = 0.0;    //!< the baseline's threshold when method = "dihedral"
   std::vector<std::string> warnings;  //!< reader and mesh warnings, one line each
   std::vector<std::pair<std::string, double>> extra_timings_ms;  //!< e.g. read, write
 };
