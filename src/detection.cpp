@@ -110,6 +110,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   std::vector<std::uint8_t> raw(nv, 0);
   r.convexity.assign(nv, 0);
   std::vector<double> along_e3(3 * nv, 0.0);  // the line direction used by the filter
+  std::vector<double> across_e2(3 * nv, 0.0);  // E2 used for V_F / V_B
+  std::vector<double> step(nv, 0.0);           // | |k1(V_F)| − |k1(V_B)| |: the step's slope
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
@@ -138,10 +140,12 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
       const Eigen::Vector3d s = n.cross(t);
-      for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
+      for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k], across_e2[3 * v + k] = t[k];
       if (!ctx.valid(v)) continue;
       const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
       if (f == kNone || b == kNone) continue;
+      if (ctx.valid(f) && ctx.valid(b))
+        step[v] = std::abs(std::abs(curvature.k1[f]) - std::abs(curvature.k1[b]));
 
       // C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
       // and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
@@ -195,6 +199,35 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       }
     }
   });
+
+  // Thinning of C1 (non-maximum suppression, as in Canny's edge detector): the ratio test fires
+  // over the whole width of a curvature step that the 1-ring estimate or the smoothing has
+  // spread over several edges, while the boundary itself is where the step is steepest. A gap
+  // point is kept only where |k1(V_F)| − |k1(V_B)| is not exceeded by its 1-ring neighbours
+  // along ±E2 (docs/method.md).
+  if (params.thin_gap_band) {
+    std::vector<std::uint8_t> thinned = raw;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+      for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+        const auto v = static_cast<std::uint32_t>(vi);
+        if (!(raw[v] & kFeatureGap)) continue;
+        const Eigen::Vector3d t = vec(across_e2, v);
+        for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
+          const Eigen::Vector3d p = mesh.position(v), n = vec(frames.e1, v);
+          std::uint32_t best = kNone;
+          double best_cos = 0.5;
+          for (std::uint32_t u : mesh.neighbours_of(v)) {
+            Eigen::Vector3d d = mesh.position(u) - p;
+            d -= d.dot(n) * n;
+            const double len = d.norm();
+            if (len > 0 && d.dot(dir) / len > best_cos) best_cos = d.dot(dir) / len, best = u;
+          }
+          if (best != kNone && step[best] > step[v]) thinned[v] &= std::uint8_t(~kFeatureGap);
+        }
+      }
+    });
+    raw.swap(thinned);
+  }
 
   // Consistency filter (§3.2, last paragraph): isolated points are noise. Corners are kept:
   // their E3 is undefined and they are where lines meet.

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cstring>
 
+#include "detail/block_writer.h"
 #include "detail/io_common.h"
 #include "featurelines/mesh.h"
 
@@ -26,13 +27,6 @@ void check_size(const std::filesystem::path& path, const std::vector<T>& v, std:
 template <typename T>
 T value_or_zero(const std::vector<T>& v, std::size_t i) {
   return v.empty() ? T(0) : v[i];
-}
-
-template <typename T>
-void append_binary(std::string& out, T value) {
-  char buf[sizeof(T)];
-  std::memcpy(buf, &value, sizeof(T));  // little-endian host, checked in io_ply.cpp
-  out.append(buf, sizeof(T));
 }
 
 // %.7g-equivalent through to_chars: locale independent; 7 significant digits keep float
@@ -73,56 +67,70 @@ void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "element face " + std::to_string(nf) + "\n";
   out += "property list uchar int vertex_indices\nend_header\n";
-  out.reserve(out.size() + (ascii ? 120 : 62) * nv + (ascii ? 24 : 13) * nf);
 
-  for (std::size_t i = 0; i < nv; ++i) {
+  // One vertex's 14 floats and 6 bytes; missing attributes are zeros.
+  struct Record {
     float f[14];
+    std::uint8_t b[6];  // saliency, feature, convexity (as char), red, green, blue
+  };
+  auto record = [&](std::size_t i) {
+    Record r;
     for (int k = 0; k < 3; ++k) {
-      f[k] = static_cast<float>(mesh.positions[3 * i + k]);
-      f[3 + k] = value_or_zero(a.normals, 3 * i + k);
-      f[8 + k] = value_or_zero(a.e2, 3 * i + k);
-      f[11 + k] = value_or_zero(a.e3, 3 * i + k);
+      r.f[k] = static_cast<float>(mesh.positions[3 * i + k]);
+      r.f[3 + k] = value_or_zero(a.normals, 3 * i + k);
+      r.f[8 + k] = value_or_zero(a.e2, 3 * i + k);
+      r.f[11 + k] = value_or_zero(a.e3, 3 * i + k);
     }
-    f[6] = value_or_zero(a.k1, i);
-    f[7] = value_or_zero(a.k2, i);
-    const std::uint8_t saliency = value_or_zero(a.saliency, i);
-    const std::uint8_t feature = value_or_zero(a.feature, i);
-    const std::int8_t convexity = value_or_zero(a.convexity, i);
-    const std::uint8_t rgb[3] = {value_or_zero(a.rgb, 3 * i), value_or_zero(a.rgb, 3 * i + 1),
-                                 value_or_zero(a.rgb, 3 * i + 2)};
-    if (ascii) {
-      for (int k = 0; k < 14; ++k) {
-        if (k) out += ' ';
-        append_float(out, f[k]);
-      }
-      for (long v : {long(saliency), long(feature), long(convexity), long(rgb[0]), long(rgb[1]), long(rgb[2])}) {
-        out += ' ';
-        append_int(out, v);
-      }
-      out += '\n';
-    } else {
-      for (float v : f) append_binary(out, v);
-      append_binary(out, saliency);
-      append_binary(out, feature);
-      append_binary(out, convexity);
-      for (std::uint8_t c : rgb) append_binary(out, c);
-    }
-  }
-  for (std::size_t t = 0; t < nf; ++t) {
-    if (ascii) {
-      out += '3';
-      for (int c = 0; c < 3; ++c) {
-        out += ' ';
-        append_int(out, static_cast<long>(mesh.triangles[3 * t + c]));
-      }
-      out += '\n';
-    } else {
-      append_binary<std::uint8_t>(out, 3);
-      for (int c = 0; c < 3; ++c) append_binary(out, static_cast<std::int32_t>(mesh.triangles[3 * t + c]));
-    }
-  }
+    r.f[6] = value_or_zero(a.k1, i);
+    r.f[7] = value_or_zero(a.k2, i);
+    r.b[0] = value_or_zero(a.saliency, i);
+    r.b[1] = value_or_zero(a.feature, i);
+    r.b[2] = static_cast<std::uint8_t>(value_or_zero(a.convexity, i));
+    for (int k = 0; k < 3; ++k) r.b[3 + k] = value_or_zero(a.rgb, 3 * i + k);
+    return r;
+  };
+
   AtomicFile file(path, true);
-  file.stream().write(out.data(), static_cast<std::streamsize>(out.size()));
+  std::ostream& os = file.stream();
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  if (ascii) {
+    detail::write_text_records(os, nv, [&](std::string& s, std::size_t i) {
+      const Record r = record(i);
+      for (int k = 0; k < 14; ++k) {
+        if (k) s += ' ';
+        append_float(s, r.f[k]);
+      }
+      const long ints[6] = {long(r.b[0]), long(r.b[1]), long(static_cast<std::int8_t>(r.b[2])),
+                            long(r.b[3]), long(r.b[4]), long(r.b[5])};
+      for (long v : ints) {
+        s += ' ';
+        append_int(s, v);
+      }
+      s += '\n';
+    });
+    detail::write_text_records(os, nf, [&](std::string& s, std::size_t t) {
+      s += '3';
+      for (int c = 0; c < 3; ++c) {
+        s += ' ';
+        append_int(s, static_cast<long>(mesh.triangles[3 * t + c]));
+      }
+      s += '\n';
+    });
+  } else {
+    // Fixed layout, little-endian host (checked in io_ply.cpp): 14 floats then 6 bytes.
+    detail::write_fixed_records(os, nv, 62, [&](std::size_t i, char* dst) {
+      const Record r = record(i);
+      std::memcpy(dst, r.f, sizeof r.f);
+      std::memcpy(dst + sizeof r.f, r.b, sizeof r.b);
+    });
+    detail::write_fixed_records(os, nf, 13, [&](std::size_t t, char* dst) {
+      dst[0] = 3;
+      for (int c = 0; c < 3; ++c) {
+        const auto v = static_cast<std::int32_t>(mesh.triangles[3 * t + c]);
+        std::memcpy(dst + 1 + 4 * c, &v, 4);
+      }
+    });
+  }
   file.commit();
 }
 

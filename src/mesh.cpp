@@ -4,15 +4,17 @@
 #include "featurelines/mesh.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <string>
-#include <unordered_set>
 
 #include "featurelines/errors.h"
 
@@ -33,19 +35,6 @@ bool is_zero_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   return ab.cross(ac).norm() <= 1e-12 * longest2;
 }
 
-struct FaceKey {
-  std::uint32_t a, b, c;
-  bool operator==(const FaceKey&) const = default;
-};
-struct FaceKeyHash {
-  std::size_t operator()(const FaceKey& k) const noexcept {
-    std::uint64_t h = k.a * 0x9E3779B97F4A7C15ull;
-    h ^= (k.b + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2));
-    h ^= (k.c + 0x94D049BB133111EBull + (h << 6) + (h >> 2));
-    return static_cast<std::size_t>(h);
-  }
-};
-
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
@@ -62,41 +51,118 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   const std::size_t nv = positions.size() / 3;
   if (nv >= std::numeric_limits<std::uint32_t>::max())
     throw InvalidInput("too many vertices for 32-bit indices");
-  for (std::size_t i = 0; i < positions.size(); ++i)
-    if (!std::isfinite(positions[i]))
-      throw InvalidInput("vertex " + std::to_string(i / 3) + ": coordinate is not finite");
-  for (std::size_t i = 0; i < triangles.size(); ++i)
-    if (triangles[i] >= nv)
-      throw InvalidInput("face " + std::to_string(i / 3) + ": vertex index " +
-                         std::to_string(triangles[i]) + " out of range (" + std::to_string(nv) +
-                         " vertices)");
+  // Validation in parallel; on failure a serial rescan names the first offender, so the message
+  // never depends on scheduling.
+  {
+    std::atomic<bool> bad_position{false}, bad_index{false};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, positions.size(), 1 << 16),
+                      [&](const auto& range) {
+                        bool bad = false;
+                        for (std::size_t i = range.begin(); i != range.end(); ++i)
+                          bad |= !std::isfinite(positions[i]);
+                        if (bad) bad_position = true;
+                      });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, triangles.size(), 1 << 16),
+                      [&](const auto& range) {
+                        bool bad = false;
+                        for (std::size_t i = range.begin(); i != range.end(); ++i)
+                          bad |= triangles[i] >= nv;
+                        if (bad) bad_index = true;
+                      });
+    if (bad_position)
+      for (std::size_t i = 0; i < positions.size(); ++i)
+        if (!std::isfinite(positions[i]))
+          throw InvalidInput("vertex " + std::to_string(i / 3) + ": coordinate is not finite");
+    if (bad_index)
+      for (std::size_t i = 0; i < triangles.size(); ++i)
+        if (triangles[i] >= nv)
+          throw InvalidInput("face " + std::to_string(i / 3) + ": vertex index " +
+                             std::to_string(triangles[i]) + " out of range (" +
+                             std::to_string(nv) + " vertices)");
+  }
 
   TriMesh mesh;
   mesh.positions = std::move(positions);
 
   // Drop degenerate and duplicate faces, keeping the first occurrence and the input order.
+  // Duplicates share their smallest vertex, so the faces are bucketed by it (a stable counting
+  // sort: increasing face index per bucket) and compared only within a bucket; each bucket marks
+  // only its own faces, so the marks never depend on the thread count.
   {
     const std::size_t nf_in = triangles.size() / 3;
-    std::unordered_set<FaceKey, FaceKeyHash> seen;
-    seen.reserve(nf_in * 2);
+    enum : std::uint8_t { kKeep = 0, kDegenerate = 1, kDuplicate = 2 };
+    std::vector<std::uint8_t> drop(nf_in, kKeep);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf_in, 4096), [&](const auto& range) {
+      for (std::size_t f = range.begin(); f != range.end(); ++f) {
+        const std::uint32_t a = triangles[3 * f], b = triangles[3 * f + 1], c = triangles[3 * f + 2];
+        if (a == b || b == c || a == c ||
+            is_zero_area(point(mesh.positions, a), point(mesh.positions, b),
+                         point(mesh.positions, c)))
+          drop[f] = kDegenerate;
+      }
+    });
+    auto sorted_key = [&](std::size_t f) {
+      std::uint32_t k[3] = {triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]};
+      if (k[0] > k[1]) std::swap(k[0], k[1]);
+      if (k[1] > k[2]) std::swap(k[1], k[2]);
+      if (k[0] > k[1]) std::swap(k[0], k[1]);
+      return std::array<std::uint32_t, 3>{k[0], k[1], k[2]};
+    };
+    std::vector<std::uint32_t> bucket_offsets(nv + 1, 0);
+    for (std::size_t f = 0; f < nf_in; ++f)
+      if (drop[f] == kKeep)
+        ++bucket_offsets[std::min({triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]}) + 1];
+    std::partial_sum(bucket_offsets.begin(), bucket_offsets.end(), bucket_offsets.begin());
+    std::vector<std::uint32_t> bucket_faces(bucket_offsets[nv]);
+    {
+      std::vector<std::uint32_t> cursor(bucket_offsets.begin(), bucket_offsets.end() - 1);
+      for (std::size_t f = 0; f < nf_in; ++f)
+        if (drop[f] == kKeep)
+          bucket_faces[cursor[std::min({triangles[3 * f], triangles[3 * f + 1],
+                                        triangles[3 * f + 2]})]++] = static_cast<std::uint32_t>(f);
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 4096), [&](const auto& range) {
+      std::vector<std::array<std::uint32_t, 3>> big;  // (mid, max, face) of a large bucket
+      for (std::size_t v = range.begin(); v != range.end(); ++v) {
+        const std::uint32_t* faces = bucket_faces.data() + bucket_offsets[v];
+        const std::size_t k = bucket_offsets[v + 1] - bucket_offsets[v];
+        if (k < 2) continue;
+        if (k <= 32) {  // the usual case: a handful of faces, compared pairwise
+          for (std::size_t j = 1; j < k; ++j) {
+            const auto kj = sorted_key(faces[j]);
+            for (std::size_t i = 0; i < j; ++i)
+              if (drop[faces[i]] == kKeep && sorted_key(faces[i]) == kj) {
+                drop[faces[j]] = kDuplicate;
+                break;
+              }
+          }
+          continue;
+        }
+        big.clear();
+        for (std::size_t j = 0; j < k; ++j) {
+          const auto kj = sorted_key(faces[j]);
+          big.push_back({kj[1], kj[2], faces[j]});
+        }
+        std::sort(big.begin(), big.end());  // equal keys end up in increasing face order
+        for (std::size_t j = 1; j < k; ++j)
+          if (big[j][0] == big[j - 1][0] && big[j][1] == big[j - 1][1]) drop[big[j][2]] = kDuplicate;
+      }
+    });
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf_in; ++f) {
-      const std::uint32_t a = triangles[3 * f], b = triangles[3 * f + 1], c = triangles[3 * f + 2];
-      if (a == b || b == c || a == c ||
-          is_zero_area(point(mesh.positions, a), point(mesh.positions, b),
-                       point(mesh.positions, c))) {
+      if (drop[f] == kDegenerate) {
         ++mesh.report.n_degenerate_faces_dropped;
         continue;
       }
-      std::uint32_t k[3] = {a, b, c};
-      std::sort(k, k + 3);
-      if (!seen.insert({k[0], k[1], k[2]}).second) {
+      if (drop[f] == kDuplicate) {
         ++mesh.report.n_duplicate_faces_dropped;
         continue;
       }
-      triangles[3 * out] = a;
-      triangles[3 * out + 1] = b;
-      triangles[3 * out + 2] = c;
+      if (out != f) {
+        triangles[3 * out] = triangles[3 * f];
+        triangles[3 * out + 1] = triangles[3 * f + 1];
+        triangles[3 * out + 2] = triangles[3 * f + 2];
+      }
       ++out;
     }
     triangles.resize(3 * out);
@@ -258,10 +324,16 @@ RingAdjacency ring_adjacency(const TriMesh& mesh, int k) {
     return ring;
   }
   // Two passes (sizes, then contents) keep the CSR exact without per-vertex allocations.
-  std::vector<std::uint32_t> sizes(nv);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+  // One stamp array per thread, not per task: a task-local RingScratch would zero-fill a
+  // #V-sized array for every TBB task, O(#V × tasks) in all.
+  struct Local {
     RingScratch scratch;
     std::vector<std::uint32_t> out;
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  std::vector<std::uint32_t> sizes(nv);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    auto& [scratch, out] = locals.local();
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, out);
       sizes[v] = static_cast<std::uint32_t>(out.size());
@@ -277,8 +349,7 @@ RingAdjacency ring_adjacency(const TriMesh& mesh, int k) {
   }
   ring.vertices.resize(total);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
-    RingScratch scratch;
-    std::vector<std::uint32_t> out;
+    auto& [scratch, out] = locals.local();
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, out);
       std::copy(out.begin(), out.end(), ring.vertices.begin() + ring.offsets[v]);

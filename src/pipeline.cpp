@@ -2,6 +2,7 @@
 #include "featurelines/pipeline.h"
 
 #include <chrono>
+#include <algorithm>
 #include <map>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -61,6 +62,7 @@ void ExtractParams::set_ring(int ring) {
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   ExtractResult r;
   StageTimer timer(r.timings_ms, progress);
+  std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
   // Each neighbourhood depth is built once and shared by the stages that use it.
   std::map<int, RingAdjacency> rings;
   auto ring = [&](int k) -> const RingAdjacency& {
@@ -83,8 +85,13 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     timer.run("smoothing", [&] {
       if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
         throw InvalidInput("smoothing ring must be in 1..4");
-      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation,
-                     params.smoothing);
+      const int fine_iterations = std::clamp(params.localisation_iterations, 0, params.smoothing.iterations);
+      SmoothingParams first = params.smoothing, rest = params.smoothing;
+      first.iterations = fine_iterations;
+      rest.iterations = params.smoothing.iterations - fine_iterations;
+      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, first);
+      if (fine_iterations > 0 && rest.iterations > 0) fine_tensors = tensors.tensors;
+      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, rest);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
   } else {
@@ -108,8 +115,17 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     return detect_feature_points(mesh, ring(params.detection.ring), r.frames, r.saliency,
                                  r.curvature, params.detection);
   });
+  Curvatures fine;
+  if (!fine_tensors.empty()) {
+    timer.run("curvature_fine", [&] {
+      const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1);
+      fine = principal_curvatures(mesh, ring(params.curvature.ring), frames, r.saliency,
+                                  params.curvature);
+    });
+  }
   r.tracing = timer.run("lines", [&] {
-    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing);
+    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
+                       fine_tensors.empty() ? nullptr : &fine);
   });
   return r;
 }
@@ -170,6 +186,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"smooth", p.smooth},
       {"smooth_iterations", p.smoothing.iterations},
       {"smooth_ring", p.smoothing.ring},
+      {"localisation_iterations", p.localisation_iterations},
       {"min_anisotropic_ratio", p.smoothing.min_anisotropic_ratio},
       {"curvature_ring", p.curvature.ring},
       {"exclude_sharp_neighbours", p.curvature.exclude_sharp_neighbours},
@@ -179,6 +196,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"orthogonal_angle_deg", p.detection.orthogonal_angle_deg},
       {"anisotropy", p.detection.anisotropy},
       {"consistency_filter", p.detection.consistency_filter},
+      {"thin_gap_band", p.detection.thin_gap_band},
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},

@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "featurelines/cancel.h"
@@ -59,20 +60,29 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
         const Eigen::Vector3d n =
             dominant_direction(av, {normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]});
         for (int k = 0; k < 3; ++k) next_normals[3 * v + k] = n[k];
-        const Eigen::Vector3d p = mesh.position(v);
+        const double* pv = &mesh.positions[3 * v];
+        const double px = pv[0], py = pv[1], pz = pv[2];
+        const double nx = n[0], ny = n[1], nz = n[2];
         double acc[kTensorStride] = {0, 0, 0, 0, 0, 0};
         double weight_sum = 0.0;
+        // Ring members are never isolated (they are reached through faces), so no check here.
         for (std::uint32_t u : ring.of(v)) {
-          if (mesh.is_isolated(u)) continue;
           const double* tu = &tensors[kTensorStride * u];
-          const Eigen::Vector3d d = mesh.position(u) - p;
-          const double l2 = d.squaredNorm();
+          const double* pu = &mesh.positions[3 * std::size_t(u)];
+          const double dx = pu[0] - px, dy = pu[1] - py, dz = pu[2] - pz;
+          const double l2 = dx * dx + dy * dy + dz * dz;
           if (l2 == 0.0) continue;  // coincident vertices carry no direction
-          const double dn = d.dot(n);
-          const double lperp = std::sqrt(std::max(0.0, l2 - dn * dn));
-          const Eigen::Matrix3d mean = 0.5 * (av + load(tu));
-          const double la2 = std::max(d.dot(mean * d), floor2 * l2);
-          const double w = std::sqrt(l2) * lperp / std::sqrt(la2);
+          const double dn = dx * nx + dy * ny + dz * nz;
+          const double lperp2 = l2 - dn * dn;
+          if (!(lperp2 > 0.0)) continue;  // w = 0: d along the normal
+          // dᵀ Ā d with Ā = (A + A')/2, straight from the 6 stored components of both tensors.
+          const double s0 = tv[0] + tu[0], s1 = tv[1] + tu[1], s2 = tv[2] + tu[2];
+          const double s3 = tv[3] + tu[3], s4 = tv[4] + tu[4], s5 = tv[5] + tu[5];
+          const double q = 0.5 * (s0 * dx * dx + s3 * dy * dy + s5 * dz * dz) +
+                           (s1 * dx * dy + s2 * dx * dz + s4 * dy * dz);
+          const double la2 = std::max(q, floor2 * l2);
+          // w = l·l⊥/l_A with one square root.
+          const double w = std::sqrt(l2 * lperp2 / la2);
           if (!(w > 0.0)) continue;
           for (int k = 0; k < kTensorStride; ++k) acc[k] += w * (tu[k] - tv[k]);
           weight_sum += w;

@@ -172,7 +172,8 @@ Eigen::Vector3d project_to_mesh(const TriMesh& mesh, const Eigen::Vector3d& poin
 
 TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const std::vector<Saliency>& saliency, const Curvatures& curvature,
-                          const DetectionResult& detection, const TracingParams& params) {
+                          const DetectionResult& detection, const TracingParams& params,
+                          const Curvatures* localisation) {
   if (params.centroid_ring < 1 || params.centroid_ring > 4)
     throw InvalidInput("centroid ring must be in 1..4");
   if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0))
@@ -183,6 +184,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
 
   // 1. Point positions. C1 gap points are moved across their band to the half-plateau
   //    crossing of |k1| (the centre of a blurred curvature step), others stay on their vertex.
+  const Curvatures& fine = localisation ? *localisation : curvature;
   std::vector<Eigen::Vector3d> point_pos(nv);
   std::vector<std::uint32_t> points;
   for (std::size_t v = 0; v < nv; ++v)
@@ -199,23 +201,23 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       const Eigen::Vector3d dir = s == 0 ? t : Eigen::Vector3d(-t);
       for (int step = 0; step < 4; ++step) {
         const std::uint32_t nxt = along(mesh, frames.e1, cur, dir);
-        if (nxt == kNone || curvature.near_sharp[nxt] || curvature.degenerate[nxt]) break;
+        if (nxt == kNone || fine.near_sharp[nxt] || fine.degenerate[nxt]) break;
         side[s].push_back(nxt);
         cur = nxt;
       }
     }
     auto plateau = [&](const std::vector<std::uint32_t>& s) {
       double m = 0.0;
-      for (std::uint32_t u : s) m = std::max(m, std::abs(curvature.k1[u]));
+      for (std::uint32_t u : s) m = std::max(m, std::abs(fine.k1[u]));
       return m;
     };
     const int high = plateau(side[0]) >= plateau(side[1]) ? 0 : 1;
     std::vector<std::uint32_t> profile(side[1 - high].rbegin(), side[1 - high].rend());
     profile.push_back(v);
     profile.insert(profile.end(), side[high].begin(), side[high].end());
-    const double target = 0.5 * std::max(plateau(side[high]), std::abs(curvature.k1[v]));
+    const double target = 0.5 * std::max(plateau(side[high]), std::abs(fine.k1[v]));
     for (std::size_t i = 1; i < profile.size(); ++i) {
-      const double a = std::abs(curvature.k1[profile[i - 1]]), b = std::abs(curvature.k1[profile[i]]);
+      const double a = std::abs(fine.k1[profile[i - 1]]), b = std::abs(fine.k1[profile[i]]);
       if (b >= target && a < target) {
         const double frac = (target - a) / (b - a);
         const Eigen::Vector3d q = mesh.position(profile[i - 1]) +

@@ -37,6 +37,9 @@ struct DetectionParams {
   double anisotropy = 0.6;
   //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
   bool consistency_filter = true;
+  //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
+  //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
+  bool thin_gap_band = false;
 };
 
 struct DetectionResult {

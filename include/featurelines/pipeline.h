@@ -24,6 +24,10 @@ struct ExtractParams {
   //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
   bool smooth = false;
   SmoothingParams smoothing;
+  //! Noisy path: C1 gap points are recentred on the curvature after this many smoothing
+  //! iterations (detect on the t-iteration estimate, localise on a less-blurred one; 0 = on
+  //! the final estimate). Clamped to smoothing.iterations.
+  int localisation_iterations = 3;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;

@@ -46,9 +46,12 @@ struct TracingResult {
 //! \brief Builds the feature lines from the detected points (DetectionResult::feature).
 //! C0 lines follow the crease vertices themselves (mesh edges, no interpolation); C1 lines are
 //! interpolated through the centroids of their band and projected onto the surface.
+//! \param localisation optional curvatures used only to recentre C1 gap points (the noisy path
+//! passes a less-smoothed estimate: detect at the coarse scale, localise at the fine one).
 TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const std::vector<Saliency>& saliency, const Curvatures& curvature,
-                          const DetectionResult& detection, const TracingParams& params = {});
+                          const DetectionResult& detection, const TracingParams& params = {},
+                          const Curvatures* localisation = nullptr);
 
 //! Closest point on the mesh to \p point, searching the faces around the vertex nearest to it,
 //! found by greedy descent from \p hint. Returns the point; \p vertex receives the nearest vertex.
