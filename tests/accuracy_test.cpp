@@ -1,0 +1,57 @@
+// The feature-line accuracy targets of docs/accuracy.md, on generated parts with exact curves
+// (τ = 1.5 mean edge lengths). Where a target is met, it is asserted as the target; where it is
+// not met yet, the measured level is asserted as a regression floor and the gap is documented
+// in docs/accuracy.md ("below target").
+#include <gtest/gtest.h>
+
+#include "../bench/bench_common.h"
+
+namespace fl {
+namespace {
+
+struct Target {
+  const char* part;
+  const char* mode;
+  double recall, precision;
+};
+
+class LineAccuracy : public ::testing::TestWithParam<Target> {};
+
+TEST_P(LineAccuracy, MeetsItsThreshold) {
+  const Target t = GetParam();
+  const double resolution = std::string(t.part) == "revolved" ? 8.0 : 16.0;
+  const bench::LineAccuracyRow r = bench::line_accuracy({t.part, t.mode, "tensor", resolution, 1});
+  EXPECT_GE(r.e.recall, t.recall) << t.part << " " << t.mode;
+  EXPECT_GE(r.e.precision, t.precision) << t.part << " " << t.mode;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Parts, LineAccuracy,
+    ::testing::Values(
+        // Targets met: aligned ≥ 0.98, irregular ≥ 0.90, irregular + noise 0.1 ≥ 0.85.
+        Target{"cube", "aligned", 0.98, 0.98}, Target{"rounded-box", "aligned", 0.98, 0.98},
+        Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
+        Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
+        Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
+        // Below target (docs/accuracy.md): regression floors at about the measured level.
+        Target{"revolved", "aligned", 0.98, 0.88}, Target{"revolved", "irregular", 0.72, 0.95},
+        Target{"rounded-box", "noisy", 0.65, 0.80}, Target{"revolved", "noisy", 0.70, 0.88}),
+    [](const auto& info) {
+      std::string name = std::string(info.param.part) + "_" + info.param.mode;
+      for (char& c : name)
+        if (c == '-') c = '_';
+      return name;
+    });
+
+TEST(LineAccuracyBaseline, DihedralAngleMissesEveryFilletBoundary) {
+  // The rounded box has only C1 boundaries: the baseline finds none of them, ours all.
+  const bench::LineAccuracyRow dihedral = bench::line_accuracy({"rounded-box", "aligned", "dihedral", 16, 1});
+  const bench::LineAccuracyRow tensor = bench::line_accuracy({"rounded-box", "aligned", "tensor", 16, 1});
+  EXPECT_EQ(dihedral.e.recall, 0.0);
+  EXPECT_GE(tensor.e.recall, 0.98);
+  // On the cube both find every sharp edge.
+  EXPECT_GE(bench::line_accuracy({"cube", "aligned", "dihedral", 16, 1}).e.recall, 0.99);
+}
+
+}  // namespace
+}  // namespace fl

@@ -1,0 +1,70 @@
+// The public meshes of ../shared/data (SOURCES.md): no crash on any of them, and on every
+// clean CAD mesh each sharp edge that the dihedral-angle baseline finds at 45° lies on one of
+// our C0 lines. Skips visibly when ../shared is absent.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "featurelines/dihedral.h"
+#include "featurelines/evaluate.h"
+#include "featurelines/io.h"
+#include "featurelines/pipeline.h"
+
+namespace fl {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kData = FL_SHARED_DATA_DIR;
+
+struct DataCase {
+  const char* file;
+  bool noisy;
+  //! Fraction of the baseline's 45° sharp edges that must lie on our C0 lines. The target is
+  //! all of them; where it is not met yet (docs/accuracy.md, "Public meshes") the measured
+  //! level is the regression floor.
+  double coverage;
+};
+
+class SharedData : public ::testing::TestWithParam<DataCase> {};
+
+TEST_P(SharedData, ExtractsAndCoversTheBaselineSharpEdges) {
+  if (!fs::is_directory(kData)) GTEST_SKIP() << "../shared/data not found: public-mesh test skipped";
+  const DataCase c = GetParam();
+  MeshData data = read_mesh(kData / c.file);
+  const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+  const ExtractResult r = extract(mesh, c.noisy ? ExtractParams::noisy() : ExtractParams{});
+  EXPECT_FALSE(r.tracing.lines.empty()) << c.file;
+  if (c.noisy) return;  // the baseline's own edges are noise on noisy meshes
+  std::vector<FeatureLine> ours_c0;
+  for (const FeatureLine& l : r.tracing.lines)
+    if (l.c0) ours_c0.push_back(l);
+  const std::vector<FeatureLine> baseline = dihedral_lines(mesh, {45.0});
+  if (baseline.empty()) return;
+  // Recall of the baseline's edges by our C0 lines (the baseline taken as "truth").
+  const EvaluationResult e = evaluate_lines(baseline, ours_c0, mesh.mean_edge_length);
+  EXPECT_GE(e.recall, c.coverage) << c.file << ": baseline sharp edges not on our C0 lines";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Meshes, SharedData,
+    ::testing::Values(DataCase{"fandisk.obj", false, 0.99},
+                      DataCase{"fandisk_noisy0.1.off", true, 0},
+                      DataCase{"fandisk_noisy0.3.obj", true, 0},
+                      DataCase{"rocker-arm.obj", false, 0.25},  // below target
+                      DataCase{"smooth_feature.off", false, 0.93},  // below target
+                      DataCase{"octa-flower.off", false, 0.82},  // below target
+                      DataCase{"sharpsphere_clean.obj", false, 0.85},  // below target
+                      DataCase{"sharpsphere_noisy0.3.obj", true, 0},
+                      DataCase{"anchor_dense.off", false, 0.99},
+                      DataCase{"cup.off", false, 0.93},  // below target
+                      DataCase{"crank.off", false, 0.33},  // below target
+                      DataCase{"abc6_hexnut.stl", false, 0.99}),
+    [](const auto& info) {
+      std::string name = info.param.file;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+}  // namespace
+}  // namespace fl
