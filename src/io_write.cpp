@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "detail/block_writer.h"
 #include "detail/io_common.h"
 
 namespace fl {
@@ -52,7 +53,8 @@ void append_binary(std::string& out, T value) {
   out.append(buf, sizeof(T));
 }
 
-std::string ply_bytes(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
+void write_ply(std::ostream& os, const std::vector<double>& positions,
+               const std::vector<std::uint32_t>& triangles) {
   const std::size_t nv = positions.size() / 3, nf = triangles.size() / 3;
   // Double coordinates so that write_mesh → read_mesh is exact.
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by featurelines\n";
@@ -60,24 +62,29 @@ std::string ply_bytes(const std::vector<double>& positions, const std::vector<st
   out += "property double x\nproperty double y\nproperty double z\n";
   out += "element face " + std::to_string(nf) + "\n";
   out += "property list uchar int vertex_indices\nend_header\n";
-  out.reserve(out.size() + 24 * nv + 13 * nf);
-  for (double v : positions) append_binary(out, v);
-  for (std::size_t f = 0; f < nf; ++f) {
-    append_binary<std::uint8_t>(out, 3);
-    for (int c = 0; c < 3; ++c) append_binary(out, static_cast<std::int32_t>(triangles[3 * f + c]));
-  }
-  return out;
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  // The positions are already in file layout (little-endian host, checked in io_ply.cpp).
+  os.write(reinterpret_cast<const char*>(positions.data()),
+           static_cast<std::streamsize>(positions.size() * sizeof(double)));
+  detail::write_fixed_records(os, nf, 13, [&](std::size_t f, char* dst) {
+    dst[0] = 3;
+    for (int c = 0; c < 3; ++c) {
+      const auto v = static_cast<std::int32_t>(triangles[3 * f + c]);
+      std::memcpy(dst + 1 + 4 * c, &v, 4);
+    }
+  });
 }
 
-std::string stl_bytes(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
+void write_stl(std::ostream& os, const std::vector<double>& positions,
+               const std::vector<std::uint32_t>& triangles) {
   const std::size_t nf = triangles.size() / 3;
   std::string out(80, ' ');
   // The header must not start with "solid", or naive readers take the file for ascii.
   const char title[] = "featurelines binary STL";
   std::memcpy(out.data(), title, sizeof title - 1);
   append_binary(out, static_cast<std::uint32_t>(nf));
-  out.reserve(84 + 50 * nf);
-  for (std::size_t f = 0; f < nf; ++f) {
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  detail::write_fixed_records(os, nf, 50, [&](std::size_t f, char* dst) {
     const double* p[3];
     for (int c = 0; c < 3; ++c) p[c] = positions.data() + 3 * static_cast<std::size_t>(triangles[3 * f + c]);
     const double u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
@@ -85,56 +92,59 @@ std::string stl_bytes(const std::vector<double>& positions, const std::vector<st
     double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (double& x : n) x = len > 0 ? x / len : 0.0;  // zero normal for a degenerate facet
-    for (double x : n) append_binary(out, static_cast<float>(x));
-    for (int c = 0; c < 3; ++c) {
-      for (int k = 0; k < 3; ++k) append_binary(out, static_cast<float>(p[c][k]));
-    }
-    append_binary<std::uint16_t>(out, 0);
-  }
-  return out;
+    float rec[12];
+    for (int k = 0; k < 3; ++k) rec[k] = static_cast<float>(n[k]);
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 3; ++k) rec[3 + 3 * c + k] = static_cast<float>(p[c][k]);
+    std::memcpy(dst, rec, sizeof rec);
+    dst[48] = 0;
+    dst[49] = 0;
+  });
 }
 
-std::string off_bytes(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
+void write_off(std::ostream& os, const std::vector<double>& positions,
+               const std::vector<std::uint32_t>& triangles) {
   const std::size_t nv = positions.size() / 3, nf = triangles.size() / 3;
-  std::string out = "OFF\n" + std::to_string(nv) + " " + std::to_string(nf) + " 0\n";
-  for (std::size_t i = 0; i < nv; ++i) {
+  const std::string head = "OFF\n" + std::to_string(nv) + " " + std::to_string(nf) + " 0\n";
+  os.write(head.data(), static_cast<std::streamsize>(head.size()));
+  detail::write_text_records(os, nv, [&](std::string& out, std::size_t i) {
     for (int k = 0; k < 3; ++k) {
       if (k) out += ' ';
       append_number(out, positions[3 * i + k]);
     }
     out += '\n';
-  }
-  for (std::size_t f = 0; f < nf; ++f) {
+  });
+  detail::write_text_records(os, nf, [&](std::string& out, std::size_t f) {
     out += '3';
     for (int c = 0; c < 3; ++c) {
       out += ' ';
       append_number(out, static_cast<std::uint64_t>(triangles[3 * f + c]));
     }
     out += '\n';
-  }
-  return out;
+  });
 }
 
-std::string obj_bytes(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
+void write_obj(std::ostream& os, const std::vector<double>& positions,
+               const std::vector<std::uint32_t>& triangles) {
   const std::size_t nv = positions.size() / 3, nf = triangles.size() / 3;
-  std::string out = "# written by featurelines\n";
-  for (std::size_t i = 0; i < nv; ++i) {
+  const std::string head = "# written by featurelines\n";
+  os.write(head.data(), static_cast<std::streamsize>(head.size()));
+  detail::write_text_records(os, nv, [&](std::string& out, std::size_t i) {
     out += 'v';
     for (int k = 0; k < 3; ++k) {
       out += ' ';
       append_number(out, positions[3 * i + k]);
     }
     out += '\n';
-  }
-  for (std::size_t f = 0; f < nf; ++f) {
+  });
+  detail::write_text_records(os, nf, [&](std::string& out, std::size_t f) {
     out += 'f';
     for (int c = 0; c < 3; ++c) {
       out += ' ';
       append_number(out, static_cast<std::uint64_t>(triangles[3 * f + c]) + 1);  // 1-based
     }
     out += '\n';
-  }
-  return out;
+  });
 }
 
 }  // namespace
@@ -144,25 +154,23 @@ void write_mesh(const std::filesystem::path& path, const std::vector<double>& po
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  std::string bytes;
   if (ext == ".ply" || ext == ".stl" || ext == ".off" || ext == ".obj") {
     check_mesh(path, positions, triangles);
-  }
-  if (ext == ".ply") {
-    bytes = ply_bytes(positions, triangles);
-  } else if (ext == ".stl") {
-    bytes = stl_bytes(positions, triangles);
-  } else if (ext == ".off") {
-    bytes = off_bytes(positions, triangles);
-  } else if (ext == ".obj") {
-    bytes = obj_bytes(positions, triangles);
   } else {
     throw InvalidInput(path.string() + ": unknown mesh extension " +
                        (ext.empty() ? std::string("(none)") : "'" + ext + "'") +
                        " (expected .ply, .stl, .off or .obj)");
   }
   AtomicFile file(path);
-  file.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (ext == ".ply") {
+    write_ply(file.stream(), positions, triangles);
+  } else if (ext == ".stl") {
+    write_stl(file.stream(), positions, triangles);
+  } else if (ext == ".off") {
+    write_off(file.stream(), positions, triangles);
+  } else {
+    write_obj(file.stream(), positions, triangles);
+  }
   file.commit();
 }
 
