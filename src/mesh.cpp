@@ -17,6 +17,7 @@
 #include <string>
 
 #include "featurelines/errors.h"
+#include "detail/huge_pages.h"
 
 namespace fl {
 namespace {
@@ -113,7 +114,8 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
       if (drop[f] == kKeep)
         ++bucket_offsets[std::min({triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]}) + 1];
     std::partial_sum(bucket_offsets.begin(), bucket_offsets.end(), bucket_offsets.begin());
-    std::vector<std::uint32_t> bucket_faces(bucket_offsets[nv]);
+    std::vector<std::uint32_t> bucket_faces;
+    detail::resize_huge(bucket_faces, bucket_offsets[nv]);
     {
       std::vector<std::uint32_t> cursor(bucket_offsets.begin(), bucket_offsets.end() - 1);
       for (std::size_t f = 0; f < nf_in; ++f)
@@ -173,10 +175,10 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   if (nf == 0) throw InvalidInput("mesh has no usable faces");
 
   // vertex -> faces by a counting sort: faces appear in increasing index order per vertex.
-  mesh.vf_offsets.assign(nv + 1, 0);
+  detail::assign_huge(mesh.vf_offsets, nv + 1, 0u);
   for (std::uint32_t v : mesh.triangles) ++mesh.vf_offsets[v + 1];
   std::partial_sum(mesh.vf_offsets.begin(), mesh.vf_offsets.end(), mesh.vf_offsets.begin());
-  mesh.vertex_faces.resize(mesh.triangles.size());
+  detail::resize_huge(mesh.vertex_faces, mesh.triangles.size());
   {
     std::vector<std::uint32_t> cursor(mesh.vf_offsets.begin(), mesh.vf_offsets.end() - 1);
     for (std::size_t f = 0; f < nf; ++f)
@@ -199,7 +201,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   });
   mesh.vv_offsets.assign(nv + 1, 0);
   for (std::size_t v = 0; v < nv; ++v) mesh.vv_offsets[v + 1] = mesh.vv_offsets[v] + degree[v];
-  mesh.vertex_vertices.resize(mesh.vv_offsets[nv]);
+  detail::resize_huge(mesh.vertex_vertices, mesh.vv_offsets[nv]);
   mesh.is_boundary.assign(nv, 0);
   // Per-vertex partial counts, summed in a fixed order afterwards (deterministic).
   std::vector<std::uint32_t> boundary_edges(nv, 0), nonmanifold_edges(nv, 0);
@@ -347,7 +349,7 @@ RingAdjacency ring_adjacency(const TriMesh& mesh, int k) {
       throw InvalidInput("k-ring adjacency too large for 32-bit offsets; use a smaller ring");
     ring.offsets[v + 1] = static_cast<std::uint32_t>(total);
   }
-  ring.vertices.resize(total);
+  detail::resize_huge(ring.vertices, total);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     auto& [scratch, out] = locals.local();
     for (std::size_t v = range.begin(); v != range.end(); ++v) {

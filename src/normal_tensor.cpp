@@ -9,13 +9,14 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "detail/huge_pages.h"
 namespace fl {
 
 NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>& face_normals) {
   const std::size_t nv = mesh.n_vertices();
   NormalTensorResult r;
-  r.tensors.assign(kTensorStride * nv, 0.0);
-  r.orientation.assign(3 * nv, 0.0);
+  detail::assign_huge(r.tensors, kTensorStride * nv, 0.0);
+  detail::assign_huge(r.orientation, 3 * nv, 0.0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
@@ -52,10 +53,10 @@ TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation) {
   const std::size_t nv = tensors.size() / kTensorStride;
   TensorFrames fr;
-  fr.sigma.assign(3 * nv, 0.0);
-  fr.e1.assign(3 * nv, 0.0);
-  fr.e2.assign(3 * nv, 0.0);
-  fr.e3.assign(3 * nv, 0.0);
+  detail::assign_huge(fr.sigma, 3 * nv, 0.0);
+  detail::assign_huge(fr.e1, 3 * nv, 0.0);
+  detail::assign_huge(fr.e2, 3 * nv, 0.0);
+  detail::assign_huge(fr.e3, 3 * nv, 0.0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {

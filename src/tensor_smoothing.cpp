@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/huge_pages.h"
 #include "featurelines/cancel.h"
 #include "featurelines/errors.h"
 #include "featurelines/normal_tensor.h"
@@ -45,9 +46,11 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("smoothing ring must be in 1..4");
   if (!(params.min_anisotropic_ratio > 0.0)) throw InvalidInput("min_anisotropic_ratio must be > 0");
   const std::size_t nv = mesh.n_vertices();
-  std::vector<double> next(tensors.size());
-  std::vector<double> normals = orientation;  // refined each iteration, used for l⊥
-  std::vector<double> next_normals(normals.size());
+  std::vector<double> next, normals, next_normals;
+  detail::resize_huge(next, tensors.size());
+  detail::reserve_huge(normals, orientation.size());
+  normals.assign(orientation.begin(), orientation.end());  // refined each iteration, used for l⊥
+  detail::resize_huge(next_normals, normals.size());
   const double floor2 = params.min_anisotropic_ratio * params.min_anisotropic_ratio;
 
   for (int it = 0; it < params.iterations; ++it) {
