@@ -2,9 +2,12 @@
 // docs/io.md. STL stores every triangle corner separately, so corners with bitwise-equal
 // coordinates are merged (first occurrence order) to recover the shared-vertex mesh; nothing
 // is snapped to a tolerance, because a tolerance would weld distinct CAD vertices.
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cstring>
 
+#include "detail/huge_pages.h"
 #include "detail/io_common.h"
 
 namespace fl {
@@ -78,6 +81,85 @@ class Welder {
   std::size_t count_ = 0;
 };
 
+// The binary reader's welder: STL stores floats, and double(float) is exact, so two corners weld
+// exactly when their float bit patterns agree once -0 is mapped to +0 (the same equality as the
+// doubles' ==; NaN and infinities are rejected before). Each slot holds the key inline next to
+// the id, so a probe is a single cache miss, and the slot of a later corner is prefetched
+// while the current one is resolved: on ten million corners the table (tens of MB) is far
+// outside the caches and latency, not work, is the cost.
+class FloatWelder {
+ public:
+  FloatWelder(std::vector<double>& positions, std::size_t expected_vertices)
+      : positions_(positions) {
+    std::size_t slots = 1024;
+    while (slots < 2 * expected_vertices) slots *= 2;
+    rehash(slots);
+  }
+
+  static std::array<std::uint32_t, 3> key(const float* xyz) {
+    std::array<std::uint32_t, 3> k;
+    for (int i = 0; i < 3; ++i) {
+      k[i] = std::bit_cast<std::uint32_t>(xyz[i]);
+      if (k[i] == 0x80000000u) k[i] = 0;  // -0 welds with +0
+    }
+    return k;
+  }
+
+  static std::uint64_t hash(const std::array<std::uint32_t, 3>& k) {
+    std::uint64_t h = (std::uint64_t(k[0]) | (std::uint64_t(k[1]) << 32)) * 0x9E3779B97F4A7C15ull;
+    h ^= (std::uint64_t(k[2]) + 0x7F4A7C159E3779B9ull) * 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 31;
+    h *= 0x94D049BB133111EBull;
+    h ^= h >> 29;
+    return h;
+  }
+
+  void prefetch(std::uint64_t h) const { __builtin_prefetch(&slots_[h & mask_]); }
+
+  std::uint32_t insert(const std::array<std::uint32_t, 3>& k, std::uint64_t h, bool& welded) {
+    if (2 * (count_ + 1) > slots_.size()) rehash(2 * slots_.size());
+    std::size_t s = h & mask_;
+    while (slots_[s].id != kEmpty) {
+      const Slot& slot = slots_[s];
+      if (slot.k == k) {
+        welded = true;
+        return slot.id;
+      }
+      s = (s + 1) & mask_;
+    }
+    const auto id = static_cast<std::uint32_t>(count_++);
+    slots_[s] = {k, id};
+    for (int i = 0; i < 3; ++i) positions_.push_back(double(std::bit_cast<float>(k[i])));
+    welded = false;
+    return id;
+  }
+
+ private:
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  struct Slot {
+    std::array<std::uint32_t, 3> k;
+    std::uint32_t id;
+  };
+
+  void rehash(std::size_t n_slots) {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    detail::assign_huge(slots_, n_slots, Slot{{0, 0, 0}, kEmpty});
+    mask_ = n_slots - 1;
+    for (const Slot& slot : old) {
+      if (slot.id == kEmpty) continue;
+      std::size_t s = hash(slot.k) & mask_;
+      while (slots_[s].id != kEmpty) s = (s + 1) & mask_;
+      slots_[s] = slot;
+    }
+  }
+
+  std::vector<double>& positions_;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+  std::size_t count_ = 0;
+};
+
 void check_finite(const std::string& name, std::size_t facet, double x, double y, double z) {
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
     fail(name, "facet " + std::to_string(facet) + ": vertex coordinate is not a finite number");
@@ -91,20 +173,40 @@ MeshData read_binary(std::string_view bytes, const std::string& name, std::uint6
   // 2^32 triangles would need 200 GiB; the size check above already bounds n by the file.
   data.report.n_file_faces = static_cast<std::size_t>(n);
   data.report.n_file_vertices = static_cast<std::size_t>(3 * n);
-  data.triangles.resize(static_cast<std::size_t>(3 * n));
+  const std::size_t n_corners = static_cast<std::size_t>(3 * n);
+  detail::resize_huge(data.triangles, n_corners);
   // A closed mesh has about half as many vertices as faces.
-  data.positions.reserve(static_cast<std::size_t>(n / 2 + 3) * 3);
-  Welder welder(data.positions, static_cast<std::size_t>(n / 2));
+  detail::reserve_huge(data.positions, static_cast<std::size_t>(n / 2 + 3) * 3);
+  FloatWelder welder(data.positions, static_cast<std::size_t>(n / 2));
   std::size_t welded = 0;
-  const char* p = bytes.data() + 84;
-  for (std::size_t f = 0; f < n; ++f, p += 50) {
+  const char* base = bytes.data() + 84;
+  // Corner c's coordinates: 12 bytes at facet c/3, after its 12-byte normal (recomputed
+  // downstream, so skipped).
+  auto corner_key = [&](std::size_t c) {
+    float v[3];
+    std::memcpy(v, base + 50 * (c / 3) + 12 + 12 * (c % 3), sizeof v);
+    return FloatWelder::key(v);
+  };
+  constexpr std::size_t kAhead = 16;  // prefetch distance in corners
+  std::array<std::uint64_t, kAhead> ahead{};
+  for (std::size_t c = 0; c < std::min(kAhead, n_corners); ++c) {
+    ahead[c] = FloatWelder::hash(corner_key(c));
+    welder.prefetch(ahead[c]);
+  }
+  for (std::size_t f = 0; f < n; ++f) {
     float v[9];
-    std::memcpy(v, p + 12, sizeof v);  // skip the 12-byte facet normal; recomputed downstream
+    std::memcpy(v, base + 50 * f + 12, sizeof v);
+    for (int c = 0; c < 3; ++c) check_finite(name, f, v[3 * c], v[3 * c + 1], v[3 * c + 2]);
     for (int c = 0; c < 3; ++c) {
-      const double x = v[3 * c], y = v[3 * c + 1], z = v[3 * c + 2];
-      check_finite(name, f, x, y, z);
+      const std::size_t corner = 3 * f + static_cast<std::size_t>(c);
+      const std::uint64_t h = ahead[corner % kAhead];
+      if (corner + kAhead < n_corners) {
+        const std::uint64_t next = FloatWelder::hash(corner_key(corner + kAhead));
+        ahead[corner % kAhead] = next;
+        welder.prefetch(next);
+      }
       bool w = false;
-      data.triangles[3 * f + static_cast<std::size_t>(c)] = welder.insert(x, y, z, w);
+      data.triangles[corner] = welder.insert(FloatWelder::key(v + 3 * c), h, w);
       welded += w;
     }
   }
