@@ -17,6 +17,9 @@
 #include "featurelines/mesh.h"
 #include "featurelines/pipeline.h"
 #include "progress.h"
+#ifdef FL_HAVE_RENDER
+#include "render.h"
+#endif
 
 namespace fl::app {
 namespace {
@@ -30,6 +33,7 @@ struct ExtractOptions {
   int threads = 0;
   std::string colours = "kinds";
   std::string method = "tensor";
+  std::string png;  // --png: render the result (flat-shaded mesh + lines) to this file
   DihedralParams dihedral;
   std::optional<int> ring;
   std::optional<int> smooth_iterations;
@@ -101,6 +105,22 @@ void run_extract(const ExtractOptions& o) {
   const double write_ms = ms_since(t0);
   info.extra_timings_ms.emplace_back("write", write_ms);
   write_lines_json(outdir / (stem + ".lines.json"), mesh, result, params, info);
+#ifdef FL_HAVE_RENDER
+  if (!o.png.empty()) {
+    progress("render", 0.0);
+    render::RenderScene scene;
+    scene.positions = mesh.positions;
+    scene.triangles = mesh.triangles;
+    scene.k1 = result.curvature.k1;
+    scene.k2 = result.curvature.k2;
+    scene.feature = result.detection.feature;
+    scene.convexity = result.detection.convexity;
+    scene.lines = result.tracing.lines;
+    render::RenderOptions ro;
+    ro.colors = colours == ColourScheme::c0c1 ? render::LineColors::continuity : render::LineColors::kind;
+    render::render_png(scene, ro, o.png);
+  }
+#endif
   progress.done();
 
   if (o.quiet) return;
@@ -168,6 +188,11 @@ void add_extract_command(CLI::App& app) {
   cmd->add_option("--dihedral-angle", o->dihedral.angle_deg,
                   "Threshold of --method dihedral, degrees [default 45]")
       ->check(CLI::Range(0.001, 179.999));
+#ifdef FL_HAVE_RENDER
+  cmd->add_option("--png", o->png,
+                  "Also render the mesh and its lines to this PNG (offscreen; see `render` for "
+                  "views and colour maps)");
+#endif
   cmd->add_flag("--ascii", o->ascii, "Write the vertex PLY as ascii instead of binary");
   cmd->add_option("--threads", o->threads, "Worker threads [default: all cores]")
       ->check(CLI::Range(1, 1024));

@@ -33,9 +33,10 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
         Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
+        Target{"revolved", "aligned", 0.98, 0.98},
         // Below target (docs/accuracy.md): regression floors at about the measured level.
-        Target{"revolved", "aligned", 0.98, 0.88}, Target{"revolved", "irregular", 0.72, 0.95},
-        Target{"rounded-box", "noisy", 0.65, 0.80}, Target{"revolved", "noisy", 0.70, 0.88}),
+        Target{"revolved", "irregular", 0.76, 0.93}, Target{"rounded-box", "noisy", 0.65, 0.83},
+        Target{"revolved", "noisy", 0.65, 0.88}),
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)

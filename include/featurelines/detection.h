@@ -34,7 +34,7 @@ struct DetectionParams {
   //! Directions and signs are only trusted where the curvature is clearly anisotropic,
   //! |k2| ≤ anisotropy·|k1| (method-notes §3: on spheres and equal saddles E2 is undefined).
   //! Unitless in (0, 1]; smaller = stricter.
-  double anisotropy = 0.6;
+  double anisotropy = 0.7;
   //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
   bool consistency_filter = true;
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
