@@ -363,8 +363,8 @@ RingAdjacency ring_adjacency(const TriMesh& mesh, int k) {
 FaceGeometry face_geometry(const TriMesh& mesh) {
   const std::size_t nf = mesh.n_faces();
   FaceGeometry g;
-  g.normals.resize(3 * nf);
-  g.areas.resize(nf);
+  detail::resize_huge(g.normals, 3 * nf);
+  detail::resize_huge(g.areas, nf);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
     for (std::size_t f = range.begin(); f != range.end(); ++f) {
       const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "detail/huge_pages.h"
 #include "featurelines/cancel.h"
@@ -36,6 +37,14 @@ Eigen::Vector3d dominant_direction(const Eigen::Matrix3d& a, Eigen::Vector3d n) 
     n = next / len;
   }
   return n;
+}
+
+using V2 = double __attribute__((vector_size(16)));  // GCC/Clang vector extension
+
+V2 load2(const double* p) {
+  V2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
 }
 
 }  // namespace
@@ -66,7 +75,10 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
         const double* pv = &mesh.positions[3 * v];
         const double px = pv[0], py = pv[1], pz = pv[2];
         const double nx = n[0], ny = n[1], nz = n[2];
-        double acc[kTensorStride] = {0, 0, 0, 0, 0, 0};
+        // The 6 components in pairs (t0 t1) (t2 t3) (t4 t5): two-lane vector arithmetic (SSE2 on
+        // x86-64, NEON on ARM) halves the instructions of the per-neighbour loop.
+        const V2 tv01 = load2(tv), tv23 = load2(tv + 2), tv45 = load2(tv + 4);
+        V2 acc01 = {0, 0}, acc23 = {0, 0}, acc45 = {0, 0};
         double weight_sum = 0.0;
         // Ring members are never isolated (they are reached through faces), so no check here.
         for (std::uint32_t u : ring.of(v)) {
@@ -78,18 +90,24 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
           const double dn = dx * nx + dy * ny + dz * nz;
           const double lperp2 = l2 - dn * dn;
           if (!(lperp2 > 0.0)) continue;  // w = 0: d along the normal
-          // dᵀ Ā d with Ā = (A + A')/2, straight from the 6 stored components of both tensors.
-          const double s0 = tv[0] + tu[0], s1 = tv[1] + tu[1], s2 = tv[2] + tu[2];
-          const double s3 = tv[3] + tu[3], s4 = tv[4] + tu[4], s5 = tv[5] + tu[5];
-          const double q = 0.5 * (s0 * dx * dx + s3 * dy * dy + s5 * dz * dz) +
-                           (s1 * dx * dy + s2 * dx * dz + s4 * dy * dz);
-          const double la2 = std::max(q, floor2 * l2);
+          // dᵀ Ā d with Ā = (A + A')/2, straight from the 6 stored components of both tensors:
+          // Σ s_k m_k with s = A + A' and m = (dx²/2, dx dy, dx dz, dy²/2, dy dz, dz²/2).
+          const V2 du01 = load2(tu), du23 = load2(tu + 2), du45 = load2(tu + 4);
+          const V2 m01 = V2{dx, dx} * V2{0.5 * dx, dy};
+          const V2 m23 = V2{dx, 0.5 * dy} * V2{dz, dy};
+          const V2 m45 = V2{dy, 0.5 * dz} * V2{dz, dz};
+          const V2 qs = (tv01 + du01) * m01 + (tv23 + du23) * m23 + (tv45 + du45) * m45;
+          const double la2 = std::max(qs[0] + qs[1], floor2 * l2);
           // w = l·l⊥/l_A with one square root.
           const double w = std::sqrt(l2 * lperp2 / la2);
           if (!(w > 0.0)) continue;
-          for (int k = 0; k < kTensorStride; ++k) acc[k] += w * (tu[k] - tv[k]);
+          const V2 wv = {w, w};
+          acc01 += wv * (du01 - tv01);
+          acc23 += wv * (du23 - tv23);
+          acc45 += wv * (du45 - tv45);
           weight_sum += w;
         }
+        const double acc[kTensorStride] = {acc01[0], acc01[1], acc23[0], acc23[1], acc45[0], acc45[1]};
         for (int k = 0; k < kTensorStride; ++k)
           out[k] = weight_sum > 0.0 ? tv[k] + acc[k] / weight_sum : tv[k];
       }
