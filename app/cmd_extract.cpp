@@ -90,6 +90,7 @@ void run_extract(const ExtractOptions& o) {
     info.dihedral_angle_deg = dp.angle_deg;
   }
 
+  throw_if_cancelled();
   t0 = std::chrono::steady_clock::now();
   progress("write", 0.0);
   namespace fs = std::filesystem;
@@ -99,12 +100,26 @@ void run_extract(const ExtractOptions& o) {
   if (!fs::is_directory(outdir)) throw IoError(o.outdir + ": cannot create output directory");
   const std::string stem = fs::path(o.input).stem().string();
   const ColourScheme colours = o.colours == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+  // Each file is atomic; a Ctrl-C between two of them removes the ones already written, so an
+  // interrupted run leaves no output at all rather than a mismatched set.
+  std::vector<fs::path> written;
+  auto between_files = [&] {
+    if (!cancel_requested()) return;
+    for (const fs::path& p : written) fs::remove(p, ec);
+    throw Cancelled();
+  };
   write_vertex_ply(outdir / (stem + ".vertices.ply"), mesh, vertex_attributes(mesh, result, colours),
                    o.ascii);
+  written.push_back(outdir / (stem + ".vertices.ply"));
+  between_files();
   write_lines_obj(outdir / (stem + ".lines.obj"), result.tracing.lines);
+  written.push_back(outdir / (stem + ".lines.obj"));
+  between_files();
   const double write_ms = ms_since(t0);
   info.extra_timings_ms.emplace_back("write", write_ms);
   write_lines_json(outdir / (stem + ".lines.json"), mesh, result, params, info);
+  written.push_back(outdir / (stem + ".lines.json"));
+  between_files();
 #ifdef FL_HAVE_RENDER
   if (!o.png.empty()) {
     progress("render", 0.0);

@@ -13,8 +13,14 @@ extern "C" void on_interrupt(int) { fl::request_cancel(); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  // The first Ctrl-C asks the run to stop at the next stage boundary (outputs are atomic, so
+  // nothing half-written is left); SA_RESETHAND makes a second one terminate at once.
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  action.sa_flags = SA_RESETHAND;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 
   CLI::App app{
       "featurelines: surface-feature lines (sharp edges, fillet boundaries, direction turns,\n"

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "featurelines/generate.h"
@@ -26,7 +27,10 @@ CliRun run(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("fl_cli_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const fs::path out = dir / ("out" + std::to_string(counter)), err = dir / ("err" + std::to_string(counter++));
-  const std::string cmd = std::string(FL_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+  // Built with a stream: GCC 12 warns falsely (-Wrestrict) on long operator+ chains.
+  std::ostringstream cmd_stream;
+  cmd_stream << FL_CLI_PATH << ' ' << args << " >" << out.string() << " 2>" << err.string();
+  const std::string cmd = cmd_stream.str();
   const int status = std::system(cmd.c_str());
   auto slurp = [](const fs::path& p) {
     std::ifstream in(p);
@@ -106,6 +110,27 @@ TEST_F(CliTest, UsageErrorsExitTwoAndHelpExitsZero) {
   const CliRun version = run("--version");
   EXPECT_EQ(version.code, 0);
   EXPECT_NE(version.out.find(FL_VERSION), std::string::npos);
+}
+
+TEST_F(CliTest, InterruptStopsCleanlyWithoutOutputs) {
+  // A 1.2M-face torus on the noisy path runs for seconds; SIGINT after 0.3 s must end it with
+  // exit 130, a one-line message and no file (not even a temporary) in the output directory.
+  const fs::path mesh = dir_ / "big.ply";
+  ASSERT_EQ(run("generate torus --nu 1000 --nv 600 -o " + mesh.string()).code, 0);
+  const fs::path out = dir_ / "out", err = dir_ / "err.txt";
+  std::ostringstream cmd_stream;
+  cmd_stream << '(' << FL_CLI_PATH << " extract " << mesh.string() << " -o " << out.string()
+             << " --noisy 2>" << err.string() << " & pid=$!; sleep 0.3; kill -INT $pid; wait $pid)";
+  const std::string cmd = cmd_stream.str();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  std::ifstream in(err);
+  const std::string message(std::istreambuf_iterator<char>(in), {});
+  EXPECT_NE(message.find("interrupted"), std::string::npos) << message;
+  if (fs::exists(out)) {
+    EXPECT_TRUE(fs::is_empty(out));
+  }
 }
 
 TEST_F(CliTest, GenerateSampleThenExtractNoisyPath) {
