@@ -14,16 +14,15 @@
 #include <limits>
 #include <numbers>
 
+#include "detail/neighbourhood.h"
 #include "featurelines/errors.h"
 
 namespace fl {
 namespace {
 
-constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) {
-  return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
-}
+constexpr std::uint32_t kNone = detail::kNoVertex;
+using detail::vec3;
+Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) { return vec3(a, v); }
 
 struct Context {
   const TriMesh& mesh;
@@ -53,19 +52,7 @@ struct Context {
   // The ring vertex of v best aligned with direction dir (projected on v's tangent plane);
   // none unless within 60° of dir. "Nearest neighbour in the direction" of §3.2.
   std::uint32_t along(std::uint32_t v, const Eigen::Vector3d& dir) const {
-    const Eigen::Vector3d p = mesh.position(v), n = vec(frames.e1, v);
-    std::uint32_t best = kNone;
-    double best_cos = 0.5;
-    for (std::uint32_t u : ring.of(v)) {
-      if (mesh.is_isolated(u)) continue;
-      Eigen::Vector3d d = mesh.position(u) - p;
-      d -= d.dot(n) * n;
-      const double len = d.norm();
-      if (len == 0.0) continue;
-      const double c = d.dot(dir) / len;
-      if (c > best_cos) best_cos = c, best = u;
-    }
-    return best;
+    return detail::best_aligned(mesh, frames.e1, v, ring.of(v), dir);
   }
 
   // The direction across which the curvature is compared at v (E2 of the paper). Where v's own
@@ -213,15 +200,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         if (!(raw[v] & kFeatureGap)) continue;
         const Eigen::Vector3d t = vec(across_e2, v);
         for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
-          const Eigen::Vector3d p = mesh.position(v), n = vec(frames.e1, v);
-          std::uint32_t best = kNone;
-          double best_cos = 0.5;
-          for (std::uint32_t u : mesh.neighbours_of(v)) {
-            Eigen::Vector3d d = mesh.position(u) - p;
-            d -= d.dot(n) * n;
-            const double len = d.norm();
-            if (len > 0 && d.dot(dir) / len > best_cos) best_cos = d.dot(dir) / len, best = u;
-          }
+          const std::uint32_t best = detail::best_aligned(mesh, frames.e1, v, mesh.neighbours_of(v), dir);
           if (best != kNone && step[best] > step[v]) thinned[v] &= std::uint8_t(~kFeatureGap);
         }
       }

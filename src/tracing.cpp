@@ -13,17 +13,15 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "detail/neighbourhood.h"
 #include "featurelines/cancel.h"
 #include "featurelines/errors.h"
 
 namespace fl {
 namespace {
 
-constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) {
-  return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
-}
+constexpr std::uint32_t kNone = detail::kNoVertex;
+Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) { return detail::vec3(a, v); }
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5).
 Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -48,21 +46,10 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-// The ring vertex of v best aligned with dir in v's tangent plane (within 60°), as in detection.
+// The 1-ring vertex of v best aligned with dir in v's tangent plane (within 60°).
 std::uint32_t along(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v,
                     const Eigen::Vector3d& dir) {
-  const Eigen::Vector3d p = mesh.position(v), n = vec(normals, v);
-  std::uint32_t best = kNone;
-  double best_cos = 0.5;
-  for (std::uint32_t u : mesh.neighbours_of(v)) {
-    Eigen::Vector3d d = mesh.position(u) - p;
-    d -= d.dot(n) * n;
-    const double len = d.norm();
-    if (len == 0.0) continue;
-    const double c = d.dot(dir) / len;
-    if (c > best_cos) best_cos = c, best = u;
-  }
-  return best;
+  return detail::best_aligned(mesh, normals, v, mesh.neighbours_of(v), dir);
 }
 
 struct Representative {
