@@ -94,4 +94,35 @@ std::vector<FeatureLine> dihedral_lines(const TriMesh& mesh, const DihedralParam
   return lines;
 }
 
+std::vector<double> sharp_edge_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                          double angle_deg) {
+  const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180.0);
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<double> out(3 * nv, 0.0);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::uint32_t u : mesh.neighbours_of(v)) {
+      std::uint32_t shared[2], n = 0;
+      for (std::uint32_t f : mesh.faces_of(v)) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
+        if (t[0] == u || t[1] == u || t[2] == u) {
+          if (n < 2) shared[n] = f;
+          ++n;
+        }
+      }
+      if (n != 2) continue;
+      const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
+      const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
+      if (n0.dot(n1) >= cos_limit) continue;
+      Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
+      if (d.dot(sum) < 0) d = -d;  // a line direction: both edges of a through-chain agree
+      sum += d;
+    }
+    const double len = sum.norm();
+    if (len > 0)
+      for (int k = 0; k < 3; ++k) out[3 * v + k] = sum[k] / len;
+  }
+  return out;
+}
+
 }  // namespace fl

@@ -1,12 +1,14 @@
 // extract(): chains the stages and records their wall times. --noisy only changes parameters.
 #include "featurelines/pipeline.h"
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <algorithm>
 #include <map>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 
 namespace fl {
@@ -96,7 +98,29 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
-    r.saliency = timer.run("saliency", [&] { return classify_saliency(r.frames, params.saliency); });
+    r.saliency = timer.run("saliency", [&] {
+      std::vector<Saliency> s = classify_saliency(r.frames, params.saliency);
+      if (params.promote_sharp_edges) {
+        // Eq. (2) depends on how Max's weights split between the two sides of an edge (slivers,
+        // fans dominated by one side): an edge whose faces turn by more than φ can leave both
+        // ends "surface". On the CAD path such ends are creases too, and their crease tangent
+        // E3 is the sharp edge's direction (docs/method.md).
+        const std::vector<double> dirs = sharp_edge_directions(mesh, faces, params.saliency.crease_angle_deg);
+        for (std::size_t v = 0; v < s.size(); ++v) {
+          const Eigen::Vector3d d(&dirs[3 * v]);
+          if (d.squaredNorm() == 0.0) continue;
+          if (s[v] == Saliency::surface) s[v] = Saliency::crease;
+          if (s[v] != Saliency::crease) continue;
+          const Eigen::Vector3d e1(&r.frames.e1[3 * v]);
+          Eigen::Vector3d e3 = d - d.dot(e1) * e1;
+          if (e3.norm() == 0.0) continue;
+          e3.normalize();
+          const Eigen::Vector3d e2 = e3.cross(e1);
+          for (int k = 0; k < 3; ++k) r.frames.e3[3 * v + k] = e3[k], r.frames.e2[3 * v + k] = e2[k];
+        }
+      }
+      return s;
+    });
   }
   for (Saliency s : r.saliency) {
     r.n_surface += s == Saliency::surface;
@@ -183,6 +207,7 @@ namespace {
 nlohmann::json params_json(const ExtractParams& p) {
   return {
       {"crease_angle_deg", p.saliency.crease_angle_deg},
+      {"promote_sharp_edges", p.promote_sharp_edges},
       {"smooth", p.smooth},
       {"smooth_iterations", p.smoothing.iterations},
       {"smooth_ring", p.smoothing.ring},

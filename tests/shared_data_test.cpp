@@ -50,14 +50,14 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(DataCase{"fandisk.obj", false, 0.99},
                       DataCase{"fandisk_noisy0.1.off", true, 0},
                       DataCase{"fandisk_noisy0.3.obj", true, 0},
-                      DataCase{"rocker-arm.obj", false, 0.25},  // below target
-                      DataCase{"smooth_feature.off", false, 0.93},  // below target
-                      DataCase{"octa-flower.off", false, 0.82},  // below target
-                      DataCase{"sharpsphere_clean.obj", false, 0.85},  // below target
+                      DataCase{"rocker-arm.obj", false, 0.97},
+                      DataCase{"smooth_feature.off", false, 0.97},
+                      DataCase{"octa-flower.off", false, 0.97},
+                      DataCase{"sharpsphere_clean.obj", false, 0.97},
                       DataCase{"sharpsphere_noisy0.3.obj", true, 0},
                       DataCase{"anchor_dense.off", false, 0.99},
-                      DataCase{"cup.off", false, 0.93},  // below target
-                      DataCase{"crank.off", false, 0.33},  // below target
+                      DataCase{"cup.off", false, 0.97},
+                      DataCase{"crank.off", false, 0.62},  // below target
                       DataCase{"abc6_hexnut.stl", false, 0.99}),
     [](const auto& info) {
       std::string name = info.param.file;

@@ -21,4 +21,10 @@ struct DihedralParams {
 //! every line is C0, cause "sharp", kind convex or concave by the majority of its edges.
 std::vector<FeatureLine> dihedral_lines(const TriMesh& mesh, const DihedralParams& params = {});
 
+//! Per vertex, the unit direction of the sharp edges through it (edges whose face normals turn
+//! by more than \p angle_deg; directions sign-aligned and averaged), or zero where there is none.
+//! 3·#V. Used by the CAD path to make C0 cover every sharp edge (docs/method.md).
+std::vector<double> sharp_edge_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                          double angle_deg);
+
 }  // namespace fl

@@ -21,6 +21,10 @@ namespace fl {
 //! binds its flags to these fields and lines.json dumps them.
 struct ExtractParams {
   SaliencyParams saliency;
+  //! CAD path: the two ends of every edge whose faces turn by more than the crease angle are
+  //! creases even where Eq. (2) says surface (uneven weights), with E3 along that edge. The
+  //! noisy path never does this (noise turns single edges).
+  bool promote_sharp_edges = true;
   //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
   bool smooth = false;
   SmoothingParams smoothing;
