@@ -7,6 +7,7 @@ bash scripts/setup.sh
 bash viewer/setup.sh || echo "quickstart: viewer packages not installed (featurelines view needs them)" >&2
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFL_BUILD_TESTS=OFF -DFL_BUILD_BENCH=OFF >/dev/null
 cmake --build build -j"$(nproc)" --target featurelines
+mkdir -p build/sample
 build/featurelines generate sample -o build/sample/sample.ply --truth build/sample/sample.truth.json
 build/featurelines extract build/sample/sample.ply -o build/sample/out
 build/featurelines evaluate build/sample/sample.truth.json build/sample/out/sample.lines.json
