@@ -1,6 +1,9 @@
 // The dihedral-angle baseline: the measuring stick for what the normal-tensor method adds.
 #include "featurelines/dihedral.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -18,7 +21,8 @@ std::vector<FeatureLine> dihedral_lines(const TriMesh& mesh, const DihedralParam
   const double cos_limit = std::cos(params.angle_deg * std::numbers::pi / 180.0);
   const std::size_t nv = mesh.n_vertices();
   auto normal = [&](std::uint32_t f) {
-    return Eigen::Vector3d(faces.normals[3 * f], faces.normals[3 * f + 1], faces.normals[3 * f + 2]);
+    return Eigen::Vector3d(faces.normals[3 * f], faces.normals[3 * f + 1],
+                           faces.normals[3 * f + 2]);
   };
   // Sharp edges (u < w) of manifold edges, with their convexity.
   struct Edge {
@@ -99,29 +103,33 @@ std::vector<double> sharp_edge_directions(const TriMesh& mesh, const FaceGeometr
   const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180.0);
   const std::size_t nv = mesh.n_vertices();
   std::vector<double> out(3 * nv, 0.0);
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (std::uint32_t u : mesh.neighbours_of(v)) {
-      std::uint32_t shared[2], n = 0;
-      for (std::uint32_t f : mesh.faces_of(v)) {
-        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
-        if (t[0] == u || t[1] == u || t[2] == u) {
-          if (n < 2) shared[n] = f;
-          ++n;
+  // Parallel over vertices; each writes only its own slot (deterministic).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        std::uint32_t shared[2], n = 0;
+        for (std::uint32_t f : mesh.faces_of(v)) {
+          const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
+          if (t[0] == u || t[1] == u || t[2] == u) {
+            if (n < 2) shared[n] = f;
+            ++n;
+          }
         }
+        if (n != 2) continue;
+        const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
+        const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
+        if (n0.dot(n1) >= cos_limit) continue;
+        Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
+        if (d.dot(sum) < 0) d = -d;  // a line direction: both edges of a through-chain agree
+        sum += d;
       }
-      if (n != 2) continue;
-      const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
-      const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
-      if (n0.dot(n1) >= cos_limit) continue;
-      Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
-      if (d.dot(sum) < 0) d = -d;  // a line direction: both edges of a through-chain agree
-      sum += d;
+      const double len = sum.norm();
+      if (len > 0)
+        for (int k = 0; k < 3; ++k) out[3 * v + k] = sum[k] / len;
     }
-    const double len = sum.norm();
-    if (len > 0)
-      for (int k = 0; k < 3; ++k) out[3 * v + k] = sum[k] / len;
-  }
+  });
   return out;
 }
 
