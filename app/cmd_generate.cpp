@@ -1,5 +1,6 @@
 // `featurelines generate SHAPE -o mesh.ply [--truth truth.json]`: analytic shapes and CAD-like
 // parts with exact truth (include/featurelines/generate.h, docs/generator.md).
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -59,6 +60,12 @@ void run_generate(const GenerateOptions& o) {
   if (o.inside_out) flip_orientation(m);
   // The noise stream is separate from the irregular-mode jitter stream.
   add_noise(m, o.noise, o.seed ^ 0x9e3779b97f4a7c15ull);
+  // Like `extract -o`, missing output directories are created.
+  for (const std::string& out : {o.output, o.truth}) {
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    std::error_code ec;
+    if (!out.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
+  }
   write_mesh(o.output, m.positions, m.triangles);
   if (!o.truth.empty()) write_truth_json(o.truth, truth_file(m, source_string(o)));
 }

@@ -134,7 +134,7 @@ TEST_F(CliTest, InterruptStopsCleanlyWithoutOutputs) {
 }
 
 TEST_F(CliTest, GenerateSampleThenExtractNoisyPath) {
-  const fs::path mesh = dir_ / "sample.ply";
+  const fs::path mesh = dir_ / "new_dir" / "sample.ply";  // generate creates the directory
   ASSERT_EQ(run("generate sample --resolution 6 -o " + mesh.string()).code, 0);
   const CliRun r = run("extract " + mesh.string() + " -o " + (dir_ / "out").string() + " --noisy --threads 1");
   ASSERT_EQ(r.code, 0) << r.err;
