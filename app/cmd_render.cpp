@@ -55,15 +55,7 @@ void run_render(const RenderParams& p, const CLI::App& cmd) {
       p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines));
   if (o.points && files.feature.empty())
     throw InvalidInput(p.input + ": --points needs the per-vertex 'feature' property (a vertices.ply)");
-  render::RenderScene scene;
-  scene.positions = files.positions;
-  scene.triangles = files.triangles;
-  scene.k1 = files.k1;
-  scene.k2 = files.k2;
-  scene.feature = files.feature;
-  scene.convexity = files.convexity;
-  scene.saliency = files.saliency;
-  scene.lines = files.lines;
+  const render::RenderScene scene = render::scene_of(files);
   try {
     render::render_png(scene, o, p.output);
   } catch (const InvalidInput& e) {

@@ -34,15 +34,7 @@ void run_view(const ViewParams& p) {
   const render::SceneFiles files = render::load_scene_files(
       p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines));
   o.title = p.title.empty() ? files.name : p.title;
-  render::RenderScene scene;
-  scene.positions = files.positions;
-  scene.triangles = files.triangles;
-  scene.k1 = files.k1;
-  scene.k2 = files.k2;
-  scene.feature = files.feature;
-  scene.convexity = files.convexity;
-  scene.saliency = files.saliency;
-  scene.lines = files.lines;
+  const render::RenderScene scene = render::scene_of(files);
   try {
     viewer::write_viewer_html(scene, o, p.output);
   } catch (const InvalidInput& e) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "featurelines/lines.h"
+#include "render.h"
 
 namespace fl::render {
 
@@ -28,5 +29,19 @@ struct SceneFiles {
 //! already name the file.
 SceneFiles load_scene_files(const std::filesystem::path& mesh,
                             const std::optional<std::filesystem::path>& lines);
+
+//! Non-owning views of everything in \p files, as render_png and write_viewer_html take them.
+inline RenderScene scene_of(const SceneFiles& files) {
+  RenderScene scene;
+  scene.positions = files.positions;
+  scene.triangles = files.triangles;
+  scene.k1 = files.k1;
+  scene.k2 = files.k2;
+  scene.feature = files.feature;
+  scene.convexity = files.convexity;
+  scene.saliency = files.saliency;
+  scene.lines = files.lines;
+  return scene;
+}
 
 }  // namespace fl::render
