@@ -20,6 +20,7 @@ struct EvaluateOptions {
   EvaluateParams params;
   double edge_length = 0.0;  // 0: from the truth file
   bool json = false;
+  bool per_curve = false;
 };
 
 std::string pct(double v) {
@@ -62,6 +63,14 @@ void run_evaluate(const EvaluateOptions& o) {
     if (r.per_cause[c].truth_length > 0)
       std::cout << "recall " << to_string(static_cast<LineCause>(c)) << std::string(11 - std::string(to_string(static_cast<LineCause>(c))).size(), ' ')
                 << pct(r.per_cause[c].recall) << "\n";
+  if (o.per_curve) {
+    std::cout << "recall per truth curve (id cause kind length):\n";
+    for (std::size_t k = 0; k < r.per_curve.size(); ++k) {
+      const FeatureLine& c = truth.curves[k];
+      std::cout << "  " << c.id << " " << to_string(c.cause) << " " << to_string(c.kind) << " "
+                << num(r.per_curve[k].truth_length / e) << "  " << pct(r.per_curve[k].recall) << "\n";
+    }
+  }
 }
 
 }  // namespace
@@ -77,6 +86,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--edge-length", o->edge_length,
                   "Mean edge length in model units [default: the truth file's]")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--per-curve", o->per_curve, "Also list the recall of every truth curve");
   cmd->add_flag("--json", o->json, "Print the report as JSON (featurelines.evaluation/1)");
   cmd->callback([o] { run_evaluate(*o); });
 }

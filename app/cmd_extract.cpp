@@ -151,8 +151,9 @@ void run_extract(const ExtractOptions& o) {
   for (const auto& w : info.warnings) std::printf("  warning: %s\n", w.c_str());
   std::printf("  saliency: %zu surface, %zu crease, %zu corner (crease angle %g deg)\n",
               result.n_surface, result.n_crease, result.n_corner, params.saliency.crease_angle_deg);
-  std::printf("  points: %zu (C0 sharp %zu, C1 gap %zu, C2 orthogonal %zu, C3 sign %zu; %zu isolated removed)\n",
-              d.n_points, d.n_sharp, d.n_gap, d.n_orthogonal, d.n_sign, d.n_filtered_out);
+  std::printf("  points: %zu (C0 sharp %zu, C1 gap %zu, C2 orthogonal %zu, C3 sign %zu; %zu isolated removed;"
+              " flat below %.4g/mean edge)\n",
+              d.n_points, d.n_sharp, d.n_gap, d.n_orthogonal, d.n_sign, d.n_filtered_out, d.flat_floor);
   std::printf("  lines: %zu (%zu C0, %zu C1; %zu convex, %zu concave, %zu inflection)\n",
               result.tracing.lines.size(), c0, result.tracing.lines.size() - c0, kinds[0], kinds[1],
               kinds[2]);
@@ -187,7 +188,8 @@ void add_extract_command(CLI::App& app) {
   cmd->add_option("--gap-ratio", o->gap_ratio, "Curvature gap threshold e of C1 [default 2]")
       ->check(CLI::Range(1.0001, 1000.0));
   cmd->add_option("--flat-curvature", o->flat_curvature,
-                  "Curvature below this many 1/(mean edge length) counts as flat [default 0.03]")
+                  "Curvature below this many 1/(mean edge length) counts as flat [default: automatic, "
+                  "8 x the 10th percentile of |k1|, clamped to 0.01..0.03]")
       ->check(CLI::Range(1e-6, 1.0));
   cmd->add_option("--min-length", o->min_length,
                   "Drop open lines shorter than this many mean edge lengths [default 4]")

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -77,23 +78,48 @@ struct Context {
 
 }  // namespace
 
+double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& saliency,
+                            const Curvatures& curvature, const DetectionParams& params) {
+  // The noise level of the estimate, read off the data: the 10th percentile of |k1|·ē over the
+  // surface vertices. Where a tenth of the surface is planar it is the estimate's scatter on
+  // those planes (0 on clean CAD planes, about 3e-4 after smoothing at noise 0.1 ē); the factor
+  // lifts it above the top of that scatter (≈ 6.6× the 10th percentile of a Rayleigh-like
+  // spread), so that the ratios of two noisy flat values are never gaps. Where the surface is
+  // curved everywhere (a torus), the percentile is real curvature and the ceiling applies.
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  std::vector<double> mags;
+  mags.reserve(mesh.n_vertices());
+  for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v)
+    if (saliency[v] == Saliency::surface && !curvature.near_sharp[v] && !curvature.degenerate[v] &&
+        !mesh.is_isolated(v))
+      mags.push_back(std::abs(curvature.k1[v]) * ebar);
+  if (mags.empty()) return params.flat_floor_max;
+  const auto q = mags.begin() + static_cast<std::ptrdiff_t>(mags.size() / 10);
+  std::nth_element(mags.begin(), q, mags.end());
+  return std::clamp(params.flat_floor_noise_factor * *q, params.flat_floor_min, params.flat_floor_max);
+}
+
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
                                       const Curvatures& curvature, const DetectionParams& params) {
   if (!(params.gap_ratio > 1.0)) throw InvalidInput("gap ratio e must be > 1");
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("detection ring must be in 1..4");
-  if (!(params.flat_curvature > 0.0)) throw InvalidInput("flat curvature floor must be > 0");
+  if (!(params.flat_curvature >= 0.0)) throw InvalidInput("flat curvature floor must be >= 0 (0 = automatic)");
+  if (!(params.flat_floor_min > 0.0 && params.flat_floor_min <= params.flat_floor_max))
+    throw InvalidInput("automatic flat floor: need 0 < min <= max");
   if (!(params.orthogonal_angle_deg > 0.0 && params.orthogonal_angle_deg <= 90.0))
     throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
-  Context ctx{mesh, frames, saliency, curvature, params, ring,
-              params.flat_curvature / ebar};
+  const double floor = params.flat_curvature > 0.0 ? params.flat_curvature
+                                                   : automatic_flat_floor(mesh, saliency, curvature, params);
+  Context ctx{mesh, frames, saliency, curvature, params, ring, floor / ebar};
   const double cos_orthogonal = std::cos(params.orthogonal_angle_deg * std::numbers::pi / 180.0);
 
   DetectionResult r;
+  r.flat_floor = floor;
   std::vector<std::uint8_t> raw(nv, 0);
   r.convexity.assign(nv, 0);
   std::vector<double> along_e3(3 * nv, 0.0);  // the line direction used by the filter
@@ -147,6 +173,28 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
         if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
         if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+        // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
+        // near zero, so the ratio test fires on both sides of it although the magnitudes of
+        // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
+        // two outer sides also differ by a gap (docs/method.md).
+        if (c1) {
+          bool positive = false, negative = false;
+          for (std::uint32_t u : {v, f, b, ff, bb})
+            if (u != kNone && ctx.valid(u) && !ctx.flat(u)) (curvature.k1[u] > 0 ? positive : negative) = true;
+          if (positive && negative) {
+            // The arcs' own curvatures: three steps out on each side, past the mixed estimates.
+            auto outer = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
+              std::uint32_t last = kNone;
+              for (int step = 0; step < 3 && u != kNone && ctx.valid(u); ++step) {
+                if (!ctx.flat(u)) last = u;
+                u = ctx.along(u, dir);
+              }
+              return last;
+            };
+            const std::uint32_t of = outer(f, t), ob = outer(b, -t);
+            c1 = of != kNone && ob != kNone && ctx.gap(of, ob);
+          }
+        }
         if (c1) raw[v] |= kFeatureGap;
       }
       // C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour

@@ -205,15 +205,21 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
   // Fixed-order sums: the same result for any thread count.
   double found = 0;
   std::array<double, 4> cause_len{}, cause_found{};
+  std::vector<double> curve_len(truth.size(), 0.0), curve_found(truth.size(), 0.0);
   for (std::size_t i = 0; i < tsam.size(); ++i) {
     const auto c = static_cast<std::size_t>(truth[tsam[i].line].cause);
     r.truth_length += tsam[i].weight;
     cause_len[c] += tsam[i].weight;
+    curve_len[tsam[i].line] += tsam[i].weight;
     if (t2l[i].distance <= tau) {
       found += tsam[i].weight;
       cause_found[c] += tsam[i].weight;
+      curve_found[tsam[i].line] += tsam[i].weight;
     }
   }
+  r.per_curve.resize(truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k)
+    r.per_curve[k] = {curve_len[k], curve_len[k] > 0 ? curve_found[k] / curve_len[k] : nan};
   double correct = 0, kind_ok = 0, dist_sum = 0;
   std::vector<std::pair<double, double>> dist;  // (distance in ē, weight)
   dist.reserve(lsam.size());
@@ -275,6 +281,10 @@ std::string evaluation_json(const EvaluationResult& r) {
     pc[to_string(static_cast<LineCause>(c))] = {{"truth_length", r.per_cause[c].truth_length},
                                                 {"recall", number_or_null(r.per_cause[c].recall)}};
   j["per_cause"] = std::move(pc);
+  nlohmann::json curves = nlohmann::json::array();
+  for (const CauseRecall& c : r.per_curve)
+    curves.push_back({{"truth_length", c.truth_length}, {"recall", number_or_null(c.recall)}});
+  j["per_curve"] = std::move(curves);
   return j.dump(2) + "\n";
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "featurelines/errors.h"
@@ -86,6 +87,86 @@ TEST(Detection, InflectionLineIsFoundByTheSignChange) {
       near += distance_to_truth(sign_truth, m.position(v)) < 1.5 * m.mean_edge_length;
     }
   EXPECT_GT(near, 10u);
+}
+
+// Fraction of the truth curves' vertices (of the given cause) that have a point with the given
+// bit within 1.5 mean edge lengths.
+double covered(const TriMesh& m, const ExtractResult& r, const std::vector<FeatureLine>& truth,
+               LineCause cause, std::uint8_t bit) {
+  std::vector<FeatureLine> curves;
+  for (const FeatureLine& c : truth)
+    if (c.cause == cause) curves.push_back(c);
+  std::size_t samples = 0, found = 0;
+  for (const FeatureLine& c : curves)
+    for (const Eigen::Vector3d& q : c.points) {
+      ++samples;
+      for (std::size_t v = 0; v < m.n_vertices(); ++v)
+        if ((r.detection.feature[v] & bit) && (m.position(v) - q).norm() < 1.5 * m.mean_edge_length) {
+          ++found;
+          break;
+        }
+    }
+  return samples ? double(found) / double(samples) : 0.0;
+}
+
+TEST(Detection, AutomaticFlatFloorFollowsTheData) {
+  // Exact planes: no scatter, so the minimum. A torus is curved everywhere: the maximum.
+  const ExtractResult cube = extract(test::mesh_of(generate_cube(2.0, 8)));
+  EXPECT_DOUBLE_EQ(cube.detection.flat_floor, DetectionParams{}.flat_floor_min);
+  const ExtractResult torus = extract(test::mesh_of(generate_torus()));
+  EXPECT_DOUBLE_EQ(torus.detection.flat_floor, DetectionParams{}.flat_floor_max);
+  // A fixed value is used as given.
+  ExtractParams fixed;
+  fixed.detection.flat_curvature = 0.05;
+  EXPECT_DOUBLE_EQ(extract(test::mesh_of(generate_cube(2.0, 8)), fixed).detection.flat_floor, 0.05);
+  // The percentile measures the scatter of the estimate on planes: none on the clean cube,
+  // more at noise 0.3 ē than at 0.1 ē (with the minimum out of the way).
+  DetectionParams low;
+  low.flat_floor_min = 1e-6;
+  auto floor_at = [&](double noise) {
+    GeneratedMesh g = generate_part("cube", {});
+    if (noise > 0) add_noise(g, noise, 1);
+    const TriMesh m = test::mesh_of(g);
+    const ExtractResult r = extract(m, noise > 0 ? ExtractParams::noisy() : ExtractParams{});
+    return automatic_flat_floor(m, r.saliency, r.curvature, low);
+  };
+  const double clean = floor_at(0.0), weak = floor_at(0.1), strong = floor_at(0.3);
+  EXPECT_LT(clean, 1e-5);
+  EXPECT_GT(weak, 10 * clean);
+  EXPECT_GT(strong, 1.5 * weak);
+  EXPECT_LT(strong, DetectionParams{}.flat_floor_max);
+}
+
+TEST(Detection, WeakFilletCurvatureOnFineMeshesIsStillAGap) {
+  // At resolution 32 the inflection part's arcs (R = 0.6 and 0.8) have |k1|·ē ≈ 0.05 and 0.04:
+  // a fixed floor of 0.03/ē hid both plane–arc boundaries (5% found).
+  PartParams pp;
+  pp.resolution = 32;
+  const GeneratedMesh g = generate_part("inflection", pp);
+  const TriMesh m = test::mesh_of(g);
+  const ExtractResult r = extract(m);
+  EXPECT_GT(covered(m, r, g.truth, LineCause::gap, kFeatureGap), 0.95);
+  EXPECT_GT(covered(m, r, g.truth, LineCause::sign, kFeatureSign), 0.95);
+}
+
+TEST(Detection, AnInflectionIsNotACurvatureGap) {
+  // The two arcs meet with |k| 1.25 and 1.67 (ratio 1.33 < e): no gap on either side of the
+  // inflection line, although the mixed estimates next to it are near zero.
+  for (double res : {10.0, 16.0, 24.0}) {
+    PartParams pp;
+    pp.resolution = res;
+    const GeneratedMesh g = generate_part("inflection", pp);
+    const TriMesh m = test::mesh_of(g);
+    const ExtractResult r = extract(m);
+    std::vector<FeatureLine> sign_truth;
+    for (const FeatureLine& c : g.truth)
+      if (c.cause == LineCause::sign) sign_truth.push_back(c);
+    std::size_t gap_near_inflection = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (r.detection.feature[v] & kFeatureGap)
+        gap_near_inflection += distance_to_truth(sign_truth, m.position(v)) < 2.5 * m.mean_edge_length;
+    EXPECT_EQ(gap_near_inflection, 0u) << "resolution " << res;
+  }
 }
 
 TEST(Detection, RejectsBadParameters) {

@@ -26,8 +26,16 @@ struct DetectionParams {
   int ring = 1;
   //! Flat-curvature floor, in units of 1/ē: |k| below it counts as 0 ("flat"), so that ratios
   //! of near-zero curvatures (noise) are never gaps. Larger = weak curvature ignored. Range
-  //! (0, 1). The default is a few hundredths of 1/ē (method-notes §1).
-  double flat_curvature = 0.03;
+  //! [0, 1); 0 (default) = automatic, see automatic_flat_floor().
+  double flat_curvature = 0.0;
+  //! Automatic floor = clamp(flat_floor_noise_factor · (10th percentile of |k1|·ē over the
+  //! surface vertices), flat_floor_min, flat_floor_max), in 1/ē. The minimum keeps fillets of
+  //! radius up to ~50 ē detectable (a gap needs |k1| ≥ e·floor) while staying above the foot of
+  //! the ramps that 1-ring fits and smoothing make of curvature steps; the maximum is the fixed
+  //! floor used before (docs/method.md, "Flat floor").
+  double flat_floor_noise_factor = 8.0;
+  double flat_floor_min = 0.01;
+  double flat_floor_max = 0.03;
   //! C2: the two sides' dominant directions must differ by more than this angle off parallel,
   //! in degrees (0, 90]. The paper says "mutually orthogonal"; 45° is halfway.
   double orthogonal_angle_deg = 45.0;
@@ -48,7 +56,12 @@ struct DetectionResult {
   std::size_t n_sharp = 0, n_gap = 0, n_orthogonal = 0, n_sign = 0;  //!< points per condition
   std::size_t n_points = 0;         //!< vertices with any bit set
   std::size_t n_filtered_out = 0;   //!< candidates removed by the consistency filter
+  double flat_floor = 0.0;          //!< the flat-curvature floor used, in 1/ē
 };
+
+//! The automatic flat-curvature floor (in 1/ē) of DetectionParams::flat_curvature = 0.
+double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& saliency,
+                            const Curvatures& curvature, const DetectionParams& params = {});
 
 //! \brief Evaluates C0–C3 on every vertex, then the ±E3 consistency filter. Parallel.
 //! \param frames tensor eigenvectors (after smoothing on the noisy path).

@@ -38,6 +38,8 @@ struct EvaluationResult {
   double mean_distance = 0.0;  //!< extracted → truth, length-weighted mean, in ē (NaN if none)
   double p95_distance = 0.0;   //!< extracted → truth, length-weighted 95th percentile, in ē
   std::array<CauseRecall, 4> per_cause{};  //!< indexed by LineCause (sharp, gap, orthogonal, sign)
+  //! Recall of each truth curve, in the order of the truth file (which curve is missed).
+  std::vector<CauseRecall> per_curve;
 };
 
 //! \brief Compares \p lines with \p truth. Both are sampled every params.step·ē; each sample
