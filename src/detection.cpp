@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -75,6 +76,64 @@ struct Context {
     return t.normalized();
   }
 };
+
+// C1 on a smoothed estimate (DetectionParams::gap_half_step). The |k1| profile through v along
+// ±t, gap_reach 1-ring steps each way, each side cut where it passes a peak or a valley (the
+// next feature begins there); where its lowest and highest (floored) values differ by
+// a gap, the boundary is where the profile crosses their mean: v is a point if it is on one
+// side of that level, a 1-ring neighbour along ±t is on the other, and v is the closer of the
+// two. A symmetric blur moves neither the crossing nor the plateaus, so the points sit on the
+// boundary in a band one vertex wide instead of over the whole ramp.
+bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t) {
+  const TriMesh& mesh = ctx.mesh;
+  const Curvatures& curv = ctx.curv;
+  auto next = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
+    const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), dir);
+    return w != kNone && ctx.valid(w) ? w : kNone;
+  };
+  const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
+  double lo = ctx.magnitude(v), hi = lo;
+  std::array<double, 2> end{lo, lo};  // the outermost magnitude on each side
+  bool positive = false, negative = false;
+  auto note_sign = [&](std::uint32_t u) {
+    if (!ctx.flat(u)) (curv.k1[u] > 0 ? positive : negative) = true;
+  };
+  note_sign(v);
+  std::array<std::uint32_t, 2> first{kNone, kNone};
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
+    std::uint32_t u = v;
+    double side_lo = ctx.magnitude(v), side_hi = side_lo;
+    for (int step = 0; step < reach; ++step) {
+      const std::uint32_t w = next(u, dir);
+      if (w == kNone || w == v) break;
+      if (step == 0) first[side] = w;
+      const double m = ctx.magnitude(w);
+      // Past a peak or a valley the profile belongs to the next feature: stop there.
+      // (Tolerances of 20 % / 25 % pass the ripple that noise leaves after smoothing.)
+      if ((side_hi > ctx.magnitude(v) && m < 0.8 * side_hi) ||
+          (side_lo < ctx.magnitude(v) && m > 1.25 * side_lo))
+        break;
+      side_lo = std::min(side_lo, m), side_hi = std::max(side_hi, m);
+      lo = std::min(lo, m), hi = std::max(hi, m), end[side] = m;
+      note_sign(w);
+      u = w;
+    }
+  }
+  if (hi <= ctx.params.gap_ratio * lo) return false;
+  // Across an inflection |k1| dips to zero although the arcs need not differ: only a gap if
+  // the two ends of the profile differ too (as in the ratio test).
+  if (positive && negative && !(std::max(end[0], end[1]) > ctx.params.gap_ratio * std::min(end[0], end[1])))
+    return false;
+  const double level = 0.5 * (lo + hi);
+  const double here = ctx.magnitude(v) - level;
+  for (std::uint32_t w : first) {
+    if (w == kNone) continue;
+    const double there = ctx.magnitude(w) - level;
+    if ((here < 0) != (there < 0) && std::abs(here) <= std::abs(there)) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -164,7 +223,9 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       // and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
       // (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
       // V_F), with one side stable, and V itself not flat (method-notes §1).
-      if (!ctx.flat(v)) {
+      if (params.gap_half_step) {
+        if (half_step_gap(ctx, v, t)) raw[v] |= kFeatureGap;
+      } else if (!ctx.flat(v)) {
         bool c1 = false;
         const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
         const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;

@@ -51,6 +51,7 @@ ExtractParams ExtractParams::noisy() {
   p.smooth = true;
   p.set_ring(2);
   p.tracing.sharp_on_vertices = false;
+  p.detection.gap_half_step = true;
   return p;
 }
 

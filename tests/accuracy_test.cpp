@@ -4,6 +4,8 @@
 // in docs/accuracy.md ("below target").
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "../bench/bench_common.h"
 
 namespace fl {
@@ -33,16 +35,39 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
         Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
-        Target{"revolved", "aligned", 0.98, 0.98},
+        Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
         // Below target (docs/accuracy.md): regression floors at about the measured level.
-        Target{"revolved", "irregular", 0.76, 0.93}, Target{"rounded-box", "noisy", 0.65, 0.83},
-        Target{"revolved", "noisy", 0.65, 0.88}),
+        Target{"revolved", "irregular", 0.83, 0.95}, Target{"revolved", "noisy", 0.70, 0.90}),
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
         if (c == '-') c = '_';
       return name;
     });
+
+// The same targets at other resolutions, where they hold (docs/accuracy.md, "Across
+// resolutions"): a fixed curvature floor once lost the inflection part's fillets at 24–32.
+TEST(LineAccuracyAcrossResolutions, TargetsHoldFromCoarseToFine) {
+  struct Case {
+    const char* part;
+    const char* mode;
+    double threshold;
+    std::vector<double> resolutions;
+  };
+  const std::vector<Case> cases = {
+      {"cube", "aligned", 0.98, {12, 24, 32}},        {"cube", "irregular", 0.90, {12, 24, 32}},
+      {"cube", "noisy", 0.85, {12, 24, 32}},          {"rounded-box", "aligned", 0.98, {12, 24, 32}},
+      {"rounded-box", "irregular", 0.90, {12, 24, 32}}, {"rounded-box", "noisy", 0.85, {24, 32}},
+      {"inflection", "aligned", 0.98, {12, 24, 32}},  {"inflection", "irregular", 0.90, {12, 24, 32}},
+      {"inflection", "noisy", 0.85, {12, 24, 32}},
+  };
+  for (const Case& c : cases)
+    for (double res : c.resolutions) {
+      const bench::LineAccuracyRow r = bench::line_accuracy({c.part, c.mode, "tensor", res, 1});
+      EXPECT_GE(r.e.recall, c.threshold) << c.part << " " << c.mode << " resolution " << res;
+      EXPECT_GE(r.e.precision, c.threshold) << c.part << " " << c.mode << " resolution " << res;
+    }
+}
 
 TEST(LineAccuracyBaseline, DihedralAngleMissesEveryFilletBoundary) {
   // The rounded box has only C1 boundaries: the baseline finds none of them, ours all.

@@ -169,6 +169,42 @@ TEST(Detection, AnInflectionIsNotACurvatureGap) {
   }
 }
 
+TEST(Detection, HalfStepGapPointsSitOnTheBoundaryOfANoisyFillet) {
+  // After 10 smoothing iterations the curvature step at a plane–fillet boundary is a ramp
+  // several edges wide: the neighbour ratio test fires over all of it, the half-step test only
+  // where the profile crosses halfway (--noisy). On a fillet this narrow (radius ≈ 5 ē) against
+  // the smoothing's reach the crossing sits about 2.5 ē out on the plane; the lines are
+  // recentred on the 3-iteration estimate (tracing), so the band is asserted within 3.5 ē.
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  pp.resolution = 24;
+  GeneratedMesh g = generate_part("rounded-box", pp);
+  add_noise(g, 0.1, 1);
+  const TriMesh m = test::mesh_of(g);
+  auto near_fraction = [&](bool half_step, std::size_t* count) {
+    ExtractParams p = ExtractParams::noisy();
+    p.detection.gap_half_step = half_step;
+    const ExtractResult r = extract(m, p);
+    std::size_t n = 0, near = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (r.detection.feature[v] & kFeatureGap) {
+        ++n;
+        near += distance_to_truth(g.truth, m.position(v)) < 3.5 * m.mean_edge_length;
+      }
+    *count = n;
+    return n ? double(near) / double(n) : 0.0;
+  };
+  std::size_t n_half = 0, n_ratio = 0;
+  const double half = near_fraction(true, &n_half), ratio = near_fraction(false, &n_ratio);
+  EXPECT_GT(half, 0.9);
+  EXPECT_GT(ratio, 0.9);  // both bands hug the boundary; the ratio band is over twice as wide
+  EXPECT_LT(n_half, n_ratio / 2);
+  // Still a band along the whole boundary: about one point per edge length of truth or more.
+  double truth_length = 0;
+  for (const FeatureLine& c : g.truth) truth_length += polyline_length(c);
+  EXPECT_GT(double(n_half), 0.8 * truth_length / m.mean_edge_length);
+}
+
 TEST(Detection, RejectsBadParameters) {
   const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
   ExtractParams p;

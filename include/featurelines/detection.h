@@ -48,6 +48,14 @@ struct DetectionParams {
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
   //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
   bool thin_gap_band = false;
+  //! C1 on smoothed (noisy) estimates: instead of comparing neighbours, follow |k1| along ±E2
+  //! for gap_reach 1-ring steps; where the lowest and highest values differ by a gap (ratio
+  //! > e), the points are the vertices where the profile crosses halfway between them. The
+  //! smoothing turns every step into a ramp several edges wide, on which the neighbour ratio
+  //! fires over the whole ramp (docs/method.md). Off on the CAD path, on with --noisy.
+  bool gap_half_step = false;
+  //! Steps along ±E2 of the half-step profile (1..16); about the smoothing's reach.
+  int gap_reach = 6;
 };
 
 struct DetectionResult {
