@@ -97,6 +97,13 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
       smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, rest);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    // Strong noise alone can spread a raw 1-ring's face normals by φ; the denoised normals
+    // tell such "creases" from real ones (docs/method.md, "Saliency on the noisy path").
+    if (params.crease_confirm_fraction > 0.0)
+      r.n_creases_denoised = timer.run("confirm_creases", [&] {
+        return confirm_creases(mesh, r.frames.e1, r.saliency,
+                               params.crease_confirm_fraction * params.saliency.crease_angle_deg);
+      });
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
     r.saliency = timer.run("saliency", [&] {
@@ -213,16 +220,22 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"smooth_iterations", p.smoothing.iterations},
       {"smooth_ring", p.smoothing.ring},
       {"localisation_iterations", p.localisation_iterations},
+      {"crease_confirm_fraction", p.crease_confirm_fraction},
       {"min_anisotropic_ratio", p.smoothing.min_anisotropic_ratio},
       {"curvature_ring", p.curvature.ring},
       {"exclude_sharp_neighbours", p.curvature.exclude_sharp_neighbours},
       {"gap_ratio", p.detection.gap_ratio},
       {"detection_ring", p.detection.ring},
       {"flat_curvature", p.detection.flat_curvature},
+      {"flat_floor_noise_factor", p.detection.flat_floor_noise_factor},
+      {"flat_floor_min", p.detection.flat_floor_min},
+      {"flat_floor_max", p.detection.flat_floor_max},
       {"orthogonal_angle_deg", p.detection.orthogonal_angle_deg},
       {"anisotropy", p.detection.anisotropy},
       {"consistency_filter", p.detection.consistency_filter},
       {"thin_gap_band", p.detection.thin_gap_band},
+      {"gap_half_step", p.detection.gap_half_step},
+      {"gap_reach", p.detection.gap_reach},
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},

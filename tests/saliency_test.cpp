@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include "featurelines/errors.h"
+#include "featurelines/generate.h"
+#include "featurelines/pipeline.h"
 #include "test_util.h"
 
 namespace fl {
@@ -74,6 +78,52 @@ TEST(Saliency, FoldIsACreaseOnlyAboveTheCreaseAngle) {
     if (!m.is_boundary[v] && std::abs(m.position(v).x()) < 1e-9) {
       EXPECT_EQ(s[v], Saliency::crease);
     }
+}
+
+}  // namespace
+}  // namespace fl
+
+namespace fl {
+namespace {
+
+// Distance from p to the nearest edge of the cube [-1, 1]³ (the generated part "cube").
+double distance_to_cube_edge(const Eigen::Vector3d& p) {
+  double best = 1e300;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (double sa : {-1.0, 1.0})
+      for (double sb : {-1.0, 1.0}) best = std::min(best, std::hypot(p[a] - sa, p[b] - sb));
+  }
+  return best;
+}
+
+TEST(Saliency, DenoisedNormalsRemoveTheCreasesOfStrongNoise) {
+  // Noise of 0.3 ē spreads a raw 1-ring's face normals by φ here and there: Eq. (2) on the raw
+  // tensor marks crease vertices in the middle of the faces. The smoothed normals tell them
+  // from the cube's edges.
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  GeneratedMesh g = generate_part("cube", pp);
+  add_noise(g, 0.3, 3);
+  const TriMesh m = test::mesh_of(g);
+  auto counts = [&](double fraction) {
+    ExtractParams p = ExtractParams::noisy();
+    p.crease_confirm_fraction = fraction;
+    const ExtractResult r = extract(m, p);
+    std::size_t on_edges = 0, edge_vertices = 0, off_edges = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      const double d = distance_to_cube_edge(m.position(v)) / m.mean_edge_length;
+      const bool sharp = r.saliency[v] != Saliency::surface;
+      if (d < 0.5) ++edge_vertices, on_edges += sharp;
+      if (d > 2.0) off_edges += sharp;
+    }
+    return std::array<double, 2>{double(on_edges) / double(edge_vertices), double(off_edges)};
+  };
+  const auto raw = counts(0.0), confirmed = counts(ExtractParams{}.crease_confirm_fraction);
+  EXPECT_GT(raw[1], 50.0);                    // the failure this guards against
+  EXPECT_LT(confirmed[1], 0.25 * raw[1]);     // most noise creases are gone
+  EXPECT_GT(confirmed[0], 0.95 * raw[0]);     // the edges keep their creases
+  EXPECT_GT(confirmed[0], 0.8);
 }
 
 }  // namespace

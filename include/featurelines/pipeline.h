@@ -32,6 +32,11 @@ struct ExtractParams {
   //! iterations (detect on the t-iteration estimate, localise on a less-blurred one; 0 = on
   //! the final estimate). Clamped to smoothing.iterations.
   int localisation_iterations = 3;
+  //! Noisy path: a raw-tensor crease or corner stays one only where the smoothed normals of its
+  //! 1-ring spread by at least this fraction of the crease angle (confirm_creases(); 0 = off).
+  //! 1/3 of φ = 15°: noise at 0.3 ē leaves most smoothed 1-rings within 10°, real creases keep
+  //! their sides ≈ the crease angle apart.
+  double crease_confirm_fraction = 1.0 / 3.0;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
@@ -51,6 +56,7 @@ struct ExtractResult {
   DetectionResult detection;
   TracingResult tracing;
   std::size_t n_surface = 0, n_crease = 0, n_corner = 0;
+  std::size_t n_creases_denoised = 0;  //!< noisy path: raw creases/corners demoted to surface
   //! Stage name and wall time in milliseconds, in run order.
   std::vector<std::pair<std::string, double>> timings_ms;
 };
