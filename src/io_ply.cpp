@@ -277,10 +277,83 @@ std::string record_name(const Element& element, std::uint64_t i) {
   return "element '" + element.name + "' record " + std::to_string(i);
 }
 
-class BinaryBody {
+// The vertex and face record loops of both encodings, so that the face checks (arity, index
+// range) and their messages live in one place. Body supplies what differs between ascii and
+// binary: skip_property, list_count, vertex_value (it parses and checks one value, with the
+// encoding's own message), begin_corners / corner_index (how a face's indices are read), and
+// where() (the ", line N" that ascii errors end with; binary has no lines).
+template <typename Body>
+class RecordReader {
+ protected:
+  explicit RecordReader(const std::string& name) : name_(name) {}
+
+  void read_vertices(const Element& element, const Plan& plan, MeshData& data) {
+    const std::size_t n = static_cast<std::size_t>(element.count);
+    data.positions.resize(3 * n);
+    for (VertexProperty& vp : data.vertex_properties) vp.values.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < element.properties.size(); ++k) {
+        const Property& p = element.properties[k];
+        const int target = plan.vertex_target[k];
+        if (target == kSkip) {
+          body().skip_property(p, element, i);
+          continue;
+        }
+        const double value = body().vertex_value(p, target, element, i);
+        if (target < 3) {
+          data.positions[3 * i + static_cast<std::size_t>(target)] = value;
+        } else {
+          data.vertex_properties[static_cast<std::size_t>(target - 3)].values[i] = value;
+        }
+      }
+    }
+  }
+
+  // Reads face records `first` to the end (the binary fast path may have read the ones before).
+  void read_faces(const Element& element, const Plan& plan, MeshData& data, std::size_t first) {
+    const std::size_t n = static_cast<std::size_t>(element.count);
+    data.triangles.reserve(3 * n);
+    for (std::size_t i = first; i < n; ++i) {
+      for (std::size_t k = 0; k < element.properties.size(); ++k) {
+        const Property& p = element.properties[k];
+        if (k != plan.index_property) {
+          body().skip_property(p, element, i);
+          continue;
+        }
+        const std::uint64_t m = body().list_count(p, element, i);
+        if (m < 3) {
+          fail(name_, "face " + std::to_string(i) + ": " + std::to_string(m) +
+                          " vertices, a face needs at least three" + body().where());
+        }
+        body().begin_corners(p, m, element, i);
+        corners_.resize(static_cast<std::size_t>(m));
+        for (std::size_t c = 0; c < m; ++c) {
+          const std::int64_t index = body().corner_index(p, c, element, i);
+          if (index < 0 || static_cast<std::uint64_t>(index) >= plan.n_vertices) {
+            fail(name_, "face " + std::to_string(i) + ": vertex index " + std::to_string(index) +
+                            " out of range (" + std::to_string(plan.n_vertices) + " vertices)" +
+                            body().where());
+          }
+          corners_[c] = static_cast<std::uint32_t>(index);
+        }
+        if (m > 3) ++data.report.n_polygons_triangulated;
+        detail::append_fan(data.triangles, corners_.data(), corners_.size());
+      }
+    }
+  }
+
+  const std::string& name_;
+
+ private:
+  Body& body() { return static_cast<Body&>(*this); }
+
+  std::vector<std::uint32_t> corners_;
+};
+
+class BinaryBody : public RecordReader<BinaryBody> {
  public:
   BinaryBody(std::string_view bytes, std::size_t pos, bool swap, const std::string& name)
-      : bytes_(bytes), pos_(pos), swap_(swap), name_(name) {}
+      : RecordReader(name), bytes_(bytes), pos_(pos), swap_(swap) {}
 
   void read(const Header& header, const Plan& plan, MeshData& data) {
     for (std::size_t e = 0; e < header.elements.size(); ++e) {
@@ -319,6 +392,8 @@ class BinaryBody {
   }
 
  private:
+  friend class RecordReader<BinaryBody>;
+
   std::size_t remaining() const { return bytes_.size() - pos_; }
 
   [[noreturn]] void truncated(const Element& element, std::uint64_t i) {
@@ -348,36 +423,31 @@ class BinaryBody {
     pos_ += static_cast<std::size_t>(n) * type_size(p.type);
   }
 
-  void read_vertices(const Element& element, const Plan& plan, MeshData& data) {
-    const std::size_t n = static_cast<std::size_t>(element.count);
-    data.positions.resize(3 * n);
-    for (VertexProperty& vp : data.vertex_properties) vp.values.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < element.properties.size(); ++k) {
-        const Property& p = element.properties[k];
-        const int target = plan.vertex_target[k];
-        if (target == kSkip) {
-          skip_property(p, element, i);
-          continue;
-        }
-        const double value = load_double(take(type_size(p.type), element, i), p.type, swap_);
-        if (target < 3) {
-          if (!std::isfinite(value)) {
-            fail(name_, "vertex " + std::to_string(i) + ": coordinate " + "xyz"[target] +
-                            " is not a finite number (" + std::to_string(value) + ")");
-          }
-          data.positions[3 * i + static_cast<std::size_t>(target)] = value;
-        } else {
-          data.vertex_properties[static_cast<std::size_t>(target - 3)].values[i] = value;
-        }
-      }
+  double vertex_value(const Property& p, int target, const Element& element, std::uint64_t i) {
+    const double value = load_double(take(type_size(p.type), element, i), p.type, swap_);
+    if (target < 3 && !std::isfinite(value)) {
+      fail(name_, "vertex " + std::to_string(i) + ": coordinate " + "xyz"[target] +
+                      " is not a finite number (" + std::to_string(value) + ")");
     }
+    return value;
   }
+
+  // The whole index list is bounds-checked at once; corner_index then reads from it.
+  void begin_corners(const Property& p, std::uint64_t m, const Element& element, std::uint64_t i) {
+    if (m > remaining() / type_size(p.type)) truncated(element, i);
+    corners_at_ = bytes_.data() + pos_;
+    pos_ += static_cast<std::size_t>(m) * type_size(p.type);
+  }
+
+  std::int64_t corner_index(const Property& p, std::size_t c, const Element&, std::uint64_t) {
+    return load_int(corners_at_ + c * type_size(p.type), p.type, swap_);
+  }
+
+  std::string where() const { return {}; }
 
   void read_faces(const Element& element, const Plan& plan, MeshData& data) {
     const std::size_t n = static_cast<std::size_t>(element.count);
     const Property& list = element.properties[plan.index_property];
-    const std::size_t item = type_size(list.type);
     std::size_t i = 0;
     // Fast path for the layout nearly every writer uses (ours included): a face element with
     // only `list uchar int|uint`, little endian, all triangles. It falls back to the general
@@ -398,48 +468,19 @@ class BinaryBody {
       }
       data.triangles.resize(3 * i);
     }
-    data.triangles.reserve(3 * n);
-    for (; i < n; ++i) {
-      for (std::size_t k = 0; k < element.properties.size(); ++k) {
-        const Property& p = element.properties[k];
-        if (k != plan.index_property) {
-          skip_property(p, element, i);
-          continue;
-        }
-        const std::uint64_t m = list_count(p, element, i);
-        if (m < 3) {
-          fail(name_, "face " + std::to_string(i) + ": " + std::to_string(m) +
-                          " vertices, a face needs at least three");
-        }
-        if (m > remaining() / item) truncated(element, i);
-        corners_.resize(static_cast<std::size_t>(m));
-        const char* p0 = bytes_.data() + pos_;
-        pos_ += static_cast<std::size_t>(m) * item;
-        for (std::size_t c = 0; c < m; ++c) {
-          const std::int64_t index = load_int(p0 + c * item, list.type, swap_);
-          if (index < 0 || static_cast<std::uint64_t>(index) >= plan.n_vertices) {
-            fail(name_, "face " + std::to_string(i) + ": vertex index " + std::to_string(index) +
-                            " out of range (" + std::to_string(plan.n_vertices) + " vertices)");
-          }
-          corners_[c] = static_cast<std::uint32_t>(index);
-        }
-        if (m > 3) ++data.report.n_polygons_triangulated;
-        detail::append_fan(data.triangles, corners_.data(), corners_.size());
-      }
-    }
+    RecordReader::read_faces(element, plan, data, i);
   }
 
   std::string_view bytes_;
   std::size_t pos_;
   bool swap_;
-  const std::string& name_;
-  std::vector<std::uint32_t> corners_;
+  const char* corners_at_ = nullptr;  // the current face's index list, set by begin_corners
 };
 
-class AsciiBody {
+class AsciiBody : public RecordReader<AsciiBody> {
  public:
   AsciiBody(std::string_view bytes, std::size_t pos, const std::string& name)
-      : cursor_(bytes, pos, false), name_(name) {}
+      : RecordReader(name), cursor_(bytes, pos, false) {}
 
   void read(const Header& header, const Plan& plan, MeshData& data) {
     for (std::size_t e = 0; e < header.elements.size(); ++e) {
@@ -456,7 +497,7 @@ class AsciiBody {
       if (e == plan.vertex_element) {
         read_vertices(element, plan, data);
       } else if (e == plan.face_element) {
-        read_faces(element, plan, data);
+        read_faces(element, plan, data, 0);
       } else {
         for (std::uint64_t i = 0; i < element.count; ++i) {
           for (const Property& p : element.properties) skip_property(p, element, i);
@@ -467,30 +508,32 @@ class AsciiBody {
   }
 
  private:
+  friend class RecordReader<AsciiBody>;
+
   std::string_view token(const Element& element, std::uint64_t i) {
     const std::string_view t = cursor_.next();
     if (t.empty()) fail(name_, record_name(element, i) + ": unexpected end of file (truncated file?)");
     return t;
   }
 
-  std::string at_line() const { return ", line " + std::to_string(cursor_.last_line()); }
+  std::string where() const { return ", line " + std::to_string(cursor_.last_line()); }
 
   std::int64_t integer(const Element& element, std::uint64_t i, const char* what) {
     const std::string_view t = token(element, i);
     std::int64_t value = 0;
     if (!detail::parse_int64(t, value)) {
       fail(name_, record_name(element, i) + ": " + what + " " + detail::quote(t) +
-                      " is not a 64-bit integer" + at_line());
+                      " is not a 64-bit integer" + where());
     }
     return value;
   }
 
-  std::uint64_t list_count(const Element& element, std::uint64_t i) {
+  std::uint64_t list_count(const Property&, const Element& element, std::uint64_t i) {
     const std::int64_t n = integer(element, i, "list length");
-    if (n < 0) fail(name_, record_name(element, i) + ": negative list length " + std::to_string(n) + at_line());
+    if (n < 0) fail(name_, record_name(element, i) + ": negative list length " + std::to_string(n) + where());
     if (static_cast<std::uint64_t>(n) > cursor_.remaining() / 2 + 1) {
       fail(name_, record_name(element, i) + ": list length " + std::to_string(n) +
-                      " exceeds the remaining file (truncated file?)" + at_line());
+                      " exceeds the remaining file (truncated file?)" + where());
     }
     return static_cast<std::uint64_t>(n);
   }
@@ -500,75 +543,32 @@ class AsciiBody {
       token(element, i);
       return;
     }
-    const std::uint64_t n = list_count(element, i);
+    const std::uint64_t n = list_count(p, element, i);
     for (std::uint64_t k = 0; k < n; ++k) token(element, i);
   }
 
-  void read_vertices(const Element& element, const Plan& plan, MeshData& data) {
-    const std::size_t n = static_cast<std::size_t>(element.count);
-    data.positions.resize(3 * n);
-    for (VertexProperty& vp : data.vertex_properties) vp.values.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < element.properties.size(); ++k) {
-        const Property& p = element.properties[k];
-        const int target = plan.vertex_target[k];
-        if (target == kSkip) {
-          skip_property(p, element, i);
-          continue;
-        }
-        const std::string_view t = token(element, i);
-        double value = 0.0;
-        if (!detail::parse_double(t, value)) {
-          fail(name_, "vertex " + std::to_string(i) + ": " + p.name + " " + detail::quote(t) +
-                          " is not a number" + at_line());
-        }
-        if (target < 3) {
-          if (!std::isfinite(value)) {
-            fail(name_, "vertex " + std::to_string(i) + ": coordinate " + p.name + " " +
-                            detail::quote(t) + " is not a finite number" + at_line());
-          }
-          data.positions[3 * i + static_cast<std::size_t>(target)] = value;
-        } else {
-          data.vertex_properties[static_cast<std::size_t>(target - 3)].values[i] = value;
-        }
-      }
+  double vertex_value(const Property& p, int target, const Element& element, std::uint64_t i) {
+    const std::string_view t = token(element, i);
+    double value = 0.0;
+    if (!detail::parse_double(t, value)) {
+      fail(name_, "vertex " + std::to_string(i) + ": " + p.name + " " + detail::quote(t) +
+                      " is not a number" + where());
     }
+    if (target < 3 && !std::isfinite(value)) {
+      fail(name_, "vertex " + std::to_string(i) + ": coordinate " + p.name + " " +
+                      detail::quote(t) + " is not a finite number" + where());
+    }
+    return value;
   }
 
-  void read_faces(const Element& element, const Plan& plan, MeshData& data) {
-    const std::size_t n = static_cast<std::size_t>(element.count);
-    data.triangles.reserve(3 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < element.properties.size(); ++k) {
-        const Property& p = element.properties[k];
-        if (k != plan.index_property) {
-          skip_property(p, element, i);
-          continue;
-        }
-        const std::uint64_t m = list_count(element, i);
-        if (m < 3) {
-          fail(name_, "face " + std::to_string(i) + ": " + std::to_string(m) +
-                          " vertices, a face needs at least three" + at_line());
-        }
-        corners_.resize(static_cast<std::size_t>(m));
-        for (std::size_t c = 0; c < m; ++c) {
-          const std::int64_t index = integer(element, i, "vertex index");
-          if (index < 0 || static_cast<std::uint64_t>(index) >= plan.n_vertices) {
-            fail(name_, "face " + std::to_string(i) + ": vertex index " + std::to_string(index) +
-                            " out of range (" + std::to_string(plan.n_vertices) + " vertices)" +
-                            at_line());
-          }
-          corners_[c] = static_cast<std::uint32_t>(index);
-        }
-        if (m > 3) ++data.report.n_polygons_triangulated;
-        detail::append_fan(data.triangles, corners_.data(), corners_.size());
-      }
-    }
+  // Indices are tokens read one by one, so there is nothing to check up front.
+  void begin_corners(const Property&, std::uint64_t, const Element&, std::uint64_t) {}
+
+  std::int64_t corner_index(const Property&, std::size_t, const Element& element, std::uint64_t i) {
+    return integer(element, i, "vertex index");
   }
 
   detail::Cursor cursor_;
-  const std::string& name_;
-  std::vector<std::uint32_t> corners_;
 };
 
 }  // namespace
