@@ -174,18 +174,24 @@ struct OsmesaContext {
   OsmesaContext& operator=(const OsmesaContext&) = delete;
 };
 
+// Shaders and programs report failure alike: a status flag, then an info log for the message.
+void check_status(GLuint object, GLenum status, void (*get_iv)(GLuint, GLenum, GLint*),
+                  void (*get_log)(GLuint, GLsizei, GLsizei*, GLchar*), const char* what) {
+  GLint ok = 0;
+  get_iv(object, status, &ok);
+  if (ok) return;
+  char log[2048] = {};
+  get_log(object, sizeof log, nullptr, log);
+  throw std::runtime_error(what + std::string(log));
+}
+
 GLuint compile(GLenum type, const std::string& src) {
   const GLuint s = glCreateShader(type);
   const char* c = src.c_str();
   glShaderSource(s, 1, &c, nullptr);
   glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("render: shader does not compile: ") + log);
-  }
+  check_status(s, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog,
+               "render: shader does not compile: ");
   return s;
 }
 
@@ -197,13 +203,8 @@ GLuint program(const std::string& vs, const std::string& fs,
   GLuint loc = 0;
   for (const char* a : attributes) glBindAttribLocation(p, loc++, a);
   glLinkProgram(p);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetProgramInfoLog(p, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("render: shaders do not link: ") + log);
-  }
+  check_status(p, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog,
+               "render: shaders do not link: ");
   return p;
 }
 
