@@ -307,6 +307,17 @@ std::array<float, 3> darker(const std::array<float, 3>& c) {
   return {c[0] * 0.45f, c[1] * 0.45f, c[2] * 0.45f};
 }
 
+// A new buffer object holding `values` (a vector or a span), left bound to `target`.
+template <typename Values>
+GLuint upload(GLenum target, const Values& values, GLenum usage) {
+  GLuint buffer = 0;
+  glGenBuffers(1, &buffer);
+  glBindBuffer(target, buffer);
+  glBufferData(target, static_cast<GLsizeiptr>(values.size() * sizeof(values[0])), values.data(),
+               usage);
+  return buffer;
+}
+
 struct GpuMesh {
   GLuint vbo_pos = 0, vbo_t = 0, ibo = 0;
   GLsizei n_indices = 0;
@@ -425,11 +436,7 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
   }
   if (o.data.empty()) return;
   glUseProgram(pr.flat);
-  GLuint vbo = 0;
-  glGenBuffers(1, &vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(o.data.size() * sizeof(float)),
-               o.data.data(), GL_STREAM_DRAW);
+  const GLuint vbo = upload(GL_ARRAY_BUFFER, o.data, GL_STREAM_DRAW);
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   glEnableVertexAttribArray(1);
@@ -639,15 +646,8 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
       pos[3 * v + 1] = static_cast<float>(scene.positions[3 * v + 1] - gm.origin.y);
       pos[3 * v + 2] = static_cast<float>(scene.positions[3 * v + 2] - gm.origin.z);
     }
-    glGenBuffers(1, &gm.vbo_pos);
-    glBindBuffer(GL_ARRAY_BUFFER, gm.vbo_pos);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(pos.size() * sizeof(float)), pos.data(),
-                 GL_STATIC_DRAW);
-    glGenBuffers(1, &gm.ibo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gm.ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(scene.triangles.size() * sizeof(std::uint32_t)),
-                 scene.triangles.data(), GL_STATIC_DRAW);
+    gm.vbo_pos = upload(GL_ARRAY_BUFFER, pos, GL_STATIC_DRAW);
+    gm.ibo = upload(GL_ELEMENT_ARRAY_BUFFER, scene.triangles, GL_STATIC_DRAW);
     gm.n_indices = static_cast<GLsizei>(scene.triangles.size());
   }
   double range = 0;
@@ -657,10 +657,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
     std::vector<float> t(n);
     for (std::size_t v = 0; v < n; ++v)
       t[v] = std::isfinite(values[v]) ? static_cast<float>(std::clamp(values[v] / range, -1.0, 1.0)) : 0.f;
-    glGenBuffers(1, &gm.vbo_t);
-    glBindBuffer(GL_ARRAY_BUFFER, gm.vbo_t);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(t.size() * sizeof(float)), t.data(),
-                 GL_STATIC_DRAW);
+    gm.vbo_t = upload(GL_ARRAY_BUFFER, t, GL_STATIC_DRAW);
     gm.has_field = true;
   }
 
