@@ -1,13 +1,17 @@
 #pragma once
 //! \file io.h
-//! \brief Mesh readers (PLY, STL, OFF, OBJ), the vertex-PLY writer, and atomic output files.
+//! \brief Mesh readers (PLY, STL, OFF, OBJ), the mesh and vertex-PLY writers, and atomic output
+//! files.
 //!
-//! | format | read                                  | write             | reader             |
-//! |--------|---------------------------------------|-------------------|--------------------|
-//! | .ply   | ascii, binary little/big endian       | binary LE / ascii | ours (src/io_ply)  |
-//! | .stl   | ascii, binary (welded exactly)        | binary            | ours (src/io_stl)  |
-//! | .off   | OFF (ascii), comments, polygons       | ascii             | ours (src/io_off)  |
-//! | .obj   | v / f records, polygons               | ascii (+ l lines) | tinyobjloader      |
+//! | format | read                                  | write (write_mesh) | reader             |
+//! |--------|---------------------------------------|--------------------|--------------------|
+//! | .ply   | ascii, binary little/big endian       | binary LE          | ours (src/io_ply)  |
+//! | .stl   | ascii, binary (welded exactly)        | binary             | ours (src/io_stl)  |
+//! | .off   | OFF (ascii), comments, polygons       | ascii              | ours (src/io_off)  |
+//! | .obj   | v / f records, polygons               | ascii v / f        | tinyobjloader      |
+//!
+//! The other writers: write_vertex_ply() (below) writes the vertex PLY, binary LE or ascii;
+//! write_lines_obj() (pipeline.h) writes the feature lines as an OBJ of `v` and `l` records.
 //!
 //! Every reader checks everything at the boundary and throws InvalidInput naming the file and
 //! the element: truncation, counts that the file cannot hold (checked before allocating),
