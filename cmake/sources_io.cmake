@@ -6,10 +6,11 @@ set(FL_IO_READER_SOURCES
   src/io_stl.cpp
   src/io_off.cpp
   src/io_obj.cpp
-  src/io_write.cpp
 )
+# The writers fill their records in parallel (TBB), so they stay out of the reader list.
 list(APPEND FL_CORE_SOURCES
   ${FL_IO_READER_SOURCES}
+  src/io_write.cpp
   src/io_ply_write.cpp
 )
 list(APPEND FL_TEST_SOURCES
