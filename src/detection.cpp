@@ -283,11 +283,37 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       // change in the middle of the strip.
       {
         const std::uint32_t sf = side_of(f, t), sb = side_of(b, -t);
-        if (sf != kNone && sb != kNone && curvature.k1[sf] * curvature.k1[sb] < 0) {
-          const std::uint32_t ff = ctx.along(sf, t), bb = ctx.along(sb, -t);
-          const bool stable = ff != kNone && bb != kNone && ctx.valid(ff) && ctx.valid(bb) &&
-                              !ctx.gap(sf, ff) && !ctx.gap(sb, bb);
-          if (stable) {
+        // The sign that changes is that of the normal curvature across the line, κ(t) =
+        // k1 cos²θ + k2 sin²θ with θ between t and the side's d1: where a concave fillet meets
+        // a convex cylinder, the cylinder's k1 runs along the boundary and its curvature across
+        // it is 0 — a gap (C1), not an inflection.
+        auto across_curvature = [&](std::uint32_t u) {
+          const double c = vec(curvature.d1, u).dot(t), c2 = std::min(c * c, 1.0);
+          return curvature.k1[u] * c2 + curvature.k2[u] * (1.0 - c2);
+        };
+        if (sf != kNone && sb != kNone && across_curvature(sf) * across_curvature(sb) < 0) {
+          // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out.
+          auto plateau = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
+            const double sign = across_curvature(u);
+            double best = 0.0;
+            for (int step = 0; step < 3 && u != kNone && ctx.valid(u) && across_curvature(u) * sign > 0; ++step) {
+              best = std::max(best, std::abs(across_curvature(u)));
+              u = ctx.along(u, dir);
+            }
+            return best;
+          };
+          const double pf = plateau(sf, t), pb = plateau(sb, -t);
+          // A real inflection crosses zero steeply: the jump between the two sides is of the
+          // order of the arcs' curvature. Across a narrow flat strip between a convex and a
+          // concave fillet the two sides are leaked ramps, small against the fillets.
+          const bool steep = std::abs(across_curvature(sf) - across_curvature(sb)) >= 0.5 * std::min(pf, pb);
+          // A flat vertex between V and a side (skipped by side_of) is a flat strip, however
+          // narrow: two C1 boundaries, not an inflection. (V itself may be flat: it may lie on
+          // the inflection line.)
+          const bool flat_between = params.sign_strip_test &&
+                                    ((sf != f && ctx.valid(f) && ctx.flat(f)) ||
+                                     (sb != b && ctx.valid(b) && ctx.flat(b)));
+          if (steep && !flat_between && std::min(pf, pb) >= params.gap_ratio * ctx.floor) {
             raw[v] |= kFeatureSign;
             r.convexity[v] = 0;  // an inflection point is neither side
           }

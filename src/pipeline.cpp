@@ -52,6 +52,7 @@ ExtractParams ExtractParams::noisy() {
   p.set_ring(2);
   p.tracing.sharp_on_vertices = false;
   p.detection.gap_half_step = true;
+  p.detection.sign_strip_test = false;
   return p;
 }
 
@@ -236,6 +237,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"thin_gap_band", p.detection.thin_gap_band},
       {"gap_half_step", p.detection.gap_half_step},
       {"gap_reach", p.detection.gap_reach},
+      {"sign_strip_test", p.detection.sign_strip_test},
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},

@@ -36,8 +36,9 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
         Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
         Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
+        Target{"revolved", "irregular", 0.90, 0.90},
         // Below target (docs/accuracy.md): regression floors at about the measured level.
-        Target{"revolved", "irregular", 0.83, 0.95}, Target{"revolved", "noisy", 0.70, 0.90}),
+        Target{"revolved", "noisy", 0.70, 0.90}),
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
@@ -67,6 +68,26 @@ TEST(LineAccuracyAcrossResolutions, TargetsHoldFromCoarseToFine) {
       EXPECT_GE(r.e.recall, c.threshold) << c.part << " " << c.mode << " resolution " << res;
       EXPECT_GE(r.e.precision, c.threshold) << c.part << " " << c.mode << " resolution " << res;
     }
+}
+
+TEST(LineAccuracyKinds, InflectionsAndFlatStripsAreToldApart) {
+  // The inflection line on an irregular mesh (its neighbours' estimates are mixed, so the sign
+  // change is steep but not "stable"): per-cause recall was 0.46.
+  for (const char* mode : {"irregular", "noisy"}) {
+    const bench::LineAccuracyRow r = bench::line_accuracy({"inflection", mode, "tensor", 16, 1});
+    EXPECT_GE(r.e.per_cause[static_cast<std::size_t>(LineCause::sign)].recall, 0.8) << mode;
+    EXPECT_GE(r.e.kind_accuracy, 0.98) << mode;
+  }
+  // The sample part's flange: a concave fillet, a 3.5-edge flat strip, a convex round. Two C1
+  // lines, not an inflection between them (kind accuracy was 0.87); its body cylinder meets the
+  // concave fillet with curvature across the boundary 0 on the cylinder side: a gap, not a sign
+  // change.
+  const bench::LineAccuracyRow sample = bench::line_accuracy({"sample", "aligned", "tensor", 16, 1});
+  EXPECT_GE(sample.e.recall, 0.98);
+  EXPECT_GE(sample.e.precision, 0.98);
+  EXPECT_GE(sample.e.kind_accuracy, 0.98);
+  const bench::LineAccuracyRow revolved = bench::line_accuracy({"revolved", "aligned", "tensor", 16, 1});
+  EXPECT_GE(revolved.e.kind_accuracy, 0.98);
 }
 
 TEST(LineAccuracyBaseline, DihedralAngleMissesEveryFilletBoundary) {

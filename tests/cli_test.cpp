@@ -113,14 +113,16 @@ TEST_F(CliTest, UsageErrorsExitTwoAndHelpExitsZero) {
 }
 
 TEST_F(CliTest, InterruptStopsCleanlyWithoutOutputs) {
-  // A 1.2M-face torus on the noisy path runs for seconds; SIGINT after 0.3 s must end it with
+  // A 1.2M-face torus on the noisy path runs for seconds; SIGINT after 1 s must end it with
   // exit 130, a one-line message and no file (not even a temporary) in the output directory.
+  // (1 s, not less: a background job starts with SIGINT ignored until our handler is in place,
+  // and on a loaded 2-core machine start-up alone has taken over 0.3 s.)
   const fs::path mesh = dir_ / "big.ply";
   ASSERT_EQ(run("generate torus --nu 1000 --nv 600 -o " + mesh.string()).code, 0);
   const fs::path out = dir_ / "out", err = dir_ / "err.txt";
   std::ostringstream cmd_stream;
   cmd_stream << '(' << FL_CLI_PATH << " extract " << mesh.string() << " -o " << out.string()
-             << " --noisy 2>" << err.string() << " & pid=$!; sleep 0.3; kill -INT $pid; wait $pid)";
+             << " --noisy 2>" << err.string() << " & pid=$!; sleep 1; kill -INT $pid; wait $pid)";
   const std::string cmd = cmd_stream.str();
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));

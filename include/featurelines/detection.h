@@ -56,6 +56,10 @@ struct DetectionParams {
   bool gap_half_step = false;
   //! Steps along ±E2 of the half-step profile (1..16); about the smoothing's reach.
   int gap_reach = 6;
+  //! C3: no inflection where a flat vertex lies between V and one of the two sides (a flat
+  //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
+  //! crossing, so the vertices next to a real inflection are often below the floor.
+  bool sign_strip_test = true;
 };
 
 struct DetectionResult {
