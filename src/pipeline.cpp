@@ -157,7 +157,9 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     });
   }
   r.tracing = timer.run("lines", [&] {
-    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
+    TracingParams tracing = params.tracing;
+    if (tracing.sharp_edge_link_angle_deg > 0.0) tracing.sharp_edge_link_angle_deg = params.saliency.crease_angle_deg;
+    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, tracing,
                        fine_tensors.empty() ? nullptr : &fine);
   });
   return r;

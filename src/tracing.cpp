@@ -12,6 +12,7 @@
 #include <limits>
 #include <numbers>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "detail/neighbourhood.h"
 #include "featurelines/cancel.h"
@@ -337,6 +338,47 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         links[j].push_back(i);
       }
     }
+  // CAD path: two sharp vertices joined by a sharp mesh edge (its faces turn by more than φ)
+  // are linked along it, whatever its length and their E3. The search above misses such edges
+  // where they are longer than the link reach (long thin CAD triangles: on crank.off half the
+  // length of the 45° sharp edges lies in edges longer than 3.5 ē, because its many short edges
+  // make ē small) and at junctions of several sharp edges, where E3 is their average.
+  std::vector<std::uint32_t> rep_of_vertex;
+  std::vector<std::array<std::uint32_t, 2>> edge_links;  // sharp mesh edges between C0 points
+  if (params.sharp_on_vertices && params.sharp_edge_link_angle_deg > 0.0) {
+    const double cos_sharp = std::cos(params.sharp_edge_link_angle_deg * std::numbers::pi / 180.0);
+    rep_of_vertex.assign(nv, kNone);
+    for (std::uint32_t i = 0; i < reps.size(); ++i)
+      if (reps[i].c0) rep_of_vertex[reps[i].vertex] = i;
+    auto face_normal = [&](std::uint32_t f) {
+      const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0)), b = mesh.position(mesh.corner(f, 1)),
+                            c = mesh.position(mesh.corner(f, 2));
+      return Eigen::Vector3d((b - a).cross(c - a).normalized());
+    };
+    for (std::uint32_t i = 0; i < reps.size(); ++i) {
+      if (!reps[i].c0) continue;
+      const std::uint32_t v = reps[i].vertex;
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        const std::uint32_t j = rep_of_vertex[u];
+        if (j == kNone || j <= i) continue;
+        // Crease–corner edges are left to step 5, which ends a chain on the corner.
+        if (reps[i].corner != reps[j].corner) continue;
+        std::uint32_t shared[2], n = 0;
+        for (std::uint32_t f : mesh.faces_of(v)) {
+          const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
+          if (t[0] == u || t[1] == u || t[2] == u) {
+            if (n < 2) shared[n] = f;
+            ++n;
+          }
+        }
+        if (n != 2 || face_normal(shared[0]).dot(face_normal(shared[1])) >= cos_sharp) continue;
+        edge_links.push_back({i, j});
+        if (reps[i].corner) continue;  // corners are joined in step 5
+        links[i].push_back(j);
+        links[j].push_back(i);
+      }
+    }
+  }
   // A pair linked from both of i's sides at once would give a duplicate link.
   for (auto& l : links) {
     std::sort(l.begin(), l.end());
@@ -390,14 +432,21 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       if (out_dir.norm() > 0) out_dir.normalize();
       std::uint32_t best_corner = kNone;
       double best_d = max_link;
-      for_near(reps[end].position, [&](std::uint32_t j) {
+      auto consider = [&](std::uint32_t j, double reach) {
         if (!reps[j].corner) return;
         const Eigen::Vector3d d = reps[j].position - reps[end].position;
         const double len = d.norm();
-        if (len > best_d) return;
+        if (len > reach) return;
         if (len > 1e-12 && inner != kNone && out_dir.dot(d) / len < 0.5) return;
         best_d = len, best_corner = j;
-      });
+      };
+      for_near(reps[end].position, [&](std::uint32_t j) { consider(j, best_d); });
+      // A corner at the far end of a long mesh edge (CAD path, as for the links above).
+      if (best_corner == kNone && !rep_of_vertex.empty())
+        for (std::uint32_t u : mesh.neighbours_of(reps[end].vertex))
+          if (rep_of_vertex[u] != kNone && (best_corner == kNone ||
+                                            (reps[rep_of_vertex[u]].position - reps[end].position).norm() < best_d))
+            consider(rep_of_vertex[u], std::numeric_limits<double>::infinity());
       if (best_corner != kNone) {
         end_corner[c][e] = best_corner;
         at_corner[best_corner].push_back({c, e});
@@ -426,6 +475,28 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (chains[a].reps.front() == chains[a].reps.back() && chains[a].reps.size() > 3) {
       chains[a].reps.pop_back();
       chains[a].closed = true;
+    }
+  }
+
+  // A sharp mesh edge that no chain runs along (between two corners, or between points that
+  // other chains used up: a junction of three sharp edges) is a line of its own.
+  if (!edge_links.empty()) {
+    std::unordered_set<std::uint64_t> traversed;
+    auto pair_key = [](std::uint32_t a, std::uint32_t b) {
+      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    };
+    for (std::uint32_t c = 0; c < chains.size(); ++c) {
+      if (merged[c]) continue;
+      const auto& r = chains[c].reps;
+      for (std::size_t k = 0; k + 1 < r.size(); ++k) traversed.insert(pair_key(r[k], r[k + 1]));
+      if (chains[c].closed && r.size() > 2) traversed.insert(pair_key(r.back(), r.front()));
+    }
+    for (const auto& [i, j] : edge_links) {
+      if (!traversed.insert(pair_key(i, j)).second) continue;
+      Chain ch;
+      ch.reps = {i, j};
+      chains.push_back(std::move(ch));
+      merged.push_back(0);
     }
   }
 

@@ -57,7 +57,7 @@ INSTANTIATE_TEST_SUITE_P(
                       DataCase{"sharpsphere_noisy0.3.obj", true, 0},
                       DataCase{"anchor_dense.off", false, 0.99},
                       DataCase{"cup.off", false, 0.97},
-                      DataCase{"crank.off", false, 0.62},  // below target
+                      DataCase{"crank.off", false, 0.98},
                       DataCase{"abc6_hexnut.stl", false, 0.99}),
     [](const auto& info) {
       std::string name = info.param.file;

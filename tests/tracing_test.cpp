@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "featurelines/dihedral.h"
+
+#include <array>
+
 #include <cmath>
 
 #include "featurelines/evaluate.h"
@@ -10,6 +14,69 @@
 
 namespace fl {
 namespace {
+
+// A right-angled triangular prism, 3 long: finely triangulated caps (n × n grid on each
+// cap triangle) and sides made of long triangles spanning the whole length, as CAD exporters
+// write them. The three long edges are 45° / 90° sharp and, because the caps' many short edges
+// make the mean edge length small, each is several ē long: one mesh edge beyond the link reach.
+GeneratedMesh long_prism(int n, double length) {
+  GeneratedMesh g;
+  auto add = [&](double x, double y, double z) {
+    g.positions.insert(g.positions.end(), {x, y, z});
+    return static_cast<std::uint32_t>(g.positions.size() / 3 - 1);
+  };
+  std::vector<std::vector<std::uint32_t>> cap(2);
+  // Grid vertices (i, j) with i + j <= n, per cap; index map for each.
+  std::vector<std::vector<int>> index(2, std::vector<int>((n + 1) * (n + 1), -1));
+  for (int c = 0; c < 2; ++c)
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j)
+        index[c][i * (n + 1) + j] = static_cast<int>(add(double(i) / n, double(j) / n, c * length));
+  auto id = [&](int c, int i, int j) { return static_cast<std::uint32_t>(index[c][i * (n + 1) + j]); };
+  for (int c = 0; c < 2; ++c)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        // Outward: the z = 0 cap faces -z, the other +z.
+        std::array<std::uint32_t, 3> a{id(c, i, j), id(c, i + 1, j), id(c, i, j + 1)};
+        if (c == 0) std::swap(a[1], a[2]);
+        g.triangles.insert(g.triangles.end(), a.begin(), a.end());
+        if (i + j + 1 < n) {
+          std::array<std::uint32_t, 3> b{id(c, i + 1, j), id(c, i + 1, j + 1), id(c, i, j + 1)};
+          if (c == 0) std::swap(b[1], b[2]);
+          g.triangles.insert(g.triangles.end(), b.begin(), b.end());
+        }
+      }
+  // The boundary loop of a cap, counter-clockwise seen from +z: (0,0) → (n,0) → (0,n) → (0,0).
+  std::vector<std::pair<int, int>> loop;
+  for (int i = 0; i < n; ++i) loop.push_back({i, 0});
+  for (int k = 0; k < n; ++k) loop.push_back({n - k, k});
+  for (int j = n; j > 0; --j) loop.push_back({0, j});
+  for (std::size_t k = 0; k < loop.size(); ++k) {
+    const auto [i0, j0] = loop[k];
+    const auto [i1, j1] = loop[(k + 1) % loop.size()];
+    const std::uint32_t a = id(0, i0, j0), b = id(0, i1, j1), c = id(1, i0, j0), d = id(1, i1, j1);
+    g.triangles.insert(g.triangles.end(), {a, b, d, a, d, c});
+  }
+  return g;
+}
+
+TEST(Tracing, LongSharpMeshEdgesAreLinkedAlongTheEdge) {
+  const TriMesh m = test::mesh_of(long_prism(12, 3.0));
+  ASSERT_EQ(m.report.n_boundary_edges, 0u);
+  ASSERT_GT(3.0, 3.5 * m.mean_edge_length);  // the premise: each long edge is beyond the reach
+  const std::vector<FeatureLine> baseline = dihedral_lines(m, {45.0});
+  auto c0_coverage = [&](double link_angle) {
+    ExtractParams p;
+    p.tracing.sharp_edge_link_angle_deg = link_angle;  // extract() overrides a non-zero value by φ
+    const ExtractResult r = extract(m, p);
+    std::vector<FeatureLine> c0;
+    for (const FeatureLine& l : r.tracing.lines)
+      if (l.c0) c0.push_back(l);
+    return evaluate_lines(baseline, c0, m.mean_edge_length).recall;
+  };
+  EXPECT_GE(c0_coverage(45.0), 0.99);
+  EXPECT_LT(c0_coverage(0.0), 0.9);  // without the edge links the long edges are missing
+}
 
 TEST(Tracing, CubeGivesTwelveStraightSharpLinesBetweenCorners) {
   for (bool inside_out : {false, true}) {

@@ -35,6 +35,11 @@ struct TracingParams {
   //! (on CAD tessellations the mesh edges are the sharp edges). Off (the --noisy path): sharp
   //! points are averaged like the others, since a noisy crease is a band, not a vertex row.
   bool sharp_on_vertices = true;
+  //! With sharp_on_vertices: two C0 vertices joined by a mesh edge whose faces turn by more than
+  //! this angle (degrees; extract() replaces a non-zero value by the crease angle φ) are linked, whatever
+  //! the edge's length and the vertices' E3 (long CAD triangles; junctions of several sharp
+  //! edges, where E3 is an average). 0 = off.
+  double sharp_edge_link_angle_deg = 45.0;
 };
 
 struct TracingResult {
