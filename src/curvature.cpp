@@ -16,6 +16,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "detail/huge_pages.h"
 #include "featurelines/curvature.h"
 #include "featurelines/errors.h"
 
@@ -29,77 +30,109 @@ void store(std::vector<double>& a, std::size_t v, const Eigen::Vector3d& x) {
   a[3 * v] = x[0], a[3 * v + 1] = x[1], a[3 * v + 2] = x[2];
 }
 
+// Eq. (4) at one vertex; writes only v's entries of c.
+void curvature_at(const TriMesh& mesh, const RingAdjacency& ring, const TensorFrames& frames,
+                  const std::vector<Saliency>& saliency, const CurvatureParams& params,
+                  std::size_t v, Curvatures& c) {
+  const Eigen::Vector3d n = vec(frames.e1, v), t = vec(frames.e2, v), b = vec(frames.e3, v);
+  store(c.d1, v, t);
+  store(c.d2, v, b);
+  if (mesh.is_isolated(v)) {
+    c.degenerate[v] = 1;
+    return;
+  }
+  const bool surface = saliency[v] == Saliency::surface;
+  if (!surface) c.near_sharp[v] = 1;
+  const Eigen::Vector3d p = mesh.position(v);
+  Eigen::Matrix2d m = Eigen::Matrix2d::Zero(), cb = Eigen::Matrix2d::Zero();
+  for (std::uint32_t u : ring.of(v)) {
+    if (mesh.is_isolated(u)) continue;
+    if (saliency[u] != Saliency::surface) {
+      c.near_sharp[v] = 1;
+      if (surface && params.exclude_sharp_neighbours) continue;
+    }
+    const Eigen::Vector3d d = mesh.position(u) - p;
+    const double len = d.norm();
+    if (len == 0.0) continue;
+    const Eigen::Vector3d dn = vec(frames.e1, u) - n;
+    const Eigen::Vector2d a(d.dot(t) / len, d.dot(b) / len);
+    const Eigen::Vector2d g(dn.dot(t) / len, dn.dot(b) / len);
+    m.noalias() += a * a.transpose();
+    cb.noalias() += g * a.transpose();
+  }
+  // Fewer than two independent directions: the gradient is not determined.
+  const double det = m.determinant(), tr = m.trace();
+  if (!(tr > 0.0) || det <= 1e-6 * tr * tr) {
+    c.degenerate[v] = 1;
+    return;
+  }
+  Eigen::Matrix2d s = cb * m.inverse();
+  s = 0.5 * (s + s.transpose()).eval();
+  // Closed-form eigen-decomposition of the symmetric 2×2 shape operator.
+  const double mean = 0.5 * (s(0, 0) + s(1, 1));
+  const double half_diff = 0.5 * (s(0, 0) - s(1, 1));
+  const double radius = std::hypot(half_diff, s(0, 1));
+  const double ka = mean + radius, kb = mean - radius;
+  const double angle = 0.5 * std::atan2(2.0 * s(0, 1), s(0, 0) - s(1, 1));  // direction of ka
+  Eigen::Vector3d da = std::cos(angle) * t + std::sin(angle) * b;
+  const bool a_dominant = std::abs(ka) >= std::abs(kb);
+  c.k1[v] = a_dominant ? ka : kb;
+  c.k2[v] = a_dominant ? kb : ka;
+  if (surface) {
+    const Eigen::Vector3d dir1 = a_dominant ? da : Eigen::Vector3d(n.cross(da));
+    store(c.d1, v, dir1);
+    store(c.d2, v, n.cross(dir1));
+  }
+}
+
+Curvatures zero_curvatures(std::size_t nv) {
+  Curvatures c;
+  detail::assign_huge(c.k1, nv, 0.0);
+  detail::assign_huge(c.k2, nv, 0.0);
+  detail::assign_huge(c.d1, 3 * nv, 0.0);
+  detail::assign_huge(c.d2, 3 * nv, 0.0);
+  c.degenerate.assign(nv, 0);
+  c.near_sharp.assign(nv, 0);
+  return c;
+}
+
+void check(const RingAdjacency& ring, const CurvatureParams& params) {
+  if (params.ring < 1 || params.ring > 4) throw InvalidInput("curvature ring must be in 1..4");
+  if (ring.k != params.ring) throw InvalidInput("curvature: ring adjacency of the wrong depth");
+}
+
 }  // namespace
 
 Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const TensorFrames& frames,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params) {
-  if (params.ring < 1 || params.ring > 4) throw InvalidInput("curvature ring must be in 1..4");
+  check(ring, params);
   const std::size_t nv = mesh.n_vertices();
-  if (ring.k != params.ring) throw InvalidInput("curvature: ring adjacency of the wrong depth");
-  Curvatures c;
-  c.k1.assign(nv, 0.0);
-  c.k2.assign(nv, 0.0);
-  c.d1.assign(3 * nv, 0.0);
-  c.d2.assign(3 * nv, 0.0);
-  c.degenerate.assign(nv, 0);
-  c.near_sharp.assign(nv, 0);
-
+  Curvatures c = zero_curvatures(nv);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      const Eigen::Vector3d n = vec(frames.e1, v), t = vec(frames.e2, v), b = vec(frames.e3, v);
-      store(c.d1, v, t);
-      store(c.d2, v, b);
-      if (mesh.is_isolated(v)) {
-        c.degenerate[v] = 1;
-        continue;
-      }
-      const bool surface = saliency[v] == Saliency::surface;
-      if (!surface) c.near_sharp[v] = 1;
-      const Eigen::Vector3d p = mesh.position(v);
-      Eigen::Matrix2d m = Eigen::Matrix2d::Zero(), cb = Eigen::Matrix2d::Zero();
-      for (std::uint32_t u : ring.of(v)) {
-        if (mesh.is_isolated(u)) continue;
-        if (saliency[u] != Saliency::surface) {
-          c.near_sharp[v] = 1;
-          if (surface && params.exclude_sharp_neighbours) continue;
-        }
-        const Eigen::Vector3d d = mesh.position(u) - p;
-        const double len = d.norm();
-        if (len == 0.0) continue;
-        const Eigen::Vector3d dn = vec(frames.e1, u) - n;
-        const Eigen::Vector2d a(d.dot(t) / len, d.dot(b) / len);
-        const Eigen::Vector2d g(dn.dot(t) / len, dn.dot(b) / len);
-        m.noalias() += a * a.transpose();
-        cb.noalias() += g * a.transpose();
-      }
-      // Fewer than two independent directions: the gradient is not determined.
-      const double det = m.determinant(), tr = m.trace();
-      if (!(tr > 0.0) || det <= 1e-6 * tr * tr) {
-        c.degenerate[v] = 1;
-        continue;
-      }
-      Eigen::Matrix2d s = cb * m.inverse();
-      s = 0.5 * (s + s.transpose()).eval();
-      // Closed-form eigen-decomposition of the symmetric 2×2 shape operator.
-      const double mean = 0.5 * (s(0, 0) + s(1, 1));
-      const double half_diff = 0.5 * (s(0, 0) - s(1, 1));
-      const double radius = std::hypot(half_diff, s(0, 1));
-      const double ka = mean + radius, kb = mean - radius;
-      const double angle = 0.5 * std::atan2(2.0 * s(0, 1), s(0, 0) - s(1, 1));  // direction of ka
-      Eigen::Vector3d da = std::cos(angle) * t + std::sin(angle) * b;
-      const bool a_dominant = std::abs(ka) >= std::abs(kb);
-      c.k1[v] = a_dominant ? ka : kb;
-      c.k2[v] = a_dominant ? kb : ka;
-      if (surface) {
-        const Eigen::Vector3d dir1 = a_dominant ? da : Eigen::Vector3d(n.cross(da));
-        store(c.d1, v, dir1);
-        store(c.d2, v, n.cross(dir1));
-      }
-    }
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      curvature_at(mesh, ring, frames, saliency, params, v, c);
   });
   for (std::size_t v = 0; v < nv; ++v) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
+  return c;
+}
+
+Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
+                                const TensorFrames& frames,
+                                const std::vector<Saliency>& saliency,
+                                const CurvatureParams& params,
+                                std::span<const std::uint32_t> vertices) {
+  check(ring, params);
+  const std::size_t nv = mesh.n_vertices();
+  Curvatures c = zero_curvatures(nv);
+  c.degenerate.assign(nv, 1);
+  for (std::uint32_t v : vertices) c.degenerate[v] = 0;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i)
+      curvature_at(mesh, ring, frames, saliency, params, vertices[i], c);
+  });
+  for (std::uint32_t v : vertices) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
   return c;
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 
 #include "detail/huge_pages.h"
 namespace fl {
@@ -49,40 +50,68 @@ NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>
   return r;
 }
 
-TensorFrames decompose_tensors(const std::vector<double>& tensors,
-                               const std::vector<double>& orientation) {
-  const std::size_t nv = tensors.size() / kTensorStride;
+namespace {
+
+// One vertex of decompose_tensors(); the solver is passed in so that it is allocated once per
+// task.
+void decompose_one(const std::vector<double>& tensors, const std::vector<double>& orientation,
+                   std::size_t v, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver,
+                   TensorFrames& fr) {
+  const double* t = &tensors[kTensorStride * v];
+  Eigen::Matrix3d a;
+  a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
+  const Eigen::Vector3d o(orientation[3 * v], orientation[3 * v + 1], orientation[3 * v + 2]);
+  if (a.trace() <= 0.0) {  // isolated vertex: keep a valid frame so outputs stay finite
+    fr.e1[3 * v + 2] = 1.0, fr.e2[3 * v] = 1.0, fr.e3[3 * v + 1] = 1.0;
+    return;
+  }
+  // The iterative solver rather than computeDirect(): the closed form loses accuracy when
+  // two eigenvalues nearly coincide (σ2 ≈ σ3 ≈ 0 on every flat vertex).
+  solver.compute(a);
+  // Eigen sorts eigenvalues in increasing order: column 2 is E1.
+  Eigen::Vector3d e1 = solver.eigenvectors().col(2);
+  Eigen::Vector3d e2 = solver.eigenvectors().col(1);
+  if (e1.dot(o) < 0) e1 = -e1;
+  const Eigen::Vector3d e3 = e1.cross(e2);
+  for (int k = 0; k < 3; ++k) {
+    fr.sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
+    fr.e1[3 * v + k] = e1[k];
+    fr.e2[3 * v + k] = e2[k];
+    fr.e3[3 * v + k] = e3[k];
+  }
+}
+
+TensorFrames zero_frames(std::size_t nv) {
   TensorFrames fr;
   detail::assign_huge(fr.sigma, 3 * nv, 0.0);
   detail::assign_huge(fr.e1, 3 * nv, 0.0);
   detail::assign_huge(fr.e2, 3 * nv, 0.0);
   detail::assign_huge(fr.e3, 3 * nv, 0.0);
+  return fr;
+}
+
+}  // namespace
+
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation) {
+  const std::size_t nv = tensors.size() / kTensorStride;
+  TensorFrames fr = zero_frames(nv);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      const double* t = &tensors[kTensorStride * v];
-      Eigen::Matrix3d a;
-      a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
-      const Eigen::Vector3d o(orientation[3 * v], orientation[3 * v + 1], orientation[3 * v + 2]);
-      if (a.trace() <= 0.0) {  // isolated vertex: keep a valid frame so outputs stay finite
-        fr.e1[3 * v + 2] = 1.0, fr.e2[3 * v] = 1.0, fr.e3[3 * v + 1] = 1.0;
-        continue;
-      }
-      // The iterative solver rather than computeDirect(): the closed form loses accuracy when
-      // two eigenvalues nearly coincide (σ2 ≈ σ3 ≈ 0 on every flat vertex).
-      solver.compute(a);
-      // Eigen sorts eigenvalues in increasing order: column 2 is E1.
-      Eigen::Vector3d e1 = solver.eigenvectors().col(2);
-      Eigen::Vector3d e2 = solver.eigenvectors().col(1);
-      if (e1.dot(o) < 0) e1 = -e1;
-      const Eigen::Vector3d e3 = e1.cross(e2);
-      for (int k = 0; k < 3; ++k) {
-        fr.sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
-        fr.e1[3 * v + k] = e1[k];
-        fr.e2[3 * v + k] = e2[k];
-        fr.e3[3 * v + k] = e3[k];
-      }
-    }
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      decompose_one(tensors, orientation, v, solver, fr);
+  });
+  return fr;
+}
+
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation,
+                               std::span<const std::uint32_t> vertices) {
+  TensorFrames fr = zero_frames(tensors.size() / kTensorStride);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    for (std::size_t i = range.begin(); i != range.end(); ++i)
+      decompose_one(tensors, orientation, vertices[i], solver, fr);
   });
   return fr;
 }

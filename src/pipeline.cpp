@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "detail/huge_pages.h"
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 
@@ -92,7 +93,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
       first.iterations = fine_iterations;
       rest.iterations = params.smoothing.iterations - fine_iterations;
       smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, first);
-      if (fine_iterations > 0 && rest.iterations > 0) fine_tensors = tensors.tensors;
+      if (fine_iterations > 0 && rest.iterations > 0) {
+        detail::reserve_huge(fine_tensors, tensors.tensors.size());
+        fine_tensors.assign(tensors.tensors.begin(), tensors.tensors.end());
+      }
       smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, rest);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
@@ -142,9 +146,21 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   Curvatures fine;
   if (!fine_tensors.empty()) {
     timer.run("curvature_fine", [&] {
-      const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1);
-      fine = principal_curvatures(mesh, ring(params.curvature.ring), frames, r.saliency,
-                                  params.curvature);
+      // Only the C1 profiles read this estimate (a few % of the vertices): Eq. (4) there, and
+      // the frames there and on their rings, give the same values as the whole pass.
+      const std::vector<std::uint32_t> at =
+          localisation_vertices(mesh, r.frames, r.curvature, r.detection, params.tracing);
+      const RingAdjacency& rg = ring(params.curvature.ring);
+      std::vector<std::uint8_t> needed(mesh.n_vertices(), 0);
+      for (std::uint32_t v : at) {
+        needed[v] = 1;
+        for (std::uint32_t u : rg.of(v)) needed[u] = 1;
+      }
+      std::vector<std::uint32_t> with_rings;
+      for (std::size_t v = 0; v < needed.size(); ++v)
+        if (needed[v]) with_rings.push_back(static_cast<std::uint32_t>(v));
+      const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
+      fine = principal_curvatures(mesh, rg, frames, r.saliency, params.curvature, at);
     });
   }
   r.tracing = timer.run("lines", [&] {

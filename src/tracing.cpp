@@ -52,6 +52,26 @@ std::uint32_t along(const TriMesh& mesh, const std::vector<double>& normals, std
   return detail::best_aligned(mesh, normals, v, mesh.neighbours_of(v), dir);
 }
 
+// The C1 recentring profile of §1 in trace_lines(): from v up to 4 steps along +d1 (side 0)
+// or −d1 (side 1); visit(next) returns false to stop. Shared with localisation_vertices(),
+// which must reach every vertex the profile can read.
+template <class Visit>
+void walk_across(const TriMesh& mesh, const TensorFrames& frames, const Curvatures& curvature,
+                 std::uint32_t v, int side, Visit&& visit) {
+  const Eigen::Vector3d t = vec(curvature.d1, v);
+  const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
+  std::uint32_t cur = v;
+  for (int step = 0; step < 4; ++step) {
+    const std::uint32_t nxt = along(mesh, frames.e1, cur, dir);
+    if (nxt == kNone || !visit(nxt)) return;
+    cur = nxt;
+  }
+}
+
+bool is_recentred(std::uint8_t bits, const TracingParams& params) {
+  return params.recentre_gap_points && !(bits & kFeatureSharp) && (bits & kFeatureGap);
+}
+
 struct Representative {
   Eigen::Vector3d position;
   Eigen::Vector3d direction;  // unit, sign-free line direction
@@ -157,6 +177,27 @@ Eigen::Vector3d project_to_mesh(const TriMesh& mesh, const Eigen::Vector3d& poin
   return closest;
 }
 
+std::vector<std::uint32_t> localisation_vertices(const TriMesh& mesh, const TensorFrames& frames,
+                                                 const Curvatures& curvature,
+                                                 const DetectionResult& detection,
+                                                 const TracingParams& params) {
+  std::vector<std::uint32_t> out;
+  const std::size_t nv = mesh.n_vertices();
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!detection.feature[v] || !is_recentred(detection.feature[v], params)) continue;
+    out.push_back(static_cast<std::uint32_t>(v));
+    // Without the stop on invalid estimates: a superset of what the profile reads.
+    for (int s = 0; s < 2; ++s)
+      walk_across(mesh, frames, curvature, static_cast<std::uint32_t>(v), s, [&](std::uint32_t nxt) {
+        out.push_back(nxt);
+        return true;
+      });
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const std::vector<Saliency>& saliency, const Curvatures& curvature,
                           const DetectionResult& detection, const TracingParams& params,
@@ -179,20 +220,15 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   for (std::uint32_t v : points) {
     point_pos[v] = mesh.position(v);
     const std::uint8_t bits = detection.feature[v];
-    if (!params.recentre_gap_points || (bits & kFeatureSharp) || !(bits & kFeatureGap)) continue;
-    const Eigen::Vector3d t = vec(curvature.d1, v);
+    if (!is_recentred(bits, params)) continue;
     // A 1-D profile across the band: up to 4 steps each way, stopping at invalid estimates.
     std::array<std::vector<std::uint32_t>, 2> side;
-    for (int s = 0; s < 2; ++s) {
-      std::uint32_t cur = v;
-      const Eigen::Vector3d dir = s == 0 ? t : Eigen::Vector3d(-t);
-      for (int step = 0; step < 4; ++step) {
-        const std::uint32_t nxt = along(mesh, frames.e1, cur, dir);
-        if (nxt == kNone || fine.near_sharp[nxt] || fine.degenerate[nxt]) break;
+    for (int s = 0; s < 2; ++s)
+      walk_across(mesh, frames, curvature, v, s, [&](std::uint32_t nxt) {
+        if (fine.near_sharp[nxt] || fine.degenerate[nxt]) return false;
         side[s].push_back(nxt);
-        cur = nxt;
-      }
-    }
+        return true;
+      });
     auto plateau = [&](const std::vector<std::uint32_t>& s) {
       double m = 0.0;
       for (std::uint32_t u : s) m = std::max(m, std::abs(fine.k1[u]));

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "featurelines/evaluate.h"
 #include "featurelines/pipeline.h"
+#include "featurelines/tensor_smoothing.h"
 #include "test_util.h"
 
 namespace fl {
@@ -63,6 +65,45 @@ TEST(Tracing, LongMinimumLengthDropsEverySpur) {
   const ExtractResult r = extract(m, p);
   EXPECT_TRUE(r.tracing.lines.empty());
   EXPECT_EQ(r.tracing.n_spurs_dropped, 12u);
+}
+
+TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
+  // extract() computes the noisy path's fine curvature only on localisation_vertices() (and
+  // the frames only there and on their rings): the lines must be those of the whole pass.
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  GeneratedMesh g = generate_part("rounded-box", pp);
+  add_noise(g, 0.1, 3);
+  const TriMesh m = test::mesh_of(g);
+  const ExtractParams params = ExtractParams::noisy();
+  const ExtractResult r = extract(m, params);
+  NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
+  const RingAdjacency ring = ring_adjacency(m, params.curvature.ring);
+  SmoothingParams sp = params.smoothing;
+  sp.iterations = params.localisation_iterations;
+  smooth_tensors(m, ring_adjacency(m, sp.ring), t.tensors, t.orientation, sp);
+  const Curvatures whole = principal_curvatures(m, ring, decompose_tensors(t.tensors, r.frames.e1),
+                                                r.saliency, params.curvature);
+  const std::vector<std::uint32_t> at =
+      localisation_vertices(m, r.frames, r.curvature, r.detection, params.tracing);
+  ASSERT_GT(r.detection.n_gap, 0u);
+  ASSERT_FALSE(at.empty());
+  std::vector<std::uint32_t> with_rings(at);
+  for (std::uint32_t v : at)
+    for (std::uint32_t u : ring.of(v)) with_rings.push_back(u);
+  std::sort(with_rings.begin(), with_rings.end());
+  with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
+  const Curvatures part = principal_curvatures(
+      m, ring, decompose_tensors(t.tensors, r.frames.e1, with_rings), r.saliency, params.curvature, at);
+  for (std::uint32_t v : at) {
+    EXPECT_EQ(part.k1[v], whole.k1[v]);
+    EXPECT_EQ(part.near_sharp[v], whole.near_sharp[v]);
+    EXPECT_EQ(part.degenerate[v], whole.degenerate[v]);
+  }
+  const TracingResult a =
+      trace_lines(m, r.frames, r.saliency, r.curvature, r.detection, params.tracing, &whole);
+  ASSERT_EQ(a.lines.size(), r.tracing.lines.size());
+  for (std::size_t i = 0; i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].points, r.tracing.lines[i].points);
 }
 
 TEST(Tracing, ProjectionLandsOnTheSurface) {

@@ -2,6 +2,7 @@
 //! \file curvature.h
 //! \brief Principal curvatures from the normal tensor's eigenvectors, the paper's Eq. (4).
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "featurelines/normal_tensor.h"
@@ -43,6 +44,16 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const TensorFrames& frames,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params = {});
+
+//! \brief principal_curvatures() on the listed vertices only (each < #V; the values there are
+//! the same as the whole pass's). \p frames must be valid on these vertices and their ring
+//! members (decompose_tensors() on that set suffices); the other vertices are flagged degenerate
+//! with k = 0. Used for the noisy path's localisation estimate, needed only around C1 points.
+Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
+                                const TensorFrames& frames,
+                                const std::vector<Saliency>& saliency,
+                                const CurvatureParams& params,
+                                std::span<const std::uint32_t> vertices);
 
 //! Meyer et al.'s discrete operators (ref. [16]): cotangent mean curvature and angle-deficit
 //! Gaussian curvature over the mixed area; the baseline of the paper's Table 2. H is signed

@@ -1,6 +1,8 @@
 #pragma once
 //! \file normal_tensor.h
 //! \brief The per-vertex normal tensor of the paper's Eq. (1) and its eigen-decomposition.
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "featurelines/mesh.h"
@@ -37,5 +39,12 @@ struct TensorFrames {
 //! \param orientation 3·#V normals used only for the sign of E1 (NormalTensorResult::orientation).
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation);
+
+//! \brief decompose_tensors() on the listed vertices only (each entry < #V; the result is the
+//! same there as the whole decomposition's). The other vertices keep an all-zero frame: the noisy
+//! path's localisation estimate is needed only around the C1 points. Parallel over the list.
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation,
+                               std::span<const std::uint32_t> vertices);
 
 }  // namespace fl

@@ -53,6 +53,14 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const DetectionResult& detection, const TracingParams& params = {},
                           const Curvatures* localisation = nullptr);
 
+//! \brief The vertices whose \p localisation curvatures trace_lines() may read with these
+//! arguments: the recentred C1 gap points and their profiles across the band (sorted, unique).
+//! Computing the localisation estimate on these alone gives the same lines.
+std::vector<std::uint32_t> localisation_vertices(const TriMesh& mesh, const TensorFrames& frames,
+                                                 const Curvatures& curvature,
+                                                 const DetectionResult& detection,
+                                                 const TracingParams& params = {});
+
 //! Closest point on the mesh to \p point, searching the faces around the vertex nearest to it,
 //! found by greedy descent from \p hint. Returns the point; \p vertex receives the nearest vertex.
 Eigen::Vector3d project_to_mesh(const TriMesh& mesh, const Eigen::Vector3d& point,
