@@ -1,8 +1,12 @@
 // featurelines command-line tool: a thin layer over the library. This file holds the only
 // catch in the program: every error becomes one line on stderr and a distinct exit code.
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "commands.h"
 #include "featurelines/cancel.h"
@@ -13,6 +17,14 @@ extern "C" void on_interrupt(int) { fl::request_cancel(); }
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef __GLIBC__
+  // A run allocates and frees arrays of tens to hundreds of MiB stage after stage. By default
+  // glibc maps each one afresh and unmaps it on free, so every stage pays the first-touch page
+  // faults again (about 3 ms per MiB on the machines we measure on). From the heap, never
+  // trimmed, later stages reuse pages already faulted in; the peak is about the same.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
+#endif
   // The first Ctrl-C asks the run to stop at the next stage boundary (outputs are atomic, so
   // nothing half-written is left); SA_RESETHAND makes a second one terminate at once.
   struct sigaction action {};
