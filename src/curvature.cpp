@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -30,31 +31,34 @@ void store(std::vector<double>& a, std::size_t v, const Eigen::Vector3d& x) {
   a[3 * v] = x[0], a[3 * v + 1] = x[1], a[3 * v + 2] = x[2];
 }
 
-// Eq. (4) at one vertex; writes only v's entries of c.
+// Eq. (4) at vertex v; writes only entry o of c. slot(u) is u's entry in frames (the identity
+// for the whole pass).
+template <class Slot>
 void curvature_at(const TriMesh& mesh, const RingAdjacency& ring, const TensorFrames& frames,
-                  const std::vector<Saliency>& saliency, const CurvatureParams& params,
-                  std::size_t v, Curvatures& c) {
-  const Eigen::Vector3d n = vec(frames.e1, v), t = vec(frames.e2, v), b = vec(frames.e3, v);
-  store(c.d1, v, t);
-  store(c.d2, v, b);
+                  Slot&& slot, const std::vector<Saliency>& saliency,
+                  const CurvatureParams& params, std::size_t v, std::size_t o, Curvatures& c) {
+  const std::size_t fv = slot(v);
+  const Eigen::Vector3d n = vec(frames.e1, fv), t = vec(frames.e2, fv), b = vec(frames.e3, fv);
+  store(c.d1, o, t);
+  store(c.d2, o, b);
   if (mesh.is_isolated(v)) {
-    c.degenerate[v] = 1;
+    c.degenerate[o] = 1;
     return;
   }
   const bool surface = saliency[v] == Saliency::surface;
-  if (!surface) c.near_sharp[v] = 1;
+  if (!surface) c.near_sharp[o] = 1;
   const Eigen::Vector3d p = mesh.position(v);
   Eigen::Matrix2d m = Eigen::Matrix2d::Zero(), cb = Eigen::Matrix2d::Zero();
   for (std::uint32_t u : ring.of(v)) {
     if (mesh.is_isolated(u)) continue;
     if (saliency[u] != Saliency::surface) {
-      c.near_sharp[v] = 1;
+      c.near_sharp[o] = 1;
       if (surface && params.exclude_sharp_neighbours) continue;
     }
     const Eigen::Vector3d d = mesh.position(u) - p;
     const double len = d.norm();
     if (len == 0.0) continue;
-    const Eigen::Vector3d dn = vec(frames.e1, u) - n;
+    const Eigen::Vector3d dn = vec(frames.e1, slot(u)) - n;
     const Eigen::Vector2d a(d.dot(t) / len, d.dot(b) / len);
     const Eigen::Vector2d g(dn.dot(t) / len, dn.dot(b) / len);
     m.noalias() += a * a.transpose();
@@ -63,7 +67,7 @@ void curvature_at(const TriMesh& mesh, const RingAdjacency& ring, const TensorFr
   // Fewer than two independent directions: the gradient is not determined.
   const double det = m.determinant(), tr = m.trace();
   if (!(tr > 0.0) || det <= 1e-6 * tr * tr) {
-    c.degenerate[v] = 1;
+    c.degenerate[o] = 1;
     return;
   }
   Eigen::Matrix2d s = cb * m.inverse();
@@ -76,12 +80,12 @@ void curvature_at(const TriMesh& mesh, const RingAdjacency& ring, const TensorFr
   const double angle = 0.5 * std::atan2(2.0 * s(0, 1), s(0, 0) - s(1, 1));  // direction of ka
   Eigen::Vector3d da = std::cos(angle) * t + std::sin(angle) * b;
   const bool a_dominant = std::abs(ka) >= std::abs(kb);
-  c.k1[v] = a_dominant ? ka : kb;
-  c.k2[v] = a_dominant ? kb : ka;
+  c.k1[o] = a_dominant ? ka : kb;
+  c.k2[o] = a_dominant ? kb : ka;
   if (surface) {
     const Eigen::Vector3d dir1 = a_dominant ? da : Eigen::Vector3d(n.cross(da));
-    store(c.d1, v, dir1);
-    store(c.d2, v, n.cross(dir1));
+    store(c.d1, o, dir1);
+    store(c.d2, o, n.cross(dir1));
   }
 }
 
@@ -112,7 +116,7 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
   Curvatures c = zero_curvatures(nv);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v)
-      curvature_at(mesh, ring, frames, saliency, params, v, c);
+      curvature_at(mesh, ring, frames, [](std::size_t u) { return u; }, saliency, params, v, v, c);
   });
   for (std::size_t v = 0; v < nv; ++v) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
   return c;
@@ -120,19 +124,24 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
 
 Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const TensorFrames& frames,
+                                std::span<const std::uint32_t> frame_vertices,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params,
                                 std::span<const std::uint32_t> vertices) {
   check(ring, params);
-  const std::size_t nv = mesh.n_vertices();
-  Curvatures c = zero_curvatures(nv);
-  c.degenerate.assign(nv, 1);
-  for (std::uint32_t v : vertices) c.degenerate[v] = 0;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
+  const std::size_t n = vertices.size();
+  Curvatures c = zero_curvatures(n);
+  auto slot = [&](std::size_t u) {
+    const auto it = std::lower_bound(frame_vertices.begin(), frame_vertices.end(), u);
+    if (it == frame_vertices.end() || *it != u)
+      throw InvalidInput("curvature: a ring member has no frame");
+    return std::size_t(it - frame_vertices.begin());
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i)
-      curvature_at(mesh, ring, frames, saliency, params, vertices[i], c);
+      curvature_at(mesh, ring, frames, slot, saliency, params, vertices[i], i, c);
   });
-  for (std::uint32_t v : vertices) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
+  for (std::size_t i = 0; i < n; ++i) c.n_degenerate += c.degenerate[i] && !mesh.is_isolated(vertices[i]);
   return c;
 }
 

@@ -52,17 +52,17 @@ NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>
 
 namespace {
 
-// One vertex of decompose_tensors(); the solver is passed in so that it is allocated once per
-// task.
+// One vertex of decompose_tensors(), into entry `slot` of fr; the solver is passed in so that it is
+// allocated once per task.
 void decompose_one(const std::vector<double>& tensors, const std::vector<double>& orientation,
-                   std::size_t v, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver,
-                   TensorFrames& fr) {
+                   std::size_t v, std::size_t slot,
+                   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver, TensorFrames& fr) {
   const double* t = &tensors[kTensorStride * v];
   Eigen::Matrix3d a;
   a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
   const Eigen::Vector3d o(orientation[3 * v], orientation[3 * v + 1], orientation[3 * v + 2]);
   if (a.trace() <= 0.0) {  // isolated vertex: keep a valid frame so outputs stay finite
-    fr.e1[3 * v + 2] = 1.0, fr.e2[3 * v] = 1.0, fr.e3[3 * v + 1] = 1.0;
+    fr.e1[3 * slot + 2] = 1.0, fr.e2[3 * slot] = 1.0, fr.e3[3 * slot + 1] = 1.0;
     return;
   }
   // The iterative solver rather than computeDirect(): the closed form loses accuracy when
@@ -74,10 +74,10 @@ void decompose_one(const std::vector<double>& tensors, const std::vector<double>
   if (e1.dot(o) < 0) e1 = -e1;
   const Eigen::Vector3d e3 = e1.cross(e2);
   for (int k = 0; k < 3; ++k) {
-    fr.sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
-    fr.e1[3 * v + k] = e1[k];
-    fr.e2[3 * v + k] = e2[k];
-    fr.e3[3 * v + k] = e3[k];
+    fr.sigma[3 * slot + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
+    fr.e1[3 * slot + k] = e1[k];
+    fr.e2[3 * slot + k] = e2[k];
+    fr.e3[3 * slot + k] = e3[k];
   }
 }
 
@@ -99,19 +99,39 @@ TensorFrames decompose_tensors(const std::vector<double>& tensors,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     for (std::size_t v = range.begin(); v != range.end(); ++v)
-      decompose_one(tensors, orientation, v, solver, fr);
+      decompose_one(tensors, orientation, v, v, solver, fr);
   });
   return fr;
+}
+
+std::vector<double> tensor_eigenvalues(const std::vector<double>& tensors) {
+  const std::size_t nv = tensors.size() / kTensorStride;
+  std::vector<double> sigma;
+  detail::assign_huge(sigma, 3 * nv, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      const double* t = &tensors[kTensorStride * v];
+      Eigen::Matrix3d a;
+      a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
+      if (a.trace() <= 0.0) continue;
+      // Same solver as decompose_tensors(): without the eigenvectors it takes the same steps on
+      // the same tridiagonal matrix, so the eigenvalues are bit-identical.
+      solver.compute(a, Eigen::EigenvaluesOnly);
+      for (int k = 0; k < 3; ++k) sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
+    }
+  });
+  return sigma;
 }
 
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation,
                                std::span<const std::uint32_t> vertices) {
-  TensorFrames fr = zero_frames(tensors.size() / kTensorStride);
+  TensorFrames fr = zero_frames(vertices.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     for (std::size_t i = range.begin(); i != range.end(); ++i)
-      decompose_one(tensors, orientation, vertices[i], solver, fr);
+      decompose_one(tensors, orientation, vertices[i], i, solver, fr);
   });
   return fr;
 }

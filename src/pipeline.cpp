@@ -82,9 +82,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   // next to a sharp edge it blends both sides (the crease band widens and drifts). The 45°
   // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
   if (params.smooth && params.smoothing.iterations > 0) {
-    const TensorFrames raw =
-        timer.run("eigen_raw", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    TensorFrames raw;  // Eq. (2) reads the eigenvalues only
+    timer.run("eigen_raw", [&] { raw.sigma = tensor_eigenvalues(tensors.tensors); });
     r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });
+    raw = TensorFrames{};
     timer.run("smoothing", [&] {
       if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
         throw InvalidInput("smoothing ring must be in 1..4");
@@ -146,21 +147,28 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   Curvatures fine;
   if (!fine_tensors.empty()) {
     timer.run("curvature_fine", [&] {
-      // Only the C1 profiles read this estimate (a few % of the vertices): Eq. (4) there, and
-      // the frames there and on their rings, give the same values as the whole pass.
+      // Only the C1 profiles read this estimate (under 1% of the vertices at 3.3M faces): Eq. (4)
+      // there, with the frames there and on their rings, gives the whole pass's values. Only
+      // what trace_lines() reads of it is scattered to full size.
       const std::vector<std::uint32_t> at =
           localisation_vertices(mesh, r.frames, r.curvature, r.detection, params.tracing);
       const RingAdjacency& rg = ring(params.curvature.ring);
-      std::vector<std::uint8_t> needed(mesh.n_vertices(), 0);
-      for (std::uint32_t v : at) {
-        needed[v] = 1;
-        for (std::uint32_t u : rg.of(v)) needed[u] = 1;
-      }
-      std::vector<std::uint32_t> with_rings;
-      for (std::size_t v = 0; v < needed.size(); ++v)
-        if (needed[v]) with_rings.push_back(static_cast<std::uint32_t>(v));
+      std::vector<std::uint32_t> with_rings(at);
+      for (std::uint32_t v : at) with_rings.insert(with_rings.end(), rg.of(v).begin(), rg.of(v).end());
+      std::sort(with_rings.begin(), with_rings.end());
+      with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
-      fine = principal_curvatures(mesh, rg, frames, r.saliency, params.curvature, at);
+      const Curvatures part =
+          principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
+      const std::size_t nv = mesh.n_vertices();
+      fine.k1.assign(nv, 0.0);
+      fine.near_sharp.assign(nv, 0);
+      fine.degenerate.assign(nv, 1);
+      for (std::size_t i = 0; i < at.size(); ++i) {
+        fine.k1[at[i]] = part.k1[i];
+        fine.near_sharp[at[i]] = part.near_sharp[i];
+        fine.degenerate[at[i]] = part.degenerate[i];
+      }
     });
   }
   r.tracing = timer.run("lines", [&] {

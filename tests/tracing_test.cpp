@@ -93,12 +93,14 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
     for (std::uint32_t u : ring.of(v)) with_rings.push_back(u);
   std::sort(with_rings.begin(), with_rings.end());
   with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
-  const Curvatures part = principal_curvatures(
-      m, ring, decompose_tensors(t.tensors, r.frames.e1, with_rings), r.saliency, params.curvature, at);
-  for (std::uint32_t v : at) {
-    EXPECT_EQ(part.k1[v], whole.k1[v]);
-    EXPECT_EQ(part.near_sharp[v], whole.near_sharp[v]);
-    EXPECT_EQ(part.degenerate[v], whole.degenerate[v]);
+  const Curvatures part = principal_curvatures(m, ring, decompose_tensors(t.tensors, r.frames.e1, with_rings),
+                                               with_rings, r.saliency, params.curvature, at);
+  ASSERT_EQ(part.k1.size(), at.size());
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    EXPECT_EQ(part.k1[i], whole.k1[at[i]]);
+    EXPECT_EQ(part.k2[i], whole.k2[at[i]]);
+    EXPECT_EQ(part.near_sharp[i], whole.near_sharp[at[i]]);
+    EXPECT_EQ(part.degenerate[i], whole.degenerate[at[i]]);
   }
   const TracingResult a =
       trace_lines(m, r.frames, r.saliency, r.curvature, r.detection, params.tracing, &whole);

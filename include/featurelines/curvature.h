@@ -45,12 +45,15 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params = {});
 
-//! \brief principal_curvatures() on the listed vertices only (each < #V; the values there are
-//! the same as the whole pass's). \p frames must be valid on these vertices and their ring
-//! members (decompose_tensors() on that set suffices); the other vertices are flagged degenerate
-//! with k = 0. Used for the noisy path's localisation estimate, needed only around C1 points.
+//! \brief principal_curvatures() on the listed vertices only, compactly: entry i of the result
+//! belongs to vertices[i] and holds the same values as the whole pass's entry vertices[i]. The
+//! frames are compact too: entry j belongs to frame_vertices[j] (sorted, unique; it must hold
+//! every listed vertex and its ring members, as decompose_tensors() on that list returns them).
+//! The noisy path's localisation estimate is needed only around the C1 points.
+//! \throw InvalidInput if a needed frame is missing.
 Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const TensorFrames& frames,
+                                std::span<const std::uint32_t> frame_vertices,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params,
                                 std::span<const std::uint32_t> vertices);

@@ -40,9 +40,13 @@ struct TensorFrames {
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation);
 
-//! \brief decompose_tensors() on the listed vertices only (each entry < #V; the result is the
-//! same there as the whole decomposition's). The other vertices keep an all-zero frame: the noisy
-//! path's localisation estimate is needed only around the C1 points. Parallel over the list.
+//! \brief TensorFrames::sigma of decompose_tensors() alone (3·#V, σ1 ≥ σ2 ≥ σ3, the same
+//! values), without the eigenvectors: all that Eq. (2) needs.
+std::vector<double> tensor_eigenvalues(const std::vector<double>& tensors);
+
+//! \brief decompose_tensors() on the listed vertices only, compactly: entry i of the result
+//! (3 values per array) belongs to vertices[i] and equals the whole decomposition's entry
+//! vertices[i]. Parallel over the list.
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation,
                                std::span<const std::uint32_t> vertices);

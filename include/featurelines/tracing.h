@@ -47,7 +47,8 @@ struct TracingResult {
 //! C0 lines follow the crease vertices themselves (mesh edges, no interpolation); C1 lines are
 //! interpolated through the centroids of their band and projected onto the surface.
 //! \param localisation optional curvatures used only to recentre C1 gap points (the noisy path
-//! passes a less-smoothed estimate: detect at the coarse scale, localise at the fine one).
+//! passes a less-smoothed estimate: detect at the coarse scale, localise at the fine one). Only
+//! its k1, near_sharp and degenerate are read, at localisation_vertices().
 TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const std::vector<Saliency>& saliency, const Curvatures& curvature,
                           const DetectionResult& detection, const TracingParams& params = {},
