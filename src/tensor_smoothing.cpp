@@ -11,6 +11,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <span>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "detail/huge_pages.h"
 #include "featurelines/cancel.h"
@@ -47,6 +51,34 @@ V2 load2(const double* p) {
   return v;
 }
 
+V2 sqrt2(V2 x) {
+#ifdef __SSE2__
+  return _mm_sqrt_pd(x);  // IEEE square root in both lanes, as std::sqrt
+#else
+  return V2{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+
+// The Eq. (5) weight w = l·l⊥/l_A of neighbour u (tensor tu, position pu) of a vertex at p with
+// normal n and tensor tv; 0 or NaN when it must be skipped. One square root:
+// w = sqrt(l²·l⊥²/l_A²), with l_A² = dᵀ Ā d, Ā = (A + A')/2, straight from the 6 stored
+// components of both tensors: Σ s_k m_k with s = A + A' and m = (dx²/2, dx dy, dx dz, dy²/2,
+// dy dz, dz²/2), summed as components (0 2 4) + (1 3 5). The two-neighbour loop in
+// smooth_tensors() does exactly these operations lane by lane.
+double weight(const double* tv, const double* tu, const double* pu, double px, double py,
+              double pz, double nx, double ny, double nz, double floor2) {
+  const double dx = pu[0] - px, dy = pu[1] - py, dz = pu[2] - pz;
+  const double l2 = dx * dx + dy * dy + dz * dz;
+  const double dn = dx * nx + dy * ny + dz * nz;
+  const double lperp2 = l2 - dn * dn;
+  const double q0 = (tv[0] + tu[0]) * (dx * (0.5 * dx)) + (tv[2] + tu[2]) * (dx * dz) +
+                    (tv[4] + tu[4]) * (dy * dz);
+  const double q1 = (tv[1] + tu[1]) * (dx * dy) + (tv[3] + tu[3]) * ((0.5 * dy) * dy) +
+                    (tv[5] + tu[5]) * ((0.5 * dz) * dz);
+  const double la2 = std::max(q0 + q1, floor2 * l2);
+  return std::sqrt(l2 * lperp2 / la2);
+}
+
 }  // namespace
 
 void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
@@ -80,32 +112,47 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
         const V2 tv01 = load2(tv), tv23 = load2(tv + 2), tv45 = load2(tv + 4);
         V2 acc01 = {0, 0}, acc23 = {0, 0}, acc45 = {0, 0};
         double weight_sum = 0.0;
-        // Ring members are never isolated (they are reached through faces), so no check here.
-        for (std::uint32_t u : ring.of(v)) {
-          const double* tu = &tensors[kTensorStride * u];
-          const double* pu = &mesh.positions[3 * std::size_t(u)];
-          const double dx = pu[0] - px, dy = pu[1] - py, dz = pu[2] - pz;
-          const double l2 = dx * dx + dy * dy + dz * dz;
-          if (l2 == 0.0) continue;  // coincident vertices carry no direction
-          const double dn = dx * nx + dy * ny + dz * nz;
-          const double lperp2 = l2 - dn * dn;
-          if (!(lperp2 > 0.0)) continue;  // w = 0: d along the normal
-          // dᵀ Ā d with Ā = (A + A')/2, straight from the 6 stored components of both tensors:
-          // Σ s_k m_k with s = A + A' and m = (dx²/2, dx dy, dx dz, dy²/2, dy dz, dz²/2).
-          const V2 du01 = load2(tu), du23 = load2(tu + 2), du45 = load2(tu + 4);
-          const V2 m01 = V2{dx, dx} * V2{0.5 * dx, dy};
-          const V2 m23 = V2{dx, 0.5 * dy} * V2{dz, dy};
-          const V2 m45 = V2{dy, 0.5 * dz} * V2{dz, dz};
-          const V2 qs = (tv01 + du01) * m01 + (tv23 + du23) * m23 + (tv45 + du45) * m45;
-          const double la2 = std::max(qs[0] + qs[1], floor2 * l2);
-          // w = l·l⊥/l_A with one square root.
-          const double w = std::sqrt(l2 * lperp2 / la2);
-          if (!(w > 0.0)) continue;
+        auto accumulate = [&](const double* tu, double w) {
+          if (!(w > 0.0)) return;
           const V2 wv = {w, w};
-          acc01 += wv * (du01 - tv01);
-          acc23 += wv * (du23 - tv23);
-          acc45 += wv * (du45 - tv45);
+          acc01 += wv * (load2(tu) - tv01);
+          acc23 += wv * (load2(tu + 2) - tv23);
+          acc45 += wv * (load2(tu + 4) - tv45);
           weight_sum += w;
+        };
+        // Ring members are never isolated (they are reached through faces), so no check here.
+        // Two neighbours per step, one per lane, for everything up to the weight (the division
+        // and the square root are the costly part); each lane does the scalar formula's
+        // operations in the same order, so w is bit-identical, and the weights are then
+        // accumulated in ring order as before. Coincident vertices (l = 0) and d along the
+        // normal (l⊥ = 0) give w = NaN or 0 and are skipped by accumulate().
+        const std::span<const std::uint32_t> members = ring.of(v);
+        std::size_t i = 0;
+        for (; i + 1 < members.size(); i += 2) {
+          const double* ta = &tensors[kTensorStride * members[i]];
+          const double* tb = &tensors[kTensorStride * members[i + 1]];
+          const double* pa = &mesh.positions[3 * std::size_t(members[i])];
+          const double* pb = &mesh.positions[3 * std::size_t(members[i + 1])];
+          const V2 dx = V2{pa[0], pb[0]} - px, dy = V2{pa[1], pb[1]} - py, dz = V2{pa[2], pb[2]} - pz;
+          const V2 l2 = dx * dx + dy * dy + dz * dz;
+          const V2 dn = dx * nx + dy * ny + dz * nz;
+          const V2 lperp2 = l2 - dn * dn;
+          // dᵀ Ā d as in weight(): lane sums q0 (components 0 2 4) and q1 (1 3 5), then q0 + q1.
+          const V2 half = {0.5, 0.5};
+          const V2 q0 = (tv[0] + V2{ta[0], tb[0]}) * (dx * (half * dx)) +
+                        (tv[2] + V2{ta[2], tb[2]}) * (dx * dz) + (tv[4] + V2{ta[4], tb[4]}) * (dy * dz);
+          const V2 q1 = (tv[1] + V2{ta[1], tb[1]}) * (dx * dy) +
+                        (tv[3] + V2{ta[3], tb[3]}) * ((half * dy) * dy) +
+                        (tv[5] + V2{ta[5], tb[5]}) * ((half * dz) * dz);
+          const V2 qs = q0 + q1, floor = floor2 * l2;
+          const V2 la2 = qs < floor ? floor : qs;  // std::max(qs, floor) lane by lane
+          const V2 w = sqrt2(l2 * lperp2 / la2);
+          accumulate(ta, w[0]);
+          accumulate(tb, w[1]);
+        }
+        if (i < members.size()) {
+          const double* tu = &tensors[kTensorStride * members[i]];
+          accumulate(tu, weight(tv, tu, &mesh.positions[3 * std::size_t(members[i])], px, py, pz, nx, ny, nz, floor2));
         }
         const double acc[kTensorStride] = {acc01[0], acc01[1], acc23[0], acc23[1], acc45[0], acc45[1]};
         for (int k = 0; k < kTensorStride; ++k)
