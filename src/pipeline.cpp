@@ -73,7 +73,7 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     if (it == rings.end()) it = rings.emplace(k, ring_adjacency(mesh, k)).first;
     return it->second;
   };
-  const FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
+  FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
   // Eq. (2) on the unsmoothed tensor. On the noisy path the smoothed tensor is only used for
@@ -82,6 +82,7 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   // next to a sharp edge it blends both sides (the crease band widens and drifts). The 45°
   // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
   if (params.smooth && params.smoothing.iterations > 0) {
+    faces = FaceGeometry{};  // 106 MB at 3.3M faces; only the CAD branch reads it again
     TensorFrames raw;  // Eq. (2) reads the eigenvalues only
     timer.run("eigen_raw", [&] { raw.sigma = tensor_eigenvalues(tensors.tensors); });
     r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });

@@ -87,11 +87,12 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("smoothing ring must be in 1..4");
   if (!(params.min_anisotropic_ratio > 0.0)) throw InvalidInput("min_anisotropic_ratio must be > 0");
   const std::size_t nv = mesh.n_vertices();
-  std::vector<double> next, normals, next_normals;
+  std::vector<double> next, normals;
   detail::resize_huge(next, tensors.size());
+  // Refined each iteration and used for l⊥. In place: vertex v's normal is read and written
+  // by v's own step only.
   detail::reserve_huge(normals, orientation.size());
-  normals.assign(orientation.begin(), orientation.end());  // refined each iteration, used for l⊥
-  detail::resize_huge(next_normals, normals.size());
+  normals.assign(orientation.begin(), orientation.end());
   const double floor2 = params.min_anisotropic_ratio * params.min_anisotropic_ratio;
 
   for (int it = 0; it < params.iterations; ++it) {
@@ -103,7 +104,7 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
         const Eigen::Matrix3d av = load(tv);
         const Eigen::Vector3d n =
             dominant_direction(av, {normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]});
-        for (int k = 0; k < 3; ++k) next_normals[3 * v + k] = n[k];
+        for (int k = 0; k < 3; ++k) normals[3 * v + k] = n[k];
         const double* pv = &mesh.positions[3 * v];
         const double px = pv[0], py = pv[1], pz = pv[2];
         const double nx = n[0], ny = n[1], nz = n[2];
@@ -160,7 +161,6 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
       }
     });
     tensors.swap(next);
-    normals.swap(next_normals);
   }
 }
 
