@@ -115,9 +115,14 @@ std::vector<double> tensor_eigenvalues(const std::vector<double>& tensors) {
       Eigen::Matrix3d a;
       a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
       if (a.trace() <= 0.0) continue;
-      // Same solver as decompose_tensors(): without the eigenvectors it takes the same steps on
-      // the same tridiagonal matrix, so the eigenvalues are bit-identical.
-      solver.compute(a, Eigen::EigenvaluesOnly);
+      // The closed form (trigonometric roots of the characteristic cubic), 4-5× faster than
+      // the iterative solver. It is accurate to rounding for distinct eigenvalues and loses
+      // about half the digits (~4e-9 of the trace) at double or triple ones, which is where
+      // Eq. (2) is farthest from a class boundary: σ2 = σ3 (flat: surface wins by σ1 − σ2),
+      // σ1 = σ2 (edge: crease by ε σ2), all equal (corner by ε σ3). Tested to classify as the
+      // iterative σ does; the eigenvectors, which the closed form gets wrong there, are not
+      // computed.
+      solver.computeDirect(a, Eigen::EigenvaluesOnly);
       for (int k = 0; k < 3; ++k) sigma[3 * v + k] = std::max(0.0, solver.eigenvalues()[2 - k]);
     }
   });

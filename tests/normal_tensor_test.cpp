@@ -4,11 +4,30 @@
 
 #include <cmath>
 
+#include "featurelines/saliency.h"
 #include "test_util.h"
 
 namespace fl {
 namespace {
 using test::at;
+
+TEST(NormalTensor, ClosedFormEigenvaluesMatchTheDecomposition) {
+  // tensor_eigenvalues() feeds Eq. (2) on the noisy path: the same classes, including the
+  // triple eigenvalue of cube corners, the double one of cube edges and flat vertices, where
+  // the closed form is least accurate (~4e-9 of the trace there, rounding elsewhere).
+  GeneratedMesh noisy = generate_part("rounded-box", {});
+  add_noise(noisy, 0.1, 2);
+  for (const GeneratedMesh& g : {generate_cube(2.0, 6), generate_sphere(1.0, 3), noisy}) {
+    const TriMesh m = test::mesh_of(g);
+    const NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
+    const TensorFrames f = decompose_tensors(t.tensors, t.orientation);
+    TensorFrames direct;
+    direct.sigma = tensor_eigenvalues(t.tensors);
+    ASSERT_EQ(direct.sigma.size(), f.sigma.size());
+    for (std::size_t i = 0; i < f.sigma.size(); ++i) EXPECT_NEAR(direct.sigma[i], f.sigma[i], 1e-7);
+    EXPECT_EQ(classify_saliency(direct), classify_saliency(f));
+  }
+}
 
 TEST(NormalTensor, PlaneIsRankOneAlongTheNormal) {
   const TriMesh m = test::mesh_of(generate_plane(8, 2.0));

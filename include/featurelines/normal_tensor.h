@@ -40,8 +40,9 @@ struct TensorFrames {
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation);
 
-//! \brief TensorFrames::sigma of decompose_tensors() alone (3·#V, σ1 ≥ σ2 ≥ σ3, the same
-//! values), without the eigenvectors: all that Eq. (2) needs.
+//! \brief TensorFrames::sigma alone (3·#V, σ1 ≥ σ2 ≥ σ3), without the eigenvectors: all that
+//! Eq. (2) needs. Closed form: equal to decompose_tensors()'s σ up to rounding for distinct
+//! eigenvalues, within ~1e-8 of the trace at repeated ones. Parallel over vertices.
 std::vector<double> tensor_eigenvalues(const std::vector<double>& tensors);
 
 //! \brief decompose_tensors() on the listed vertices only, compactly: entry i of the result
