@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "detail/huge_pages.h"
 #include "detail/io_common.h"
 
 namespace fl {
@@ -350,7 +351,7 @@ class BinaryBody {
 
   void read_vertices(const Element& element, const Plan& plan, MeshData& data) {
     const std::size_t n = static_cast<std::size_t>(element.count);
-    data.positions.resize(3 * n);
+    detail::resize_huge(data.positions, 3 * n);
     for (VertexProperty& vp : data.vertex_properties) vp.values.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t k = 0; k < element.properties.size(); ++k) {
@@ -385,7 +386,7 @@ class BinaryBody {
     if (element.properties.size() == 1 && list.count_type == Type::kU8 && !swap_ &&
         (list.type == Type::kI32 || list.type == Type::kU32) &&
         plan.n_vertices <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
-      data.triangles.resize(3 * n);
+      detail::resize_huge(data.triangles, 3 * n);
       std::uint32_t* out = data.triangles.data();
       for (; i < n && remaining() >= 13 && bytes_[pos_] == 3; ++i) {
         std::uint32_t v[3];
@@ -506,7 +507,7 @@ class AsciiBody {
 
   void read_vertices(const Element& element, const Plan& plan, MeshData& data) {
     const std::size_t n = static_cast<std::size_t>(element.count);
-    data.positions.resize(3 * n);
+    detail::resize_huge(data.positions, 3 * n);
     for (VertexProperty& vp : data.vertex_properties) vp.values.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t k = 0; k < element.properties.size(); ++k) {
