@@ -1,7 +1,8 @@
 // `featurelines bench`: reproduces the paper's Table 2 (curvature accuracy on the torus) and a
-// Table-3-style speed report on generated meshes. `bench speed` measures every size in a fresh
-// child process (this executable re-invoked with the hidden `bench speed-one`), so that the
-// peak resident set size (getrusage ru_maxrss) belongs to that size alone.
+// Table-3-style speed report on generated meshes. `bench speed` measures every run in a fresh
+// child process (this executable re-invoked with the hidden `bench speed-one`), so that each
+// run starts as a CLI invocation does and the peak resident set size (getrusage ru_maxrss)
+// belongs to that size alone.
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -320,6 +321,33 @@ json run_child(const std::string& exe, const fs::path& input, const fs::path& ou
   return json::parse(out);
 }
 
+// Every run in its own fresh process, as the CLI runs: a second run inside one process would
+// find the heap of the first already faulted in (main() keeps freed memory for reuse), which
+// is cheaper than any real invocation. Stage times are medians over the children, CPU time the
+// mean, peak memory the largest.
+json run_children(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
+                  int runs, int threads) {
+  json first;
+  std::map<std::string, std::vector<double>> samples;
+  double cpu_ms = 0.0, peak_mb = 0.0;
+  for (int i = 0; i < runs; ++i) {
+    json r = run_child(exe, input, outdir, noisy, 1, threads);
+    for (const auto& [name, ms] : r["median_ms"].items()) samples[name].push_back(ms.get<double>());
+    cpu_ms += r["cpu_ms_per_run"].get<double>();
+    peak_mb = std::max(peak_mb, r["peak_rss_mb"].get<double>());
+    if (i == 0) first = r;
+    else if (r["output_hash"] != first["output_hash"])
+      throw std::runtime_error("bench speed: outputs differ between runs");
+  }
+  json medians = json::object();
+  for (const auto& [name, v] : samples) medians[name] = median(v);
+  first["median_ms"] = medians;
+  first["cpu_ms_per_run"] = cpu_ms / runs;
+  first["peak_rss_mb"] = peak_mb;
+  first["runs"] = runs;
+  return first;
+}
+
 double time_read(const fs::path& file, int runs) {
   std::vector<double> v;
   for (int i = 0; i < runs; ++i) {
@@ -370,7 +398,7 @@ void run_speed(const SpeedOptions& o) {
         fs::remove(stl);
       }
       g = GeneratedMesh{};
-      json r = run_child(exe, ply, tmp / "out", noisy, o.runs, 0);
+      json r = run_children(exe, ply, tmp / "out", noisy, o.runs, 0);
       r["model"] = bench::speed_part_name() + "-" + std::to_string(target);
       r["faces"] = nf;
       r["vertices"] = nv;
