@@ -276,7 +276,10 @@ void run_speed_one(const SpeedOneOptions& o) {
                                1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
   doc["cpu_ms_per_run"] = cpu_ms / o.runs;
   doc["runs"] = o.runs;
-  doc["threads"] = tbb::this_task_arena::max_concurrency();
+  // max_concurrency() ignores a global_control limit: report the smaller of the two.
+  doc["threads"] = std::min<std::size_t>(
+      std::size_t(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   doc["peak_rss_mb"] = double(ru.ru_maxrss) / 1024.0;
   char hex[32];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
