@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "detail/huge_pages.h"
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 
@@ -74,7 +75,7 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     if (it == rings.end()) it = rings.emplace(k, ring_adjacency(mesh, k)).first;
     return it->second;
   };
-  const FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
+  FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
   // Eq. (2) on the unsmoothed tensor. On the noisy path the smoothed tensor is only used for
@@ -83,9 +84,11 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   // next to a sharp edge it blends both sides (the crease band widens and drifts). The 45°
   // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
   if (params.smooth && params.smoothing.iterations > 0) {
-    const TensorFrames raw =
-        timer.run("eigen_raw", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    faces = FaceGeometry{};  // 106 MB at 3.3M faces; only the CAD branch reads it again
+    TensorFrames raw;  // Eq. (2) reads the eigenvalues only
+    timer.run("eigen_raw", [&] { raw.sigma = tensor_eigenvalues(tensors.tensors); });
     r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });
+    raw = TensorFrames{};
     timer.run("smoothing", [&] {
       if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
         throw InvalidInput("smoothing ring must be in 1..4");
@@ -94,7 +97,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
       first.iterations = fine_iterations;
       rest.iterations = params.smoothing.iterations - fine_iterations;
       smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, first);
-      if (fine_iterations > 0 && rest.iterations > 0) fine_tensors = tensors.tensors;
+      if (fine_iterations > 0 && rest.iterations > 0) {
+        detail::reserve_huge(fine_tensors, tensors.tensors.size());
+        fine_tensors.assign(tensors.tensors.begin(), tensors.tensors.end());
+      }
       smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, rest);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
@@ -151,9 +157,28 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   Curvatures fine;
   if (!fine_tensors.empty()) {
     timer.run("curvature_fine", [&] {
-      const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1);
-      fine = principal_curvatures(mesh, ring(params.curvature.ring), frames, r.saliency,
-                                  params.curvature);
+      // Only the C1 profiles read this estimate (under 1% of the vertices at 3.3M faces): Eq. (4)
+      // there, with the frames there and on their rings, gives the whole pass's values. Only
+      // what trace_lines() reads of it is scattered to full size.
+      const std::vector<std::uint32_t> at =
+          localisation_vertices(mesh, r.frames, r.curvature, r.detection, params.tracing);
+      const RingAdjacency& rg = ring(params.curvature.ring);
+      std::vector<std::uint32_t> with_rings(at);
+      for (std::uint32_t v : at) with_rings.insert(with_rings.end(), rg.of(v).begin(), rg.of(v).end());
+      std::sort(with_rings.begin(), with_rings.end());
+      with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
+      const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
+      const Curvatures part =
+          principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
+      const std::size_t nv = mesh.n_vertices();
+      fine.k1.assign(nv, 0.0);
+      fine.near_sharp.assign(nv, 0);
+      fine.degenerate.assign(nv, 1);
+      for (std::size_t i = 0; i < at.size(); ++i) {
+        fine.k1[at[i]] = part.k1[i];
+        fine.near_sharp[at[i]] = part.near_sharp[i];
+        fine.degenerate[at[i]] = part.degenerate[i];
+      }
     });
   }
   r.tracing = timer.run("lines", [&] {

@@ -2,6 +2,7 @@
 //! \file curvature.h
 //! \brief Principal curvatures from the normal tensor's eigenvectors, the paper's Eq. (4).
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "featurelines/normal_tensor.h"
@@ -43,6 +44,19 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const TensorFrames& frames,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params = {});
+
+//! \brief principal_curvatures() on the listed vertices only, compactly: entry i of the result
+//! belongs to vertices[i] and holds the same values as the whole pass's entry vertices[i]. The
+//! frames are compact too: entry j belongs to frame_vertices[j] (sorted, unique; it must hold
+//! every listed vertex and its ring members, as decompose_tensors() on that list returns them).
+//! The noisy path's localisation estimate is needed only around the C1 points.
+//! \throw InvalidInput if a needed frame is missing.
+Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
+                                const TensorFrames& frames,
+                                std::span<const std::uint32_t> frame_vertices,
+                                const std::vector<Saliency>& saliency,
+                                const CurvatureParams& params,
+                                std::span<const std::uint32_t> vertices);
 
 //! Meyer et al.'s discrete operators (ref. [16]): cotangent mean curvature and angle-deficit
 //! Gaussian curvature over the mixed area; the baseline of the paper's Table 2. H is signed

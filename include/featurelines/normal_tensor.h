@@ -1,6 +1,8 @@
 #pragma once
 //! \file normal_tensor.h
 //! \brief The per-vertex normal tensor of the paper's Eq. (1) and its eigen-decomposition.
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "featurelines/mesh.h"
@@ -37,5 +39,17 @@ struct TensorFrames {
 //! \param orientation 3·#V normals used only for the sign of E1 (NormalTensorResult::orientation).
 TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation);
+
+//! \brief TensorFrames::sigma alone (3·#V, σ1 ≥ σ2 ≥ σ3), without the eigenvectors: all that
+//! Eq. (2) needs. Closed form: equal to decompose_tensors()'s σ up to rounding for distinct
+//! eigenvalues, within ~1e-8 of the trace at repeated ones. Parallel over vertices.
+std::vector<double> tensor_eigenvalues(const std::vector<double>& tensors);
+
+//! \brief decompose_tensors() on the listed vertices only, compactly: entry i of the result
+//! (3 values per array) belongs to vertices[i] and equals the whole decomposition's entry
+//! vertices[i]. Parallel over the list.
+TensorFrames decompose_tensors(const std::vector<double>& tensors,
+                               const std::vector<double>& orientation,
+                               std::span<const std::uint32_t> vertices);
 
 }  // namespace fl

@@ -52,11 +52,20 @@ struct TracingResult {
 //! C0 lines follow the crease vertices themselves (mesh edges, no interpolation); C1 lines are
 //! interpolated through the centroids of their band and projected onto the surface.
 //! \param localisation optional curvatures used only to recentre C1 gap points (the noisy path
-//! passes a less-smoothed estimate: detect at the coarse scale, localise at the fine one).
+//! passes a less-smoothed estimate: detect at the coarse scale, localise at the fine one). Only
+//! its k1, near_sharp and degenerate are read, at localisation_vertices().
 TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const std::vector<Saliency>& saliency, const Curvatures& curvature,
                           const DetectionResult& detection, const TracingParams& params = {},
                           const Curvatures* localisation = nullptr);
+
+//! \brief The vertices whose \p localisation curvatures trace_lines() may read with these
+//! arguments: the recentred C1 gap points and their profiles across the band (sorted, unique).
+//! Computing the localisation estimate on these alone gives the same lines.
+std::vector<std::uint32_t> localisation_vertices(const TriMesh& mesh, const TensorFrames& frames,
+                                                 const Curvatures& curvature,
+                                                 const DetectionResult& detection,
+                                                 const TracingParams& params = {});
 
 //! Closest point on the mesh to \p point, searching the faces around the vertex nearest to it,
 //! found by greedy descent from \p hint. Returns the point; \p vertex receives the nearest vertex.
