@@ -43,6 +43,22 @@ TEST(Evaluate, IdenticalLinesArePerfect) {
   EXPECT_TRUE(std::isnan(r.per_cause[static_cast<int>(LineCause::sign)].recall));
 }
 
+TEST(Evaluate, PerCurveRecallNamesTheMissedCurve) {
+  // Two truth segments; the lines cover the first fully and the second over 0.4 of its length.
+  const double e = 0.1;
+  const auto a = straight({0, 0, 0}, {5, 0, 0}, 50), b = straight({0, 3, 0}, {5, 3, 0}, 50);
+  const auto la = straight({0, 0, 0}, {5, 0, 0}, 10), lb = straight({0, 3, 0}, {2, 3, 0}, 10);
+  const auto r = fl::evaluate_lines({a, b}, {la, lb}, e);
+  ASSERT_EQ(r.per_curve.size(), 2u);
+  EXPECT_NEAR(r.per_curve[0].recall, 1.0, 1e-9);
+  // Found up to τ = 1.5 ē past the end of the partial line: (2 + 0.15) / 5.
+  EXPECT_NEAR(r.per_curve[1].recall, 2.15 / 5.0, 0.01);
+  EXPECT_NEAR(r.per_curve[1].truth_length, 5.0, 1e-9);
+  const auto j = nlohmann::json::parse(fl::evaluation_json(r));
+  ASSERT_EQ(j["per_curve"].size(), 2u);
+  EXPECT_NEAR(j["per_curve"][1]["recall"].get<double>(), r.per_curve[1].recall, 1e-12);
+}
+
 TEST(Evaluate, ShiftedByTwoEdgesIsMissedAtTauOneAndAHalf) {
   const double e = 0.1;
   const auto t = straight({0, 0, 0}, {5, 0, 0}, 50);
