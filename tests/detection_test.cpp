@@ -175,11 +175,7 @@ TEST(Detection, HalfStepGapPointsSitOnTheBoundaryOfANoisyFillet) {
   // where the profile crosses halfway (--noisy). On a fillet this narrow (radius ≈ 5 ē) against
   // the smoothing's reach the crossing sits about 2.5 ē out on the plane; the lines are
   // recentred on the 3-iteration estimate (tracing), so the band is asserted within 3.5 ē.
-  PartParams pp;
-  pp.tess = Tessellation::irregular;
-  pp.resolution = 24;
-  GeneratedMesh g = generate_part("rounded-box", pp);
-  add_noise(g, 0.1, 1);
+  const GeneratedMesh g = test::noisy_part("rounded-box", 0.1, 1, 24.0);
   const TriMesh m = test::mesh_of(g);
   auto near_fraction = [&](bool half_step, std::size_t* count) {
     ExtractParams p = ExtractParams::noisy();

@@ -101,10 +101,7 @@ TEST(Saliency, DenoisedNormalsRemoveTheCreasesOfStrongNoise) {
   // Noise of 0.3 ē spreads a raw 1-ring's face normals by φ here and there: Eq. (2) on the raw
   // tensor marks crease vertices in the middle of the faces. The smoothed normals tell them
   // from the cube's edges.
-  PartParams pp;
-  pp.tess = Tessellation::irregular;
-  GeneratedMesh g = generate_part("cube", pp);
-  add_noise(g, 0.3, 3);
+  const GeneratedMesh g = test::noisy_part("cube", 0.3, 3);
   const TriMesh m = test::mesh_of(g);
   auto counts = [&](double fraction) {
     ExtractParams p = ExtractParams::noisy();

@@ -10,6 +10,17 @@ namespace fl::test {
 
 inline TriMesh mesh_of(const GeneratedMesh& g) { return build_mesh(g.positions, g.triangles); }
 
+//! A generated part on the irregular tessellation ("like a scan") with noise F = \p noise.
+inline GeneratedMesh noisy_part(const char* name, double noise, std::uint64_t seed,
+                                double resolution = 16.0) {
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  pp.resolution = resolution;
+  GeneratedMesh g = generate_part(name, pp);
+  if (noise > 0) add_noise(g, noise, seed);
+  return g;
+}
+
 inline Eigen::Vector3d at(const std::vector<double>& a, std::size_t v) {
   return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
 }

@@ -135,10 +135,7 @@ TEST(Tracing, LongMinimumLengthDropsEverySpur) {
 TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
   // extract() computes the noisy path's fine curvature only on localisation_vertices() (and
   // the frames only there and on their rings): the lines must be those of the whole pass.
-  PartParams pp;
-  pp.tess = Tessellation::irregular;
-  GeneratedMesh g = generate_part("rounded-box", pp);
-  add_noise(g, 0.1, 3);
+  const GeneratedMesh g = test::noisy_part("rounded-box", 0.1, 3);
   const TriMesh m = test::mesh_of(g);
   const ExtractParams params = ExtractParams::noisy();
   const ExtractResult r = extract(m, params);
