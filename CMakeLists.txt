@@ -48,6 +48,14 @@ target_link_libraries(featurelines_core
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json FastFloat::fast_float tinyobjloader::tinyobjloader_double)
 target_compile_definitions(featurelines_core PUBLIC FL_VERSION="${PROJECT_VERSION}")
 fl_set_warnings(featurelines_core)
+# Eq. (5)'s weights four at a time on x86-64 CPUs with AVX2, chosen at run time. No FMA and no
+# contraction: the results must stay bit-identical to the SSE2 path.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(featurelines_core PRIVATE src/tensor_smoothing_avx2.cpp)
+  set_source_files_properties(src/tensor_smoothing_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  target_compile_definitions(featurelines_core PRIVATE FL_HAVE_AVX2_KERNEL)
+endif()
 
 # Optional offscreen renderer (issue: PNG renders).
 if(FL_BUILD_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/sources_render.cmake)

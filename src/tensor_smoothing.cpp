@@ -17,6 +17,7 @@
 #endif
 
 #include "detail/huge_pages.h"
+#include "detail/smoothing_avx2.h"
 #include "featurelines/cancel.h"
 #include "featurelines/errors.h"
 #include "featurelines/normal_tensor.h"
@@ -79,6 +80,10 @@ double weight(const double* tv, const double* tu, const double* pu, double px, d
   return std::sqrt(l2 * lperp2 / la2);
 }
 
+// Rings up to this size take the AVX2 weights (a 4-ring of a regular mesh has ~60 members);
+// larger ones, which only pathological fans reach, the SSE2 loop.
+[[maybe_unused]] constexpr std::size_t kMaxAvx2Ring = 256;
+
 }  // namespace
 
 void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
@@ -94,6 +99,9 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
   detail::reserve_huge(normals, orientation.size());
   normals.assign(orientation.begin(), orientation.end());
   const double floor2 = params.min_anisotropic_ratio * params.min_anisotropic_ratio;
+#ifdef FL_HAVE_AVX2_KERNEL
+  static const bool use_avx2 = __builtin_cpu_supports("avx2");
+#endif
 
   for (int it = 0; it < params.iterations; ++it) {
     throw_if_cancelled();
@@ -129,6 +137,14 @@ void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<
         // normal (l⊥ = 0) give w = NaN or 0 and are skipped by accumulate().
         const std::span<const std::uint32_t> members = ring.of(v);
         std::size_t i = 0;
+#ifdef FL_HAVE_AVX2_KERNEL
+        if (use_avx2 && members.size() <= kMaxAvx2Ring) {
+          double w[kMaxAvx2Ring];
+          detail::ring_weights_avx2(tv, pv, n.data(), floor2, members.data(), members.size(),
+                                    tensors.data(), mesh.positions.data(), w);
+          for (; i < members.size(); ++i) accumulate(&tensors[kTensorStride * members[i]], w[i]);
+        }
+#endif
         for (; i + 1 < members.size(); i += 2) {
           const double* ta = &tensors[kTensorStride * members[i]];
           const double* tb = &tensors[kTensorStride * members[i + 1]];
