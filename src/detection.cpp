@@ -277,10 +277,9 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
             std::abs(vec(curvature.d1, sf).dot(vec(curvature.d1, sb))) < cos_orthogonal)
           raw[v] |= kFeatureOrthogonal;
       }
-      // C3, IsConvexConcave: k1 changes sign across V along E2, between two stable sides
-      // (each agreeing with the next vertex outward). Without the stability test the leaked
-      // ramps of two fillets facing each other across a narrow flat strip look like a sign
-      // change in the middle of the strip.
+      // C3, IsConvexConcave: the curvature across the line changes sign between V's two sides
+      // along E2, steeply, with no flat vertex between (docs/method.md: each of the three
+      // conditions and what it rejects).
       {
         const std::uint32_t sf = side_of(f, t), sb = side_of(b, -t);
         // The sign that changes is that of the normal curvature across the line, κ(t) =

@@ -13,23 +13,6 @@
 #include "featurelines/errors.h"
 
 namespace fl {
-namespace {
-
-// The number of faces on edge (v, u); the first two of them go to shared.
-std::uint32_t faces_of_edge(const TriMesh& mesh, std::uint32_t v, std::uint32_t u,
-                            std::uint32_t shared[2]) {
-  std::uint32_t n = 0;
-  for (std::uint32_t f : mesh.faces_of(v)) {
-    const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
-    if (t[0] == u || t[1] == u || t[2] == u) {
-      if (n < 2) shared[n] = f;
-      ++n;
-    }
-  }
-  return n;
-}
-
-}  // namespace
 
 std::vector<FeatureLine> dihedral_lines(const TriMesh& mesh, const DihedralParams& params) {
   if (!(params.angle_deg > 0 && params.angle_deg < 180))
@@ -52,7 +35,7 @@ std::vector<FeatureLine> dihedral_lines(const TriMesh& mesh, const DihedralParam
     for (std::uint32_t u : mesh.neighbours_of(v)) {
       if (u < v) continue;
       std::uint32_t shared[2];
-      const std::uint32_t n = faces_of_edge(mesh, v, u, shared);
+      const std::uint32_t n = mesh.faces_of_edge(v, u, shared);
       if (n != 2) continue;
       const Eigen::Vector3d n0 = normal(shared[0]), n1 = normal(shared[1]);
       if (n0.dot(n1) >= cos_limit) continue;
@@ -121,7 +104,7 @@ std::vector<double> sharp_edge_directions(const TriMesh& mesh, const FaceGeometr
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       for (std::uint32_t u : mesh.neighbours_of(v)) {
         std::uint32_t shared[2];
-        const std::uint32_t n = faces_of_edge(mesh, v, u, shared);
+        const std::uint32_t n = mesh.faces_of_edge(v, u, shared);
         if (n != 2) continue;
         const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
         const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);

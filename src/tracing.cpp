@@ -399,15 +399,10 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         if (j == kNone || j <= i) continue;
         // Crease–corner edges are left to step 5, which ends a chain on the corner.
         if (reps[i].corner != reps[j].corner) continue;
-        std::uint32_t shared[2], n = 0;
-        for (std::uint32_t f : mesh.faces_of(v)) {
-          const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
-          if (t[0] == u || t[1] == u || t[2] == u) {
-            if (n < 2) shared[n] = f;
-            ++n;
-          }
-        }
-        if (n != 2 || face_normal(shared[0]).dot(face_normal(shared[1])) >= cos_sharp) continue;
+        std::uint32_t shared[2];
+        if (mesh.faces_of_edge(v, u, shared) != 2 ||
+            face_normal(shared[0]).dot(face_normal(shared[1])) >= cos_sharp)
+          continue;
         edge_links.push_back({i, j});
         if (reps[i].corner) continue;  // corners are joined in step 5
         links[i].push_back(j);

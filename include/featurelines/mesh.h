@@ -47,6 +47,18 @@ struct TriMesh {
   }
   std::uint32_t corner(std::size_t f, int i) const { return triangles[3 * f + i]; }
   bool is_isolated(std::size_t v) const { return vf_offsets[v] == vf_offsets[v + 1]; }
+  //! The number of faces on the edge (v, u) (2 on a manifold edge); the first two go to shared.
+  std::uint32_t faces_of_edge(std::uint32_t v, std::uint32_t u, std::uint32_t shared[2]) const {
+    std::uint32_t n = 0;
+    for (std::uint32_t f : faces_of(v)) {
+      const std::uint32_t* t = &triangles[3 * std::size_t(f)];
+      if (t[0] == u || t[1] == u || t[2] == u) {
+        if (n < 2) shared[n] = f;
+        ++n;
+      }
+    }
+    return n;
+  }
 };
 
 //! \brief Builds the mesh: drops degenerate and duplicate faces (counted in report), builds the
