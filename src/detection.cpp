@@ -87,8 +87,12 @@ struct Context {
 bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t) {
   const TriMesh& mesh = ctx.mesh;
   const Curvatures& curv = ctx.curv;
+  std::array<bool, 2> at_crease{false, false};  // the side's walk ended on a crease's estimates
+  int current_side = 0;
   auto next = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
     const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), dir);
+    if (w != kNone && (curv.near_sharp[w] || ctx.saliency[w] != Saliency::surface))
+      at_crease[current_side] = true;
     return w != kNone && ctx.valid(w) ? w : kNone;
   };
   const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
@@ -101,6 +105,7 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   note_sign(v);
   std::array<std::uint32_t, 2> first{kNone, kNone};
   for (int side = 0; side < 2; ++side) {
+    current_side = side;
     const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
     std::uint32_t u = v;
     double side_lo = ctx.magnitude(v), side_hi = side_lo;
@@ -121,6 +126,9 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     }
   }
   if (hi <= ctx.params.gap_ratio * lo) return false;
+  // Rising towards a crease is the crease's own curvature leaking through the smoothing (it
+  // reaches a few rings past what near_sharp marks), not a fillet boundary.
+  if (at_crease[end[0] >= end[1] ? 0 : 1]) return false;
   // Across an inflection |k1| dips to zero although the arcs need not differ: only a gap if
   // the two ends of the profile differ too (as in the ratio test).
   if (positive && negative && !(std::max(end[0], end[1]) > ctx.params.gap_ratio * std::min(end[0], end[1])))

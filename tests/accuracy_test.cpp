@@ -90,6 +90,15 @@ TEST(LineAccuracyKinds, InflectionsAndFlatStripsAreToldApart) {
   EXPECT_GE(revolved.e.kind_accuracy, 0.98);
 }
 
+TEST(LineAccuracyNoisy, NoC1LinesBesideSharpEdgesOnNoisyParts) {
+  // After smoothing, a crease's own curvature leaks a few rings past the vertices marked near
+  // the crease; the half-step test once read that rise as a fillet boundary and drew C1 lines
+  // parallel to the sample part's 45° rim (precision 0.76).
+  const bench::LineAccuracyRow r = bench::line_accuracy({"sample", "noisy", "tensor", 16, 1});
+  EXPECT_GE(r.e.precision, 0.85);
+  EXPECT_GE(r.e.recall, 0.75);
+}
+
 TEST(LineAccuracyBaseline, DihedralAngleMissesEveryFilletBoundary) {
   // The rounded box has only C1 boundaries: the baseline finds none of them, ours all.
   const bench::LineAccuracyRow dihedral = bench::line_accuracy({"rounded-box", "aligned", "dihedral", 16, 1});
