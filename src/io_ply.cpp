@@ -188,31 +188,31 @@ T load(const char* p, bool swap) {
   return value;
 }
 
-double load_double(const char* p, Type t, bool swap) {
+// The integer types, loaded as R; false for the floating-point ones.
+template <class R>
+bool load_integer(const char* p, Type t, bool swap, R& out) {
   switch (t) {
-    case Type::kI8: return load<std::int8_t>(p, swap);
-    case Type::kU8: return load<std::uint8_t>(p, swap);
-    case Type::kI16: return load<std::int16_t>(p, swap);
-    case Type::kU16: return load<std::uint16_t>(p, swap);
-    case Type::kI32: return load<std::int32_t>(p, swap);
-    case Type::kU32: return load<std::uint32_t>(p, swap);
-    case Type::kF32: return load<float>(p, swap);
-    case Type::kF64: return load<double>(p, swap);
+    case Type::kI8: out = static_cast<R>(load<std::int8_t>(p, swap)); return true;
+    case Type::kU8: out = static_cast<R>(load<std::uint8_t>(p, swap)); return true;
+    case Type::kI16: out = static_cast<R>(load<std::int16_t>(p, swap)); return true;
+    case Type::kU16: out = static_cast<R>(load<std::uint16_t>(p, swap)); return true;
+    case Type::kI32: out = static_cast<R>(load<std::int32_t>(p, swap)); return true;
+    case Type::kU32: out = static_cast<R>(load<std::uint32_t>(p, swap)); return true;
+    default: return false;
   }
-  return 0.0;
+}
+
+double load_double(const char* p, Type t, bool swap) {
+  double value = 0.0;
+  if (load_integer(p, t, swap, value)) return value;
+  return t == Type::kF32 ? double(load<float>(p, swap)) : load<double>(p, swap);
 }
 
 // Integers only (counts and indices are checked to have integer types in the header).
 std::int64_t load_int(const char* p, Type t, bool swap) {
-  switch (t) {
-    case Type::kI8: return load<std::int8_t>(p, swap);
-    case Type::kU8: return load<std::uint8_t>(p, swap);
-    case Type::kI16: return load<std::int16_t>(p, swap);
-    case Type::kU16: return load<std::uint16_t>(p, swap);
-    case Type::kI32: return load<std::int32_t>(p, swap);
-    case Type::kU32: return load<std::uint32_t>(p, swap);
-    default: return 0;
-  }
+  std::int64_t value = 0;
+  load_integer(p, t, swap, value);
+  return value;
 }
 
 // What to do with each vertex property: coordinate 0/1/2, a kept property slot, or skip.
