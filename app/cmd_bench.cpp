@@ -505,9 +505,7 @@ void run_lines(const LinesOptions& o) {
     for (const std::string mode : {"aligned", "irregular", "noisy"})
       for (const std::string method : {"tensor", "dihedral"}) {
         throw_if_cancelled();
-        // The revolved part is long in profile: half the resolution keeps it near the others' size.
-        const double res = part == "revolved" ? o.resolution / 2 : o.resolution;
-        const bench::LineAccuracyRow r = bench::line_accuracy({part, mode, method, res, 1});
+        const bench::LineAccuracyRow r = bench::line_accuracy({part, mode, method, o.resolution, 1});
         const EvaluationResult& e = r.e;
         if (o.json) {
           nlohmann::json causes;

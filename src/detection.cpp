@@ -143,6 +143,68 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   return false;
 }
 
+// C2 on a smoothed estimate (DetectionParams::orthogonal_crossing). In V's frame (t, s) the
+// dominance A(u) = |κ_u(t)| − |κ_u(s)| is positive where u's dominant direction is t and
+// negative where it is s; an orthogonal turn is a zero crossing of A with a clear side of each
+// sign. Walking both ways along dir (t, then s: the line may run along either), each side is
+// followed until its first vertex with a clear direction (reliable, d1 within half the angle of
+// t or s) or a flat / invalid vertex; the sides must disagree, and A must change sign between V
+// and its neighbour towards the side whose sign V does not share (both vertices of the crossing
+// are points: the representative's centroid then sits on it). Where
+// the two sides' |k1| differ by a gap the boundary is C1's (a concave fillet's curvature leaks
+// onto a convex body and swaps its dominant direction a few edges out).
+// Returns the walk direction across which the turn was found (zero if none).
+Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t,
+                                    const Eigen::Vector3d& s, double cos_orthogonal) {
+  const TriMesh& mesh = ctx.mesh;
+  const Curvatures& curv = ctx.curv;
+  auto cos2 = [&](std::uint32_t u) {  // cos 2θ, θ between u's d1 and t
+    const double c = vec(curv.d1, u).dot(t);
+    return std::clamp(2.0 * c * c - 1.0, -1.0, 1.0);
+  };
+  auto dominance = [&](std::uint32_t u) {
+    const double c = vec(curv.d1, u).dot(t), c2 = std::min(c * c, 1.0);
+    const double kt = curv.k1[u] * c2 + curv.k2[u] * (1.0 - c2);
+    const double ks = curv.k1[u] * (1.0 - c2) + curv.k2[u] * c2;
+    return std::abs(kt) - std::abs(ks);
+  };
+  // Half the orthogonal angle off t or s: |cos 2θ| ≥ cos(angle).
+  auto clear = [&](std::uint32_t u) { return ctx.reliable(u) && std::abs(cos2(u)) >= cos_orthogonal; };
+  const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
+  const double av = dominance(v);
+  for (const Eigen::Vector3d& dir : {t, s}) {
+    std::array<int, 2> sign{0, 0};             // the side's clear dominance: +1 t, −1 s
+    std::array<double, 2> mag{0.0, 0.0};       // |k1| of that vertex
+    std::array<std::uint32_t, 2> first{kNone, kNone};
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3d d = side == 0 ? dir : Eigen::Vector3d(-dir);
+      std::uint32_t u = v;
+      for (int step = 0; step < reach; ++step) {
+        const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), d);
+        if (w == kNone || w == v || !ctx.valid(w) || ctx.flat(w)) break;
+        if (step == 0) first[side] = w;
+        const double m = std::abs(curv.k1[w]);
+        if (sign[side] != 0 && m < 0.8 * mag[side]) break;  // past the side's peak
+        if (sign[side] == 0 && clear(w)) sign[side] = cos2(w) > 0 ? 1 : -1;
+        // The side's curvature: the highest |k1| up to its peak, past the mixed estimates
+        // next to the boundary (a 1-ring fit beside a small round reads a fraction of it).
+        if (sign[side] != 0) mag[side] = std::max(mag[side], m);
+        u = w;
+      }
+    }
+    if (sign[0] == 0 || sign[1] == 0 || sign[0] == sign[1]) continue;
+    if (std::max(mag[0], mag[1]) > ctx.params.gap_ratio * std::min(mag[0], mag[1])) continue;
+    for (int side = 0; side < 2; ++side) {
+      const std::uint32_t w = first[side];
+      if (w == kNone) continue;
+      const double aw = dominance(w);
+      // w shares its side's sign, V the other one: the crossing is between them.
+      if ((aw > 0) == (sign[side] > 0) && (av > 0) != (aw > 0)) return dir;
+    }
+  }
+  return Eigen::Vector3d::Zero();
+}
+
 }  // namespace
 
 double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& saliency,
@@ -189,7 +251,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   r.flat_floor = floor;
   std::vector<std::uint8_t> raw(nv, 0);
   r.convexity.assign(nv, 0);
-  std::vector<double> along_e3(3 * nv, 0.0);  // the line direction used by the filter
+  r.line_direction.assign(3 * nv, 0.0);
+  std::vector<double>& along_e3 = r.line_direction;  // the line direction used by the filter
   std::vector<double> across_e2(3 * nv, 0.0);  // E2 used for V_F / V_B
   std::vector<double> step(nv, 0.0);           // | |k1(V_F)| − |k1(V_B)| |: the step's slope
 
@@ -217,10 +280,40 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       if (!ctx.flat(v) && !curvature.degenerate[v])
         r.convexity[v] = curvature.k1[v] > 0 ? 1 : -1;
 
+      // C2 on smoothed estimates (orthogonal_crossing): also where V's estimate is isotropic
+      // (across() finds no reliable 1-ring neighbour inside a blurred turn).
+      if (params.orthogonal_crossing && ctx.valid(v) && !ctx.flat(v)) {
+        // The frame: the axes of the line field d1·d1ᵀ of the reliable ring vertices (a blend
+        // of two sides whose directions are orthogonal has their axes, where V's own d1 in the
+        // isotropic band is arbitrary); V's own d1 if none. In closed form on the tangent plane.
+        Eigen::Vector3d d = vec(curvature.d1, v);
+        const Eigen::Vector3d b0 = (d - d.dot(n) * n).normalized(), b1 = n.cross(b0);
+        double xx = 0.0, xy = 0.0, yy = 0.0;
+        for (std::uint32_t u : ring.of(v))
+          if (ctx.reliable(u)) {
+            const Eigen::Vector3d du = vec(curvature.d1, u);
+            const double x = du.dot(b0), y = du.dot(b1);
+            xx += x * x, xy += x * y, yy += y * y;
+          }
+        if (xx + yy > 0.0) {
+          const double angle = 0.5 * std::atan2(2.0 * xy, xx - yy);
+          d = std::cos(angle) * b0 + std::sin(angle) * b1;
+        }
+        const Eigen::Vector3d tv = (d - d.dot(n) * n).normalized();
+        const Eigen::Vector3d across_turn =
+            tv.allFinite() ? orthogonal_crossing(ctx, v, tv, n.cross(tv), cos_orthogonal) : Eigen::Vector3d::Zero();
+        if (across_turn.squaredNorm() > 0.0) {
+          raw[v] |= kFeatureOrthogonal;
+          // The line runs across the walk (overwritten below where V has its own E2).
+          const Eigen::Vector3d line = n.cross(across_turn);
+          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k], across_e2[3 * v + k] = across_turn[k];
+        }
+      }
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
       const Eigen::Vector3d s = n.cross(t);
-      for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k], across_e2[3 * v + k] = t[k];
+      if (!(raw[v] & kFeatureOrthogonal))  // keep the turn's own line direction
+        for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k], across_e2[3 * v + k] = t[k];
       if (!ctx.valid(v)) continue;
       const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
       if (f == kNone || b == kNone) continue;
@@ -279,7 +372,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       // C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
       // Checked across E2 and across E3: on the cylinder side of a cylinder–fillet boundary
       // E2 runs along the boundary, and the turn is seen across E3.
-      for (const Eigen::Vector3d& dir : {t, s}) {
+      if (!params.orthogonal_crossing) for (const Eigen::Vector3d& dir : {t, s}) {
         const std::uint32_t sf = side_of(ctx.along(v, dir), dir), sb = side_of(ctx.along(v, -dir), -dir);
         if (sf != kNone && sb != kNone &&
             std::abs(vec(curvature.d1, sf).dot(vec(curvature.d1, sb))) < cos_orthogonal)

@@ -265,6 +265,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"gap_half_step", p.detection.gap_half_step},
       {"gap_reach", p.detection.gap_reach},
       {"sign_strip_test", p.detection.sign_strip_test},
+      {"orthogonal_crossing", p.detection.orthogonal_crossing},
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},

@@ -292,7 +292,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       covered[u] = 1;
       gathered.push_back(u);
       centroid += point_pos[u];
-      const Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
+      Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
+      if (!c0 && (fb & kFeatureOrthogonal) && detection.line_direction.size() == 3 * nv) {
+        const Eigen::Vector3d l = vec(detection.line_direction, u);
+        if (l.squaredNorm() > 0.0) d = l;
+      }
       field.noalias() += d * d.transpose();
       bits |= fb;
       ++votes[int(kind_of(fb, detection.convexity[u]))];

@@ -15,16 +15,24 @@ struct Target {
   const char* part;
   const char* mode;
   double recall, precision;
+  double per_cause = -1;  //!< floor of every cause's recall and of kind accuracy; −1 = recall
 };
 
 class LineAccuracy : public ::testing::TestWithParam<Target> {};
 
 TEST_P(LineAccuracy, MeetsItsThreshold) {
   const Target t = GetParam();
-  const double resolution = std::string(t.part) == "revolved" ? 8.0 : 16.0;
-  const bench::LineAccuracyRow r = bench::line_accuracy({t.part, t.mode, "tensor", resolution, 1});
+  const bench::LineAccuracyRow r = bench::line_accuracy({t.part, t.mode, "tensor", 16.0, 1});
   EXPECT_GE(r.e.recall, t.recall) << t.part << " " << t.mode;
   EXPECT_GE(r.e.precision, t.precision) << t.part << " " << t.mode;
+  const double floor = t.per_cause < 0 ? t.recall : t.per_cause;
+  for (std::size_t k = 0; k < r.e.per_cause.size(); ++k) {
+    if (r.e.per_cause[k].truth_length > 0) {
+      EXPECT_GE(r.e.per_cause[k].recall, floor)
+          << t.part << " " << t.mode << " cause " << to_string(static_cast<LineCause>(k));
+    }
+  }
+  EXPECT_GE(r.e.kind_accuracy, floor) << t.part << " " << t.mode;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -34,11 +42,11 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"cube", "aligned", 0.98, 0.98}, Target{"rounded-box", "aligned", 0.98, 0.98},
         Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
-        Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
+        Target{"cube", "noisy", 0.85, 0.85},
+        // Overall met; its gap and sign curves are below 0.85 (docs/accuracy.md): floors.
+        Target{"inflection", "noisy", 0.85, 0.85, 0.80},
         Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
-        Target{"revolved", "irregular", 0.90, 0.90},
-        // Below target (docs/accuracy.md): regression floors at about the measured level.
-        Target{"revolved", "noisy", 0.70, 0.90}),
+        Target{"revolved", "irregular", 0.90, 0.90}, Target{"revolved", "noisy", 0.85, 0.85}),
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
@@ -60,7 +68,8 @@ TEST(LineAccuracyAcrossResolutions, TargetsHoldFromCoarseToFine) {
       {"cube", "noisy", 0.85, {12, 24, 32}},          {"rounded-box", "aligned", 0.98, {12, 24, 32}},
       {"rounded-box", "irregular", 0.90, {12, 24, 32}}, {"rounded-box", "noisy", 0.85, {24, 32}},
       {"inflection", "aligned", 0.98, {12, 24, 32}},  {"inflection", "irregular", 0.90, {12, 24, 32}},
-      {"inflection", "noisy", 0.85, {12, 24, 32}},
+      {"inflection", "noisy", 0.85, {12, 24, 32}},   {"revolved", "aligned", 0.98, {12, 24}},
+      {"revolved", "irregular", 0.90, {12, 24}},     {"revolved", "noisy", 0.85, {24}},
   };
   for (const Case& c : cases)
     for (double res : c.resolutions) {

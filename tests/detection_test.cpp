@@ -201,6 +201,46 @@ TEST(Detection, HalfStepGapPointsSitOnTheBoundaryOfANoisyFillet) {
   EXPECT_GT(double(n_half), 0.8 * truth_length / m.mean_edge_length);
 }
 
+TEST(Detection, OrthogonalTurnIsAZeroCrossingOfTheDominantDirection) {
+  // The revolved part's body cylinder (k = 1/1.9 around the axis) meets a convex fillet
+  // (k = 1/1.1 along the profile, ≈ 1/1.9 around): no curvature gap, the dominant direction
+  // turns by 90°. The fillet's k2/k1 ≈ 0.58, so beside the turn the estimates are isotropic
+  // for several edges (1-ring mixing; smoothing on the noisy path) and neither 1-ring side is
+  // reliable: the 1-ring comparison found 0.83 (clean, irregular) and 0.33 (noisy) of the circle.
+  for (const double noise : {0.0, 0.1}) {
+    const GeneratedMesh g = test::noisy_part("revolved", noise, 1, 16.0);
+    const TriMesh m = test::mesh_of(g);
+    std::vector<FeatureLine> turn, others;
+    for (const FeatureLine& c : g.truth) (c.cause == LineCause::orthogonal ? turn : others).push_back(c);
+    ASSERT_EQ(turn.size(), 1u);
+    const double circle = polyline_length(turn[0]) / m.mean_edge_length;  // in edge lengths
+    auto count = [&](bool crossing, std::size_t* near_turn, std::size_t* far) {
+      ExtractParams p = noise > 0 ? ExtractParams::noisy() : ExtractParams{};
+      p.detection.orthogonal_crossing = crossing;
+      const ExtractResult r = extract(m, p);
+      *near_turn = *far = 0;
+      for (std::size_t v = 0; v < m.n_vertices(); ++v)
+        if (r.detection.feature[v] & kFeatureOrthogonal) {
+          const double d = distance_to_truth(turn, m.position(v)) / m.mean_edge_length;
+          if (d < 2.0) ++*near_turn;
+          else if (distance_to_truth(others, m.position(v)) / m.mean_edge_length >= 2.0) ++*far;
+        }
+    };
+    std::size_t near_new, far_new, near_old, far_old;
+    count(true, &near_new, &far_new);
+    count(false, &near_old, &far_old);
+    // A band along the whole circle (≥ one point per edge length), nothing away from the truth.
+    EXPECT_GE(double(near_new), circle) << noise;
+    EXPECT_LE(far_new, near_new / 50) << noise;
+    if (noise > 0) {
+      // The 1-ring comparison on the smoothed estimate: a few points on the circle, hundreds on
+      // the body where a concave fillet's leaked curvature swaps its dominant direction.
+      EXPECT_GT(near_new, 3 * near_old);
+      EXPECT_GT(far_old, near_new);
+    }
+  }
+}
+
 TEST(Detection, RejectsBadParameters) {
   const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
   ExtractParams p;

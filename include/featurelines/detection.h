@@ -60,6 +60,15 @@ struct DetectionParams {
   //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
   //! crossing, so the vertices next to a real inflection are often below the floor.
   bool sign_strip_test = true;
+  //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
+  //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
+  //! its ring's dominant line field) for gap_reach steps each way; V is a point where A changes
+  //! sign between V and a neighbour and each side reaches a vertex whose dominant direction is
+  //! clear and within orthogonal_angle/2 of t on one side and of s on the other, unless the
+  //! sides' |k1| differ by a gap (then it is C1's boundary). A fillet whose k2/k1 is large is
+  //! isotropic for several edges beside the turn (1-ring mixing, smoothing), where no 1-ring
+  //! side is reliable (docs/method.md). false = the 1-ring side comparison.
+  bool orthogonal_crossing = true;
 };
 
 struct DetectionResult {
@@ -69,6 +78,11 @@ struct DetectionResult {
   std::size_t n_points = 0;         //!< vertices with any bit set
   std::size_t n_filtered_out = 0;   //!< candidates removed by the consistency filter
   double flat_floor = 0.0;          //!< the flat-curvature floor used, in 1/ē
+  //! 3·#V: the line direction (E3) each condition was evaluated with — V's own k2 direction,
+  //! or where V's estimate is isotropic the dominant field of its neighbours or the direction
+  //! across which an orthogonal turn was found; zero where none. Tracing orients its
+  //! representatives with it.
+  std::vector<double> line_direction;
 };
 
 //! The automatic flat-curvature floor (in 1/ē) of DetectionParams::flat_curvature = 0.
