@@ -9,10 +9,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -485,43 +488,67 @@ void run_speed(const SpeedOptions& o) {
 
 struct LinesOptions {
   double resolution = 16.0;
+  int seeds = 3;
   bool json = false;
 };
 
 // Feature-line accuracy on the generated parts (docs/accuracy.md): every part in every mode,
-// by the tensor method and by the dihedral baseline, scored against the exact curves.
+// by the tensor method and by the dihedral baseline, scored against the exact curves. Irregular
+// and noisy meshes are made with seeds 1..N (jitter and noise) and the table shows the mean over
+// them and the lowest recall; the aligned tessellation does not depend on the seed (one run).
 void run_lines(const LinesOptions& o) {
   nlohmann::json rows = nlohmann::json::array();
   if (!o.json)
-    std::printf("| part | mode | method | faces | recall | precision | sharp | gap | orthogonal | sign | kind acc. | p95 dist |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| part | mode | method | faces | recall | min recall | precision | sharp | gap | orthogonal | sign | kind acc. | p95 dist |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   auto fmt = [](double x) {
     char buf[32];
     if (std::isnan(x)) return std::string("–");
     std::snprintf(buf, sizeof buf, "%.3f", x);
     return std::string(buf);
   };
+  auto to_json = [](double x) { return std::isnan(x) ? nlohmann::json() : nlohmann::json(x); };
+  // Mean over the values that are defined (a cause with no extracted length is NaN).
+  struct Mean {
+    double sum = 0.0;
+    int n = 0;
+    void add(double x) {
+      if (!std::isnan(x)) sum += x, ++n;
+    }
+    double get() const { return n ? sum / n : std::nan(""); }
+  };
   for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
     for (const std::string mode : {"aligned", "irregular", "noisy"})
       for (const std::string method : {"tensor", "dihedral"}) {
-        throw_if_cancelled();
-        const bench::LineAccuracyRow r = bench::line_accuracy({part, mode, method, o.resolution, 1});
-        const EvaluationResult& e = r.e;
+        const int n_seeds = mode == "aligned" ? 1 : o.seeds;
+        Mean recall, precision, kind, p95;
+        std::array<Mean, 4> cause;
+        double min_recall = std::numeric_limits<double>::infinity();
+        std::size_t faces = 0;
+        for (int seed = 1; seed <= n_seeds; ++seed) {
+          throw_if_cancelled();
+          const bench::LineAccuracyRow r =
+              bench::line_accuracy({part, mode, method, o.resolution, static_cast<std::uint64_t>(seed)});
+          const EvaluationResult& e = r.e;
+          faces = r.faces;
+          recall.add(e.recall), precision.add(e.precision), kind.add(e.kind_accuracy), p95.add(e.p95_distance);
+          for (int k = 0; k < 4; ++k) cause[k].add(e.per_cause[k].recall);
+          min_recall = std::min(min_recall, e.recall);
+        }
         if (o.json) {
           nlohmann::json causes;
-          for (int k = 0; k < 4; ++k)
-            causes[to_string(static_cast<LineCause>(k))] =
-                std::isnan(e.per_cause[k].recall) ? nlohmann::json() : nlohmann::json(e.per_cause[k].recall);
-          rows.push_back({{"part", part}, {"mode", mode}, {"method", method}, {"faces", r.faces},
-                          {"recall", e.recall}, {"precision", std::isnan(e.precision) ? nlohmann::json() : nlohmann::json(e.precision)},
+          for (int k = 0; k < 4; ++k) causes[to_string(static_cast<LineCause>(k))] = to_json(cause[k].get());
+          rows.push_back({{"part", part}, {"mode", mode}, {"method", method}, {"faces", faces},
+                          {"seeds", n_seeds}, {"recall", recall.get()}, {"min_recall", min_recall},
+                          {"precision", to_json(precision.get())}, {"kind_accuracy", to_json(kind.get())},
                           {"per_cause_recall", causes}});
           continue;
         }
-        std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s |\n", part.c_str(),
-                    mode.c_str(), method.c_str(), r.faces, fmt(e.recall).c_str(), fmt(e.precision).c_str(),
-                    fmt(e.per_cause[0].recall).c_str(), fmt(e.per_cause[1].recall).c_str(),
-                    fmt(e.per_cause[2].recall).c_str(), fmt(e.per_cause[3].recall).c_str(),
-                    fmt(e.kind_accuracy).c_str(), fmt(e.p95_distance).c_str());
+        std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", part.c_str(),
+                    mode.c_str(), method.c_str(), faces, fmt(recall.get()).c_str(), fmt(min_recall).c_str(),
+                    fmt(precision.get()).c_str(), fmt(cause[0].get()).c_str(), fmt(cause[1].get()).c_str(),
+                    fmt(cause[2].get()).c_str(), fmt(cause[3].get()).c_str(), fmt(kind.get()).c_str(),
+                    fmt(p95.get()).c_str());
         std::fflush(stdout);
       }
   if (o.json) std::printf("%s\n", rows.dump(1).c_str());
@@ -556,6 +583,8 @@ void add_bench_command(CLI::App& app) {
   CLI::App* lines = bench->add_subcommand(
       "lines", "Feature-line accuracy on the generated parts (tau = 1.5 mean edge lengths), tensor method vs dihedral baseline.");
   lines->add_option("--resolution", lo->resolution, "Part resolution [default 16]")->check(CLI::Range(4.0, 64.0));
+  lines->add_option("--seeds", lo->seeds, "Seeds 1..N of the irregular jitter and the noise; means are reported [default 3]")
+      ->check(CLI::Range(1, 100));
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });
 
