@@ -84,7 +84,13 @@ struct Context {
 // side of that level, a 1-ring neighbour along ±t is on the other, and v is the closer of the
 // two. A symmetric blur moves neither the crossing nor the plateaus, so the points sit on the
 // boundary in a band one vertex wide instead of over the whole ramp.
-bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t) {
+//
+// *valley is set to the bottom of the profile's low side where that side ended at a valley past
+// which the curvature across the line has the other sign (the zero of a blurred inflection, or a
+// narrow flat strip between a convex and a concave fillet, which smoothing makes alike); the
+// caller drops the point if that valley is a C3 point (a steep zero crossing, i.e. an inflection).
+bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t* valley) {
+  *valley = kNone;
   const TriMesh& mesh = ctx.mesh;
   const Curvatures& curv = ctx.curv;
   std::array<bool, 2> at_crease{false, false};  // the side's walk ended on a crease's estimates
@@ -104,6 +110,12 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   };
   note_sign(v);
   std::array<std::uint32_t, 2> first{kNone, kNone};
+  auto across = [&](std::uint32_t u) {  // normal curvature of u along t
+    const double c = vec(curv.d1, u).dot(t), c2 = std::min(c * c, 1.0);
+    return curv.k1[u] * c2 + curv.k2[u] * (1.0 - c2);
+  };
+  std::array<double, 2> low{lo, lo};                // the lowest magnitude on each side
+  std::array<std::uint32_t, 2> into_inflection{kNone, kNone};  // the valley past a sign change
   for (int side = 0; side < 2; ++side) {
     current_side = side;
     const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
@@ -116,11 +128,17 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
       const double m = ctx.magnitude(w);
       // Past a peak or a valley the profile belongs to the next feature: stop there.
       // (Tolerances of 20 % / 25 % pass the ripple that noise leaves after smoothing.)
-      if ((side_hi > ctx.magnitude(v) && m < 0.8 * side_hi) ||
-          (side_lo < ctx.magnitude(v) && m > 1.25 * side_lo))
+      if (side_hi > ctx.magnitude(v) && m < 0.8 * side_hi) break;
+      if (side_lo < ctx.magnitude(v) && m > 1.25 * side_lo) {
+        // Rising again with the other sign: the valley was an inflection's zero crossing.
+        // (Signs of the curvature across the line: a cylinder's k1 runs along the boundary.)
+        const double kw = across(w), kv = across(v);
+        if (std::abs(kw) >= ctx.floor && std::abs(kv) >= ctx.floor && (kw > 0) != (kv > 0))
+          into_inflection[side] = u;
         break;
+      }
       side_lo = std::min(side_lo, m), side_hi = std::max(side_hi, m);
-      lo = std::min(lo, m), hi = std::max(hi, m), end[side] = m;
+      lo = std::min(lo, m), hi = std::max(hi, m), end[side] = m, low[side] = side_lo;
       note_sign(w);
       u = w;
     }
@@ -138,7 +156,11 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   for (std::uint32_t w : first) {
     if (w == kNone) continue;
     const double there = ctx.magnitude(w) - level;
-    if ((here < 0) != (there < 0) && std::abs(here) <= std::abs(there)) return true;
+    if ((here < 0) != (there < 0) && std::abs(here) <= std::abs(there)) {
+      for (int side = 0; side < 2; ++side)
+        if (into_inflection[side] != kNone && low[side] <= lo) *valley = into_inflection[side];
+      return true;
+    }
   }
   return false;
 }
@@ -255,6 +277,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   std::vector<double>& along_e3 = r.line_direction;  // the line direction used by the filter
   std::vector<double> across_e2(3 * nv, 0.0);  // E2 used for V_F / V_B
   std::vector<double> step(nv, 0.0);           // | |k1(V_F)| − |k1(V_B)| |: the step's slope
+  // Half-step C1: the inflection-like valley on the profile's low side (kNone if none).
+  std::vector<std::uint32_t> valley(params.gap_half_step ? nv : 0, kNone);
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
@@ -325,7 +349,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       // (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
       // V_F), with one side stable, and V itself not flat (method-notes §1).
       if (params.gap_half_step) {
-        if (half_step_gap(ctx, v, t)) raw[v] |= kFeatureGap;
+        if (half_step_gap(ctx, v, t, &valley[v])) raw[v] |= kFeatureGap;
       } else if (!ctx.flat(v)) {
         bool c1 = false;
         const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
@@ -413,7 +437,23 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
           const bool flat_between = params.sign_strip_test &&
                                     ((sf != f && ctx.valid(f) && ctx.flat(f)) ||
                                      (sb != b && ctx.valid(b) && ctx.flat(b)));
-          if (steep && !flat_between && std::min(pf, pb) >= params.gap_ratio * ctx.floor) {
+          // On the zero crossing itself: V is flat there, or κ(t) changes sign between V and a
+          // 1-ring neighbour along ±t and V is the nearer to zero. The sides are compared over
+          // the ring (two rings on the noisy path), so without this every vertex within two
+          // rings of the line fires: a band four vertices wide whose representatives do not
+          // chain (docs/method.md).
+          bool on_crossing = !params.sign_zero_crossing;
+          if (!on_crossing) {
+            const double kv = across_curvature(v);
+            on_crossing = std::abs(kv) < ctx.floor;
+            for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
+              const std::uint32_t w = detail::best_aligned(mesh, frames.e1, v, mesh.neighbours_of(v), dir);
+              if (w == kNone || !ctx.valid(w)) continue;
+              const double kw = across_curvature(w);
+              if ((kv > 0) != (kw > 0) && std::abs(kv) <= std::abs(kw)) on_crossing = true;
+            }
+          }
+          if (steep && !flat_between && on_crossing && std::min(pf, pb) >= params.gap_ratio * ctx.floor) {
             raw[v] |= kFeatureSign;
             r.convexity[v] = 0;  // an inflection point is neither side
           }
@@ -459,6 +499,27 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       if ((right != kNone && raw[right]) || (left != kNone && raw[left])) r.feature[v] = raw[v];
     }
   });
+  // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
+  // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
+  // its valley is on a C3 line — at least three C3 points, after the consistency filter, among
+  // the valley vertex and its 1-ring. Across a narrow flat strip between a convex and a concave
+  // fillet the smoothed profile looks the same, but its zero crossing is not steep and only
+  // scattered C3 points are found there: those gap points stay (docs/method.md).
+  if (params.gap_half_step && params.inflection_flank_filter) {
+    std::vector<std::uint8_t> flank(nv, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+      for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+        const std::uint32_t u = valley[vi];
+        if (u == kNone || !(r.feature[vi] & kFeatureGap)) continue;
+        int signs = (r.feature[u] & kFeatureSign) != 0;
+        for (std::uint32_t w : mesh.neighbours_of(u)) signs += (r.feature[w] & kFeatureSign) != 0;
+        flank[vi] = signs >= 3;
+      }
+    });
+    for (std::size_t v = 0; v < nv; ++v)
+      if (flank[v]) r.feature[v] &= std::uint8_t(~kFeatureGap);
+  }
+
   for (std::size_t v = 0; v < nv; ++v) {
     if (raw[v] && !r.feature[v]) ++r.n_filtered_out;
     const std::uint8_t fb = r.feature[v];

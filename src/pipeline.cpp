@@ -266,6 +266,8 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"gap_reach", p.detection.gap_reach},
       {"sign_strip_test", p.detection.sign_strip_test},
       {"orthogonal_crossing", p.detection.orthogonal_crossing},
+      {"sign_zero_crossing", p.detection.sign_zero_crossing},
+      {"inflection_flank_filter", p.detection.inflection_flank_filter},
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},

@@ -292,8 +292,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       covered[u] = 1;
       gathered.push_back(u);
       centroid += point_pos[u];
+      // The line direction: E3 at creases, k2's direction elsewhere — except at C2 and C3
+      // points, whose own estimate is isotropic (in a blurred turn) or flat (on an inflection),
+      // so that k2's direction is arbitrary there: the direction detection evaluated them with.
       Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
-      if (!c0 && (fb & kFeatureOrthogonal) && detection.line_direction.size() == 3 * nv) {
+      if (!c0 && (fb & (kFeatureOrthogonal | kFeatureSign)) && detection.line_direction.size() == 3 * nv) {
         const Eigen::Vector3d l = vec(detection.line_direction, u);
         if (l.squaredNorm() > 0.0) d = l;
       }

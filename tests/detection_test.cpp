@@ -241,6 +241,48 @@ TEST(Detection, OrthogonalTurnIsAZeroCrossingOfTheDominantDirection) {
   }
 }
 
+TEST(Detection, NoisyInflectionGivesOneThinLineAndNoGapFlanks) {
+  // The inflection part with noise 0.1, --noisy: the sides of C3 are compared two rings out, so
+  // without the zero-crossing rule every vertex within two rings of the line fires; and the
+  // smoothed |k1| dips to zero across the inflection, which the half-step C1 test read as two
+  // fillet boundaries 2–3 ē either side of it.
+  const GeneratedMesh g = test::noisy_part("inflection", 0.1, 2, 16.0);
+  const TriMesh m = test::mesh_of(g);
+  std::vector<FeatureLine> sign, others;
+  for (const FeatureLine& c : g.truth) (c.cause == LineCause::sign ? sign : others).push_back(c);
+  ASSERT_EQ(sign.size(), 1u);
+  const double ebar = m.mean_edge_length;
+  struct Counts {
+    std::size_t sign_points = 0, sign_near = 0, gap_flank = 0;
+  };
+  auto count = [&](bool zero_crossing, bool flank_filter) {
+    ExtractParams p = ExtractParams::noisy();
+    p.detection.sign_zero_crossing = zero_crossing;
+    p.detection.inflection_flank_filter = flank_filter;
+    const ExtractResult r = extract(m, p);
+    Counts c;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      const std::uint8_t fb = r.detection.feature[v];
+      const double to_sign = distance_to_truth(sign, m.position(v)) / ebar;
+      if (fb & kFeatureSign) ++c.sign_points, c.sign_near += to_sign < 1.5;
+      // A gap point nearer the inflection than any real boundary, and within 4 ē of it.
+      if ((fb & kFeatureGap) && to_sign < 4.0 && to_sign < distance_to_truth(others, m.position(v)) / ebar)
+        ++c.gap_flank;
+    }
+    return c;
+  };
+  const Counts now = count(true, true), wide = count(false, true), flanked = count(true, false);
+  const double line = polyline_length(sign[0]) / ebar;
+  // A thin band on the line (measured: 24 points along 30 ē, 23 within 1.5 ē), against 103
+  // points of which 76 near without the zero-crossing rule.
+  EXPECT_GE(double(now.sign_points), 0.6 * line);
+  EXPECT_GE(double(now.sign_near), 0.9 * double(now.sign_points));
+  EXPECT_LT(double(now.sign_points), 0.4 * double(wide.sign_points));
+  // Flank gap points: 39 without the filter, 14 with it.
+  EXPECT_GT(double(flanked.gap_flank), line);
+  EXPECT_LE(now.gap_flank, flanked.gap_flank / 2);
+}
+
 TEST(Detection, RejectsBadParameters) {
   const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
   ExtractParams p;

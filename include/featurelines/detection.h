@@ -60,6 +60,14 @@ struct DetectionParams {
   //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
   //! crossing, so the vertices next to a real inflection are often below the floor.
   bool sign_strip_test = true;
+  //! C3 only on the zero crossing: V flat, or the curvature across the line changes sign
+  //! between V and a 1-ring neighbour along ±E2 with V the nearer to zero. Keeps the band of
+  //! C3 points one or two vertices wide where the sides are compared over two rings.
+  bool sign_zero_crossing = true;
+  //! With gap_half_step: drop a C1 point whose |k1| profile fell, on its low side, into the zero
+  //! crossing of an inflection (a valley on a C3 line): smoothing turns an inflection into a
+  //! valley of |k1| and the half-step test drew C1 lines 2–3 ē on both sides of it.
+  bool inflection_flank_filter = true;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
   //! its ring's dominant line field) for gap_reach steps each way; V is a point where A changes
