@@ -88,6 +88,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     TensorFrames raw;  // Eq. (2) reads the eigenvalues only
     timer.run("eigen_raw", [&] { raw.sigma = tensor_eigenvalues(tensors.tensors); });
     r.saliency = timer.run("saliency", [&] { return classify_saliency(raw, params.saliency); });
+    // Vertices that may extend a crease after smoothing (hysteresis, extend_creases()).
+    std::vector<std::uint8_t> weak_crease;
+    if (params.crease_hysteresis_fraction > 0.0)
+      weak_crease = weak_creases(raw, r.saliency, params.crease_hysteresis_fraction * params.saliency.crease_angle_deg);
     raw = TensorFrames{};
     timer.run("smoothing", [&] {
       if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
@@ -110,6 +114,11 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
       r.n_creases_denoised = timer.run("confirm_creases", [&] {
         return confirm_creases(mesh, r.frames.e1, r.saliency,
                                params.crease_confirm_fraction * params.saliency.crease_angle_deg);
+      });
+    if (!weak_crease.empty())
+      timer.run("extend_creases", [&] {
+        extend_creases(mesh, r.frames.e1, weak_crease, r.saliency,
+                       params.crease_confirm_fraction * params.saliency.crease_angle_deg, 2);
       });
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
@@ -249,6 +258,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"smooth_ring", p.smoothing.ring},
       {"localisation_iterations", p.localisation_iterations},
       {"crease_confirm_fraction", p.crease_confirm_fraction},
+      {"crease_hysteresis_fraction", p.crease_hysteresis_fraction},
       {"min_anisotropic_ratio", p.smoothing.min_anisotropic_ratio},
       {"curvature_ring", p.curvature.ring},
       {"exclude_sharp_neighbours", p.curvature.exclude_sharp_neighbours},

@@ -123,5 +123,63 @@ TEST(Saliency, DenoisedNormalsRemoveTheCreasesOfStrongNoise) {
   EXPECT_GT(confirmed[0], 0.8);
 }
 
+
+TEST(Saliency, HysteresisFillsACreaseNearTheCreaseAngle) {
+  // The revolved part's top rim turns by 45° = φ: with noise 0.1 ē the raw turning angle at
+  // its vertices scatters around φ and Eq. (2) marks only some of them (sharp recall 0.84).
+  // Hysteresis lets a vertex beside a crease join it at 3φ/4, unless the noise itself turns
+  // that much (the percentile of weak_creases()).
+  const GeneratedMesh g = test::noisy_part("revolved", 0.1, 1);
+  const TriMesh m = test::mesh_of(g);
+  std::vector<Eigen::Vector3d> rim;
+  for (const FeatureLine& c : g.truth)
+    if (c.cause == LineCause::sharp && std::abs(std::hypot(c.points[0].x(), c.points[0].y()) - 1.578) < 0.05)
+      rim = c.points;
+  ASSERT_FALSE(rim.empty());
+  auto fraction_on_rim = [&](double hysteresis, std::size_t* off) {
+    ExtractParams p = ExtractParams::noisy();
+    p.crease_hysteresis_fraction = hysteresis;
+    const ExtractResult r = extract(m, p);
+    std::size_t on = 0, near = 0;
+    *off = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      double d = 1e300;
+      for (const Eigen::Vector3d& q : rim) d = std::min(d, (m.position(v) - q).norm());
+      d /= m.mean_edge_length;
+      if (d < 0.5) ++near, on += r.saliency[v] != Saliency::surface;
+      const bool sharp_elsewhere = d > 3.0 && r.saliency[v] != Saliency::surface;
+      *off += sharp_elsewhere;
+    }
+    return double(on) / double(near);
+  };
+  std::size_t off_without = 0, off_with = 0;
+  const double without = fraction_on_rim(0.0, &off_without);
+  const double with = fraction_on_rim(ExtractParams{}.crease_hysteresis_fraction, &off_with);
+  EXPECT_LT(without, 0.8);
+  EXPECT_GT(with, 0.95);
+  // Creases elsewhere (the part's 90° edges): the hysteresis widens them by a few vertices only.
+  EXPECT_LT(double(off_with), 1.2 * double(off_without));
+}
+
+TEST(Saliency, WeakCreasesStayAboveTheNoise) {
+  // At 0.3 ē of noise a tenth of the cube's face vertices turn by ≈ 40° in their raw fans: the
+  // candidates' angle rises to that percentile, so almost none of them qualify.
+  for (const double noise : {0.1, 0.3}) {
+    const GeneratedMesh g = test::noisy_part("cube", noise, 3);
+    const TriMesh m = test::mesh_of(g);
+    const NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
+    TensorFrames raw;
+    raw.sigma = tensor_eigenvalues(t.tensors);
+    const std::vector<Saliency> s = classify_saliency(raw, {45.0});
+    const std::vector<std::uint8_t> weak = weak_creases(raw, s, 0.75 * 45.0);
+    std::size_t n_weak = 0, n_surface = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) n_weak += weak[v], n_surface += s[v] == Saliency::surface;
+    EXPECT_LE(double(n_weak), 0.1 * double(n_surface) + 1) << noise;  // never above the percentile
+    if (noise < 0.2) {
+      EXPECT_LT(double(n_weak), 0.05 * double(n_surface)) << noise;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fl

@@ -37,6 +37,9 @@ struct ExtractParams {
   //! 1/3 of φ = 15°: noise at 0.3 ē leaves most smoothed 1-rings within 10°, real creases keep
   //! their sides ≈ the crease angle apart.
   double crease_confirm_fraction = 1.0 / 3.0;
+  //! Noisy path: hysteresis along creases (extend_creases()): a surface vertex beside a crease
+  //! whose raw tensor turns by at least this fraction of φ becomes a crease too (0 = off).
+  double crease_hysteresis_fraction = 0.75;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
