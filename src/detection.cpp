@@ -416,11 +416,16 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
           return curvature.k1[u] * c2 + curvature.k2[u] * (1.0 - c2);
         };
         if (sf != kNone && sb != kNone && across_curvature(sf) * across_curvature(sb) < 0) {
-          // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out.
+          // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out
+          // (four on smoothed estimates, whose plateaus lie farther out: across a 5-edge flat
+          // strip between two small fillets, smoothed into a ramp through zero, three steps
+          // read the ramp and the "inflection" passed as steep — revolved part at resolution 24
+          // with noise, precision 0.94 → 0.99).
+          const int plateau_steps = params.gap_half_step ? 4 : 3;
           auto plateau = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
             const double sign = across_curvature(u);
             double best = 0.0;
-            for (int step = 0; step < 3 && u != kNone && ctx.valid(u) && across_curvature(u) * sign > 0; ++step) {
+            for (int step = 0; step < plateau_steps && u != kNone && ctx.valid(u) && across_curvature(u) * sign > 0; ++step) {
               best = std::max(best, std::abs(across_curvature(u)));
               u = ctx.along(u, dir);
             }
