@@ -201,16 +201,19 @@ Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const E
     for (int side = 0; side < 2; ++side) {
       const Eigen::Vector3d d = side == 0 ? dir : Eigen::Vector3d(-dir);
       std::uint32_t u = v;
-      for (int step = 0; step < reach; ++step) {
+      int beyond = 0;  // vertices read from the side's first clear vertex on
+      for (int step = 0; step < reach && beyond < 2; ++step) {
         const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), d);
         if (w == kNone || w == v || !ctx.valid(w) || ctx.flat(w)) break;
         if (step == 0) first[side] = w;
         const double m = std::abs(curv.k1[w]);
         if (sign[side] != 0 && m < 0.8 * mag[side]) break;  // past the side's peak
         if (sign[side] == 0 && clear(w)) sign[side] = cos2(w) > 0 ? 1 : -1;
-        // The side's curvature: the highest |k1| up to its peak, past the mixed estimates
-        // next to the boundary (a 1-ring fit beside a small round reads a fraction of it).
-        if (sign[side] != 0) mag[side] = std::max(mag[side], m);
+        // The side's curvature: the higher |k1| of its first clear vertex and the next one —
+        // past the mixed estimates next to the boundary (a 1-ring fit beside a small round
+        // reads a fraction of it), short of the curvature a nearby crease leaks into the side
+        // after smoothing (which made a fillet beside a 45° rim a "gap" at resolution 12).
+        if (sign[side] != 0) mag[side] = std::max(mag[side], m), ++beyond;
         u = w;
       }
     }
