@@ -194,6 +194,8 @@ Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const E
   auto clear = [&](std::uint32_t u) { return ctx.reliable(u) && std::abs(cos2(u)) >= cos_orthogonal; };
   const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
   const double av = dominance(v);
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_contrast = -1.0;
   for (const Eigen::Vector3d& dir : {t, s}) {
     std::array<int, 2> sign{0, 0};             // the side's clear dominance: +1 t, −1 s
     std::array<double, 2> mag{0.0, 0.0};       // |k1| of that vertex
@@ -219,15 +221,23 @@ Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const E
     }
     if (sign[0] == 0 || sign[1] == 0 || sign[0] == sign[1]) continue;
     if (std::max(mag[0], mag[1]) > ctx.params.gap_ratio * std::min(mag[0], mag[1])) continue;
+    bool crossing = false;
     for (int side = 0; side < 2; ++side) {
       const std::uint32_t w = first[side];
       if (w == kNone) continue;
       const double aw = dominance(w);
       // w shares its side's sign, V the other one: the crossing is between them.
-      if ((aw > 0) == (sign[side] > 0) && (av > 0) != (aw > 0)) return dir;
+      if ((aw > 0) == (sign[side] > 0) && (av > 0) != (aw > 0)) crossing = true;
     }
+    // Walking along the line on a ragged row can meet both sides too; across it the dominance
+    // changes most between V's two neighbours: that walk gives the line's direction.
+    if (!crossing) continue;
+    const double contrast = first[0] != kNone && first[1] != kNone
+                                ? std::abs(dominance(first[0]) - dominance(first[1]))
+                                : 0.0;
+    if (contrast > best_contrast) best_contrast = contrast, best = dir;
   }
-  return Eigen::Vector3d::Zero();
+  return best;
 }
 
 }  // namespace

@@ -318,7 +318,13 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       spread.noalias() += d * d.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> band(spread);
-    if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1]) field = spread;
+    // Unless the points agree on their direction (the field's top eigenvalue is ≥ 3/4 of its
+    // trace): a few points of a band two rows wide can line up diagonally, and that "elongation"
+    // turned a representative by 45° and broke the chain (revolved part's orthogonal circle,
+    // noisy, resolution 32: recall 0.75 → 0.95).
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> own(field);
+    const bool points_agree = own.eigenvalues()[2] >= 0.75 * own.eigenvalues().sum();
+    if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1] && !points_agree) field = spread;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
     const int kind = int(std::max_element(votes, votes + 3) - votes);
     reps.push_back({q, solver.eigenvectors().col(2), near, c0, corner && c0,
