@@ -488,7 +488,7 @@ void run_speed(const SpeedOptions& o) {
 
 struct LinesOptions {
   double resolution = 16.0;
-  int seeds = 3;
+  int seeds = 5;
   bool json = false;
 };
 
@@ -583,7 +583,7 @@ void add_bench_command(CLI::App& app) {
   CLI::App* lines = bench->add_subcommand(
       "lines", "Feature-line accuracy on the generated parts (tau = 1.5 mean edge lengths), tensor method vs dihedral baseline.");
   lines->add_option("--resolution", lo->resolution, "Part resolution [default 16]")->check(CLI::Range(4.0, 64.0));
-  lines->add_option("--seeds", lo->seeds, "Seeds 1..N of the irregular jitter and the noise; means are reported [default 3]")
+  lines->add_option("--seeds", lo->seeds, "Seeds 1..N of the irregular jitter and the noise; means are reported [default 5]")
       ->check(CLI::Range(1, 100));
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });

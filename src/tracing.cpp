@@ -461,6 +461,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   for (std::uint32_t i = 0; i < reps.size(); ++i)
     if (!used[i] && !reps[i].corner) chains.push_back(walk(i));
 
+  const std::size_t n_reps_before_junctions = reps.size();
   // 5. Corners: an open chain end that points at a corner within reach ends on it; a corner
   //    reached by exactly two chains of one kind joins them into one line through it.
   std::vector<std::vector<std::pair<std::uint32_t, int>>> at_corner(reps.size());
@@ -519,6 +520,46 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (chains[a].reps.front() == chains[a].reps.back() && chains[a].reps.size() > 3) {
       chains[a].reps.pop_back();
       chains[a].closed = true;
+    }
+  }
+
+  // 5b. Junctions: a C1 chain's open end that points at a sharp point within junction_reach
+  //     ends on it (a copy of that representative with the chain's kind, so that the sharp
+  //     line keeps its own).
+  if (params.junction_reach > 0.0) {
+    const double reach = params.junction_reach * ebar;
+    const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
+    const std::size_t n_chains = chains.size();
+    for (std::uint32_t c = 0; c < n_chains; ++c) {
+      if (merged[c] || chains[c].closed || chains[c].reps.size() < 2) continue;
+      if (reps[chains[c].reps.front()].c0) continue;
+      for (int e = 0; e < 2; ++e) {
+        const std::vector<std::uint32_t>& r = chains[c].reps;
+        const std::uint32_t end = e == 0 ? r.front() : r.back();
+        const std::uint32_t inner = e == 0 ? r[1] : r[r.size() - 2];
+        Eigen::Vector3d out_dir = reps[end].position - reps[inner].position;
+        if (out_dir.norm() <= 0.0) continue;
+        out_dir.normalize();
+        std::uint32_t best_sharp = kNone;
+        double best_d = reach;
+        // The grid's cells are max_link wide: search the cells around a point ahead.
+        const Eigen::Vector3d ahead = reps[end].position + 0.5 * reach * out_dir;
+        for_near(ahead, [&](std::uint32_t j) {
+          if (j >= n_reps_before_junctions || !reps[j].c0) return;
+          const Eigen::Vector3d d = reps[j].position - reps[end].position;
+          const double len = d.norm();
+          if (len <= 1e-12 * ebar || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
+          best_d = len, best_sharp = j;
+        });
+        if (best_sharp == kNone) continue;
+        Representative joint = reps[best_sharp];
+        joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;
+        reps.push_back(joint);
+        const auto idx = static_cast<std::uint32_t>(reps.size() - 1);
+        if (e == 0) chains[c].reps.insert(chains[c].reps.begin(), idx);
+        else chains[c].reps.push_back(idx);
+        ++result.n_junctions;
+      }
     }
   }
 

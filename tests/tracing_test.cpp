@@ -170,6 +170,40 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
   for (std::size_t i = 0; i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].points, r.tracing.lines[i].points);
 }
 
+TEST(Tracing, FilletBoundariesMeetTheSharpEdgesTheyRunInto) {
+  // The inflection part's fillet boundaries and inflection line run into its two sharp end
+  // walls. Near a crease the curvature is not measured, so the points stop about two rings
+  // short; junction_reach extends a C1 line's end onto the sharp line it points at.
+  for (const bool noisy : {false, true}) {
+    const GeneratedMesh g = test::noisy_part("inflection", noisy ? 0.1 : 0.0, 1);
+    const TriMesh m = test::mesh_of(g);
+    const double ebar = m.mean_edge_length;
+    auto ends_on_walls = [&](double reach, std::size_t* c1_lines) {
+      ExtractParams p = noisy ? ExtractParams::noisy() : ExtractParams{};
+      p.tracing.junction_reach = reach;
+      const ExtractResult r = extract(m, p);
+      // The end walls are the planes y = 0 and y = D; an end "meets" one within 1 ē.
+      double d_max = 0;
+      for (std::size_t v = 0; v < m.n_vertices(); ++v) d_max = std::max(d_max, m.position(v).y());
+      std::size_t meeting = 0;
+      *c1_lines = 0;
+      for (const FeatureLine& l : r.tracing.lines) {
+        if (l.c0 || l.closed || polyline_length(l) < 15 * ebar) continue;  // the long C1 lines
+        ++*c1_lines;
+        for (const Eigen::Vector3d& e : {l.points.front(), l.points.back()})
+          meeting += std::min(e.y(), d_max - e.y()) < 1.0 * ebar;
+      }
+      return meeting;
+    };
+    std::size_t n_with = 0, n_without = 0;
+    const std::size_t with = ends_on_walls(TracingParams{}.junction_reach, &n_with);
+    const std::size_t without = ends_on_walls(0.0, &n_without);
+    ASSERT_GE(n_with, 2u) << noisy;
+    EXPECT_GE(double(with), 0.6 * 2.0 * double(n_with)) << noisy;  // most ends reach a wall
+    EXPECT_GT(with, without) << noisy;
+  }
+}
+
 TEST(Tracing, ProjectionLandsOnTheSurface) {
   const GeneratedMesh g = generate_sphere(1.0, 4);
   const TriMesh m = test::mesh_of(g);
