@@ -436,6 +436,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   };
   std::vector<Chain> chains;
   std::vector<std::uint8_t> used(reps.size(), 0);
+  auto polyline_length_of = [&](const std::vector<std::uint32_t>& r) {
+    double l = 0.0;
+    for (std::size_t k = 0; k + 1 < r.size(); ++k) l += (reps[r[k + 1]].position - reps[r[k]].position).norm();
+    return l;
+  };
   auto walk = [&](std::uint32_t start) {
     Chain ch;
     std::uint32_t prev = kNone, cur = start;
@@ -462,6 +467,19 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (!used[i] && !reps[i].corner) chains.push_back(walk(i));
 
   const std::size_t n_reps_before_junctions = reps.size();
+  // A chain whose two ends face each other within twice the link reach is a loop with a link
+  // or a representative missing (a cone that missed its neighbour): close it.
+  for (Chain& ch : chains) {
+    if (ch.closed || ch.reps.size() < 4) continue;
+    const Eigen::Vector3d a = reps[ch.reps.front()].position, b = reps[ch.reps.back()].position;
+    const Eigen::Vector3d gap = b - a;
+    const double len = gap.norm();
+    if (len > 2.0 * max_link || len <= 0.0 || polyline_length_of(ch.reps) < 4.0 * len) continue;
+    const Eigen::Vector3d out_a = (a - reps[ch.reps[1]].position).normalized();
+    const Eigen::Vector3d out_b = (b - reps[ch.reps[ch.reps.size() - 2]].position).normalized();
+    if (out_a.dot(gap / len) >= cos_link && out_b.dot(-gap / len) >= cos_link) ch.closed = true;
+  }
+
   // 5. Corners: an open chain end that points at a corner within reach ends on it; a corner
   //    reached by exactly two chains of one kind joins them into one line through it.
   std::vector<std::vector<std::pair<std::uint32_t, int>>> at_corner(reps.size());
@@ -524,8 +542,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   }
 
   // 5b. Junctions: a C1 chain's open end that points at a sharp point within junction_reach
-  //     ends on it (a copy of that representative with the chain's kind, so that the sharp
-  //     line keeps its own).
+  //     (inside a 30° cone, and across the sharp line by more than 30°) ends on it (a copy of
+  //     that representative with the chain's kind, so that the sharp line keeps its own).
   if (params.junction_reach > 0.0) {
     const double reach = params.junction_reach * ebar;
     const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
@@ -549,6 +567,9 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
           const Eigen::Vector3d d = reps[j].position - reps[end].position;
           const double len = d.norm();
           if (len <= 1e-12 * ebar || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
+          // Into the sharp line, not alongside it (a fillet boundary parallel to a sharp rim
+          // two edges away must not be bent onto it).
+          if (std::abs(out_dir.dot(reps[j].direction)) > cos_cone) return;
           best_d = len, best_sharp = j;
         });
         if (best_sharp == kNone) continue;

@@ -204,6 +204,22 @@ TEST(Tracing, FilletBoundariesMeetTheSharpEdgesTheyRunInto) {
   }
 }
 
+TEST(Tracing, RevolvedPartGivesOneClosedLoopPerCircle) {
+  // Nine circles, each a closed truth curve. A representative whose cone misses its neighbour
+  // leaves a gap of one or two links; a chain whose ends face each other across it is a loop.
+  for (const auto& [tess, resolution] : {std::pair{Tessellation::aligned, 16.0}, std::pair{Tessellation::irregular, 24.0}}) {
+    PartParams pp;
+    pp.tess = tess;
+    pp.resolution = resolution;
+    const GeneratedMesh g = generate_part("revolved", pp);
+    const ExtractResult r = extract(test::mesh_of(g));
+    std::size_t closed = 0;
+    for (const FeatureLine& l : r.tracing.lines) closed += l.closed;
+    EXPECT_EQ(closed, g.truth.size()) << resolution;
+    EXPECT_EQ(r.tracing.lines.size(), g.truth.size()) << resolution;
+  }
+}
+
 TEST(Tracing, ProjectionLandsOnTheSurface) {
   const GeneratedMesh g = generate_sphere(1.0, 4);
   const TriMesh m = test::mesh_of(g);
