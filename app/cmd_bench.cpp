@@ -495,7 +495,8 @@ struct LinesOptions {
 // Feature-line accuracy on the generated parts (docs/accuracy.md): every part in every mode,
 // by the tensor method and by the dihedral baseline, scored against the exact curves. Irregular
 // and noisy meshes are made with seeds 1..N (jitter and noise) and the table shows the mean over
-// them and the lowest recall; the aligned tessellation does not depend on the seed (one run).
+// them and the lowest recall (p95 dist: the mean of the seeds' 95th percentiles; faces: the
+// last seed's mesh); the aligned tessellation does not depend on the seed (one run).
 void run_lines(const LinesOptions& o) {
   nlohmann::json rows = nlohmann::json::array();
   if (!o.json)
@@ -533,19 +534,21 @@ void run_lines(const LinesOptions& o) {
           faces = r.faces;
           recall.add(e.recall), precision.add(e.precision), kind.add(e.kind_accuracy), p95.add(e.p95_distance);
           for (int k = 0; k < 4; ++k) cause[k].add(e.per_cause[k].recall);
-          min_recall = std::min(min_recall, e.recall);
+          if (!std::isnan(e.recall)) min_recall = std::min(min_recall, e.recall);
         }
         if (o.json) {
           nlohmann::json causes;
           for (int k = 0; k < 4; ++k) causes[to_string(static_cast<LineCause>(k))] = to_json(cause[k].get());
           rows.push_back({{"part", part}, {"mode", mode}, {"method", method}, {"faces", faces},
-                          {"seeds", n_seeds}, {"recall", recall.get()}, {"min_recall", min_recall},
+                          {"seeds", n_seeds}, {"recall", to_json(recall.get())},
+                          {"min_recall", std::isinf(min_recall) ? nlohmann::json() : nlohmann::json(min_recall)},
                           {"precision", to_json(precision.get())}, {"kind_accuracy", to_json(kind.get())},
                           {"per_cause_recall", causes}});
           continue;
         }
         std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", part.c_str(),
-                    mode.c_str(), method.c_str(), faces, fmt(recall.get()).c_str(), fmt(min_recall).c_str(),
+                    mode.c_str(), method.c_str(), faces, fmt(recall.get()).c_str(),
+                    fmt(std::isinf(min_recall) ? std::nan("") : min_recall).c_str(),
                     fmt(precision.get()).c_str(), fmt(cause[0].get()).c_str(), fmt(cause[1].get()).c_str(),
                     fmt(cause[2].get()).c_str(), fmt(cause[3].get()).c_str(), fmt(kind.get()).c_str(),
                     fmt(p95.get()).c_str());

@@ -85,7 +85,7 @@ struct Context {
 // two. A symmetric blur moves neither the crossing nor the plateaus, so the points sit on the
 // boundary in a band one vertex wide instead of over the whole ramp.
 //
-// *valley is set to the bottom of the profile's low side where that side ended at a valley past
+// *valley is set to the last vertex of the profile's low side where that side ended at a valley past
 // which the curvature across the line has the other sign (the zero of a blurred inflection, or a
 // narrow flat strip between a convex and a concave fillet, which smoothing makes alike); the
 // caller drops the point if that valley is a C3 point (a steep zero crossing, i.e. an inflection).
@@ -341,16 +341,19 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
             tv.allFinite() ? orthogonal_crossing(ctx, v, tv, n.cross(tv), cos_orthogonal) : Eigen::Vector3d::Zero();
         if (across_turn.squaredNorm() > 0.0) {
           raw[v] |= kFeatureOrthogonal;
-          // The line runs across the walk (overwritten below where V has its own E2).
+          // The line runs across the walk; kept below (V's own E2 is arbitrary in the band).
           const Eigen::Vector3d line = n.cross(across_turn);
-          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k], across_e2[3 * v + k] = across_turn[k];
+          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k];
         }
       }
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
       const Eigen::Vector3d s = n.cross(t);
-      if (!(raw[v] & kFeatureOrthogonal))  // keep the turn's own line direction
-        for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k], across_e2[3 * v + k] = t[k];
+      // across_e2 is the E2 the C1 tests used (thin_gap_band reads it); a C2 point keeps the
+      // line direction of its turn.
+      for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
+      if (!(raw[v] & kFeatureOrthogonal))
+        for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
       if (!ctx.valid(v)) continue;
       const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
       if (f == kNone || b == kNone) continue;
@@ -535,7 +538,11 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       }
     });
     for (std::size_t v = 0; v < nv; ++v)
-      if (flank[v]) r.feature[v] &= std::uint8_t(~kFeatureGap);
+      if (flank[v]) {
+        r.feature[v] &= std::uint8_t(~kFeatureGap);
+        ++r.n_flank_removed;
+        if (!r.feature[v]) raw[v] = 0;  // not the consistency filter's
+      }
   }
 
   for (std::size_t v = 0; v < nv; ++v) {

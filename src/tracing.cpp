@@ -275,7 +275,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
     std::uint8_t bits = 0;
     int votes[3] = {0, 0, 0};
-    int count = 0;
+    int count = 0, from_detection = 0;
     bool corner = false;
     gathered.clear();
     const LineKind own_kind = kind_of(detection.feature[v], detection.convexity[v]);
@@ -298,7 +298,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       Eigen::Vector3d d = c0 ? vec(frames.e3, u) : vec(curvature.d2, u);
       if (!c0 && (fb & (kFeatureOrthogonal | kFeatureSign)) && detection.line_direction.size() == 3 * nv) {
         const Eigen::Vector3d l = vec(detection.line_direction, u);
-        if (l.squaredNorm() > 0.0) d = l;
+        if (l.squaredNorm() > 0.0) d = l, ++from_detection;
       }
       field.noalias() += d * d.transpose();
       bits |= fb;
@@ -318,12 +318,15 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       spread.noalias() += d * d.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> band(spread);
-    // Unless the points agree on their direction (the field's top eigenvalue is ≥ 3/4 of its
-    // trace): a few points of a band two rows wide can line up diagonally, and that "elongation"
-    // turned a representative by 45° and broke the chain (revolved part's orthogonal circle,
-    // noisy, resolution 32: recall 0.75 → 0.95).
+    // Unless most points carry the direction detection evaluated them with (C2 / C3) and agree
+    // on it (the field's top eigenvalue is ≥ 3/4 of its trace): a few points of a band two rows
+    // wide can line up diagonally, and that "elongation" turned a representative by 45° and
+    // broke the chain (revolved part's orthogonal circle, noisy, resolution 32: recall 0.75 →
+    // 0.95). Points' k2 directions alone do not override the band: on the cylinder side of a
+    // cylinder–fillet circle they all agree, across the line.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> own(field);
-    const bool points_agree = own.eigenvalues()[2] >= 0.75 * own.eigenvalues().sum();
+    const bool points_agree =
+        2 * from_detection >= count && own.eigenvalues()[2] >= 0.75 * own.eigenvalues().sum();
     if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1] && !points_agree) field = spread;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
     const int kind = int(std::max_element(votes, votes + 3) - votes);
@@ -477,7 +480,13 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (len > 2.0 * max_link || len <= 0.0 || polyline_length_of(ch.reps) < 4.0 * len) continue;
     const Eigen::Vector3d out_a = (a - reps[ch.reps[1]].position).normalized();
     const Eigen::Vector3d out_b = (b - reps[ch.reps[ch.reps.size() - 2]].position).normalized();
-    if (out_a.dot(gap / len) >= cos_link && out_b.dot(-gap / len) >= cos_link) ch.closed = true;
+    if (!(out_a.dot(gap / len) >= cos_link && out_b.dot(-gap / len) >= cos_link)) continue;
+    // Not across a corner: two sharp edges meeting there are joined by step 5.
+    bool corner_near = false;
+    for_near(0.5 * (a + b), [&](std::uint32_t j) {
+      corner_near = corner_near || (reps[j].corner && (reps[j].position - 0.5 * (a + b)).norm() <= max_link);
+    });
+    if (!corner_near) ch.closed = true;
   }
 
   // 5. Corners: an open chain end that points at a corner within reach ends on it; a corner
@@ -560,18 +569,22 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         out_dir.normalize();
         std::uint32_t best_sharp = kNone;
         double best_d = reach;
-        // The grid's cells are max_link wide: search the cells around a point ahead.
-        const Eigen::Vector3d ahead = reps[end].position + 0.5 * reach * out_dir;
-        for_near(ahead, [&](std::uint32_t j) {
-          if (j >= n_reps_before_junctions || !reps[j].c0) return;
-          const Eigen::Vector3d d = reps[j].position - reps[end].position;
-          const double len = d.norm();
-          if (len <= 1e-12 * ebar || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
-          // Into the sharp line, not alongside it (a fillet boundary parallel to a sharp rim
-          // two edges away must not be bent onto it).
-          if (std::abs(out_dir.dot(reps[j].direction)) > cos_cone) return;
-          best_d = len, best_sharp = j;
-        });
+        // The grid's cells are max_link wide, so for_near() covers at least max_link around its
+        // point: points spaced along the cone's axis cover the whole cone.
+        const int n_centres = 1 + static_cast<int>(std::ceil(reach / max_link));
+        for (int k = 0; k <= n_centres; ++k) {
+          const Eigen::Vector3d centre = reps[end].position + (reach * k / n_centres) * out_dir;
+          for_near(centre, [&](std::uint32_t j) {
+            if (j >= n_reps_before_junctions || !reps[j].c0) return;
+            const Eigen::Vector3d d = reps[j].position - reps[end].position;
+            const double len = d.norm();
+            if (len <= 1e-12 * ebar || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
+            // Into the sharp line, not alongside it (a fillet boundary parallel to a sharp rim
+            // two edges away must not be bent onto it); a corner's E3 is undefined.
+            if (!reps[j].corner && std::abs(out_dir.dot(reps[j].direction)) > cos_cone) return;
+            best_d = len, best_sharp = j;
+          });
+        }
         if (best_sharp == kNone) continue;
         Representative joint = reps[best_sharp];
         joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;

@@ -52,7 +52,9 @@ struct DetectionParams {
   //! for gap_reach 1-ring steps; where the lowest and highest values differ by a gap (ratio
   //! > e), the points are the vertices where the profile crosses halfway between them. The
   //! smoothing turns every step into a ramp several edges wide, on which the neighbour ratio
-  //! fires over the whole ramp (docs/method.md). Off on the CAD path, on with --noisy.
+  //! fires over the whole ramp (docs/method.md). Off on the CAD path, on with --noisy. Also
+  //! marks the estimates as smoothed for C3, whose side plateaus are then read four steps out
+  //! instead of three.
   bool gap_half_step = false;
   //! Steps along ±E2 of the half-step profile (1..16); about the smoothing's reach.
   int gap_reach = 6;
@@ -60,9 +62,10 @@ struct DetectionParams {
   //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
   //! crossing, so the vertices next to a real inflection are often below the floor.
   bool sign_strip_test = true;
-  //! C3 only on the zero crossing: V flat, or the curvature across the line changes sign
-  //! between V and a 1-ring neighbour along ±E2 with V the nearer to zero. Keeps the band of
-  //! C3 points one or two vertices wide where the sides are compared over two rings.
+  //! C3 only on the zero crossing: V's curvature across the line, |κ(E2)|, below the flat
+  //! floor, or κ(E2) changing sign between V and a 1-ring neighbour along ±E2 with V the nearer
+  //! to zero. Keeps the band of C3 points one or two vertices wide where the sides are compared
+  //! over two rings.
   bool sign_zero_crossing = true;
   //! With gap_half_step: drop a C1 point whose |k1| profile fell, on its low side, into the zero
   //! crossing of an inflection (a valley on a C3 line): smoothing turns an inflection into a
@@ -85,11 +88,13 @@ struct DetectionResult {
   std::size_t n_sharp = 0, n_gap = 0, n_orthogonal = 0, n_sign = 0;  //!< points per condition
   std::size_t n_points = 0;         //!< vertices with any bit set
   std::size_t n_filtered_out = 0;   //!< candidates removed by the consistency filter
+  std::size_t n_flank_removed = 0;  //!< C1 bits dropped by inflection_flank_filter
   double flat_floor = 0.0;          //!< the flat-curvature floor used, in 1/ē
-  //! 3·#V: the line direction (E3) each condition was evaluated with — V's own k2 direction,
-  //! or where V's estimate is isotropic the dominant field of its neighbours or the direction
-  //! across which an orthogonal turn was found; zero where none. Tracing orients its
-  //! representatives with it.
+  //! 3·#V: the line direction each point was evaluated with: E3 at crease and corner vertices;
+  //! n × E2 (the k2 direction, or where V's estimate is isotropic the dominant field of its
+  //! neighbours) at the others; at C2 points n × the walk across which the turn was found (it
+  //! takes precedence). Zero where none. Tracing orients the representatives of C2 and C3
+  //! points with it.
   std::vector<double> line_direction;
 };
 

@@ -30,15 +30,19 @@ struct ExtractParams {
   SmoothingParams smoothing;
   //! Noisy path: C1 gap points are recentred on the curvature after this many smoothing
   //! iterations (detect on the t-iteration estimate, localise on a less-blurred one; 0 = on
-  //! the final estimate). Clamped to smoothing.iterations.
-  int localisation_iterations = 3;
+  //! the final estimate). Clamped to smoothing.iterations. 1: measured best from noise 0.05 to
+  //! 0.2 ē (docs/method.md, §3.3 "Two scales").
+  int localisation_iterations = 1;
   //! Noisy path: a raw-tensor crease or corner stays one only where the smoothed normals of its
   //! 1-ring spread by at least this fraction of the crease angle (confirm_creases(); 0 = off).
   //! 1/3 of φ = 15°: noise at 0.3 ē leaves most smoothed 1-rings within 10°, real creases keep
   //! their sides ≈ the crease angle apart.
   double crease_confirm_fraction = 1.0 / 3.0;
   //! Noisy path: hysteresis along creases (extend_creases()): a surface vertex beside a crease
-  //! whose raw tensor turns by at least this fraction of φ becomes a crease too (0 = off).
+  //! or corner becomes a crease where its raw tensor turns by at least this fraction of φ —
+  //! raised to the 90th percentile of the surface vertices' turning angles (weak_creases(),
+  //! above the noise) — and its denoised 1-ring spreads by crease_confirm_fraction·φ, as every
+  //! confirmed crease must (0 = off).
   double crease_hysteresis_fraction = 0.75;
   CurvatureParams curvature;
   DetectionParams detection;

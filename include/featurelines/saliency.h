@@ -40,6 +40,14 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
 //! with ε(φ)(σ2 − σ3) = σ1 − σ2, i.e. 2·atan((1 + (σ1−σ2)/(σ2−σ3))^(-1/2)); 0 for a flat fan.
 double crease_angle_of(const TensorFrames& frames, std::size_t v);
 
+//! \brief The candidates of extend_creases(): surface vertices whose raw tensor turns by at least
+//! max(\p low_angle_deg, the 90th percentile of crease_angle_of() over the surface vertices).
+//! The percentile keeps the hysteresis above the noise: at 0.3 ē of noise half the surface
+//! vertices' raw fans turn by 29° and a tenth by 41°, so a fixed 34° would grow creases along
+//! the noise; at 0.1 ē the percentile is 13–15° and the fixed angle applies.
+std::vector<std::uint8_t> weak_creases(const TensorFrames& raw, const std::vector<Saliency>& saliency,
+                                       double low_angle_deg);
+
 //! \brief Noisy path, hysteresis along creases (as in Canny's edge detector). Noise scatters a
 //! raw crease's turning angle around its true value, so a sharp edge whose angle is near φ is
 //! otherwise found at every other vertex. A surface vertex becomes a crease where
@@ -49,14 +57,6 @@ double crease_angle_of(const TensorFrames& frames, std::size_t v);
 //! so a crease's gaps along its line fill but it does not grow into the smooth surface beside
 //! it (whose fans lie on one side). Returns how many vertices were added. Parallel, Jacobi
 //! (the result does not depend on the thread count).
-//! \brief The candidates of extend_creases(): surface vertices whose raw tensor turns by at least
-//! max(\p low_angle_deg, the 90th percentile of crease_angle_of() over the surface vertices).
-//! The percentile keeps the hysteresis above the noise: at 0.3 ē of noise half the surface
-//! vertices' raw fans turn by 29° and a tenth by 41°, so a fixed 34° would grow creases along
-//! the noise; at 0.1 ē the percentile is 13–15° and the fixed angle applies.
-std::vector<std::uint8_t> weak_creases(const TensorFrames& raw, const std::vector<Saliency>& saliency,
-                                       double low_angle_deg);
-
 std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& normals,
                            const std::vector<std::uint8_t>& candidate, std::vector<Saliency>& saliency,
                            double min_spread_deg, int iterations);
