@@ -14,8 +14,7 @@ namespace {
 struct Target {
   const char* part;
   const char* mode;
-  double recall, precision;
-  double per_cause = -1;  //!< floor of every cause's recall and of kind accuracy; −1 = recall
+  double recall, precision;  //!< recall also bounds every cause's recall and kind accuracy
 };
 
 class LineAccuracy : public ::testing::TestWithParam<Target> {};
@@ -25,7 +24,7 @@ TEST_P(LineAccuracy, MeetsItsThreshold) {
   const bench::LineAccuracyRow r = bench::line_accuracy({t.part, t.mode, "tensor", 16.0, 1});
   EXPECT_GE(r.e.recall, t.recall) << t.part << " " << t.mode;
   EXPECT_GE(r.e.precision, t.precision) << t.part << " " << t.mode;
-  const double floor = t.per_cause < 0 ? t.recall : t.per_cause;
+  const double floor = t.recall;
   for (std::size_t k = 0; k < r.e.per_cause.size(); ++k) {
     if (r.e.per_cause[k].truth_length > 0) {
       EXPECT_GE(r.e.per_cause[k].recall, floor)
@@ -42,9 +41,7 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"cube", "aligned", 0.98, 0.98}, Target{"rounded-box", "aligned", 0.98, 0.98},
         Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
-        Target{"cube", "noisy", 0.85, 0.85},
-        // Overall met; its gap and sign curves are below 0.85 (docs/accuracy.md): floors.
-        Target{"inflection", "noisy", 0.85, 0.85, 0.80},
+        Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
         Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
         Target{"revolved", "irregular", 0.90, 0.90}, Target{"revolved", "noisy", 0.85, 0.85}),
     [](const auto& info) {
