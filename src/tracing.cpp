@@ -654,7 +654,17 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       }
   }
 
-  // 7. Drop spurs; interpolate and project; emit.
+  // 7. Drop spurs; interpolate and project; emit. A short C0 piece made only of sharp mesh
+  //    edges (CAD path: its faces turn by more than φ, no noise) is set aside instead: it is
+  //    kept at the end where it meets the kept C0 lines and covers sharp edges none of them
+  //    does (a piece between two junctions of a gear tooth), dropped where it only doubles one
+  //    or stands alone.
+  const std::unordered_set<std::uint64_t> sharp_edge_pairs = [&] {
+    std::unordered_set<std::uint64_t> out;
+    for (const auto& [i, j] : edge_links) out.insert((std::uint64_t(std::min(i, j)) << 32) | std::max(i, j));
+    return out;
+  }();
+  std::vector<FeatureLine> short_sharp;
   for (Chain& ch : pieces) {
     std::vector<Eigen::Vector3d> pts;
     for (std::uint32_t r : ch.reps) pts.push_back(reps[r].position);
@@ -662,7 +672,17 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     line.closed = ch.closed;
     line.points = pts;
     if (!ch.closed && polyline_length(line) < params.min_length * ebar) {
-      ++result.n_spurs_dropped;
+      bool sharp_edges = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
+      for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k) {
+        const std::uint32_t a = ch.reps[k], b = ch.reps[k + 1];
+        sharp_edges = sharp_edge_pairs.count((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)) != 0;
+      }
+      if (sharp_edges) {
+        line.c0 = true, line.cause = LineCause::sharp, line.kind = reps[ch.reps[ch.reps.size() / 2]].kind;
+        short_sharp.push_back(std::move(line));
+      } else {
+        ++result.n_spurs_dropped;
+      }
       continue;
     }
     if (pts.size() < 2) {
@@ -691,6 +711,53 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     }
     line.id = static_cast<int>(result.lines.size());
     result.lines.push_back(std::move(line));
+  }
+  if (!short_sharp.empty()) {
+    // Points of the C0 lines kept so far, every ē/2, in a grid of 1.5 ē cells.
+    const double tau = 1.5 * ebar;
+    auto cell = [&](const Eigen::Vector3d& p) {
+      return std::array<long long, 3>{(long long)std::floor(p[0] / tau), (long long)std::floor(p[1] / tau),
+                                      (long long)std::floor(p[2] / tau)};
+    };
+    std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> covered_by;
+    auto add_samples = [&](const FeatureLine& l, auto&& fn) {
+      for (std::size_t k = 0; k + 1 < l.points.size(); ++k) {
+        const Eigen::Vector3d a = l.points[k], b = l.points[k + 1];
+        const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * ebar))));
+        for (int i = 0; i <= n; ++i) fn(Eigen::Vector3d(a + (b - a) * (double(i) / n)));
+      }
+    };
+    auto insert = [&](const FeatureLine& l) {
+      add_samples(l, [&](const Eigen::Vector3d& p) { covered_by[key(cell(p))].push_back(p); });
+    };
+    for (const FeatureLine& l : result.lines)
+      if (l.c0) insert(l);
+    auto near_kept = [&](const Eigen::Vector3d& p) {
+      const auto c = cell(p);
+      for (long long dx = -1; dx <= 1; ++dx)
+        for (long long dy = -1; dy <= 1; ++dy)
+          for (long long dz = -1; dz <= 1; ++dz) {
+            const auto it = covered_by.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+            if (it == covered_by.end()) continue;
+            for (const Eigen::Vector3d& q : it->second)
+              if ((q - p).norm() <= tau) return true;
+          }
+      return false;
+    };
+    for (FeatureLine& l : short_sharp) {
+      std::size_t samples = 0, uncovered = 0;
+      add_samples(l, [&](const Eigen::Vector3d& p) { ++samples, uncovered += !near_kept(p); });
+      // Only a piece that meets the kept lines (between junctions), not an isolated one: on a
+      // bumpy mesh single edges turn by φ here and there, and such spurs stay dropped.
+      const bool attached = near_kept(l.points.front()) || near_kept(l.points.back());
+      if (2 * uncovered <= samples || !attached) {
+        ++result.n_spurs_dropped;
+        continue;
+      }
+      insert(l);
+      l.id = static_cast<int>(result.lines.size());
+      result.lines.push_back(std::move(l));
+    }
   }
   return result;
 }

@@ -52,12 +52,12 @@ INSTANTIATE_TEST_SUITE_P(
                       DataCase{"fandisk_noisy0.3.obj", true, 0},
                       DataCase{"rocker-arm.obj", false, 0.97},
                       DataCase{"smooth_feature.off", false, 0.97},
-                      DataCase{"octa-flower.off", false, 0.97},
+                      DataCase{"octa-flower.off", false, 0.98},
                       DataCase{"sharpsphere_clean.obj", false, 0.97},
                       DataCase{"sharpsphere_noisy0.3.obj", true, 0},
                       DataCase{"anchor_dense.off", false, 0.99},
                       DataCase{"cup.off", false, 0.97},
-                      DataCase{"crank.off", false, 0.98},
+                      DataCase{"crank.off", false, 0.99},
                       DataCase{"abc6_hexnut.stl", false, 0.99}),
     [](const auto& info) {
       std::string name = info.param.file;
