@@ -40,8 +40,9 @@ struct TracingParams {
   //! the edge's length and the vertices' E3 (long CAD triangles; junctions of several sharp
   //! edges, where E3 is an average). 0 = off.
   double sharp_edge_link_angle_deg = 45.0;
-  //! A C1 line's open end that points at a sharp (C0) line within this distance (in ē, inside a
-  //! 30° cone) is extended onto it, so fillet boundaries meet the sharp edges they run into
+  //! A C1 line's (any non-sharp line: gap, orthogonal or sign) open end that points at a sharp
+  //! (C0) line within this distance (in ē, inside a 30° cone, crossing it at more than 30°) is
+  //! extended onto it, so fillet boundaries meet the sharp edges they run into
   //! (near a crease the curvature is not measured and the points stop about two rings short).
   //! 0 = off.
   double junction_reach = 6.0;
@@ -51,7 +52,7 @@ struct TracingResult {
   std::vector<FeatureLine> lines;
   std::size_t n_representatives = 0;
   std::size_t n_spurs_dropped = 0;
-  std::size_t n_junctions = 0;  //!< C1 line ends extended onto a sharp line
+  std::size_t n_junctions = 0;  //!< C1 (non-sharp) line ends extended onto a sharp line
 };
 
 //! \brief Builds the feature lines from the detected points (DetectionResult::feature).
