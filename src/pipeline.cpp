@@ -52,6 +52,7 @@ ExtractParams ExtractParams::noisy() {
   p.smooth = true;
   p.set_ring(2);
   p.tracing.sharp_on_vertices = false;
+  p.tracing.max_link_c1 = 5.0;
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
   return p;
@@ -281,6 +282,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"centroid_ring", p.tracing.centroid_ring},
       {"max_gather", p.tracing.max_gather},
       {"max_link", p.tracing.max_link},
+      {"max_link_c1", p.tracing.max_link_c1},
       {"link_angle_deg", p.tracing.link_angle_deg},
       {"min_length", p.tracing.min_length},
       {"min_kind_run", p.tracing.min_kind_run},

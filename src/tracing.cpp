@@ -339,11 +339,15 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   // 3. Link representatives along ±E3: each picks its best successor in a cone around each
   //    direction; a link is kept when it is mutual. Corners are left for step 5.
   const double max_link = params.max_link * ebar;
+  // C1 representatives may link farther (TracingParams::max_link_c1); the grid's cells are as
+  // wide as the longest link, so that for_near() covers it.
+  const double max_link_c1 = std::max(params.max_link_c1 > 0.0 ? params.max_link_c1 : params.max_link, 0.0) * ebar;
+  const double cell_size = std::max(max_link, max_link_c1);
   const double cos_link = std::cos(params.link_angle_deg * std::numbers::pi / 180.0);
   auto cell_of = [&](const Eigen::Vector3d& p) {
-    return std::array<long long, 3>{(long long)std::floor(p[0] / max_link),
-                                    (long long)std::floor(p[1] / max_link),
-                                    (long long)std::floor(p[2] / max_link)};
+    return std::array<long long, 3>{(long long)std::floor(p[0] / cell_size),
+                                    (long long)std::floor(p[1] / cell_size),
+                                    (long long)std::floor(p[2] / cell_size)};
   };
   auto key = [](const std::array<long long, 3>& c) {
     return (std::uint64_t(c[0]) * 73856093ull) ^ (std::uint64_t(c[1]) * 19349663ull) ^
@@ -370,7 +374,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       if (j == i || reps[j].corner || reps[j].c0 != reps[i].c0) return;
       const Eigen::Vector3d d = reps[j].position - reps[i].position;
       const double len = d.norm();
-      if (len <= 1e-12 * ebar || len > max_link) return;
+      if (len <= 1e-12 * ebar || len > (reps[i].c0 ? max_link : max_link_c1)) return;
       const double c = reps[i].direction.dot(d) / len;
       if (std::abs(reps[i].direction.dot(reps[j].direction)) < 0.5) return;  // crossing lines
       const int s = c >= 0 ? 0 : 1;
@@ -569,9 +573,9 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         out_dir.normalize();
         std::uint32_t best_sharp = kNone;
         double best_d = reach;
-        // The grid's cells are max_link wide, so for_near() covers at least max_link around its
+        // The grid's cells are cell_size wide, so for_near() covers at least that around its
         // point: points spaced along the cone's axis cover the whole cone.
-        const int n_centres = 1 + static_cast<int>(std::ceil(reach / max_link));
+        const int n_centres = 1 + static_cast<int>(std::ceil(reach / cell_size));
         for (int k = 0; k <= n_centres; ++k) {
           const Eigen::Vector3d centre = reps[end].position + (reach * k / n_centres) * out_dir;
           for_near(centre, [&](std::uint32_t j) {

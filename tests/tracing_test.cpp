@@ -225,6 +225,28 @@ TEST(Tracing, RevolvedPartGivesOneClosedLoopPerCircle) {
   }
 }
 
+TEST(Tracing, NoisyC1BandsWithHolesStayOneLine) {
+  // The noisy rounded box: its C1 bands have holes a few edges long where the noise pushed the
+  // estimate under a test. The noisy path links C1 representatives up to 5 ē apart (sharp ones
+  // 3.5 ē): fewer, longer lines and more of the truth covered.
+  const GeneratedMesh g = test::noisy_part("rounded-box", 0.1, 2);
+  const TriMesh m = test::mesh_of(g);
+  auto run = [&](double reach, std::size_t* n_lines) {
+    ExtractParams p = ExtractParams::noisy();
+    p.tracing.max_link_c1 = reach;
+    const ExtractResult r = extract(m, p);
+    *n_lines = r.tracing.lines.size();
+    return evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length);
+  };
+  std::size_t n_short = 0, n_long = 0;
+  const EvaluationResult short_reach = run(3.5, &n_short);
+  const EvaluationResult long_reach = run(ExtractParams::noisy().tracing.max_link_c1, &n_long);
+  EXPECT_EQ(ExtractParams::noisy().tracing.max_link_c1, 5.0);
+  EXPECT_LT(n_long, n_short);
+  EXPECT_GT(long_reach.recall, short_reach.recall);
+  EXPECT_GE(long_reach.precision, 0.95);
+}
+
 TEST(Tracing, ProjectionLandsOnTheSurface) {
   const GeneratedMesh g = generate_sphere(1.0, 4);
   const TriMesh m = test::mesh_of(g);

@@ -19,6 +19,10 @@ struct TracingParams {
   //! Longest link between two representative points, in mean edge lengths ē (> 0). Larger =
   //! bridges bigger holes in a band of points, at the risk of joining parallel lines.
   double max_link = 3.5;
+  //! Longest link between two C1 (non-sharp) representatives, in ē; 0 = max_link. The noisy
+  //! path sets 5: its C1 bands have holes a few edges long where noise pushed the estimate
+  //! under a test, while its sharp bands are dense (a longer C0 reach cut the cube's corners).
+  double max_link_c1 = 0.0;
   //! Half-angle of the cone around ±E3 in which the next representative is searched, degrees.
   double link_angle_deg = 40.0;
   //! Chains shorter than this (in ē) are spurs and dropped; closed loops are always kept.
