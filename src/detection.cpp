@@ -165,12 +165,12 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   return false;
 }
 
-// C2 on a smoothed estimate (DetectionParams::orthogonal_crossing). In V's frame (t, s) the
-// dominance A(u) = |κ_u(t)| − |κ_u(s)| is positive where u's dominant direction is t and
+// C2 as a zero crossing (DetectionParams::orthogonal_crossing, both paths). In V's frame (t, s)
+// the dominance A(u) = |κ_u(t)| − |κ_u(s)| is positive where u's dominant direction is t and
 // negative where it is s; an orthogonal turn is a zero crossing of A with a clear side of each
 // sign. Walking both ways along dir (t, then s: the line may run along either), each side is
-// followed until its first vertex with a clear direction (reliable, d1 within half the angle of
-// t or s) or a flat / invalid vertex; the sides must disagree, and A must change sign between V
+// followed to the vertex after its first one with a clear direction (reliable, d1 within half
+// the angle of t or s), or to a flat / invalid vertex; the sides must disagree, and A must change sign between V
 // and its neighbour towards the side whose sign V does not share (both vertices of the crossing
 // are points: the representative's centroid then sits on it). Where
 // the two sides' |k1| differ by a gap the boundary is C1's (a concave fillet's curvature leaks
@@ -317,8 +317,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       if (!ctx.flat(v) && !curvature.degenerate[v])
         r.convexity[v] = curvature.k1[v] > 0 ? 1 : -1;
 
-      // C2 on smoothed estimates (orthogonal_crossing): also where V's estimate is isotropic
-      // (across() finds no reliable 1-ring neighbour inside a blurred turn).
+      // C2 (orthogonal_crossing): also where V's estimate is isotropic (across() finds no
+      // reliable 1-ring neighbour inside a blurred turn), so before that test.
       if (params.orthogonal_crossing && ctx.valid(v) && !ctx.flat(v)) {
         // The frame: the axes of the line field d1·d1ᵀ of the reliable ring vertices (a blend
         // of two sides whose directions are orthogonal has their axes, where V's own d1 in the
