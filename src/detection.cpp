@@ -51,6 +51,14 @@ struct Context {
     return r > params.gap_ratio || r < 1.0 / params.gap_ratio;
   }
 
+  // The normal curvatures of u along unit tangent t and across it: k1 cos²θ + k2 sin²θ and
+  // k1 sin²θ + k2 cos²θ, θ between u's d1 and t.
+  std::array<double, 2> curvatures_along(std::uint32_t u, const Eigen::Vector3d& t) const {
+    const double c = vec(curv.d1, u).dot(t), c2 = std::min(c * c, 1.0);
+    return {curv.k1[u] * c2 + curv.k2[u] * (1.0 - c2), curv.k1[u] * (1.0 - c2) + curv.k2[u] * c2};
+  }
+  double curvature_along(std::uint32_t u, const Eigen::Vector3d& t) const { return curvatures_along(u, t)[0]; }
+
   // The ring vertex of v best aligned with direction dir (projected on v's tangent plane);
   // none unless within 60° of dir. "Nearest neighbour in the direction" of §3.2.
   std::uint32_t along(std::uint32_t v, const Eigen::Vector3d& dir) const {
@@ -110,10 +118,6 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   };
   note_sign(v);
   std::array<std::uint32_t, 2> first{kNone, kNone};
-  auto across = [&](std::uint32_t u) {  // normal curvature of u along t
-    const double c = vec(curv.d1, u).dot(t), c2 = std::min(c * c, 1.0);
-    return curv.k1[u] * c2 + curv.k2[u] * (1.0 - c2);
-  };
   std::array<double, 2> low{lo, lo};                // the lowest magnitude on each side
   std::array<std::uint32_t, 2> into_inflection{kNone, kNone};  // the valley past a sign change
   for (int side = 0; side < 2; ++side) {
@@ -132,7 +136,7 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
       if (side_lo < ctx.magnitude(v) && m > 1.25 * side_lo) {
         // Rising again with the other sign: the valley was an inflection's zero crossing.
         // (Signs of the curvature across the line: a cylinder's k1 runs along the boundary.)
-        const double kw = across(w), kv = across(v);
+        const double kw = ctx.curvature_along(w, t), kv = ctx.curvature_along(v, t);
         if (std::abs(kw) >= ctx.floor && std::abs(kv) >= ctx.floor && (kw > 0) != (kv > 0))
           into_inflection[side] = u;
         break;
@@ -185,9 +189,7 @@ Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const E
     return std::clamp(2.0 * c * c - 1.0, -1.0, 1.0);
   };
   auto dominance = [&](std::uint32_t u) {
-    const double c = vec(curv.d1, u).dot(t), c2 = std::min(c * c, 1.0);
-    const double kt = curv.k1[u] * c2 + curv.k2[u] * (1.0 - c2);
-    const double ks = curv.k1[u] * (1.0 - c2) + curv.k2[u] * c2;
+    const auto [kt, ks] = ctx.curvatures_along(u, t);
     return std::abs(kt) - std::abs(ks);
   };
   // Half the orthogonal angle off t or s: |cos 2θ| ≥ cos(angle).
@@ -427,10 +429,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         // k1 cos²θ + k2 sin²θ with θ between t and the side's d1: where a concave fillet meets
         // a convex cylinder, the cylinder's k1 runs along the boundary and its curvature across
         // it is 0 — a gap (C1), not an inflection.
-        auto across_curvature = [&](std::uint32_t u) {
-          const double c = vec(curvature.d1, u).dot(t), c2 = std::min(c * c, 1.0);
-          return curvature.k1[u] * c2 + curvature.k2[u] * (1.0 - c2);
-        };
+        auto across_curvature = [&](std::uint32_t u) { return ctx.curvature_along(u, t); };
         if (sf != kNone && sb != kNone && across_curvature(sf) * across_curvature(sb) < 0) {
           // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out
           // (four on smoothed estimates, whose plateaus lie farther out: across a 5-edge flat

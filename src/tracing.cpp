@@ -344,27 +344,26 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   const double max_link_c1 = std::max(params.max_link_c1 > 0.0 ? params.max_link_c1 : params.max_link, 0.0) * ebar;
   const double cell_size = std::max(max_link, max_link_c1);
   const double cos_link = std::cos(params.link_angle_deg * std::numbers::pi / 180.0);
-  auto cell_of = [&](const Eigen::Vector3d& p) {
-    return std::array<long long, 3>{(long long)std::floor(p[0] / cell_size),
-                                    (long long)std::floor(p[1] / cell_size),
-                                    (long long)std::floor(p[2] / cell_size)};
-  };
-  auto key = [](const std::array<long long, 3>& c) {
+  // Hashed grids of cubic cells: the key of the cell of p, and the entries of the 27 cells
+  // around it (a radius of at least one cell).
+  auto cell_key = [](const Eigen::Vector3d& p, double size, long long dx = 0, long long dy = 0, long long dz = 0) {
+    const long long c[3] = {(long long)std::floor(p[0] / size) + dx, (long long)std::floor(p[1] / size) + dy,
+                            (long long)std::floor(p[2] / size) + dz};
     return (std::uint64_t(c[0]) * 73856093ull) ^ (std::uint64_t(c[1]) * 19349663ull) ^
            (std::uint64_t(c[2]) * 83492791ull);
   };
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
-  for (std::uint32_t i = 0; i < reps.size(); ++i) grid[key(cell_of(reps[i].position))].push_back(i);
-  auto for_near = [&](const Eigen::Vector3d& p, auto&& fn) {
-    const auto c = cell_of(p);
+  auto for_cells_around = [&](const auto& cells, const Eigen::Vector3d& p, double size, auto&& fn) {
     for (long long dx = -1; dx <= 1; ++dx)
       for (long long dy = -1; dy <= 1; ++dy)
         for (long long dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-          if (it == grid.end()) continue;
-          for (std::uint32_t j : it->second) fn(j);
+          const auto it = cells.find(cell_key(p, size, dx, dy, dz));
+          if (it == cells.end()) continue;
+          for (const auto& e : it->second) fn(e);
         }
   };
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t i = 0; i < reps.size(); ++i) grid[cell_key(reps[i].position, cell_size)].push_back(i);
+  auto for_near = [&](const Eigen::Vector3d& p, auto&& fn) { for_cells_around(grid, p, cell_size, fn); };
   std::vector<std::array<std::uint32_t, 2>> best(reps.size(), {kNone, kNone});
   for (std::uint32_t i = 0; i < reps.size(); ++i) {
     if (reps[i].corner) continue;
@@ -603,11 +602,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
 
   // A sharp mesh edge that no chain runs along (between two corners, or between points that
   // other chains used up: a junction of three sharp edges) is a line of its own.
+  auto pair_key = [](std::uint32_t a, std::uint32_t b) {
+    return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+  };
   if (!edge_links.empty()) {
     std::unordered_set<std::uint64_t> traversed;
-    auto pair_key = [](std::uint32_t a, std::uint32_t b) {
-      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-    };
     for (std::uint32_t c = 0; c < chains.size(); ++c) {
       if (merged[c]) continue;
       const auto& r = chains[c].reps;
@@ -663,11 +662,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   //    kept at the end where it meets the kept C0 lines and covers sharp edges none of them
   //    does (a piece between two junctions of a gear tooth), dropped where it only doubles one
   //    or stands alone.
-  const std::unordered_set<std::uint64_t> sharp_edge_pairs = [&] {
-    std::unordered_set<std::uint64_t> out;
-    for (const auto& [i, j] : edge_links) out.insert((std::uint64_t(std::min(i, j)) << 32) | std::max(i, j));
-    return out;
-  }();
+  std::unordered_set<std::uint64_t> sharp_edge_pairs;
+  for (const auto& [i, j] : edge_links) sharp_edge_pairs.insert(pair_key(i, j));
   std::vector<FeatureLine> short_sharp;
   for (Chain& ch : pieces) {
     std::vector<Eigen::Vector3d> pts;
@@ -677,10 +673,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     line.points = pts;
     if (!ch.closed && polyline_length(line) < params.min_length * ebar) {
       bool sharp_edges = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
-      for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k) {
-        const std::uint32_t a = ch.reps[k], b = ch.reps[k + 1];
-        sharp_edges = sharp_edge_pairs.count((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)) != 0;
-      }
+      for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k)
+        sharp_edges = sharp_edge_pairs.count(pair_key(ch.reps[k], ch.reps[k + 1])) != 0;
       if (sharp_edges) {
         line.c0 = true, line.cause = LineCause::sharp, line.kind = reps[ch.reps[ch.reps.size() / 2]].kind;
         short_sharp.push_back(std::move(line));
@@ -719,10 +713,6 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   if (!short_sharp.empty()) {
     // Points of the C0 lines kept so far, every ē/2, in a grid of 1.5 ē cells.
     const double tau = 1.5 * ebar;
-    auto cell = [&](const Eigen::Vector3d& p) {
-      return std::array<long long, 3>{(long long)std::floor(p[0] / tau), (long long)std::floor(p[1] / tau),
-                                      (long long)std::floor(p[2] / tau)};
-    };
     std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> covered_by;
     auto add_samples = [&](const FeatureLine& l, auto&& fn) {
       for (std::size_t k = 0; k + 1 < l.points.size(); ++k) {
@@ -732,21 +722,14 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       }
     };
     auto insert = [&](const FeatureLine& l) {
-      add_samples(l, [&](const Eigen::Vector3d& p) { covered_by[key(cell(p))].push_back(p); });
+      add_samples(l, [&](const Eigen::Vector3d& p) { covered_by[cell_key(p, tau)].push_back(p); });
     };
     for (const FeatureLine& l : result.lines)
       if (l.c0) insert(l);
     auto near_kept = [&](const Eigen::Vector3d& p) {
-      const auto c = cell(p);
-      for (long long dx = -1; dx <= 1; ++dx)
-        for (long long dy = -1; dy <= 1; ++dy)
-          for (long long dz = -1; dz <= 1; ++dz) {
-            const auto it = covered_by.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-            if (it == covered_by.end()) continue;
-            for (const Eigen::Vector3d& q : it->second)
-              if ((q - p).norm() <= tau) return true;
-          }
-      return false;
+      bool near = false;
+      for_cells_around(covered_by, p, tau, [&](const Eigen::Vector3d& q) { near = near || (q - p).norm() <= tau; });
+      return near;
     };
     for (FeatureLine& l : short_sharp) {
       std::size_t samples = 0, uncovered = 0;
