@@ -87,8 +87,8 @@ void add_render_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--colors", params->colors,
                   "Line colours: kind = red convex / blue concave / green inflection; "
-                  "c0c1 = red C0 / yellow C1 (paper Fig. 2)")
-      ->check(CLI::IsMember({"kind", "c0c1"}))
+                  "c0c1 = red C0 / yellow C1 (paper Fig. 2); lines = one colour per line (shows broken lines)")
+      ->check(CLI::IsMember({"kind", "c0c1", "lines"}))
       ->capture_default_str();
   cmd->add_flag("--points", params->points,
                 "Dots at characteristic points (feature != 0), red convex / blue concave");

@@ -8,6 +8,7 @@ list(APPEND FL_CORE_SOURCES
   src/curvature.cpp
   src/detection.cpp
   src/tracing.cpp
+  src/line_steps.cpp
   src/pipeline.cpp
   src/dihedral.cpp
 )

@@ -295,6 +295,15 @@ void add_disc(Overlay& o, Vec3 p, double r, const Viewport& vp, const std::array
 
 Rgb line_color(const FeatureLine& l, LineColors scheme) {
   if (scheme == LineColors::continuity) return l.c0 ? palette::c0 : palette::c1;
+  if (scheme == LineColors::per_line) {
+    // Hues spaced by the golden angle: neighbouring ids never look alike.
+    const double h = std::fmod(0.618033988749895 * static_cast<double>(l.id) + 0.05, 1.0) * 6.0;
+    const double f = h - std::floor(h), v = 0.85, lo = 0.15, up = lo + (v - lo) * f, dn = v - (v - lo) * f;
+    const double rgb[6][3] = {{v, up, lo}, {dn, v, lo}, {lo, v, up}, {lo, dn, v}, {up, lo, v}, {v, lo, dn}};
+    const int k = static_cast<int>(h) % 6;
+    auto byte = [](double x) { return static_cast<std::uint8_t>(std::lround(255.0 * x)); };
+    return Rgb{byte(rgb[k][0]), byte(rgb[k][1]), byte(rgb[k][2])};
+  }
   switch (l.kind) {
     case LineKind::concave: return palette::concave;
     case LineKind::inflection: return palette::inflection;
@@ -787,7 +796,8 @@ Field field_from_string(const std::string& s) {
 LineColors line_colors_from_string(const std::string& s) {
   if (s == "kind") return LineColors::kind;
   if (s == "c0c1") return LineColors::continuity;
-  throw InvalidInput("unknown line colouring '" + s + "' (kind, c0c1)");
+  if (s == "lines") return LineColors::per_line;
+  throw InvalidInput("unknown line colouring '" + s + "' (kind, c0c1, lines)");
 }
 
 }  // namespace fl::render

@@ -35,8 +35,9 @@ struct RenderScene {
 enum class Field : std::uint8_t { none, k1, mean, gaussian };  //!< mean = (k1+k2)/2, gaussian = k1·k2
 
 //! How lines are coloured: by kind (red convex, blue concave, green inflection; the paper's
-//! Fig. 1) or by continuity (red C0, yellow C1; the paper's Fig. 2).
-enum class LineColors : std::uint8_t { kind, continuity };
+//! Fig. 1), by continuity (red C0, yellow C1; the paper's Fig. 2), or one colour per line
+//! (`lines`: shows at a glance where a feature is broken into several lines).
+enum class LineColors : std::uint8_t { kind, continuity, per_line };
 
 //! Named camera directions; `iso` is a three-quarter view from the front-right, above.
 enum class View : std::uint8_t { iso, front, back, left, right, top, bottom };

@@ -17,6 +17,7 @@
 #include "detail/neighbourhood.h"
 #include "featurelines/cancel.h"
 #include "featurelines/errors.h"
+#include "featurelines/line_steps.h"
 
 namespace fl {
 namespace {
@@ -80,69 +81,13 @@ struct Representative {
   bool c0;
   bool corner;
   LineKind kind;
-  std::uint8_t bits;  // OR of the feature bits gathered
+  std::uint8_t bits;   // OR of the feature bits gathered
+  bool joint = false;  // a copy of a sharp representative ending a C1 line (step 5b)
 };
 
 LineKind kind_of(std::uint8_t bits, std::int8_t convexity) {
   if (bits & kFeatureSign) return LineKind::inflection;
   return convexity < 0 ? LineKind::concave : LineKind::convex;
-}
-
-// Centripetal Catmull–Rom (α = 1/2) through pts, sampled densely; used for C1 lines only.
-std::vector<Eigen::Vector3d> catmull_rom(const std::vector<Eigen::Vector3d>& pts, bool closed,
-                                         int samples_per_segment) {
-  const std::size_t n = pts.size();
-  if (n < 3) return pts;
-  auto at = [&](long i) -> const Eigen::Vector3d& {
-    if (closed) return pts[static_cast<std::size_t>((i % long(n) + long(n)) % long(n))];
-    return pts[static_cast<std::size_t>(std::clamp(i, 0L, long(n) - 1))];
-  };
-  std::vector<Eigen::Vector3d> out;
-  const long segments = closed ? long(n) : long(n) - 1;
-  for (long i = 0; i < segments; ++i) {
-    Eigen::Vector3d p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
-    if (!closed && i == 0) p0 = p1 + (p1 - p2);  // mirror the missing end point
-    if (!closed && i == segments - 1) p3 = p2 + (p2 - p1);
-    const double t0 = 0.0;
-    const double t1 = t0 + std::sqrt(std::max((p1 - p0).norm(), 1e-12));
-    const double t2 = t1 + std::sqrt(std::max((p2 - p1).norm(), 1e-12));
-    const double t3 = t2 + std::sqrt(std::max((p3 - p2).norm(), 1e-12));
-    for (int s = 0; s < samples_per_segment; ++s) {
-      const double t = t1 + (t2 - t1) * s / samples_per_segment;
-      const Eigen::Vector3d a1 = (t1 - t) / (t1 - t0) * p0 + (t - t0) / (t1 - t0) * p1;
-      const Eigen::Vector3d a2 = (t2 - t) / (t2 - t1) * p1 + (t - t1) / (t2 - t1) * p2;
-      const Eigen::Vector3d a3 = (t3 - t) / (t3 - t2) * p2 + (t - t2) / (t3 - t2) * p3;
-      const Eigen::Vector3d b1 = (t2 - t) / (t2 - t0) * a1 + (t - t0) / (t2 - t0) * a2;
-      const Eigen::Vector3d b2 = (t3 - t) / (t3 - t1) * a2 + (t - t1) / (t3 - t1) * a3;
-      out.push_back((t2 - t) / (t2 - t1) * b1 + (t - t1) / (t2 - t1) * b2);
-    }
-  }
-  if (!closed) out.push_back(pts.back());
-  return out;
-}
-
-// Resamples a polyline at (about) equal arclength steps, keeping both end points.
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& pts, bool closed,
-                                      double spacing) {
-  std::vector<Eigen::Vector3d> path = pts;
-  if (closed && !pts.empty()) path.push_back(pts.front());
-  double total = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
-  if (path.size() < 2 || total <= 0.0) return pts;
-  const int steps = std::max(closed ? 3 : 1, int(std::round(total / spacing)));
-  const double step = total / steps;
-  std::vector<Eigen::Vector3d> out{path.front()};
-  double travelled = 0.0, next = step;
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    const double seg = (path[i] - path[i - 1]).norm();
-    while (seg > 0 && next <= travelled + seg + 1e-12 && int(out.size()) < steps) {
-      out.push_back(path[i - 1] + (path[i] - path[i - 1]) * ((next - travelled) / seg));
-      next += step;
-    }
-    travelled += seg;
-  }
-  if (!closed) out.push_back(path.back());
-  return out;
 }
 
 }  // namespace
@@ -591,6 +536,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         if (best_sharp == kNone) continue;
         Representative joint = reps[best_sharp];
         joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;
+        joint.joint = true;
         reps.push_back(joint);
         const auto idx = static_cast<std::uint32_t>(reps.size() - 1);
         if (e == 0) chains[c].reps.insert(chains[c].reps.begin(), idx);
@@ -657,56 +603,74 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       }
   }
 
-  // 7. Drop spurs; interpolate and project; emit. A short C0 piece made only of sharp mesh
-  //    edges (CAD path: its faces turn by more than φ, no noise) is set aside instead: it is
-  //    kept at the end where it meets the kept C0 lines and covers sharp edges none of them
-  //    does (a piece between two junctions of a gear tooth), dropped where it only doubles one
-  //    or stands alone.
+  // 7. Polylines: the named steps of line_steps.h make one whole line per feature — holes
+  //    bridged by direction continuity, open ends connected to the lines they run into,
+  //    parallel duplicates cut out — before spurs are dropped and the lines smoothed.
   std::unordered_set<std::uint64_t> sharp_edge_pairs;
   for (const auto& [i, j] : edge_links) sharp_edge_pairs.insert(pair_key(i, j));
-  std::vector<FeatureLine> short_sharp;
+  std::vector<LineChain> polylines;
+  polylines.reserve(pieces.size());
   for (Chain& ch : pieces) {
-    std::vector<Eigen::Vector3d> pts;
-    for (std::uint32_t r : ch.reps) pts.push_back(reps[r].position);
+    if (ch.reps.empty()) continue;
+    LineChain pl;
+    pl.closed = ch.closed;
+    const Representative& mid = reps[ch.reps[ch.reps.size() / 2]];
+    pl.c0 = mid.c0;
+    pl.kind = mid.kind;
+    for (std::uint32_t r : ch.reps) {
+      pl.points.push_back(reps[r].position);
+      pl.hints.push_back(reps[r].vertex);
+      const std::uint8_t b = reps[r].bits;
+      pl.votes[0] += (b & kFeatureSharp) != 0;
+      pl.votes[1] += (b & kFeatureGap) != 0;
+      pl.votes[2] += (b & kFeatureOrthogonal) != 0;
+      pl.votes[3] += (b & kFeatureSign) != 0;
+    }
+    pl.direction = reps[ch.reps.front()].direction;
+    if (!pl.closed) {
+      const Representative& f = reps[ch.reps.front()];
+      const Representative& l = reps[ch.reps.back()];
+      pl.end_fixed = {f.corner || f.joint, l.corner || l.joint};
+    }
+    pl.on_vertices = pl.c0 && params.sharp_on_vertices;
+    bool sharp_edges = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
+    for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k)
+      sharp_edges = sharp_edge_pairs.count(pair_key(ch.reps[k], ch.reps[k + 1])) != 0;
+    pl.sharp_edges_only = sharp_edges;
+    polylines.push_back(std::move(pl));
+  }
+  if (params.bridge_gaps) result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge);
+  if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
+  if (params.duplicate_distance > 0.0)
+    result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance);
+
+  // 8. Drop spurs; smooth, interpolate and project; emit. A short C0 piece made only of sharp
+  //    mesh edges (CAD path: its faces turn by more than φ, no noise) is set aside instead: it
+  //    is kept at the end where it meets the kept C0 lines and covers sharp edges none of them
+  //    does (a piece between two junctions of a gear tooth), dropped where it only doubles one
+  //    or stands alone.
+  LineSmoothingParams smoothing = params.smoothing;
+  smoothing.spacing = params.resample_spacing;
+  std::vector<FeatureLine> short_sharp;
+  for (LineChain& pl : polylines) {
     FeatureLine line;
-    line.closed = ch.closed;
-    line.points = pts;
-    if (!ch.closed && polyline_length(line) < params.min_length * ebar) {
-      bool sharp_edges = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
-      for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k)
-        sharp_edges = sharp_edge_pairs.count(pair_key(ch.reps[k], ch.reps[k + 1])) != 0;
-      if (sharp_edges) {
-        line.c0 = true, line.cause = LineCause::sharp, line.kind = reps[ch.reps[ch.reps.size() / 2]].kind;
-        short_sharp.push_back(std::move(line));
-      } else {
-        ++result.n_spurs_dropped;
-      }
+    line.closed = pl.closed;
+    line.points = pl.points;
+    line.c0 = pl.c0;
+    line.kind = pl.kind;
+    line.cause = pl.c0 ? LineCause::sharp
+                       : static_cast<LineCause>(1 + (std::max_element(pl.votes.begin() + 1, pl.votes.end()) -
+                                                     (pl.votes.begin() + 1)));
+    if (!pl.closed && polyline_length(line) < params.min_length * ebar) {
+      if (pl.sharp_edges_only) short_sharp.push_back(std::move(line));
+      else ++result.n_spurs_dropped;
       continue;
     }
-    if (pts.size() < 2) {
+    if (pl.points.size() < 2) {
       ++result.n_spurs_dropped;
       continue;
     }
-    const Representative& mid = reps[ch.reps[ch.reps.size() / 2]];
-    line.c0 = mid.c0;
-    line.kind = mid.kind;
-    std::size_t votes[4] = {0, 0, 0, 0};
-    for (std::uint32_t r : ch.reps) {
-      const std::uint8_t b = reps[r].bits;
-      votes[0] += (b & kFeatureSharp) != 0;
-      votes[1] += (b & kFeatureGap) != 0;
-      votes[2] += (b & kFeatureOrthogonal) != 0;
-      votes[3] += (b & kFeatureSign) != 0;
-    }
-    line.cause = line.c0 ? LineCause::sharp
-                         : static_cast<LineCause>(1 + (std::max_element(votes + 1, votes + 4) - (votes + 1)));
-    if (!(line.c0 && params.sharp_on_vertices)) {
-      std::vector<Eigen::Vector3d> dense = catmull_rom(pts, ch.closed, 8);
-      dense = resample(dense, ch.closed, params.resample_spacing * ebar);
-      std::uint32_t hint = reps[ch.reps.front()].vertex;
-      for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
-      line.points = std::move(dense);
-    }
+    line.points = smooth_on_surface(mesh, pl, smoothing);
     line.id = static_cast<int>(result.lines.size());
     result.lines.push_back(std::move(line));
   }

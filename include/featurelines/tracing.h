@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "featurelines/detection.h"
+#include "featurelines/line_steps.h"
 #include "featurelines/lines.h"
 
 namespace fl {
@@ -50,13 +51,26 @@ struct TracingParams {
   //! (near a crease the curvature is not measured and the points stop about two rings short).
   //! 0 = off.
   double junction_reach = 6.0;
+  //! Bridge holes between chain ends by direction continuity (bridge_gaps(), line_steps.h).
+  bool bridge_gaps = true;
+  BridgeParams bridge;
+  //! An open end that runs into another line of its class within this reach (ē) ends on it
+  //! (connect_ends_to_lines()). 0 = off.
+  double end_reach = 4.0;
+  //! Parallel duplicates closer than this (ē) to a longer line of their class are cut out
+  //! (remove_parallel_duplicates()). 0 = off.
+  double duplicate_distance = 1.25;
+  //! Smoothing of the emitted polylines (its spacing is resample_spacing).
+  LineSmoothingParams smoothing;
 };
 
 struct TracingResult {
   std::vector<FeatureLine> lines;
   std::size_t n_representatives = 0;
   std::size_t n_spurs_dropped = 0;
-  std::size_t n_junctions = 0;  //!< C1 (non-sharp) line ends extended onto a sharp line
+  std::size_t n_junctions = 0;  //!< line ends extended onto another line (or a sharp line)
+  std::size_t n_bridges = 0;    //!< holes bridged between chain ends
+  std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
 };
 
 //! \brief Builds the feature lines from the detected points (DetectionResult::feature).

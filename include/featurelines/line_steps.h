@@ -1,0 +1,103 @@
+#pragma once
+//! \file line_steps.h
+//! \brief The named steps of line creation after the representatives are chained (§3.3 and
+//! issue 10): bridging holes, connecting ends to junctions and corners, removing parallel
+//! duplicates, smoothing and resampling on the surface. Each works on plain polylines
+//! (LineChain) and is tested alone; trace_lines() is the driver that calls them in order.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "featurelines/lines.h"
+#include "featurelines/mesh.h"
+
+namespace fl {
+
+//! A chain of line points between the representative stage and the emitted FeatureLine.
+struct LineChain {
+  std::vector<Eigen::Vector3d> points;
+  //! Per point: a mesh vertex near it (the start of the projection's descent).
+  std::vector<std::uint32_t> hints;
+  bool c0 = false;
+  LineKind kind = LineKind::convex;
+  //! Points per condition (sharp, gap, orthogonal, sign) that went into the chain.
+  std::array<std::size_t, 4> votes{};
+  bool closed = false;
+  //! End 0 / end 1 sits on a corner or a junction: smoothing keeps it, bridging ignores it.
+  std::array<bool, 2> end_fixed{false, false};
+  //! The points are mesh vertices of a sharp edge (CAD path): exact, never smoothed or moved.
+  bool on_vertices = false;
+  //! Every segment is a sharp mesh edge (CAD path), see trace_lines() on short pieces.
+  bool sharp_edges_only = false;
+  //! Line direction of a one-point chain (unit); unused otherwise.
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+};
+
+//! Length of the chain's polyline (with the closing segment when closed).
+double chain_length(const LineChain& chain);
+
+struct BridgeParams {
+  //! Longest hole bridged between two ends of C0 / C1 chains, in ē (> 0). Holes come from
+  //! noise pushing a few band vertices under a test; a longer reach joins more but risks
+  //! joining two features that merely line up.
+  double reach_c0 = 6.0;
+  double reach_c1 = 8.0;
+  //! Largest angle (degrees) between an end's outward tangent and the chord to the other end
+  //! for a straight bridge.
+  double straight_angle_deg = 30.0;
+  //! Largest turn (degrees) between the two ends' tangents of a bridge around a corner (the
+  //! rounded corner of a fillet loop turns by 90°: its isotropic patch has no points).
+  double max_turn_deg = 100.0;
+  //! Arclength over which an end's tangent is measured, in ē.
+  double tangent_length = 3.0;
+  //! Both chains of a bridge around a corner must be at least this long, in ē (the paper's
+  //! spur length: shorter bits are noise on a blended corner patch, and their tangents are not
+  //! measured).
+  double corner_min_length = 4.0;
+};
+
+//! \brief Joins open chain ends across holes, by direction continuity, not distance alone:
+//! two ends of the same class (C0 / C1) and kind are joined when the other end lies ahead of
+//! each (straight: within straight_angle_deg of the chord, little lateral offset; or around a
+//! corner: the two tangent rays meet ahead of both ends within reach). Pairs are taken best
+//! first (shortest, straightest), each end once; a chain whose two ends join is closed.
+//! A bridge around a corner gets the corner point (where the rays meet; the boundary of a flat
+//! face between blends is a polygon). Every bridge must run on the surface (its midpoint or
+//! corner point within ½ ē plus a share of its length of the mesh). \return the number of bridges.
+std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                        const BridgeParams& params = {});
+
+//! \brief An open end that runs into another line of its class (a T-junction, the third edge at
+//! a cube's corner) within \p reach ē ahead (30° cone) is extended onto that line's nearest point
+//! and marked fixed. \return the number of ends extended.
+std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                                  double reach = 4.0);
+
+//! \brief Parallel duplicates: a run of a chain that lies within \p distance ē of a longer chain
+//! of the same class and runs parallel to it (30°) for at least \p min_run ē is cut out (two rows
+//! of representatives in one band become one line). Crossings are kept (not parallel).
+//! Chains are split around the removed runs; pieces shorter than 1 ē are dropped. A C1 gap
+//! line beside an inflection line within \p flank_distance ē is cut out the same way (the
+//! smoothed |k1| valley of an inflection reads as two fillet boundaries beside it).
+//! \return the number of runs removed.
+std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
+                                       double distance = 1.25, double min_run = 2.0,
+                                       double flank_distance = 3.0);
+
+struct LineSmoothingParams {
+  //! Taubin λ|μ passes over the points (no shrinkage of curved lines). 0 = off.
+  int iterations = 6;
+  //! No point moves farther than this from where it was, in ē (keeps the line on its feature).
+  double max_displacement = 0.75;
+  //! Output spacing, in ē (> 0).
+  double spacing = 1.0;
+};
+
+//! \brief Smooths a chain (fixed ends and on_vertices chains stay), interpolates it by
+//! centripetal Catmull–Rom, resamples at params.spacing·ē and projects every point onto the
+//! mesh (closest point on the faces around the nearest vertex). \return the new points.
+std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineChain& chain,
+                                               const LineSmoothingParams& params = {});
+
+}  // namespace fl

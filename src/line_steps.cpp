@@ -1,0 +1,622 @@
+// The polyline steps of line creation (issue 10): what turns chained representatives into one
+// whole, smooth line per feature. docs/method.md (§3.3: lines) records each rule and its
+// measured effect.
+#include "featurelines/line_steps.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include "featurelines/tracing.h"
+
+namespace fl {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// One open chain end: its point and its outward unit tangent.
+struct End {
+  std::uint32_t chain;
+  int side;  // 0 = front, 1 = back
+  Eigen::Vector3d point, tangent;
+};
+
+// The outward tangent at one end: the principal direction of the points within `length` of
+// arclength of it (a least-squares line, not the last segment, which noise turns), oriented
+// from the inner points towards the end.
+Eigen::Vector3d end_tangent(const LineChain& c, int side, double length) {
+  const std::size_t n = c.points.size();
+  if (n < 2) return side == 0 ? Eigen::Vector3d(-c.direction) : c.direction;
+  auto at = [&](std::size_t k) -> const Eigen::Vector3d& { return side == 0 ? c.points[k] : c.points[n - 1 - k]; };
+  std::size_t m = 1;
+  double run = 0.0;
+  while (m < n && run < length) run += (at(m) - at(m - 1)).norm(), ++m;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < m; ++k) mean += at(k);
+  mean /= double(m);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < m; ++k) cov.noalias() += (at(k) - mean) * (at(k) - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d t = eig.eigenvectors().col(2);
+  const Eigen::Vector3d outward = at(0) - at(m - 1);
+  if (outward.squaredNorm() == 0.0) return c.direction;
+  if (t.dot(outward) < 0.0) t = -t;
+  return t.normalized();
+}
+
+std::vector<End> open_ends(const std::vector<LineChain>& chains, double tangent_length) {
+  std::vector<End> ends;
+  for (std::uint32_t i = 0; i < chains.size(); ++i) {
+    const LineChain& c = chains[i];
+    if (c.closed || c.points.empty()) continue;
+    for (int s = 0; s < 2; ++s) {
+      if (c.end_fixed[s]) continue;
+      const Eigen::Vector3d t = end_tangent(c, s, tangent_length);
+      if (t.squaredNorm() == 0.0) continue;
+      ends.push_back({i, s, s == 0 ? c.points.front() : c.points.back(), t});
+    }
+  }
+  return ends;
+}
+
+// The condition most of a chain's points satisfy (0 sharp, 1 gap, 2 orthogonal, 3 sign).
+int dominant_cause(const LineChain& c) {
+  if (c.c0) return 0;
+  return 1 + static_cast<int>(std::max_element(c.votes.begin() + 1, c.votes.end()) - (c.votes.begin() + 1));
+}
+
+// Hashed grid of cubic cells for near-point queries (27 cells around a point).
+class PointGrid {
+ public:
+  explicit PointGrid(double cell) : cell_(cell) {}
+  void insert(const Eigen::Vector3d& p, std::uint32_t id) { cells_[key(p, 0, 0, 0)].push_back(id); }
+  template <class Fn>
+  void for_near(const Eigen::Vector3d& p, Fn&& fn) const {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(key(p, dx, dy, dz));
+          if (it == cells_.end()) continue;
+          for (std::uint32_t id : it->second) fn(id);
+        }
+  }
+
+ private:
+  std::uint64_t key(const Eigen::Vector3d& p, int dx, int dy, int dz) const {
+    const auto c = [&](int k, int d) { return std::uint64_t(std::int64_t(std::floor(p[k] / cell_)) + d); };
+    return (c(0, dx) * 73856093ull) ^ (c(1, dy) * 19349663ull) ^ (c(2, dz) * 83492791ull);
+  }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+// Closest point of segment ab to p, and its parameter.
+Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return a + t * d;
+}
+
+// Centripetal Catmull–Rom (α = 1/2) through pts, sampled densely.
+std::vector<Eigen::Vector3d> catmull_rom(const std::vector<Eigen::Vector3d>& pts, bool closed,
+                                         int samples_per_segment) {
+  const std::size_t n = pts.size();
+  if (n < 3) return pts;
+  auto at = [&](long i) -> const Eigen::Vector3d& {
+    if (closed) return pts[static_cast<std::size_t>((i % long(n) + long(n)) % long(n))];
+    return pts[static_cast<std::size_t>(std::clamp(i, 0L, long(n) - 1))];
+  };
+  std::vector<Eigen::Vector3d> out;
+  const long segments = closed ? long(n) : long(n) - 1;
+  for (long i = 0; i < segments; ++i) {
+    Eigen::Vector3d p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+    if (!closed && i == 0) p0 = p1 + (p1 - p2);  // mirror the missing end point
+    if (!closed && i == segments - 1) p3 = p2 + (p2 - p1);
+    const double t0 = 0.0;
+    const double t1 = t0 + std::sqrt(std::max((p1 - p0).norm(), 1e-12));
+    const double t2 = t1 + std::sqrt(std::max((p2 - p1).norm(), 1e-12));
+    const double t3 = t2 + std::sqrt(std::max((p3 - p2).norm(), 1e-12));
+    for (int s = 0; s < samples_per_segment; ++s) {
+      const double t = t1 + (t2 - t1) * s / samples_per_segment;
+      const Eigen::Vector3d a1 = (t1 - t) / (t1 - t0) * p0 + (t - t0) / (t1 - t0) * p1;
+      const Eigen::Vector3d a2 = (t2 - t) / (t2 - t1) * p1 + (t - t1) / (t2 - t1) * p2;
+      const Eigen::Vector3d a3 = (t3 - t) / (t3 - t2) * p2 + (t - t2) / (t3 - t2) * p3;
+      const Eigen::Vector3d b1 = (t2 - t) / (t2 - t0) * a1 + (t - t0) / (t2 - t0) * a2;
+      const Eigen::Vector3d b2 = (t3 - t) / (t3 - t1) * a2 + (t - t1) / (t3 - t1) * a3;
+      out.push_back((t2 - t) / (t2 - t1) * b1 + (t - t1) / (t2 - t1) * b2);
+    }
+  }
+  if (!closed) out.push_back(pts.back());
+  return out;
+}
+
+// Resamples a polyline at (about) equal arclength steps, keeping both end points.
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& pts, bool closed,
+                                      double spacing) {
+  std::vector<Eigen::Vector3d> path = pts;
+  if (closed && !pts.empty()) path.push_back(pts.front());
+  double total = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
+  if (path.size() < 2 || total <= 0.0) return pts;
+  const int steps = std::max(closed ? 3 : 1, int(std::round(total / spacing)));
+  const double step = total / steps;
+  std::vector<Eigen::Vector3d> out{path.front()};
+  double travelled = 0.0, next = step;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double seg = (path[i] - path[i - 1]).norm();
+    while (seg > 0 && next <= travelled + seg + 1e-12 && int(out.size()) < steps) {
+      out.push_back(path[i - 1] + (path[i] - path[i - 1]) * ((next - travelled) / seg));
+      next += step;
+    }
+    travelled += seg;
+  }
+  if (!closed) out.push_back(path.back());
+  return out;
+}
+
+// Appends b to a (a's back meets b's front), with `between` inserted.
+void append_chain(LineChain& a, const LineChain& b, const std::vector<Eigen::Vector3d>& between,
+                  std::uint32_t between_hint) {
+  for (const auto& p : between) a.points.push_back(p), a.hints.push_back(between_hint);
+  a.points.insert(a.points.end(), b.points.begin(), b.points.end());
+  a.hints.insert(a.hints.end(), b.hints.begin(), b.hints.end());
+  for (int k = 0; k < 4; ++k) a.votes[k] += b.votes[k];
+  a.end_fixed[1] = b.end_fixed[1];
+  a.on_vertices = a.on_vertices && b.on_vertices && between.empty();
+  a.sharp_edges_only = false;
+}
+
+void reverse_chain(LineChain& c) {
+  std::reverse(c.points.begin(), c.points.end());
+  std::reverse(c.hints.begin(), c.hints.end());
+  std::swap(c.end_fixed[0], c.end_fixed[1]);
+}
+
+}  // namespace
+
+double chain_length(const LineChain& chain) {
+  double l = 0.0;
+  for (std::size_t k = 1; k < chain.points.size(); ++k) l += (chain.points[k] - chain.points[k - 1]).norm();
+  if (chain.closed && chain.points.size() > 2) l += (chain.points.front() - chain.points.back()).norm();
+  return l;
+}
+
+std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                        const BridgeParams& params) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  const std::vector<End> ends = open_ends(chains, params.tangent_length * ebar);
+  if (ends.size() < 2) return 0;
+  const double reach_max = std::max(params.reach_c0, params.reach_c1) * ebar;
+  const double cos_straight = std::cos(params.straight_angle_deg * kDeg);
+  const double cos_turn = std::cos(params.max_turn_deg * kDeg);
+
+  struct Candidate {
+    double score;
+    std::uint32_t a, b;           // indices into ends
+    bool corner;
+    Eigen::Vector3d corner_point = Eigen::Vector3d::Zero();  // where the two tangent rays meet
+  };
+  std::vector<Candidate> candidates;
+  PointGrid grid(reach_max);
+  for (std::uint32_t i = 0; i < ends.size(); ++i) grid.insert(ends[i].point, i);
+  std::vector<double> lengths(chains.size());
+  for (std::size_t c = 0; c < chains.size(); ++c) lengths[c] = chain_length(chains[c]);
+  // A bridge must run on the surface, not through the solid (a chord across a blended
+  // corner, two lines on the two sides of a thin wall).
+  auto on_surface = [&](const Eigen::Vector3d& p, std::uint32_t hint, double tolerance) {
+    return (project_to_mesh(mesh, p, hint) - p).norm() <= tolerance;
+  };
+  auto hint_of = [&](const End& e) {
+    const LineChain& c = chains[e.chain];
+    return c.hints.empty() ? 0u : (e.side == 0 ? c.hints.front() : c.hints.back());
+  };
+  for (std::uint32_t ia = 0; ia < ends.size(); ++ia) {
+    const End& a = ends[ia];
+    grid.for_near(a.point, [&](std::uint32_t ib) {
+      if (ib <= ia) return;
+      const End& b = ends[ib];
+      const LineChain& ca = chains[a.chain];
+      const LineChain& cb = chains[b.chain];
+      if (ca.c0 != cb.c0 || ca.kind != cb.kind || dominant_cause(ca) != dominant_cause(cb)) return;
+      const Eigen::Vector3d gap = b.point - a.point;
+      const double d = gap.norm();
+      const double reach = (ca.c0 ? params.reach_c0 : params.reach_c1) * ebar;
+      if (d > reach) return;
+      if (a.chain == b.chain) {
+        // Closing a loop: only a chain much longer than the hole, and never a one-point chain.
+        if (ca.points.size() < 4 || lengths[a.chain] < 4.0 * d) return;
+      }
+      if (d <= 1e-9 * ebar) {
+        candidates.push_back({0.0, ia, ib, false, Eigen::Vector3d::Zero()});
+        return;
+      }
+      const Eigen::Vector3d u = gap / d;
+      const double ca_cos = a.tangent.dot(u), cb_cos = -b.tangent.dot(u);
+      const double facing = -a.tangent.dot(b.tangent);
+      // Straight: each end looks at the other, and the other lies close to its tangent line.
+      if (ca_cos >= cos_straight && cb_cos >= cos_straight && facing >= cos_straight) {
+        const double lateral_a = (gap - gap.dot(a.tangent) * a.tangent).norm();
+        const double lateral_b = (gap - gap.dot(b.tangent) * b.tangent).norm();
+        if (std::max(lateral_a, lateral_b) <= std::max(0.75 * ebar, 0.15 * d) &&
+            on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar + 0.05 * d)) {
+          const double score = d * (1.0 + 2.0 * (1.0 - ca_cos) + 2.0 * (1.0 - cb_cos));
+          candidates.push_back({score, ia, ib, false, Eigen::Vector3d::Zero()});
+          return;
+        }
+      }
+      // Around a corner: the two tangent rays meet ahead of both ends. Only between chains of
+      // some length (their tangents are measured, and the short bits that noise leaves on a
+      // blended corner patch are not lines to turn onto).
+      if (facing < cos_turn) return;
+      if (std::min(lengths[a.chain], lengths[b.chain]) < params.corner_min_length * ebar) return;
+      const double bt = a.tangent.dot(b.tangent);
+      const double denom = 1.0 - bt * bt;
+      if (denom < 1e-4) return;  // parallel rays: not a corner
+      const Eigen::Vector3d w0 = a.point - b.point;
+      const double da = a.tangent.dot(w0), eb = b.tangent.dot(w0);
+      const double s = (bt * eb - da) / denom, t = (eb - bt * da) / denom;
+      // A line may have run up to 2.5 ē past the corner (onto the blend beyond it): it is cut
+      // back when the bridge is made.
+      const double overshoot = 2.5 * ebar;
+      if (s < -overshoot || t < -overshoot || s > reach || t > reach || s + t <= 0.0) return;
+      const Eigen::Vector3d pa = a.point + s * a.tangent, pb = b.point + t * b.tangent;
+      if ((pa - pb).norm() > 0.5 * ebar + 0.2 * std::max(std::abs(s), std::abs(t))) return;
+      // The corner is roughly as far from both ends (a fillet loop's rounded corner), not a
+      // line that passes by the other's end.
+      const double sa = std::abs(s), ta = std::abs(t);
+      if (std::max(sa, ta) > 3.0 * std::min(sa, ta) + 1.0 * ebar) return;
+      const Eigen::Vector3d corner = 0.5 * (pa + pb);
+      if (!on_surface(corner, hint_of(a), 0.5 * ebar + 0.1 * (sa + ta))) return;
+      candidates.push_back({sa + ta, ia, ib, true, corner});
+    });
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    if (x.score != y.score) return x.score < y.score;
+    return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  });
+
+  // Greedy matching, each end once; partner[end] = (other end, candidate).
+  std::vector<std::int64_t> partner(ends.size(), -1), via(ends.size(), -1);
+  std::size_t n_bridges = 0;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const Candidate& c = candidates[k];
+    if (partner[c.a] >= 0 || partner[c.b] >= 0) continue;
+    partner[c.a] = c.b, partner[c.b] = c.a;
+    via[c.a] = via[c.b] = static_cast<std::int64_t>(k);
+    ++n_bridges;
+  }
+  if (n_bridges == 0) return 0;
+
+  // End index of (chain, side), or -1.
+  std::vector<std::array<std::int64_t, 2>> end_of(chains.size(), {-1, -1});
+  for (std::uint32_t i = 0; i < ends.size(); ++i) end_of[ends[i].chain][ends[i].side] = i;
+  // The corner point of a bridge around a corner, projected onto the surface; none for a
+  // straight bridge.
+  auto bridge_points = [&](const Candidate& c, const End& from) {
+    std::vector<Eigen::Vector3d> pts;
+    if (!c.corner) return pts;
+    // The rays' meeting point, for C1 lines too: the boundary of a flat face between blends
+    // is a polygon with sharp corners (a rounded box's faces are rectangles).
+    std::uint32_t hint = chains[from.chain].hints.empty() ? 0 : (from.side == 0 ? chains[from.chain].hints.front()
+                                                                                 : chains[from.chain].hints.back());
+    pts.push_back(project_to_mesh(mesh, c.corner_point, hint));
+    return pts;
+  };
+  // A line that ran past the corner (onto the blend beyond it) is cut back to the corner.
+  auto trim_back = [&](LineChain& l, const Candidate& c, const End& e) {
+    if (!c.corner) return;
+    while (l.points.size() > 2 && (l.points.back() - c.corner_point).dot(e.tangent) > 0.0)
+      l.points.pop_back(), l.hints.pop_back();
+  };
+  auto trim_front = [&](LineChain& l, const Candidate& c, const End& e) {
+    if (!c.corner) return;
+    std::size_t k = 0;
+    while (l.points.size() - k > 2 && (l.points[k] - c.corner_point).dot(e.tangent) > 0.0) ++k;
+    l.points.erase(l.points.begin(), l.points.begin() + long(k));
+    l.hints.erase(l.hints.begin(), l.hints.begin() + long(k));
+  };
+
+  std::vector<std::uint8_t> visited(chains.size(), 0);
+  std::vector<LineChain> out;
+  // Walk from chain `start` entering at side `enter` (its points run away from it).
+  auto walk = [&](std::uint32_t start, int enter) {
+    LineChain merged = chains[start];
+    if (enter == 1) reverse_chain(merged);
+    visited[start] = 1;
+    std::uint32_t cur = start;
+    int exit_side = 1 - enter;
+    while (true) {
+      const std::int64_t e = end_of[cur][exit_side];
+      if (e < 0 || partner[e] < 0) break;
+      const End& from = ends[e];
+      const End& to = ends[partner[e]];
+      const Candidate& c = candidates[via[e]];
+      if (to.chain == start && visited[to.chain]) {
+        // Back at the start: a closed loop (the bridge points close it).
+        trim_back(merged, c, from);
+        trim_front(merged, c, to);
+        for (const auto& p : bridge_points(c, from)) merged.points.push_back(p), merged.hints.push_back(merged.hints.back());
+        merged.closed = true;
+        merged.end_fixed = {false, false};
+        merged.sharp_edges_only = false;
+        break;
+      }
+      if (visited[to.chain]) break;
+      LineChain next = chains[to.chain];
+      if (to.side == 1) reverse_chain(next);
+      trim_back(merged, c, from);
+      trim_front(next, c, to);
+      append_chain(merged, next, bridge_points(c, from), merged.hints.empty() ? 0 : merged.hints.back());
+      visited[to.chain] = 1;
+      cur = to.chain;
+      exit_side = 1 - to.side;
+    }
+    out.push_back(std::move(merged));
+  };
+  auto bridged = [&](std::uint32_t c, int side) {
+    const std::int64_t e = end_of[c][side];
+    return e >= 0 && partner[e] >= 0;
+  };
+  for (std::uint32_t c = 0; c < chains.size(); ++c)
+    if (!visited[c] && (chains[c].closed || !bridged(c, 0) || !bridged(c, 1))) {
+      if (chains[c].closed || !bridged(c, 0)) walk(c, 0);
+      else walk(c, 1);
+    }
+  for (std::uint32_t c = 0; c < chains.size(); ++c)
+    if (!visited[c]) walk(c, 0);  // loops made only of bridged chains
+  chains = std::move(out);
+  return n_bridges;
+}
+
+std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& chains,
+                                  double mean_edge_length, double reach) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  const double r = reach * ebar;
+  const double cos_cone = std::cos(30.0 * kDeg);
+  // Segments of every chain, indexed by their midpoints (segments are about ē long; the grid
+  // cell is the reach plus the longest segment so that nothing in reach is missed).
+  struct Seg {
+    std::uint32_t chain;
+    std::uint32_t k;  // points[k] → points[k + 1 (mod n)]
+  };
+  std::vector<Seg> segs;
+  double longest = 0.0;
+  for (std::uint32_t c = 0; c < chains.size(); ++c) {
+    const auto& p = chains[c].points;
+    const std::size_t n = p.size();
+    const std::size_t m = chains[c].closed && n > 2 ? n : (n > 0 ? n - 1 : 0);
+    for (std::uint32_t k = 0; k < m; ++k) {
+      segs.push_back({c, k});
+      longest = std::max(longest, (p[(k + 1) % n] - p[k]).norm());
+    }
+  }
+  const double cell = r + longest;
+  PointGrid grid(cell);
+  auto seg_a = [&](const Seg& s) -> const Eigen::Vector3d& { return chains[s.chain].points[s.k]; };
+  auto seg_b = [&](const Seg& s) -> const Eigen::Vector3d& {
+    const auto& p = chains[s.chain].points;
+    return p[(s.k + 1) % p.size()];
+  };
+  for (std::uint32_t i = 0; i < segs.size(); ++i) grid.insert(0.5 * (seg_a(segs[i]) + seg_b(segs[i])), i);
+
+  const std::vector<End> ends = open_ends(chains, 3.0 * ebar);
+  struct Extension {
+    std::uint32_t chain;
+    int side;
+    Eigen::Vector3d point;
+  };
+  std::vector<Extension> extensions;
+  for (const End& e : ends) {
+    const LineChain& own = chains[e.chain];
+    double best = r;
+    Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
+    bool found = false;
+    grid.for_near(e.point, [&](std::uint32_t si) {
+      const Seg& s = segs[si];
+      if (s.chain == e.chain) return;
+      const LineChain& other = chains[s.chain];
+      // Sharp lines only: a C1 end already met the sharp line it runs into (trace_lines'
+      // junction_reach), and near a box's blended corner three fillet loops pass within a
+      // few ē of each other, so a C1 end would run into the wrong loop.
+      if (!other.c0 || !own.c0) return;
+      const Eigen::Vector3d q = closest_on_segment(e.point, seg_a(s), seg_b(s));
+      const Eigen::Vector3d d = q - e.point;
+      const double len = d.norm();
+      if (len >= best) return;
+      if (len > 0.5 * ebar && e.tangent.dot(d) < cos_cone * len) return;  // not ahead
+      const Eigen::Vector3d sd = seg_b(s) - seg_a(s);
+      const double sl = sd.norm();
+      if (sl > 0.0 && std::abs(e.tangent.dot(sd / sl)) > cos_cone) return;  // alongside, not into
+      best = len, best_point = q, found = true;
+    });
+    if (found) extensions.push_back({e.chain, e.side, best_point});
+  }
+  for (const Extension& x : extensions) {
+    LineChain& c = chains[x.chain];
+    std::uint32_t hint = c.hints.empty() ? 0 : (x.side == 0 ? c.hints.front() : c.hints.back());
+    const Eigen::Vector3d p = project_to_mesh(mesh, x.point, hint, &hint);
+    if (x.side == 0) {
+      c.points.insert(c.points.begin(), p);
+      c.hints.insert(c.hints.begin(), hint);
+    } else {
+      c.points.push_back(p);
+      c.hints.push_back(hint);
+    }
+    c.end_fixed[x.side] = true;
+    c.on_vertices = false;
+    c.sharp_edges_only = false;
+  }
+  return extensions.size();
+}
+
+std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
+                                       double distance, double min_run, double flank_distance) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  const double dist = distance * ebar;
+  const double cos_parallel = std::cos(30.0 * kDeg);
+  std::vector<std::uint32_t> order(chains.size());
+  std::vector<double> lengths(chains.size());
+  for (std::uint32_t i = 0; i < chains.size(); ++i) order[i] = i, lengths[i] = chain_length(chains[i]);
+  // Inflection lines first: a fillet-boundary line beside one is the flank artefact below.
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const bool sa = dominant_cause(chains[a]) == 3, sb = dominant_cause(chains[b]) == 3;
+    if (sa != sb) return sa;
+    return lengths[a] > lengths[b];
+  });
+
+  struct Seg {
+    Eigen::Vector3d a, b;
+    bool c0;
+    int cause;
+  };
+  std::vector<Seg> accepted;
+  double longest = 0.0;
+  for (const LineChain& c : chains)
+    for (std::size_t k = 1; k < c.points.size(); ++k) longest = std::max(longest, (c.points[k] - c.points[k - 1]).norm());
+  // A C1 gap line running beside an inflection line within flank_distance is the smoothed
+  // |k1| valley of the inflection read as a fillet boundary (detection's flank filter misses
+  // some on noisy meshes): cut out like a duplicate.
+  const double flank = std::max(dist, flank_distance * ebar);
+  PointGrid grid(flank + longest);
+  auto accept = [&](const LineChain& c) {
+    const std::size_t n = c.points.size();
+    const std::size_t m = c.closed && n > 2 ? n : (n > 0 ? n - 1 : 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Seg s{c.points[k], c.points[(k + 1) % n], c.c0, dominant_cause(c)};
+      grid.insert(0.5 * (s.a + s.b), static_cast<std::uint32_t>(accepted.size()));
+      accepted.push_back(s);
+    }
+  };
+
+  std::size_t removed = 0;
+  std::vector<LineChain> out;
+  for (std::uint32_t idx : order) {
+    LineChain& c = chains[idx];
+    const std::size_t n = c.points.size();
+    if (n < 2 || c.on_vertices) {  // exact sharp mesh edges are never a duplicate band
+      accept(c);
+      out.push_back(std::move(c));
+      continue;
+    }
+    std::vector<std::uint8_t> covered(n, 0);
+    const int own_cause = dominant_cause(c);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d& p = c.points[k];
+      const Eigen::Vector3d prev = c.points[k > 0 ? k - 1 : (c.closed ? n - 1 : 0)];
+      const Eigen::Vector3d next = c.points[k + 1 < n ? k + 1 : (c.closed ? 0 : n - 1)];
+      Eigen::Vector3d t = next - prev;
+      if (t.norm() == 0.0) continue;
+      t.normalize();
+      grid.for_near(p, [&](std::uint32_t si) {
+        if (covered[k]) return;
+        const Seg& s = accepted[si];
+        if (s.c0 != c.c0) return;
+        const Eigen::Vector3d sd = s.b - s.a;
+        const double sl = sd.norm();
+        if (sl == 0.0 || std::abs(t.dot(sd / sl)) < cos_parallel) return;
+        const bool beside_inflection = !c.c0 && s.cause == 3 && own_cause == 1;
+        if ((closest_on_segment(p, s.a, s.b) - p).norm() <= (beside_inflection ? flank : dist)) covered[k] = 1;
+      });
+    }
+    // Runs of covered points at least min_run long are cut out.
+    std::vector<std::uint8_t> cut(n, 0);
+    bool any_cut = false;
+    for (std::size_t i = 0; i < n;) {
+      if (!covered[i]) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      double run = 0.0;
+      while (j + 1 < n && covered[j + 1]) run += (c.points[j + 1] - c.points[j]).norm(), ++j;
+      if (run >= min_run * ebar || (i == 0 && j == n - 1)) {
+        for (std::size_t x = i; x <= j; ++x) cut[x] = 1;
+        any_cut = true;
+        ++removed;
+      }
+      i = j + 1;
+    }
+    if (!any_cut) {
+      accept(c);
+      out.push_back(std::move(c));
+      continue;
+    }
+    // Split into the uncut pieces (a closed chain is unrolled at its first cut point).
+    std::size_t start = 0;
+    if (c.closed)
+      while (start < n && !cut[start]) ++start;
+    std::vector<LineChain> pieces;
+    LineChain piece;
+    auto flush = [&](bool fixed_front, bool fixed_back) {
+      if (piece.points.size() >= 2 && chain_length(piece) >= 1.0 * ebar) {
+        piece.end_fixed = {fixed_front, fixed_back};
+        pieces.push_back(piece);
+      }
+      piece.points.clear(), piece.hints.clear();
+    };
+    auto fresh = [&]() {
+      piece = LineChain{};
+      piece.c0 = c.c0, piece.kind = c.kind, piece.votes = c.votes, piece.direction = c.direction;
+    };
+    fresh();
+    bool front_fixed = !c.closed && c.end_fixed[0];
+    for (std::size_t s = 0; s < n; ++s) {
+      const std::size_t k = (start + s) % n;
+      if (cut[k]) {
+        flush(front_fixed, false);
+        fresh();
+        front_fixed = false;
+        continue;
+      }
+      piece.points.push_back(c.points[k]);
+      piece.hints.push_back(c.hints[k]);
+    }
+    flush(front_fixed, !c.closed && c.end_fixed[1]);
+    for (LineChain& p : pieces) {
+      accept(p);
+      out.push_back(std::move(p));
+    }
+  }
+  chains = std::move(out);
+  return removed;
+}
+
+std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineChain& chain,
+                                               const LineSmoothingParams& params) {
+  if (chain.on_vertices || chain.points.size() < 2) return chain.points;
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  const std::size_t n = chain.points.size();
+  std::vector<Eigen::Vector3d> pts = chain.points, next = pts;
+  const double bound = params.max_displacement * ebar;
+  // Taubin's λ|μ: a shrinking pass then an inflating one, so a curved line keeps its radius.
+  const double factors[2] = {0.5, -0.53};
+  for (int it = 0; it < params.iterations && n >= 3; ++it)
+    for (double f : factors) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const bool end = !chain.closed && (k == 0 || k + 1 == n);
+        if (end) {
+          next[k] = pts[k];
+          continue;
+        }
+        const Eigen::Vector3d& a = pts[(k + n - 1) % n];
+        const Eigen::Vector3d& b = pts[(k + 1) % n];
+        Eigen::Vector3d q = pts[k] + f * (0.5 * (a + b) - pts[k]);
+        const Eigen::Vector3d off = q - chain.points[k];
+        if (off.norm() > bound) q = chain.points[k] + off * (bound / off.norm());
+        next[k] = q;
+      }
+      std::swap(pts, next);
+    }
+  std::vector<Eigen::Vector3d> dense = catmull_rom(pts, chain.closed, 8);
+  dense = resample(dense, chain.closed, params.spacing * ebar);
+  std::uint32_t hint = chain.hints.empty() ? 0 : chain.hints.front();
+  for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
+  return dense;
+}
+
+}  // namespace fl
