@@ -1,5 +1,5 @@
-// `featurelines evaluate TRUTH LINES`: recall, precision, kind accuracy and distances of
-// extracted lines against exact truth (include/featurelines/evaluate.h).
+// `featurelines evaluate TRUTH LINES`: recall, precision, kind accuracy, integrity and distances
+// of extracted lines against exact truth (include/featurelines/evaluate.h).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -57,18 +57,30 @@ void run_evaluate(const EvaluateOptions& o) {
             << " edge lengths extracted\n"
             << "f1            " << num(r.f1) << "\n"
             << "kind accuracy " << pct(r.kind_accuracy) << "\n"
-            << "distance      mean " << num(r.mean_distance) << ", p95 " << num(r.p95_distance)
-            << " edge lengths (extracted -> truth)\n";
+            << "distance      mean " << num(r.mean_distance) << ", p50 " << num(r.p50_distance)
+            << ", p95 " << num(r.p95_distance) << " edge lengths (extracted -> truth)\n"
+            << "integrity     mean " << num(r.integrity) << ", worst " << num(r.integrity_worst);
+  if (r.integrity_worst_curve >= 0)
+    std::cout << " (curve " << truth.curves[std::size_t(r.integrity_worst_curve)].id << ")";
+  std::cout << " (share of a curve covered by its best single line)\n"
+            << "lines         " << r.n_lines << " extracted, " << r.n_curves << " truth curves: "
+            << r.matched_lines << " matched to a curve (" << num(r.lines_per_curve) << " per curve), "
+            << r.unmatched_lines << " to none; a curve has " << num(r.matched_lines_mean)
+            << " matched lines on average\n"
+            << "length ratio  " << num(r.length_ratio) << " (extracted length within tau / truth length)\n";
   for (int c = 0; c < 4; ++c)
     if (r.per_cause[c].truth_length > 0)
       std::cout << "recall " << to_string(static_cast<LineCause>(c)) << std::string(11 - std::string(to_string(static_cast<LineCause>(c))).size(), ' ')
                 << pct(r.per_cause[c].recall) << "\n";
   if (o.per_curve) {
-    std::cout << "recall per truth curve (id cause kind length):\n";
+    std::cout << "per truth curve (id cause kind length: recall, integrity, matched lines, "
+                 "length ratio):\n";
     for (std::size_t k = 0; k < r.per_curve.size(); ++k) {
       const FeatureLine& c = truth.curves[k];
+      const CurveEvaluation& v = r.per_curve[k];
       std::cout << "  " << c.id << " " << to_string(c.cause) << " " << to_string(c.kind) << " "
-                << num(r.per_curve[k].truth_length / e) << "  " << pct(r.per_curve[k].recall) << "\n";
+                << num(v.truth_length / e) << ": " << pct(v.recall) << "  " << num(v.integrity) << "  "
+                << v.matched_lines << "  " << num(v.length_ratio) << "\n";
     }
   }
 }
@@ -86,7 +98,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--edge-length", o->edge_length,
                   "Mean edge length in model units [default: the truth file's]")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--per-curve", o->per_curve, "Also list the recall of every truth curve");
+  cmd->add_flag("--per-curve", o->per_curve, "Also list every truth curve's recall, integrity, matched lines and length ratio");
   cmd->add_flag("--json", o->json, "Print the report as JSON (featurelines.evaluation/1)");
   cmd->callback([o] { run_evaluate(*o); });
 }

@@ -1,6 +1,7 @@
-// Line recall / precision against exact truth curves. Both sets are resampled at a fixed step
-// so that every measure is a length integral (a line with many short segments does not weigh
-// more than one with few long ones); nearest-segment queries go through a uniform bucket grid.
+// Line recall / precision / integrity against exact truth curves. Both sets are resampled at a
+// fixed step so that every measure is a length integral (a line with many short segments does
+// not weigh more than one with few long ones); nearest-segment queries go through a uniform
+// bucket grid.
 #include "featurelines/evaluate.h"
 
 #include <tbb/parallel_for.h>
@@ -27,6 +28,7 @@ struct Sample {
   Eigen::Vector3d p;
   double weight;  // length it stands for
   std::uint32_t line;
+  std::uint32_t segment;  // index of the segment it lies on
 };
 
 std::vector<Segment> segments_of(const std::vector<FeatureLine>& lines) {
@@ -44,12 +46,14 @@ std::vector<Segment> segments_of(const std::vector<FeatureLine>& lines) {
 // Midpoints of equal pieces no longer than step, each weighted by its piece length.
 std::vector<Sample> samples_of(const std::vector<Segment>& segs, double step) {
   std::vector<Sample> out;
-  for (const auto& s : segs) {
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Segment& s = segs[i];
     const double len = (s.b - s.a).norm();
     if (len == 0) continue;
     const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil(len / step)));
     for (std::size_t k = 0; k < n; ++k)
-      out.push_back({s.a + (s.b - s.a) * ((k + 0.5) / static_cast<double>(n)), len / n, s.line});
+      out.push_back({s.a + (s.b - s.a) * ((k + 0.5) / static_cast<double>(n)), len / n, s.line,
+                     static_cast<std::uint32_t>(i)});
   }
   return out;
 }
@@ -139,6 +143,25 @@ class SegmentGrid {
     return h;
   }
 
+  // Calls f(i) for every segment i within radius of p, possibly more than once (a segment is
+  // listed in every cell its box touches): the caller keeps what it needs once.
+  template <class F>
+  void for_each_within(const Eigen::Vector3d& p, double radius, F&& f) const {
+    if (segs_.empty()) return;
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(radius);
+    const auto blo = cell(lo_), bhi = cell(hi_);
+    auto c0 = cell(p - r), c1 = cell(p + r);
+    for (int k = 0; k < 3; ++k) c0[k] = std::max(c0[k], blo[k]), c1[k] = std::min(c1[k], bhi[k]);
+    for (auto x = c0[0]; x <= c1[0]; ++x)
+      for (auto y = c0[1]; y <= c1[1]; ++y)
+        for (auto z = c0[2]; z <= c1[2]; ++z) {
+          auto it = cells_.find(key({x, y, z}));
+          if (it == cells_.end()) continue;
+          for (auto i : it->second)
+            if (point_segment(p, segs_[i]) <= radius) f(i);
+        }
+  }
+
  private:
   std::array<std::int64_t, 3> cell(const Eigen::Vector3d& p) const {
     return {static_cast<std::int64_t>(std::floor(p.x() / h_)),
@@ -159,20 +182,47 @@ class SegmentGrid {
 struct Match {
   double distance;        // in model units
   std::uint32_t nearest;  // line index in the other set (UINT32_MAX: none)
+  std::uint32_t segment;  // segment index in the other set (UINT32_MAX: none)
 };
 
 // Fine grid (cell τ) for the near answers that decide recall and precision, coarse grid
 // (cell 16τ) for far points, so that a spurious line far from the truth stays cheap.
-std::vector<Match> match(const std::vector<Sample>& from, const std::vector<Segment>& segs,
-                         double tau) {
-  const SegmentGrid fine(segs, tau), coarse(segs, 16 * tau);
+struct SegmentIndex {
+  SegmentIndex(const std::vector<Segment>& s, double tau) : segs(s), fine(s, tau), coarse(s, 16 * tau) {}
+  const std::vector<Segment>& segs;
+  SegmentGrid fine, coarse;
+};
+
+std::vector<Match> match(const std::vector<Sample>& from, const SegmentIndex& to) {
   std::vector<Match> out(from.size());
   tbb::parallel_for(std::size_t{0}, from.size(), [&](std::size_t i) {
-    auto h = fine.nearest(from[i].p, 16);
-    if (!h.exact) h = coarse.nearest(from[i].p);
-    out[i] = {h.distance, h.index == UINT32_MAX ? UINT32_MAX : segs[h.index].line};
+    auto h = to.fine.nearest(from[i].p, 16);
+    if (!h.exact) h = to.coarse.nearest(from[i].p);
+    out[i] = {h.distance, h.index == UINT32_MAX ? UINT32_MAX : to.segs[h.index].line, h.index};
   });
   return out;
+}
+
+// Smallest d whose cumulative weight reaches q of the total (pairs sorted by d, not empty).
+double weighted_quantile(const std::vector<std::pair<double, double>>& sorted, double total, double q) {
+  double acc = 0;
+  for (const auto& [d, w] : sorted) {
+    acc += w;
+    if (acc >= q * total) return d;
+  }
+  return sorted.back().first;
+}
+
+std::uint64_t pair_key(std::uint32_t curve, std::uint32_t line) {
+  return (static_cast<std::uint64_t>(curve) << 32) | line;
+}
+
+// |cos| of the angle between two segments; 1 when one has no direction (a truth curve with a
+// repeated point), so that such a point never stops a line from matching.
+double abs_cos(const Segment& s, const Segment& t) {
+  const Eigen::Vector3d a = s.b - s.a, b = t.b - t.a;
+  const double n = a.norm() * b.norm();
+  return n > 0 ? std::abs(a.dot(b)) / n : 1.0;
 }
 
 nlohmann::json number_or_null(double v) {
@@ -196,8 +246,9 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
 
   const auto tseg = segments_of(truth), lseg = segments_of(lines);
   const auto tsam = samples_of(tseg, params.step * e), lsam = samples_of(lseg, params.step * e);
-  const auto t2l = match(tsam, lseg, tau);
-  const auto l2t = match(lsam, tseg, tau);
+  const SegmentIndex tindex(tseg, tau), lindex(lseg, tau);
+  const auto t2l = match(tsam, lindex);
+  const auto l2t = match(lsam, tindex);
 
   EvaluationResult r;
   r.mean_edge_length = e;
@@ -217,10 +268,29 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
       curve_found[tsam[i].line] += tsam[i].weight;
     }
   }
-  r.per_curve.resize(truth.size());
-  for (std::size_t k = 0; k < truth.size(); ++k)
-    r.per_curve[k] = {curve_len[k], curve_len[k] > 0 ? curve_found[k] / curve_len[k] : nan};
+
+  // Integrity needs every line within τ of a truth sample, not only the nearest: where two
+  // lines lie on one stretch (a duplicate, an overlap at a break) both cover it.
+  std::vector<std::vector<std::uint32_t>> near_lines(tsam.size());
+  tbb::parallel_for(std::size_t{0}, tsam.size(), [&](std::size_t i) {
+    if (t2l[i].distance > tau) return;
+    auto& v = near_lines[i];
+    lindex.fine.for_each_within(tsam[i].p, tau, [&](std::uint32_t s) {
+      const std::uint32_t l = lseg[s].line;
+      if (std::find(v.begin(), v.end(), l) == v.end()) v.push_back(l);
+    });
+  });
+  // (curve, line) → truth length of the curve within τ of the line; sums in sample order.
+  std::unordered_map<std::uint64_t, double> cover;
+  for (std::size_t i = 0; i < tsam.size(); ++i)
+    for (const std::uint32_t l : near_lines[i]) cover[pair_key(tsam[i].line, l)] += tsam[i].weight;
+
   double correct = 0, kind_ok = 0, dist_sum = 0;
+  // (curve, line) → the line's length within τ and nearest to the curve, projected on the
+  // curve's direction: how far the line runs along the curve. A line crossing the curve at θ
+  // has 2τ/sin θ of length within τ but only 2τ/tan θ along it.
+  std::unordered_map<std::uint64_t, double> along;
+  std::vector<double> curve_matched(truth.size(), 0.0);
   std::vector<std::pair<double, double>> dist;  // (distance in ē, weight)
   dist.reserve(lsam.size());
   for (std::size_t i = 0; i < lsam.size(); ++i) {
@@ -233,6 +303,9 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
     if (l2t[i].distance <= tau) {
       correct += w;
       if (lines[lsam[i].line].kind == truth[l2t[i].nearest].kind) kind_ok += w;
+      curve_matched[l2t[i].nearest] += w;
+      along[pair_key(l2t[i].nearest, lsam[i].line)] +=
+          w * abs_cos(lseg[lsam[i].segment], tseg[l2t[i].segment]);
     }
   }
   r.recall = r.truth_length > 0 ? found / r.truth_length : nan;
@@ -244,21 +317,70 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
   for (std::size_t c = 0; c < 4; ++c)
     r.per_cause[c] = {cause_len[c], cause_len[c] > 0 ? cause_found[c] / cause_len[c] : nan};
   if (dist.empty() || r.extracted_length <= 0) {
-    r.mean_distance = r.p95_distance = nan;
+    r.mean_distance = r.p50_distance = r.p95_distance = nan;
   } else {
     double total = 0;
     for (const auto& [d, w] : dist) total += w;
     r.mean_distance = dist_sum / total;
     std::sort(dist.begin(), dist.end());
-    double acc = 0;
-    r.p95_distance = dist.back().first;
-    for (const auto& [d, w] : dist) {
-      acc += w;
-      if (acc >= 0.95 * total) {
-        r.p95_distance = d;
-        break;
-      }
+    r.p50_distance = weighted_quantile(dist, total, 0.50);
+    r.p95_distance = weighted_quantile(dist, total, 0.95);
+  }
+
+  // Per curve. The maps are read in any order, but every choice below is order-free (the
+  // largest cover, ties to the lowest line index; counts).
+  r.per_curve.resize(truth.size());
+  std::vector<double> best_cover(truth.size(), 0.0);
+  std::vector<std::uint32_t> best_line(truth.size(), UINT32_MAX);
+  for (const auto& [k, len] : cover) {
+    const auto c = static_cast<std::size_t>(k >> 32);
+    const auto l = static_cast<std::uint32_t>(k & 0xffffffffu);
+    if (len > best_cover[c] || (len == best_cover[c] && l < best_line[c])) best_cover[c] = len, best_line[c] = l;
+  }
+  // A line matches a curve when it runs along it for 2τ: a shorter fragment, or a line through
+  // a junction or across the curve, does not make the curve "broken". Curves shorter than 4τ
+  // (a short piece between two corners) need half their length.
+  std::vector<int> matched(truth.size(), 0);
+  std::vector<char> line_matched(lines.size(), 0);
+  for (const auto& [k, len] : along) {
+    const auto c = static_cast<std::size_t>(k >> 32);
+    if (curve_len[c] > 0 && len >= std::min(2 * tau, 0.5 * curve_len[c])) {
+      ++matched[c];
+      line_matched[k & 0xffffffffu] = 1;
     }
+  }
+  double weighted_integrity = 0;
+  r.integrity_worst = nan;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    CurveEvaluation& c = r.per_curve[k];
+    c.truth_length = curve_len[k];
+    if (!(curve_len[k] > 0)) {
+      c.recall = c.integrity = c.length_ratio = nan;
+      continue;
+    }
+    c.recall = curve_found[k] / curve_len[k];
+    c.integrity = best_cover[k] / curve_len[k];
+    c.best_line = best_line[k] == UINT32_MAX ? -1 : static_cast<int>(best_line[k]);
+    c.matched_lines = matched[k];
+    c.length_ratio = curve_matched[k] / curve_len[k];
+    ++r.n_curves;
+    weighted_integrity += best_cover[k];
+    r.matched_lines_mean += matched[k];
+    if (!(c.integrity >= r.integrity_worst)) {  // also takes the first (NaN) value
+      r.integrity_worst = c.integrity;
+      r.integrity_worst_curve = static_cast<int>(k);
+    }
+  }
+  r.n_lines = lines.size();
+  r.matched_lines = static_cast<std::size_t>(std::count(line_matched.begin(), line_matched.end(), 1));
+  r.unmatched_lines = r.n_lines - r.matched_lines;
+  if (r.n_curves > 0) {
+    r.integrity = weighted_integrity / r.truth_length;
+    r.matched_lines_mean /= static_cast<double>(r.n_curves);
+    r.lines_per_curve = static_cast<double>(r.matched_lines) / static_cast<double>(r.n_curves);
+    r.length_ratio = correct / r.truth_length;
+  } else {
+    r.integrity = r.matched_lines_mean = r.lines_per_curve = r.length_ratio = nan;
   }
   return r;
 }
@@ -275,15 +397,32 @@ std::string evaluation_json(const EvaluationResult& r) {
   j["f1"] = number_or_null(r.f1);
   j["kind_accuracy"] = number_or_null(r.kind_accuracy);
   j["mean_distance"] = number_or_null(r.mean_distance);
+  j["p50_distance"] = number_or_null(r.p50_distance);
   j["p95_distance"] = number_or_null(r.p95_distance);
+  j["integrity"] = number_or_null(r.integrity);
+  j["integrity_worst"] = number_or_null(r.integrity_worst);
+  j["integrity_worst_curve"] =
+      r.integrity_worst_curve >= 0 ? nlohmann::json(r.integrity_worst_curve) : nlohmann::json(nullptr);
+  j["curves"] = r.n_curves;
+  j["lines"] = r.n_lines;
+  j["matched_lines"] = r.matched_lines;
+  j["unmatched_lines"] = r.unmatched_lines;
+  j["matched_lines_mean"] = number_or_null(r.matched_lines_mean);
+  j["lines_per_curve"] = number_or_null(r.lines_per_curve);
+  j["length_ratio"] = number_or_null(r.length_ratio);
   nlohmann::json pc = nlohmann::json::object();
   for (std::size_t c = 0; c < 4; ++c)
     pc[to_string(static_cast<LineCause>(c))] = {{"truth_length", r.per_cause[c].truth_length},
                                                 {"recall", number_or_null(r.per_cause[c].recall)}};
   j["per_cause"] = std::move(pc);
   nlohmann::json curves = nlohmann::json::array();
-  for (const CauseRecall& c : r.per_curve)
-    curves.push_back({{"truth_length", c.truth_length}, {"recall", number_or_null(c.recall)}});
+  for (const CurveEvaluation& c : r.per_curve)
+    curves.push_back({{"truth_length", c.truth_length},
+                      {"recall", number_or_null(c.recall)},
+                      {"integrity", number_or_null(c.integrity)},
+                      {"best_line", c.best_line >= 0 ? nlohmann::json(c.best_line) : nlohmann::json(nullptr)},
+                      {"matched_lines", c.matched_lines},
+                      {"length_ratio", number_or_null(c.length_ratio)}});
   j["per_curve"] = std::move(curves);
   return j.dump(2) + "\n";
 }

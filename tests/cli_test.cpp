@@ -144,5 +144,52 @@ TEST_F(CliTest, GenerateSampleThenExtractNoisyPath) {
   EXPECT_TRUE(fs::exists(dir_ / "out/sample.lines.json"));
 }
 
+TEST_F(CliTest, EvaluateReportsIntegrity) {
+  // Truth: one straight curve of 60 ē (ē = 0.1). Lines: its three thirds, one of them doubled
+  // 0.5 ē beside it. Best single line: a middle third, (2 + 2τ)/6 with τ = 0.15; 4 lines matched;
+  // length ratio (6 + 2) / 6.
+  auto seg = [](double x0, double x1, double y) {
+    FeatureLine l;
+    for (int k = 0; k <= 20; ++k) l.points.emplace_back(x0 + (x1 - x0) * k / 20.0, y, 0.0);
+    return l;
+  };
+  TruthFile truth;
+  truth.source = "cli_test";
+  truth.mean_edge_length = 0.1;
+  truth.curves = {seg(0, 6, 0)};
+  write_truth_json(dir_ / "truth.json", truth);
+  std::ofstream(dir_ / "lines.json")
+      << lines_json_string({seg(0, 2, 0), seg(2, 4, 0), seg(4, 6, 0), seg(2, 4, 0.05)});
+  const std::string files = (dir_ / "truth.json").string() + " " + (dir_ / "lines.json").string();
+  const CliRun r = run("evaluate " + files + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["integrity"].get<double>(), 2.3 / 6, 0.002);
+  EXPECT_NEAR(j["integrity_worst"].get<double>(), 2.3 / 6, 0.002);
+  EXPECT_EQ(j["integrity_worst_curve"], 0);
+  EXPECT_EQ(j["curves"], 1);
+  EXPECT_EQ(j["lines"], 4);
+  EXPECT_EQ(j["matched_lines"], 4);
+  EXPECT_EQ(j["unmatched_lines"], 0);
+  EXPECT_DOUBLE_EQ(j["lines_per_curve"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(j["matched_lines_mean"].get<double>(), 4.0);
+  EXPECT_NEAR(j["length_ratio"].get<double>(), 8.0 / 6, 1e-9);
+  // 3/4 of the extracted length at 0, 1/4 at 0.5 ē.
+  EXPECT_NEAR(j["p50_distance"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["p95_distance"].get<double>(), 0.5, 1e-9);
+  EXPECT_EQ(j["per_curve"][0]["matched_lines"], 4);
+  EXPECT_NEAR(j["per_curve"][0]["integrity"].get<double>(), 2.3 / 6, 0.002);
+  EXPECT_NEAR(j["per_curve"][0]["length_ratio"].get<double>(), 8.0 / 6, 1e-9);
+  const CliRun text = run("evaluate " + files + " --per-curve");
+  ASSERT_EQ(text.code, 0) << text.err;
+  // (2.3 / 6 = 0.383, ± one 0.01-long sample at each end of the band.)
+  EXPECT_NE(text.out.find("integrity     mean 0.38"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("length ratio  1.333"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("4 extracted, 1 truth curves: 4 matched to a curve (4.000 per curve), 0 to none"),
+            std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(": 100.0%  0.38"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("  4  1.333\n"), std::string::npos) << text.out;
+}
+
 }  // namespace
 }  // namespace fl
