@@ -495,13 +495,15 @@ struct LinesOptions {
 // Feature-line accuracy on the generated parts (docs/accuracy.md): every part in every mode,
 // by the tensor method and by the dihedral baseline, scored against the exact curves. Irregular
 // and noisy meshes are made with seeds 1..N (jitter and noise) and the table shows the mean over
-// them and the lowest recall (p95 dist: the mean of the seeds' 95th percentiles; faces: the
-// last seed's mesh); the aligned tessellation does not depend on the seed (one run).
+// them and the lowest recall (p50/p95 dist: the mean of the seeds' percentiles; worst integrity:
+// the lowest curve over all seeds, like min recall; faces: the last seed's mesh); the aligned
+// tessellation does not depend on the seed (one run).
 void run_lines(const LinesOptions& o) {
   nlohmann::json rows = nlohmann::json::array();
   if (!o.json)
-    std::printf("| part | mode | method | faces | recall | min recall | precision | sharp | gap | orthogonal | sign | kind acc. | p95 dist |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| part | mode | method | faces | recall | min recall | precision | sharp | gap | orthogonal | sign | kind acc. | p95 dist "
+                "| integrity | worst integrity | lines/curve | matched/curves | unmatched | length ratio | p50 dist |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   auto fmt = [](double x) {
     char buf[32];
     if (std::isnan(x)) return std::string("–");
@@ -522,9 +524,10 @@ void run_lines(const LinesOptions& o) {
     for (const std::string mode : {"aligned", "irregular", "noisy"})
       for (const std::string method : {"tensor", "dihedral"}) {
         const int n_seeds = mode == "aligned" ? 1 : o.seeds;
-        Mean recall, precision, kind, p95;
+        Mean recall, precision, kind, p95, p50, integrity, lines_mean, lines_per_curve, unmatched, ratio;
         std::array<Mean, 4> cause;
         double min_recall = std::numeric_limits<double>::infinity();
+        double worst_integrity = std::numeric_limits<double>::infinity();
         std::size_t faces = 0;
         for (int seed = 1; seed <= n_seeds; ++seed) {
           throw_if_cancelled();
@@ -535,7 +538,12 @@ void run_lines(const LinesOptions& o) {
           recall.add(e.recall), precision.add(e.precision), kind.add(e.kind_accuracy), p95.add(e.p95_distance);
           for (int k = 0; k < 4; ++k) cause[k].add(e.per_cause[k].recall);
           if (!std::isnan(e.recall)) min_recall = std::min(min_recall, e.recall);
+          p50.add(e.p50_distance), integrity.add(e.integrity), lines_mean.add(e.matched_lines_mean);
+          lines_per_curve.add(e.lines_per_curve), ratio.add(e.length_ratio);
+          unmatched.add(static_cast<double>(e.unmatched_lines));
+          if (!std::isnan(e.integrity_worst)) worst_integrity = std::min(worst_integrity, e.integrity_worst);
         }
+        const double worst = std::isinf(worst_integrity) ? std::nan("") : worst_integrity;
         if (o.json) {
           nlohmann::json causes;
           for (int k = 0; k < 4; ++k) causes[to_string(static_cast<LineCause>(k))] = to_json(cause[k].get());
@@ -543,24 +551,94 @@ void run_lines(const LinesOptions& o) {
                           {"seeds", n_seeds}, {"recall", to_json(recall.get())},
                           {"min_recall", std::isinf(min_recall) ? nlohmann::json() : nlohmann::json(min_recall)},
                           {"precision", to_json(precision.get())}, {"kind_accuracy", to_json(kind.get())},
-                          {"per_cause_recall", causes}});
+                          {"per_cause_recall", causes}, {"p50_distance", to_json(p50.get())},
+                          {"p95_distance", to_json(p95.get())}, {"integrity", to_json(integrity.get())},
+                          {"integrity_worst", to_json(worst)}, {"matched_lines_mean", to_json(lines_mean.get())},
+                          {"lines_per_curve", to_json(lines_per_curve.get())},
+                          {"unmatched_lines", to_json(unmatched.get())}, {"length_ratio", to_json(ratio.get())}});
           continue;
         }
-        std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", part.c_str(),
-                    mode.c_str(), method.c_str(), faces, fmt(recall.get()).c_str(),
+        auto fmt1 = [](double x) {
+          char buf[32];
+          if (std::isnan(x)) return std::string("–");
+          std::snprintf(buf, sizeof buf, "%.1f", x);
+          return std::string(buf);
+        };
+        std::printf("| %s | %s | %s | %zu | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                    part.c_str(), mode.c_str(), method.c_str(), faces, fmt(recall.get()).c_str(),
                     fmt(std::isinf(min_recall) ? std::nan("") : min_recall).c_str(),
                     fmt(precision.get()).c_str(), fmt(cause[0].get()).c_str(), fmt(cause[1].get()).c_str(),
                     fmt(cause[2].get()).c_str(), fmt(cause[3].get()).c_str(), fmt(kind.get()).c_str(),
-                    fmt(p95.get()).c_str());
+                    fmt(p95.get()).c_str(), fmt(integrity.get()).c_str(), fmt(worst).c_str(),
+                    fmt(lines_mean.get()).c_str(), fmt(lines_per_curve.get()).c_str(),
+                    fmt1(unmatched.get()).c_str(), fmt(ratio.get()).c_str(), fmt(p50.get()).c_str());
         std::fflush(stdout);
       }
   if (o.json) std::printf("%s\n", rows.dump(1).c_str());
 }
 
+struct PairsOptions {
+  std::string data_dir = "../shared/data";
+  double tau = 2.0;
+  bool json = false;
+};
+
+// The public noisy/clean pairs (issue 10): is what the noisy path finds on a scan-like mesh what
+// the CAD path finds on the clean one? The clean mesh's lines are the truth; the issue's target
+// is recall and precision ≥ 0.9 (noise 0.1) / 0.85 (0.3) at 2 ē with at most 1.5× the lines.
+void run_pairs(const PairsOptions& o) {
+  const fs::path dir(o.data_dir);
+  if (!fs::is_directory(dir)) {
+    std::fprintf(stderr, "bench pairs: %s not found: skipped\n", o.data_dir.c_str());
+    return;
+  }
+  auto fmt = [](double x) {
+    char buf[32];
+    if (std::isnan(x)) return std::string("–");
+    std::snprintf(buf, sizeof buf, "%.3f", x);
+    return std::string(buf);
+  };
+  auto to_json = [](double x) { return std::isnan(x) ? json() : json(x); };
+  json rows = json::array();
+  if (!o.json)
+    std::printf("| clean (truth) | noisy (--noisy) | lines clean | lines noisy | noisy/clean | recall | precision "
+                "| integrity | worst integrity | lines/curve | matched/curves | unmatched | length ratio | p50 dist | p95 dist |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& [clean, noisy] : bench::public_pairs()) {
+    throw_if_cancelled();
+    if (!fs::exists(dir / clean) || !fs::exists(dir / noisy)) {
+      std::fprintf(stderr, "bench pairs: %s or %s missing in %s: skipped\n", clean.c_str(), noisy.c_str(),
+                   o.data_dir.c_str());
+      continue;
+    }
+    const bench::PairRow r = bench::pair_accuracy(dir / clean, dir / noisy, o.tau);
+    const EvaluationResult& e = r.e;
+    const double ratio = r.clean_lines ? double(r.noisy_lines) / double(r.clean_lines) : std::nan("");
+    if (o.json) {
+      rows.push_back({{"clean", r.clean}, {"noisy", r.noisy}, {"tau", o.tau}, {"clean_lines", r.clean_lines},
+                      {"noisy_lines", r.noisy_lines}, {"lines_ratio", to_json(ratio)},
+                      {"evaluation", json::parse(evaluation_json(e))}});
+      continue;
+    }
+    std::printf("| %s | %s | %zu | %zu | %s | %s | %s | %s | %s | %s | %s | %zu | %s | %s | %s |\n", r.clean.c_str(),
+                r.noisy.c_str(), r.clean_lines, r.noisy_lines, fmt(ratio).c_str(), fmt(e.recall).c_str(),
+                fmt(e.precision).c_str(), fmt(e.integrity).c_str(), fmt(e.integrity_worst).c_str(),
+                fmt(e.matched_lines_mean).c_str(), fmt(e.lines_per_curve).c_str(), e.unmatched_lines,
+                fmt(e.length_ratio).c_str(), fmt(e.p50_distance).c_str(), fmt(e.p95_distance).c_str());
+    std::fflush(stdout);
+  }
+  if (o.json) {
+    json doc;
+    doc["format"] = "featurelines.bench.pairs/1";
+    doc["rows"] = rows;
+    std::cout << doc.dump(2) << '\n';
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: curvature accuracy (Table 2), speed (Table 3).");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: curvature accuracy (Table 2), speed (Table 3), line accuracy.");
   bench->require_subcommand(1);
 
   auto co = std::make_shared<CurvatureOptions>();
@@ -590,6 +668,15 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 100));
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });
+
+  auto po = std::make_shared<PairsOptions>();
+  CLI::App* pairs = bench->add_subcommand(
+      "pairs", "Public noisy/clean mesh pairs: the noisy mesh's lines (--noisy) scored against the clean mesh's lines.");
+  pairs->add_option("data_dir", po->data_dir, "Directory of the public meshes [default ../shared/data]");
+  pairs->add_option("--tau", po->tau, "Match distance in mean edge lengths of the clean mesh [default 2]")
+      ->check(CLI::PositiveNumber);
+  pairs->add_flag("--json", po->json, "Print JSON instead of the table");
+  pairs->callback([po] { run_pairs(*po); });
 
   auto one = std::make_shared<SpeedOneOptions>();
   CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");

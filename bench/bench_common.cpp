@@ -165,3 +165,38 @@ LineAccuracyRow line_accuracy(const LineAccuracyCase& c) {
 }
 
 }  // namespace fl::bench
+
+#include "featurelines/io.h"
+
+namespace fl::bench {
+
+PairRow pair_accuracy(const std::filesystem::path& clean, const std::filesystem::path& noisy, double tau) {
+  auto lines_of = [](const std::filesystem::path& file, const ExtractParams& params, double* edge) {
+    MeshData data = read_mesh(file);
+    const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+    if (edge) *edge = mesh.mean_edge_length;
+    return extract(mesh, params).tracing.lines;
+  };
+  double e = 0.0;
+  const std::vector<FeatureLine> truth = lines_of(clean, ExtractParams{}, &e);
+  const std::vector<FeatureLine> lines = lines_of(noisy, ExtractParams::noisy(), nullptr);
+  PairRow row;
+  row.clean = clean.filename().string();
+  row.noisy = noisy.filename().string();
+  row.clean_lines = truth.size();
+  row.noisy_lines = lines.size();
+  EvaluateParams p;
+  p.tau = tau;
+  row.e = evaluate_lines(truth, lines, e, p);
+  return row;
+}
+
+const std::vector<std::pair<std::string, std::string>>& public_pairs() {
+  static const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"fandisk.obj", "fandisk_noisy0.1.off"},
+      {"fandisk.obj", "fandisk_noisy0.3.obj"},
+      {"sharpsphere_clean.obj", "sharpsphere_noisy0.3.obj"}};
+  return pairs;
+}
+
+}  // namespace fl::bench

@@ -5,6 +5,8 @@
 //! Table-3-style speed runs (parts at rising resolution, 1-to-4 midpoint subdivision).
 //! Bench-only code: it is never compiled into featurelines::core.
 #include <cstdint>
+#include <filesystem>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -78,5 +80,20 @@ struct LineAccuracyRow {
   EvaluationResult e;
 };
 LineAccuracyRow line_accuracy(const LineAccuracyCase& c);
+
+//! One public noisy/clean pair of ../shared/data (`bench pairs`, docs/accuracy.md): both meshes
+//! extracted as the CLI does by default (the noisy one with --noisy), and the noisy mesh's lines
+//! scored with the clean mesh's lines as truth, at τ = \p tau ē of the clean mesh.
+struct PairRow {
+  std::string clean, noisy;  //!< file names
+  std::size_t clean_lines = 0, noisy_lines = 0;
+  EvaluationResult e;
+};
+//! \throw InvalidInput / IoError when a mesh cannot be read.
+PairRow pair_accuracy(const std::filesystem::path& clean, const std::filesystem::path& noisy,
+                      double tau = 2.0);
+//! The pairs of issue 10 (clean file, noisy file): fandisk with noise 0.1 and 0.3, the sharp
+//! sphere with noise 0.3.
+const std::vector<std::pair<std::string, std::string>>& public_pairs();
 
 }  // namespace fl::bench

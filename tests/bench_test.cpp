@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "../bench/bench_common.h"
 #include "featurelines/curvature.h"
@@ -57,6 +58,21 @@ TEST(BenchSpeedMesh, HitsTheFaceCountRoughly) {
   EXPECT_EQ(bench::parse_count("13k"), 13000u);
   EXPECT_EQ(bench::parse_count("3.3M"), 3300000u);
   EXPECT_THROW(bench::parse_count("x"), InvalidInput);
+}
+
+TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
+  const std::filesystem::path data = FL_SHARED_DATA_DIR;
+  if (!std::filesystem::is_directory(data)) GTEST_SKIP() << "../shared/data not found: bench pairs test skipped";
+  // Every pair scores with defined numbers; the floors are the levels measured before the
+  // issue-10 rebuild of line creation (docs/accuracy.md), the targets are above them.
+  for (const auto& [clean, noisy] : bench::public_pairs()) {
+    const bench::PairRow r = bench::pair_accuracy(data / clean, data / noisy);
+    EXPECT_EQ(r.e.tau, 2.0);
+    EXPECT_GT(r.noisy_lines, 0u) << noisy;
+    EXPECT_GE(r.e.recall, 0.6) << noisy;
+    EXPECT_GE(r.e.precision, 0.6) << noisy;
+    EXPECT_GT(r.e.integrity, 0.0) << noisy;
+  }
 }
 
 }  // namespace
