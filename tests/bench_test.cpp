@@ -63,15 +63,18 @@ TEST(BenchSpeedMesh, HitsTheFaceCountRoughly) {
 TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
   const std::filesystem::path data = FL_SHARED_DATA_DIR;
   if (!std::filesystem::is_directory(data)) GTEST_SKIP() << "../shared/data not found: bench pairs test skipped";
-  // Every pair scores with defined numbers; the floors are the levels measured before the
-  // issue-10 rebuild of line creation (docs/accuracy.md), the targets are above them.
+  // The floors are below the levels measured before the issue-10 rebuild of line creation
+  // (docs/accuracy.md: recall 0.71-0.82, precision 0.92-0.94, integrity 0.33-0.67); the issue's
+  // targets (recall and precision >= 0.85-0.9, at most 1.5x the lines) are above them.
   for (const auto& [clean, noisy] : bench::public_pairs()) {
     const bench::PairRow r = bench::pair_accuracy(data / clean, data / noisy);
     EXPECT_EQ(r.e.tau, 2.0);
-    EXPECT_GT(r.noisy_lines, 0u) << noisy;
-    EXPECT_GE(r.e.recall, 0.6) << noisy;
-    EXPECT_GE(r.e.precision, 0.6) << noisy;
-    EXPECT_GT(r.e.integrity, 0.0) << noisy;
+    EXPECT_EQ(r.e.n_lines, r.noisy_lines) << noisy;
+    EXPECT_EQ(r.e.n_curves, r.clean_lines) << noisy;  // every clean line is a truth curve
+    EXPECT_EQ(r.e.matched_lines + r.e.unmatched_lines, r.noisy_lines) << noisy;
+    EXPECT_GE(r.e.recall, 0.65) << noisy;
+    EXPECT_GE(r.e.precision, 0.85) << noisy;
+    EXPECT_GE(r.e.integrity, 0.25) << noisy;
   }
 }
 

@@ -191,5 +191,12 @@ TEST_F(CliTest, EvaluateReportsIntegrity) {
   EXPECT_NE(text.out.find("  4  1.333\n"), std::string::npos) << text.out;
 }
 
+TEST_F(CliTest, BenchPairsSkipsWithoutTheDataDirectory) {
+  const CliRun r = run("bench pairs " + (dir_ / "no_such_dir").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("not found: skipped"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
 }  // namespace
 }  // namespace fl
