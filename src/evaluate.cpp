@@ -90,13 +90,20 @@ class SegmentGrid {
 
   // Distance to and index of the nearest segment (max() and UINT32_MAX when empty). With
   // max_ring ≥ 0 the search gives up after that ring and returns exact = false unless the
-  // answer was already certain.
+  // answer was already certain. With a radius > 0, the search also reaches every segment within
+  // that radius and calls within(i) for each (possibly more than once: a segment is listed in
+  // every cell its box touches) — integrity's "all lines within τ" at almost no extra cost,
+  // since the nearest search visits the same cells anyway.
   struct Hit {
     double distance = std::numeric_limits<double>::max();
     std::uint32_t index = UINT32_MAX;
     bool exact = true;
   };
   Hit nearest(const Eigen::Vector3d& p, std::int64_t max_ring = -1) const {
+    return nearest(p, max_ring, 0.0, [](std::uint32_t) {});
+  }
+  template <class F>
+  Hit nearest(const Eigen::Vector3d& p, std::int64_t max_ring, double radius, F&& within) const {
     Hit h;
     if (segs_.empty()) return h;
     const auto c = cell(p);
@@ -112,6 +119,7 @@ class SegmentGrid {
       if (it == cells_.end()) return;
       for (auto i : it->second) {
         const double d = point_segment(p, segs_[i]);
+        if (d <= radius) within(i);
         if (d < h.distance || (d == h.distance && i < h.index)) {
           h.distance = d;
           h.index = i;
@@ -138,28 +146,10 @@ class SegmentGrid {
           }
         }
       // Cells beyond ring r are at least r·h away from p.
-      if (h.distance <= static_cast<double>(r) * h_) break;
+      const double reach = static_cast<double>(r) * h_;
+      if (h.distance <= reach && reach >= radius) break;
     }
     return h;
-  }
-
-  // Calls f(i) for every segment i within radius of p, possibly more than once (a segment is
-  // listed in every cell its box touches): the caller keeps what it needs once.
-  template <class F>
-  void for_each_within(const Eigen::Vector3d& p, double radius, F&& f) const {
-    if (segs_.empty()) return;
-    const Eigen::Vector3d r = Eigen::Vector3d::Constant(radius);
-    const auto blo = cell(lo_), bhi = cell(hi_);
-    auto c0 = cell(p - r), c1 = cell(p + r);
-    for (int k = 0; k < 3; ++k) c0[k] = std::max(c0[k], blo[k]), c1[k] = std::min(c1[k], bhi[k]);
-    for (auto x = c0[0]; x <= c1[0]; ++x)
-      for (auto y = c0[1]; y <= c1[1]; ++y)
-        for (auto z = c0[2]; z <= c1[2]; ++z) {
-          auto it = cells_.find(key({x, y, z}));
-          if (it == cells_.end()) continue;
-          for (auto i : it->second)
-            if (point_segment(p, segs_[i]) <= radius) f(i);
-        }
   }
 
  private:
@@ -193,10 +183,18 @@ struct SegmentIndex {
   SegmentGrid fine, coarse;
 };
 
-std::vector<Match> match(const std::vector<Sample>& from, const SegmentIndex& to) {
+// With \p within, also lists for every sample the lines (of the other set) within tau of it.
+std::vector<Match> match(const std::vector<Sample>& from, const SegmentIndex& to, double tau,
+                         std::vector<std::vector<std::uint32_t>>* within = nullptr) {
   std::vector<Match> out(from.size());
+  if (within) within->assign(from.size(), {});
   tbb::parallel_for(std::size_t{0}, from.size(), [&](std::size_t i) {
-    auto h = to.fine.nearest(from[i].p, 16);
+    std::vector<std::uint32_t>* v = within ? &(*within)[i] : nullptr;
+    auto h = to.fine.nearest(from[i].p, 16, v ? tau : 0.0, [&](std::uint32_t s) {
+      const std::uint32_t l = to.segs[s].line;
+      if (v && std::find(v->begin(), v->end(), l) == v->end()) v->push_back(l);
+    });
+    // Not found within 16 rings of the fine grid: farther than τ, so nothing is within τ.
     if (!h.exact) h = to.coarse.nearest(from[i].p);
     out[i] = {h.distance, h.index == UINT32_MAX ? UINT32_MAX : to.segs[h.index].line, h.index};
   });
@@ -247,8 +245,11 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
   const auto tseg = segments_of(truth), lseg = segments_of(lines);
   const auto tsam = samples_of(tseg, params.step * e), lsam = samples_of(lseg, params.step * e);
   const SegmentIndex tindex(tseg, tau), lindex(lseg, tau);
-  const auto t2l = match(tsam, lindex);
-  const auto l2t = match(lsam, tindex);
+  // Integrity needs every line within τ of a truth sample, not only the nearest: where two
+  // lines lie on one stretch (a duplicate, an overlap at a break) both cover it.
+  std::vector<std::vector<std::uint32_t>> near_lines;
+  const auto t2l = match(tsam, lindex, tau, &near_lines);
+  const auto l2t = match(lsam, tindex, tau);
 
   EvaluationResult r;
   r.mean_edge_length = e;
@@ -269,17 +270,6 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
     }
   }
 
-  // Integrity needs every line within τ of a truth sample, not only the nearest: where two
-  // lines lie on one stretch (a duplicate, an overlap at a break) both cover it.
-  std::vector<std::vector<std::uint32_t>> near_lines(tsam.size());
-  tbb::parallel_for(std::size_t{0}, tsam.size(), [&](std::size_t i) {
-    if (t2l[i].distance > tau) return;
-    auto& v = near_lines[i];
-    lindex.fine.for_each_within(tsam[i].p, tau, [&](std::uint32_t s) {
-      const std::uint32_t l = lseg[s].line;
-      if (std::find(v.begin(), v.end(), l) == v.end()) v.push_back(l);
-    });
-  });
   // (curve, line) → truth length of the curve within τ of the line; sums in sample order.
   std::unordered_map<std::uint64_t, double> cover;
   for (std::size_t i = 0; i < tsam.size(); ++i)
