@@ -339,7 +339,8 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
       line_matched[k & 0xffffffffu] = 1;
     }
   }
-  double weighted_integrity = 0;
+  // Σ best cover / Σ length over the curves in one order: exactly 1 when every curve is whole.
+  double weighted_integrity = 0, integrity_length = 0;
   r.integrity_worst = nan;
   for (std::size_t k = 0; k < truth.size(); ++k) {
     CurveEvaluation& c = r.per_curve[k];
@@ -355,6 +356,7 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
     c.length_ratio = curve_matched[k] / curve_len[k];
     ++r.n_curves;
     weighted_integrity += best_cover[k];
+    integrity_length += curve_len[k];
     r.matched_lines_mean += matched[k];
     if (!(c.integrity >= r.integrity_worst)) {  // also takes the first (NaN) value
       r.integrity_worst = c.integrity;
@@ -365,7 +367,7 @@ EvaluationResult evaluate_lines(const std::vector<FeatureLine>& truth,
   r.matched_lines = static_cast<std::size_t>(std::count(line_matched.begin(), line_matched.end(), 1));
   r.unmatched_lines = r.n_lines - r.matched_lines;
   if (r.n_curves > 0) {
-    r.integrity = weighted_integrity / r.truth_length;
+    r.integrity = weighted_integrity / integrity_length;
     r.matched_lines_mean /= static_cast<double>(r.n_curves);
     r.lines_per_curve = static_cast<double>(r.matched_lines) / static_cast<double>(r.n_curves);
     r.length_ratio = correct / r.truth_length;

@@ -4,6 +4,7 @@
 // in docs/accuracy.md ("below target").
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include "../bench/bench_common.h"
@@ -44,6 +45,57 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"cube", "noisy", 0.85, 0.85}, Target{"inflection", "noisy", 0.85, 0.85},
         Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
         Target{"revolved", "irregular", 0.90, 0.90}, Target{"revolved", "noisy", 0.85, 0.85}),
+    [](const auto& info) {
+      std::string name = std::string(info.param.part) + "_" + info.param.mode;
+      for (char& c : name)
+        if (c == '-') c = '_';
+      return name;
+    });
+
+// Issue 10's integrity measures (docs/accuracy.md). Where the issue's target for the setting is
+// met it is asserted (aligned: integrity ≥ 0.99 / worst ≥ 0.95, ≤ 1.1 lines per curve, length
+// ratio 0.98–1.02; irregular: 0.95 / 0.85, ≤ 1.3, 0.95–1.05); elsewhere the level measured with
+// the session-3 line creation (seed 1), less a margin, is a regression floor.
+struct IntegrityTarget {
+  const char* part;
+  const char* mode;
+  double integrity, worst, max_lines_per_curve, ratio_lo, ratio_hi;
+};
+
+class LineIntegrity : public ::testing::TestWithParam<IntegrityTarget> {};
+
+TEST_P(LineIntegrity, MeetsItsThreshold) {
+  const IntegrityTarget t = GetParam();
+  const bench::LineAccuracyRow r = bench::line_accuracy({t.part, t.mode, "tensor", 16.0, 1});
+  const std::string name = std::string(t.part) + " " + t.mode;
+  EXPECT_GE(r.e.integrity, t.integrity) << name;
+  EXPECT_GE(r.e.integrity_worst, t.worst) << name;
+  EXPECT_LE(r.e.matched_lines_mean, t.max_lines_per_curve) << name;
+  EXPECT_GE(r.e.length_ratio, t.ratio_lo) << name;
+  EXPECT_LE(r.e.length_ratio, t.ratio_hi) << name;
+  // Invariants: one line covers no more than all lines together; the length ratio is the
+  // matched extracted length over the truth length.
+  for (const CurveEvaluation& c : r.e.per_curve) EXPECT_LE(c.integrity, c.recall) << name;
+  EXPECT_NEAR(r.e.length_ratio, r.e.precision * r.e.extracted_length / r.e.truth_length, 1e-9) << name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Parts, LineIntegrity,
+    ::testing::Values(
+        // Targets met.
+        IntegrityTarget{"cube", "aligned", 0.99, 0.95, 1.1, 0.98, 1.02},
+        IntegrityTarget{"revolved", "aligned", 0.99, 0.95, 1.1, 0.98, 1.02},
+        IntegrityTarget{"cube", "irregular", 0.95, 0.85, 1.3, 0.95, 1.05},
+        // Floors (measured: integrity / worst / lines per curve / length ratio).
+        IntegrityTarget{"cube", "noisy", 0.90, 0.80, 1.5, 0.90, 1.07},                // 0.95 / 0.85 / 1.17 / 0.94
+        IntegrityTarget{"rounded-box", "aligned", 0.42, 0.30, 3.5, 0.88, 1.07},      // 0.47 / 0.36 / 3.0 / 0.93
+        IntegrityTarget{"rounded-box", "irregular", 0.30, 0.25, 4.5, 0.86, 1.07},    // 0.35 / 0.31 / 3.8 / 0.91
+        IntegrityTarget{"rounded-box", "noisy", 0.30, 0.24, 4.5, 0.91, 1.07},        // 0.36 / 0.29 / 4.0 / 0.97
+        IntegrityTarget{"inflection", "aligned", 0.61, 0.36, 2.0, 0.95, 1.05},       // 0.66 / 0.41 / 1.67 / 1.00
+        IntegrityTarget{"inflection", "irregular", 0.60, 0.33, 2.2, 0.92, 1.05},     // 0.66 / 0.38 / 1.78 / 0.98
+        IntegrityTarget{"inflection", "noisy", 0.49, 0.29, 2.7, 0.79, 1.07},         // 0.54 / 0.35 / 2.22 / 0.84
+        IntegrityTarget{"revolved", "irregular", 0.85, 0.35, 1.6, 0.95, 1.05},       // 0.91 / 0.40 / 1.33 / 0.99
+        IntegrityTarget{"revolved", "noisy", 0.84, 0.55, 1.6, 0.93, 1.07}),          // 0.89 / 0.60 / 1.33 / 0.98
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
