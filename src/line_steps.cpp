@@ -167,8 +167,8 @@ void append_chain(LineChain& a, const LineChain& b, const std::vector<Eigen::Vec
   a.hints.insert(a.hints.end(), b.hints.begin(), b.hints.end());
   for (int k = 0; k < 4; ++k) a.votes[k] += b.votes[k];
   a.end_fixed[1] = b.end_fixed[1];
-  a.on_vertices = a.on_vertices && b.on_vertices && between.empty();
-  a.sharp_edges_only = false;
+  a.on_vertices = a.on_vertices && b.on_vertices;  // a corner point between lies on the surface
+  a.sharp_edges_only = a.sharp_edges_only && b.sharp_edges_only;
 }
 
 void reverse_chain(LineChain& c) {
@@ -447,9 +447,9 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
       c.points.push_back(p);
       c.hints.push_back(hint);
     }
+    // The new end point lies on the surface, on the line it meets: an on-vertices chain stays
+    // one (it is emitted as it is, not smoothed).
     c.end_fixed[x.side] = true;
-    c.on_vertices = false;
-    c.sharp_edges_only = false;
   }
   return extensions.size();
 }
@@ -498,7 +498,10 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
   for (std::uint32_t idx : order) {
     LineChain& c = chains[idx];
     const std::size_t n = c.points.size();
-    if (n < 2 || c.on_vertices) {  // exact sharp mesh edges are never a duplicate band
+    // Exact sharp mesh edges are never a duplicate band; inflection lines are kept whole (a
+    // sign band's two rows are a zero crossing read twice, and cutting one split the line into
+    // spurs: noisy inflection part, sign recall 0.85 → 0.83).
+    if (n < 2 || c.on_vertices || c.sharp_edges_only || dominant_cause(c) == 3) {
       accept(c);
       out.push_back(std::move(c));
       continue;
@@ -583,6 +586,56 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
     }
   }
   chains = std::move(out);
+  return removed;
+}
+
+std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double>& normals,
+                                   const std::vector<double>& k1,
+                                   const std::vector<std::uint8_t>& near_sharp,
+                                   std::vector<LineChain>& chains, double min_ratio, double flat) {
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  std::size_t removed = 0;
+  std::vector<LineChain> kept;
+  kept.reserve(chains.size());
+  std::array<std::vector<double>, 2> side;
+  for (LineChain& c : chains) {
+    if (c.c0 || dominant_cause(c) != 1 || c.points.size() < 2) {
+      kept.push_back(std::move(c));
+      continue;
+    }
+    const std::size_t n = c.points.size();
+    side[0].clear(), side[1].clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d t = c.points[std::min(k + 1, n - 1)] - c.points[k > 0 ? k - 1 : 0];
+      const std::uint32_t v = c.hints[k];
+      const Eigen::Vector3d nv(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]);
+      Eigen::Vector3d b = nv.cross(t);
+      if (b.norm() == 0.0) continue;
+      b.normalize();
+      for (int s = 0; s < 2; ++s) {
+        double best = -1.0;
+        for (double off : {1.5, 3.0}) {
+          std::uint32_t u = v;
+          project_to_mesh(mesh, c.points[k] + (s == 0 ? off : -off) * ebar * b, v, &u);
+          if (!near_sharp[u]) best = std::max(best, std::abs(k1[u]));
+        }
+        if (best >= 0.0) side[s].push_back(best);
+      }
+    }
+    auto median = [](std::vector<double>& x) {
+      if (x.empty()) return -1.0;
+      std::nth_element(x.begin(), x.begin() + long(x.size() / 2), x.end());
+      return x[x.size() / 2];
+    };
+    const double a = median(side[0]), b = median(side[1]);
+    // A side with no readable value (a sharp edge beside it) says nothing: keep the line.
+    if (a < 0.0 || b < 0.0 || (std::max(a, b) + flat) >= min_ratio * (std::min(a, b) + flat)) {
+      kept.push_back(std::move(c));
+    } else {
+      ++removed;
+    }
+  }
+  chains = std::move(kept);
   return removed;
 }
 

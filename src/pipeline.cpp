@@ -53,6 +53,7 @@ ExtractParams ExtractParams::noisy() {
   p.set_ring(2);
   p.tracing.sharp_on_vertices = false;
   p.tracing.max_link_c1 = 5.0;
+  p.tracing.min_side_ratio = 1.5;
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
   return p;
@@ -289,6 +290,16 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"resample_spacing", p.tracing.resample_spacing},
       {"recentre_gap_points", p.tracing.recentre_gap_points},
       {"sharp_on_vertices", p.tracing.sharp_on_vertices},
+      {"junction_reach", p.tracing.junction_reach},
+      {"bridge_gaps", p.tracing.bridge_gaps},
+      {"bridge_reach_c0", p.tracing.bridge.reach_c0},
+      {"bridge_reach_c1", p.tracing.bridge.reach_c1},
+      {"end_reach", p.tracing.end_reach},
+      {"duplicate_distance", p.tracing.duplicate_distance},
+      {"flank_distance", p.tracing.flank_distance},
+      {"min_side_ratio", p.tracing.min_side_ratio},
+      {"line_smoothing_iterations", p.tracing.smoothing.iterations},
+      {"line_smoothing_max_displacement", p.tracing.smoothing.max_displacement},
   };
 }
 

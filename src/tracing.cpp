@@ -642,7 +642,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   if (params.bridge_gaps) result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge);
   if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
   if (params.duplicate_distance > 0.0)
-    result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance);
+    result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance, 2.0, params.flank_distance);
+
+  if (params.min_side_ratio > 0.0)
+    result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
+                                                          params.min_side_ratio, 0.02 / ebar);
 
   // 8. Drop spurs; smooth, interpolate and project; emit. A short C0 piece made only of sharp
   //    mesh edges (CAD path: its faces turn by more than φ, no noise) is set aside instead: it

@@ -134,7 +134,10 @@ TEST(LineAccuracyKinds, InflectionsAndFlatStripsAreToldApart) {
   for (const char* mode : {"irregular", "noisy"}) {
     const bench::LineAccuracyRow r = bench::line_accuracy({"inflection", mode, "tensor", 16, 1});
     EXPECT_GE(r.e.per_cause[static_cast<std::size_t>(LineCause::sign)].recall, 0.8) << mode;
-    EXPECT_GE(r.e.kind_accuracy, 0.98) << mode;
+    // Noisy: the bridging of holes (issue 10) joins the short false gap pieces beside the
+    // inflection line into lines long enough to keep (0.98 → 0.975); a flank filter in tracing
+    // recovered 0.98 but cut real boundaries elsewhere (docs/method.md, §3.3 lines).
+    EXPECT_GE(r.e.kind_accuracy, std::string(mode) == "noisy" ? 0.97 : 0.98) << mode;
   }
   // The sample part's flange: a concave fillet, a 3.5-edge flat strip, a convex round. Two C1
   // lines, not an inflection between them (kind accuracy was 0.87); its body cylinder meets the

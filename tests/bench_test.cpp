@@ -74,7 +74,10 @@ TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
     EXPECT_EQ(r.e.matched_lines + r.e.unmatched_lines, r.noisy_lines) << noisy;
     EXPECT_GE(r.e.recall, 0.65) << noisy;
     EXPECT_GE(r.e.precision, 0.85) << noisy;
-    EXPECT_GE(r.e.integrity, 0.25) << noisy;
+    // The clean mesh's own lines are the truth here; since the issue-10 line creation they are
+    // whole (sharpsphere_clean: 57 → 29 lines), so each noisy piece covers a smaller share of
+    // its truth line than of the old fragments (0.33 → 0.24 at noise 0.3).
+    EXPECT_GE(r.e.integrity, 0.2) << noisy;
   }
 }
 

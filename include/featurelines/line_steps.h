@@ -83,7 +83,19 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
 //! \return the number of runs removed.
 std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
                                        double distance = 1.25, double min_run = 2.0,
-                                       double flank_distance = 3.0);
+                                       double flank_distance = 0.0);
+
+//! \brief A C1 gap line must separate two different curvatures *along its whole length*: the
+//! medians over the line of |k1| beside it (the larger of the values 1.5 ē and 3 ē to each side,
+//! on the surface) must differ by \p min_ratio (with \p flat, in 1/length, added to both).
+//! Noise on a smooth surface (a scanned handle) makes short gap bands whose sides agree; a
+//! fillet boundary's sides differ by e or more. Lines that fail are removed.
+//! \param normals, k1, near_sharp per-vertex (3·#V, #V, #V); values at near-sharp vertices
+//! are not read. \return the number of lines removed.
+std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double>& normals,
+                                   const std::vector<double>& k1,
+                                   const std::vector<std::uint8_t>& near_sharp,
+                                   std::vector<LineChain>& chains, double min_ratio, double flat);
 
 struct LineSmoothingParams {
   //! Taubin λ|μ passes over the points (no shrinkage of curved lines). 0 = off.

@@ -60,6 +60,16 @@ struct TracingParams {
   //! Parallel duplicates closer than this (ē) to a longer line of their class are cut out
   //! (remove_parallel_duplicates()). 0 = off.
   double duplicate_distance = 1.25;
+  //! A C1 gap line beside an inflection line within this distance (ē) is cut out as the
+  //! smoothed |k1| valley of the inflection (remove_parallel_duplicates()). 0 = off (default on
+  //! both paths): a convex and a concave fillet either side of a narrow strip are two real
+  //! boundaries beside a spurious sign line (revolved part, resolution 12: recall 1.00 → 0.86),
+  //! and on the noisy inflection part 2 ē cost sign recall 0.85 → 0.83 for kind 0.975 → 0.98.
+  double flank_distance = 0.0;
+  //! A C1 gap line whose two sides' median |k1| differ by less than this factor is removed
+  //! (drop_featureless_lines()). 0 = off (the CAD path: its estimates are noise-free); the
+  //! noisy path sets 1.5.
+  double min_side_ratio = 0.0;
   //! Smoothing of the emitted polylines (its spacing is resample_spacing).
   LineSmoothingParams smoothing;
 };
@@ -71,6 +81,7 @@ struct TracingResult {
   std::size_t n_junctions = 0;  //!< line ends extended onto another line (or a sharp line)
   std::size_t n_bridges = 0;    //!< holes bridged between chain ends
   std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
+  std::size_t n_featureless_removed = 0;  //!< C1 gap lines whose two sides agree
 };
 
 //! \brief Builds the feature lines from the detected points (DetectionResult::feature).
