@@ -13,6 +13,7 @@ option(FL_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(FL_BUILD_RENDER "Build the offscreen PNG renderer (OSMesa + libpng)" ON)
 option(FL_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(FL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(FL_BUILD_PYTHON "Build the Python module (pybind11; python/, docs/python.md)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -29,6 +30,13 @@ function(fl_set_warnings target)
   endif()
 endfunction()
 
+include(GNUInstallDirs)
+
+# The Python module links the static library into a shared object.
+if(FL_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Source lists live in one fragment per area (explicit lists, no globbing).
 set(FL_CORE_SOURCES)
 set(FL_APP_SOURCES)
@@ -41,12 +49,17 @@ include(cmake/sources_bench.cmake)
 
 add_library(featurelines_core ${FL_CORE_SOURCES})
 add_library(featurelines::core ALIAS featurelines_core)
+# Installed as libfeaturelines and exported as featurelines::core (featurelinesConfig.cmake).
+set_target_properties(featurelines_core PROPERTIES OUTPUT_NAME featurelines EXPORT_NAME core)
 target_include_directories(featurelines_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The header-only dependencies are used inside the library only: an installed static library
+# does not make its users find them.
 target_link_libraries(featurelines_core
   PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json FastFloat::fast_float tinyobjloader::tinyobjloader_double)
-target_compile_definitions(featurelines_core PUBLIC FL_VERSION="${PROJECT_VERSION}")
+  PRIVATE TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:FastFloat::fast_float>
+          tinyobjloader::tinyobjloader_double)
+target_compile_definitions(featurelines_core PUBLIC $<BUILD_INTERFACE:FL_VERSION="${PROJECT_VERSION}">)
 fl_set_warnings(featurelines_core)
 # Eq. (5)'s weights four at a time on x86-64 CPUs with AVX2, chosen at run time. No FMA and no
 # contraction: the results must stay bit-identical to the SSE2 path.
@@ -96,5 +109,8 @@ if(FL_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 
-include(GNUInstallDirs)
-install(TARGETS featurelines RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(FL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+include(cmake/install.cmake)

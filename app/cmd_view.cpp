@@ -1,6 +1,7 @@
 // `featurelines view`: one self-contained HTML file (three.js embedded) for a vertices.ply and
 // its lines; opens offline from file://.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -16,6 +17,7 @@ namespace {
 
 struct ViewParams {
   std::string input, lines, output, three, title, up = "z";
+  bool quiet = false;
 };
 
 // The directory of the running executable (for a three.js installed next to it).
@@ -40,6 +42,10 @@ void run_view(const ViewParams& p) {
   } catch (const InvalidInput& e) {
     throw InvalidInput(p.input + ": " + e.what());
   }
+  // Which three.js was embedded: an installed binary uses <prefix>/share/featurelines/three.
+  if (!p.quiet)
+    std::printf("featurelines: wrote %s (three.js from %s)\n", p.output.c_str(),
+                std::filesystem::weakly_canonical(o.three_dir).c_str());
 }
 
 }  // namespace
@@ -58,7 +64,9 @@ void add_view_command(CLI::App& app) {
   cmd->add_option("--title", params->title, "Page title (default: the mesh file name)");
   cmd->add_option("--three", params->three,
                   "The three.js npm package folder (default: $FEATURELINES_THREE_DIR, then "
-                  "<exe dir>/viewer/node_modules/three, then the source tree's viewer/node_modules/three)");
+                  "<exe dir>/viewer/node_modules/three, then <exe dir>/../share/featurelines/three (an "
+                  "installed copy), then the source tree's viewer/node_modules/three)");
+  cmd->add_flag("-q,--quiet", params->quiet, "Print nothing on success");
   cmd->callback([params] { run_view(*params); });
 }
 

@@ -12,7 +12,14 @@ inline constexpr int kExitUsage = 2;      // bad command line
 inline constexpr int kExitInternal = 3;   // a bug: please report
 inline constexpr int kExitInterrupted = 130;
 
+// Thrown by a subcommand that ends with its own exit code after reporting on its own (batch: 1
+// when an input failed, 130 when interrupted with a valid report).
+struct CommandExit {
+  int code;
+};
+
 void add_extract_command(CLI::App& app);
+void add_batch_command(CLI::App& app);
 #ifdef FL_HAVE_GENERATE
 void add_generate_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("featurelines ") + FL_VERSION);
   app.require_subcommand(1);
   fl::app::add_extract_command(app);
+  fl::app::add_batch_command(app);
 #ifdef FL_HAVE_GENERATE
   fl::app::add_generate_command(app);
   fl::app::add_evaluate_command(app);
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "featurelines: error: " << e.what() << " (see --help)\n";
     return fl::app::kExitUsage;
+  } catch (const fl::app::CommandExit& e) {
+    return e.code;
   } catch (const fl::Cancelled&) {
     std::cerr << "featurelines: interrupted; no output written\n";
     return fl::app::kExitInterrupted;

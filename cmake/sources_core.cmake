@@ -9,11 +9,14 @@ list(APPEND FL_CORE_SOURCES
   src/detection.cpp
   src/tracing.cpp
   src/pipeline.cpp
+  src/parameters.cpp
   src/dihedral.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
   app/cmd_extract.cpp
+  app/extract_run.cpp
+  app/cmd_batch.cpp
 )
 list(APPEND FL_TEST_SOURCES
   tests/mesh_test.cpp

@@ -2,17 +2,21 @@
 # Installs the Debian packages featurelines needs (skipping those already present).
 # Usage: scripts/setup.sh            core build + tests
 #        FL_SETUP_EXTRAS=0 scripts/setup.sh   skip the optional render/viewer/bench extras
+#        FL_SETUP_PYTHON=0 scripts/setup.sh   skip the Python module's packages
 set -euo pipefail
 
 core=(build-essential cmake pkg-config
       libeigen3-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfast-float-dev
       libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev)
+# The Python module (python/, docs/python.md) and its pytest suite, for Debian's /usr/bin/python3.
+python=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 # Optional parts: offscreen PNG rendering (OSMesa, libpng), the HTML viewer and its browser
-# test (node, npm, chromium), and the peer comparison in the benchmark (CGAL, header-only, used
-# only by the optional bench target).
-extras=(libosmesa6-dev libpng-dev chromium libcgal-dev)
+# test (node, npm, chromium), the peer comparison in the benchmark (CGAL, header-only, used
+# only by the optional bench target), and matplotlib for the figure of docs/python.md.
+extras=(libosmesa6-dev libpng-dev chromium libcgal-dev python3-matplotlib)
 
 want=("${core[@]}")
+if [ "${FL_SETUP_PYTHON:-1}" != 0 ]; then want+=("${python[@]}"); fi
 if [ "${FL_SETUP_EXTRAS:-1}" != 0 ]; then
   want+=("${extras[@]}")
   # Node.js may come from elsewhere (e.g. a nodesource build that conflicts with Debian's npm):

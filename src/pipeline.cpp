@@ -11,6 +11,7 @@
 #include "detail/huge_pages.h"
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
+#include "featurelines/parameters.h"
 
 namespace fl {
 namespace {
@@ -66,6 +67,7 @@ void ExtractParams::set_ring(int ring) {
 }
 
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
+  validate_params(params);  // every range of parameters.h, before any work
   ExtractResult r;
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
@@ -192,9 +194,7 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     });
   }
   r.tracing = timer.run("lines", [&] {
-    TracingParams tracing = params.tracing;
-    if (tracing.sharp_edge_link_angle_deg > 0.0) tracing.sharp_edge_link_angle_deg = params.saliency.crease_angle_deg;
-    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, tracing,
+    return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
                        fine_tensors.empty() ? nullptr : &fine);
   });
   return r;
@@ -250,46 +250,18 @@ std::vector<std::string> mesh_warnings(const MeshReport& m) {
 
 namespace {
 
-nlohmann::json params_json(const ExtractParams& p) {
-  return {
-      {"crease_angle_deg", p.saliency.crease_angle_deg},
-      {"promote_sharp_edges", p.promote_sharp_edges},
-      {"smooth", p.smooth},
-      {"smooth_iterations", p.smoothing.iterations},
-      {"smooth_ring", p.smoothing.ring},
-      {"localisation_iterations", p.localisation_iterations},
-      {"crease_confirm_fraction", p.crease_confirm_fraction},
-      {"crease_hysteresis_fraction", p.crease_hysteresis_fraction},
-      {"min_anisotropic_ratio", p.smoothing.min_anisotropic_ratio},
-      {"curvature_ring", p.curvature.ring},
-      {"exclude_sharp_neighbours", p.curvature.exclude_sharp_neighbours},
-      {"gap_ratio", p.detection.gap_ratio},
-      {"detection_ring", p.detection.ring},
-      {"flat_curvature", p.detection.flat_curvature},
-      {"flat_floor_noise_factor", p.detection.flat_floor_noise_factor},
-      {"flat_floor_min", p.detection.flat_floor_min},
-      {"flat_floor_max", p.detection.flat_floor_max},
-      {"orthogonal_angle_deg", p.detection.orthogonal_angle_deg},
-      {"anisotropy", p.detection.anisotropy},
-      {"consistency_filter", p.detection.consistency_filter},
-      {"thin_gap_band", p.detection.thin_gap_band},
-      {"gap_half_step", p.detection.gap_half_step},
-      {"gap_reach", p.detection.gap_reach},
-      {"sign_strip_test", p.detection.sign_strip_test},
-      {"orthogonal_crossing", p.detection.orthogonal_crossing},
-      {"sign_zero_crossing", p.detection.sign_zero_crossing},
-      {"inflection_flank_filter", p.detection.inflection_flank_filter},
-      {"centroid_ring", p.tracing.centroid_ring},
-      {"max_gather", p.tracing.max_gather},
-      {"max_link", p.tracing.max_link},
-      {"max_link_c1", p.tracing.max_link_c1},
-      {"link_angle_deg", p.tracing.link_angle_deg},
-      {"min_length", p.tracing.min_length},
-      {"min_kind_run", p.tracing.min_kind_run},
-      {"resample_spacing", p.tracing.resample_spacing},
-      {"recentre_gap_points", p.tracing.recentre_gap_points},
-      {"sharp_on_vertices", p.tracing.sharp_on_vertices},
-  };
+// Every recorded parameter of the table (parameters.h), bools as JSON booleans, integers as
+// integers, in the table's order.
+nlohmann::json params_json(const ExtractParams& params) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const ParameterInfo& p : parameters()) {
+    if (!p.dumped) continue;
+    const double v = p.get(params);
+    if (p.type == ParameterType::boolean) out[std::string(p.name)] = v != 0.0;
+    else if (p.type == ParameterType::integer) out[std::string(p.name)] = static_cast<int>(v);
+    else out[std::string(p.name)] = v;
+  }
+  return out;
 }
 
 // Fixed precision keeps outputs diffable across runs and thread counts.
@@ -331,6 +303,33 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   AtomicFile file(path, false);
   file.stream() << doc.dump(1) << '\n';
   file.commit();
+}
+
+void write_outputs(const std::filesystem::path& outdir, const std::string& stem, const TriMesh& mesh,
+                   const ExtractResult& result, const ExtractParams& params, RunInfo& info,
+                   const OutputOptions& options) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(outdir, ec);
+  if (!fs::is_directory(outdir)) throw IoError(outdir.string() + ": cannot create output directory");
+  std::vector<fs::path> written;
+  auto between_files = [&] {
+    if (!cancel_requested()) return;
+    for (const fs::path& p : written) fs::remove(p, ec);
+    throw Cancelled();
+  };
+  written.push_back(outdir / (stem + ".vertices.ply"));
+  write_vertex_ply(written.back(), mesh, vertex_attributes(mesh, result, options.colours), options.ascii);
+  between_files();
+  written.push_back(outdir / (stem + ".lines.obj"));
+  write_lines_obj(written.back(), result.tracing.lines);
+  between_files();
+  info.extra_timings_ms.emplace_back(
+      "write", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  written.push_back(outdir / (stem + ".lines.json"));
+  write_lines_json(written.back(), mesh, result, params, info);
+  between_files();
 }
 
 void write_lines_obj(const std::filesystem::path& path, const std::vector<FeatureLine>& lines) {

@@ -17,8 +17,11 @@
 
 namespace fl {
 
-//! Every parameter of the method, each stage's own struct with the paper's defaults. The CLI
-//! binds its flags to these fields and lines.json dumps them.
+//! Every parameter of the method, each stage's own struct with the paper's defaults. Their names,
+//! ranges and meanings are described once in parameters.h, which drives the CLI flags, the
+//! Python keywords, validation (extract() rejects a value out of range) and lines.json's dump.
+//! Every field is used as given: a caller who changes saliency.crease_angle_deg and wants the
+//! sharp-edge links to follow sets tracing.sharp_edge_link_angle_deg too (make_params() does).
 struct ExtractParams {
   SaliencyParams saliency;
   //! CAD path: the two ends of every edge whose faces turn by more than the crease angle are
@@ -94,6 +97,21 @@ struct RunInfo {
 void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
                       const ExtractResult& result, const ExtractParams& params,
                       const RunInfo& info);
+
+//! How write_outputs() writes STEM.vertices.ply.
+struct OutputOptions {
+  ColourScheme colours = ColourScheme::kinds;
+  bool ascii = false;  //!< ascii vertex PLY instead of binary little endian
+};
+
+//! \brief Writes the three files of `featurelines extract`: OUTDIR/STEM.vertices.ply,
+//! STEM.lines.obj and STEM.lines.json (in that order, each atomic; a "write" timing of the first
+//! two is added to \p info). If a cancel is requested between two files the ones already
+//! written are removed and Cancelled is thrown, so an interrupted run leaves no mismatched set.
+//! Creates OUTDIR. \throw IoError, Cancelled.
+void write_outputs(const std::filesystem::path& outdir, const std::string& stem, const TriMesh& mesh,
+                   const ExtractResult& result, const ExtractParams& params, RunInfo& info,
+                   const OutputOptions& options = {});
 
 //! Writes the lines as OBJ polylines (`v` + `l`, one group per kind). Atomic.
 void write_lines_obj(const std::filesystem::path& path, const std::vector<FeatureLine>& lines);

@@ -1,0 +1,128 @@
+// The extract flags and one file's run, shared by `extract` and `batch`.
+#include "extract_run.h"
+
+#include <chrono>
+
+#include "featurelines/errors.h"
+#include "featurelines/io.h"
+#include "progress.h"
+#ifdef FL_HAVE_RENDER
+#include "render.h"
+#endif
+
+namespace fl::app {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// "[default 45]" or "[default 1, 2 with --noisy]", read from the structs themselves.
+std::string default_text(const ParameterInfo& p) {
+  const std::string cad = format_value(p, p.get(ExtractParams{}));
+  const std::string noisy = format_value(p, p.get(ExtractParams::noisy()));
+  return "[default " + cad + (noisy == cad ? "" : ", " + noisy + " with --noisy") + "]";
+}
+
+}  // namespace
+
+void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o) {
+  cmd->add_flag("--noisy", o->noisy,
+                "Noisy-scan path of the paper: tensor smoothing (Eq. 5, 10 iterations, 2-ring) "
+                "and 2-ring neighbourhoods");
+  for (const ParameterInfo& p : parameters()) {
+    // The value is checked here against the table so that a bad flag is a usage error (exit 2)
+    // naming the flag, before any file is read.
+    CLI::Validator check(
+        [&p](std::string& text) -> std::string {
+          try {
+            const std::string error = check_value(p, parse_value(p, text));
+            return error;  // CLI11 prefixes the flag
+          } catch (const InvalidInput&) {
+            return p.type == ParameterType::boolean ? "expected true or false, got '" + text + "'"
+                                                    : "expected a number, got '" + text + "'";
+          }
+        },
+        "");
+    CLI::Option* opt = cmd->add_option_function<std::string>(
+        p.flag_name(),
+        [o, &p](const std::string& text) { o->overrides.emplace_back(p.name, parse_value(p, text)); },
+        std::string(p.meaning) + " " + default_text(p));
+    opt->check(check)->type_name(p.type == ParameterType::boolean   ? "BOOL"
+                                 : p.type == ParameterType::integer ? "INT"
+                                                                    : "NUM");
+    if (!p.primary) opt->group("Method parameters (lines.json \"parameters\"; docs/formats.md)");
+  }
+  cmd->add_option("--colors", o->colours,
+                  "Vertex colours: kinds (red convex, blue concave, green inflection) or c0c1 "
+                  "(red C0, yellow C1)")
+      ->check(CLI::IsMember({"kinds", "c0c1"}));
+  cmd->add_option("--method", o->method,
+                  "Line method: tensor (the paper's) or dihedral (baseline: edges whose normals "
+                  "turn by more than --dihedral-angle, chained)")
+      ->check(CLI::IsMember({"tensor", "dihedral"}));
+  cmd->add_option("--dihedral-angle", o->dihedral.angle_deg,
+                  "Threshold of --method dihedral, degrees [default 45]")
+      ->check(CLI::Range(0.001, 179.999));
+  cmd->add_flag("--ascii", o->ascii, "Write the vertex PLY as ascii instead of binary");
+}
+
+ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
+                        const std::filesystem::path& outdir, const std::string& stem,
+                        Progress* progress) {
+  ExtractRun run;
+  run.params = make_params(o.mode(), o.overrides);
+  ProgressFn callback = progress ? progress->callback() : ProgressFn{};
+  RunInfo& info = run.info;
+  info.input = input;
+  auto t0 = std::chrono::steady_clock::now();
+  if (callback) callback("read", 0.0);
+  MeshData data = read_mesh(input);
+  info.extra_timings_ms.emplace_back("read", ms_since(t0));
+  info.warnings = data.report.warnings;
+  throw_if_cancelled();
+
+  t0 = std::chrono::steady_clock::now();
+  if (callback) callback("adjacency", 0.0);
+  run.mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+  info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
+  for (auto& w : mesh_warnings(run.mesh.report)) info.warnings.push_back(std::move(w));
+
+  run.result = extract(run.mesh, run.params, callback);
+  if (o.method == "dihedral") {
+    // The baseline replaces only the lines; per-vertex outputs stay the tensor method's.
+    const auto t = std::chrono::steady_clock::now();
+    DihedralParams dp = o.dihedral;
+    dp.min_length = run.params.tracing.min_length;
+    run.result.tracing.lines = dihedral_lines(run.mesh, dp);
+    run.result.timings_ms.emplace_back("dihedral_lines", ms_since(t));
+    info.method = "dihedral";
+    info.dihedral_angle_deg = dp.angle_deg;
+  }
+
+  throw_if_cancelled();
+  if (callback) callback("write", 0.0);
+  OutputOptions out;
+  out.colours = o.colours == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+  out.ascii = o.ascii;
+  write_outputs(outdir, stem, run.mesh, run.result, run.params, info, out);
+#ifdef FL_HAVE_RENDER
+  if (!o.png.empty()) {
+    if (callback) callback("render", 0.0);
+    render::RenderScene scene;
+    scene.positions = run.mesh.positions;
+    scene.triangles = run.mesh.triangles;
+    scene.k1 = run.result.curvature.k1;
+    scene.k2 = run.result.curvature.k2;
+    scene.feature = run.result.detection.feature;
+    scene.convexity = run.result.detection.convexity;
+    scene.lines = run.result.tracing.lines;
+    render::RenderOptions ro;
+    ro.colors = out.colours == ColourScheme::c0c1 ? render::LineColors::continuity : render::LineColors::kind;
+    render::render_png(scene, ro, o.png);
+  }
+#endif
+  return run;
+}
+
+}  // namespace fl::app

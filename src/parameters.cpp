@@ -1,0 +1,280 @@
+// The table of the method's parameters (parameters.h): one entry per parameter drives the CLI
+// flags, validation, the lines.json dump and the Python keywords.
+#include "featurelines/parameters.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+namespace {
+
+// Reads and writes one field of ExtractParams. The cast back is exact: values are validated
+// against the entry's type (integral for int, 0/1 for bool) before set() is called.
+#define FL_FIELD(field)                                                      \
+  [](const ExtractParams& p) -> double { return static_cast<double>(p.field); }, \
+      [](ExtractParams& p, double v) { p.field = static_cast<decltype(p.field)>(v); }
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using T = ParameterType;
+
+// Order = precedence (parameters.h) and the order of lines.json's "parameters".
+const ParameterInfo kParameters[] = {
+    {"crease_angle_deg", "crease-angle", T::real, 0, 180, true, true,
+     "Crease angle phi of Eq. (3), degrees: normals turning by more than phi make a crease (C0)",
+     true, true, "", FL_FIELD(saliency.crease_angle_deg)},
+    {"promote_sharp_edges", "", T::boolean, 0, 1, false, false,
+     "CAD path: both ends of an edge whose faces turn by more than phi are creases", false, true, "",
+     FL_FIELD(promote_sharp_edges)},
+    {"smooth", "", T::boolean, 0, 1, false, false,
+     "Run the tensor smoothing of Eq. (5) (the noisy path)", false, true, "", FL_FIELD(smooth)},
+    {"smooth_iterations", "smooth-iterations", T::integer, 0, 1000, false, false,
+     "Iterations t of Eq. (5); setting it also sets smooth = (t > 0)", true, true, "",
+     [](const ExtractParams& p) -> double { return p.smoothing.iterations; },
+     [](ExtractParams& p, double v) {
+       p.smoothing.iterations = static_cast<int>(v);
+       p.smooth = v > 0;
+     }},
+    {"ring", "ring", T::integer, 1, 4, false, false,
+     "Neighbourhood ring of smoothing, curvature and neighbour search at once (sets smooth_ring, "
+     "curvature_ring, detection_ring)",
+     true, false, "", [](const ExtractParams& p) -> double { return p.curvature.ring; },
+     [](ExtractParams& p, double v) { p.set_ring(static_cast<int>(v)); }},
+    {"smooth_ring", "", T::integer, 1, 4, false, false, "Ring of Eq. (5)'s neighbourhood", false,
+     true, "", FL_FIELD(smoothing.ring)},
+    {"localisation_iterations", "", T::integer, 0, 1000, false, false,
+     "Noisy path: C1 points are localised on the estimate after this many smoothing iterations "
+     "(0 = the final one)",
+     false, true, "", FL_FIELD(localisation_iterations)},
+    {"crease_confirm_fraction", "", T::real, 0, 4, false, false,
+     "Noisy path: a raw crease stays one only where its smoothed 1-ring normals spread by this "
+     "fraction of phi (0 = off)",
+     false, true, "", FL_FIELD(crease_confirm_fraction)},
+    {"crease_hysteresis_fraction", "", T::real, 0, 4, false, false,
+     "Noisy path: surface vertices beside a crease turning by this fraction of phi extend it "
+     "(0 = off)",
+     false, true, "", FL_FIELD(crease_hysteresis_fraction)},
+    {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
+     "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
+     FL_FIELD(smoothing.min_anisotropic_ratio)},
+    {"curvature_ring", "", T::integer, 1, 4, false, false,
+     "Ring of the least-squares normal gradient of Eq. (4)", false, true, "",
+     FL_FIELD(curvature.ring)},
+    {"exclude_sharp_neighbours", "", T::boolean, 0, 1, false, false,
+     "Leave crease/corner neighbours out of a surface vertex's curvature fit", false, true, "",
+     FL_FIELD(curvature.exclude_sharp_neighbours)},
+    {"gap_ratio", "gap-ratio", T::real, 1, 1000, true, false,
+     "Curvature gap threshold e of C1: a ratio above e (or below 1/e) is a gap", true, true, "",
+     FL_FIELD(detection.gap_ratio)},
+    {"detection_ring", "", T::integer, 1, 4, false, false,
+     "Depth of the +-E2 / +-E3 neighbour search of C0-C3", false, true, "",
+     FL_FIELD(detection.ring)},
+    {"flat_curvature", "flat-curvature", T::real, 0, 1, false, true,
+     "Curvature below this many 1/(mean edge length) counts as flat; 0 = automatic (8 x the 10th "
+     "percentile of |k1|, clamped to flat_floor_min..flat_floor_max)",
+     true, true, "", FL_FIELD(detection.flat_curvature)},
+    {"flat_floor_noise_factor", "", T::real, 0, 1000, false, false,
+     "Automatic flat floor: this many times the 10th percentile of |k1|", false, true, "",
+     FL_FIELD(detection.flat_floor_noise_factor)},
+    {"flat_floor_min", "", T::real, 0, 1, false, true,
+     "Automatic flat floor: lower clamp, in 1/(mean edge length)", false, true, "",
+     FL_FIELD(detection.flat_floor_min)},
+    {"flat_floor_max", "", T::real, 0, 1, false, true,
+     "Automatic flat floor: upper clamp, in 1/(mean edge length)", false, true, "",
+     FL_FIELD(detection.flat_floor_max)},
+    {"orthogonal_angle_deg", "", T::real, 0, 90, true, false,
+     "C2: the sides' dominant directions must differ by more than this angle, degrees", false, true,
+     "", FL_FIELD(detection.orthogonal_angle_deg)},
+    {"anisotropy", "", T::real, 0, 1, true, false,
+     "Directions and signs are trusted only where |k2| <= anisotropy |k1|", false, true, "",
+     FL_FIELD(detection.anisotropy)},
+    {"consistency_filter", "", T::boolean, 0, 1, false, false,
+     "Keep a point only if a neighbour along +-E3 is a point too", false, true, "",
+     FL_FIELD(detection.consistency_filter)},
+    {"thin_gap_band", "", T::boolean, 0, 1, false, false,
+     "Keep C1 points only where the curvature step is steepest across the band", false, true, "",
+     FL_FIELD(detection.thin_gap_band)},
+    {"gap_half_step", "", T::boolean, 0, 1, false, false,
+     "C1 by the half-step crossing of the |k1| profile along +-E2 (noisy path)", false, true, "",
+     FL_FIELD(detection.gap_half_step)},
+    {"gap_reach", "", T::integer, 1, 16, false, false,
+     "Steps along +-E2 of the half-step profile and of the C2 crossing walk", false, true, "",
+     FL_FIELD(detection.gap_reach)},
+    {"sign_strip_test", "", T::boolean, 0, 1, false, false,
+     "C3: no inflection where a flat vertex lies between V and a side", false, true, "",
+     FL_FIELD(detection.sign_strip_test)},
+    {"orthogonal_crossing", "", T::boolean, 0, 1, false, false,
+     "C2 as a zero crossing of the dominance along walks (false = 1-ring sides)", false, true, "",
+     FL_FIELD(detection.orthogonal_crossing)},
+    {"sign_zero_crossing", "", T::boolean, 0, 1, false, false,
+     "C3 only on the zero crossing of the curvature across the line", false, true, "",
+     FL_FIELD(detection.sign_zero_crossing)},
+    {"inflection_flank_filter", "", T::boolean, 0, 1, false, false,
+     "With gap_half_step: drop C1 points on the flanks of an inflection", false, true, "",
+     FL_FIELD(detection.inflection_flank_filter)},
+    {"centroid_ring", "", T::integer, 1, 4, false, false,
+     "Ring of the centroids that make the representative points", false, true, "",
+     FL_FIELD(tracing.centroid_ring)},
+    {"max_gather", "", T::real, 0, 1000, true, false,
+     "Points farther than this from the seed (mean edge lengths) are not averaged in", false, true,
+     "", FL_FIELD(tracing.max_gather)},
+    {"max_link", "", T::real, 0, 1000, true, false,
+     "Longest link between two representative points, mean edge lengths", false, true, "",
+     FL_FIELD(tracing.max_link)},
+    {"max_link_c1", "", T::real, 0, 1000, false, false,
+     "Longest link between two C1 representatives, mean edge lengths (0 = max_link)", false, true,
+     "", FL_FIELD(tracing.max_link_c1)},
+    {"link_angle_deg", "", T::real, 0, 90, true, false,
+     "Half-angle of the cone around +-E3 searched for the next point, degrees", false, true, "",
+     FL_FIELD(tracing.link_angle_deg)},
+    {"min_length", "min-length", T::real, 0, 1e6, false, false,
+     "Drop open lines shorter than this many mean edge lengths", true, true, "",
+     FL_FIELD(tracing.min_length)},
+    {"min_kind_run", "", T::integer, 0, 1000, false, false,
+     "Runs of fewer points than this take their neighbours' kind", false, true, "",
+     FL_FIELD(tracing.min_kind_run)},
+    {"resample_spacing", "", T::real, 0, 1000, true, false,
+     "Spacing of the interpolated C1 lines, mean edge lengths", false, true, "",
+     FL_FIELD(tracing.resample_spacing)},
+    {"recentre_gap_points", "", T::boolean, 0, 1, false, false,
+     "Move C1 points across the band to where |k1| reaches half the fillet's plateau", false, true,
+     "", FL_FIELD(tracing.recentre_gap_points)},
+    {"sharp_on_vertices", "", T::boolean, 0, 1, false, false,
+     "C0 lines run through the crease vertices themselves (CAD path)", false, true, "",
+     FL_FIELD(tracing.sharp_on_vertices)},
+    {"sharp_edge_link_angle_deg", "", T::real, 0, 180, false, true,
+     "Link C0 vertices joined by a mesh edge whose faces turn by more than this, degrees; follows "
+     "crease_angle_deg unless given (0 = off)",
+     false, true, "crease_angle_deg", FL_FIELD(tracing.sharp_edge_link_angle_deg)},
+    {"junction_reach", "", T::real, 0, 1000, false, false,
+     "A C1 line end pointing at a C0 line within this many mean edge lengths is extended onto it "
+     "(0 = off)",
+     false, true, "", FL_FIELD(tracing.junction_reach)},
+};
+#undef FL_FIELD
+
+const ModeInfo kModes[] = {
+    {"cad", "clean CAD tessellations: no smoothing, 1-ring neighbourhoods (the default)",
+     [] { return ExtractParams{}; }},
+    {"noisy", "noisy scans: the paper's tensor smoothing (10 iterations, 2-ring) and 2-ring "
+              "neighbourhoods (--noisy)",
+     [] { return ExtractParams::noisy(); }},
+};
+
+std::string number_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
+std::string ParameterInfo::flag_name() const {
+  std::string f(flag.empty() ? name : flag);
+  std::replace(f.begin(), f.end(), '_', '-');
+  return "--" + f;
+}
+
+std::span<const ParameterInfo> parameters() { return kParameters; }
+
+const ParameterInfo& parameter(std::string_view name) {
+  for (const ParameterInfo& p : kParameters)
+    if (p.name == name) return p;
+  // Suggest the names that share the first word ("gap" -> gap_ratio, gap_half_step, gap_reach).
+  const std::string_view head = name.substr(0, name.find('_'));
+  std::string near;
+  for (const ParameterInfo& p : kParameters)
+    if (!head.empty() && p.name.substr(0, p.name.find('_')) == head)
+      near += (near.empty() ? "" : ", ") + std::string(p.name);
+  throw InvalidInput("unknown parameter '" + std::string(name) + "'" +
+                     (near.empty() ? std::string(" (see docs/formats.md for the list)")
+                                   : " (did you mean " + near + "?)"));
+}
+
+std::string check_value(const ParameterInfo& p, double value) {
+  const std::string got = ", got " + number_text(value);
+  if (!std::isfinite(value)) return std::string(p.name) + " must be a finite number" + got;
+  if (p.type == T::boolean) {
+    if (value != 0.0 && value != 1.0) return std::string(p.name) + " must be true or false" + got;
+    return {};
+  }
+  if (p.type == T::integer && value != std::floor(value))
+    return std::string(p.name) + " must be an integer" + got;
+  const bool low = p.min_open ? value > p.min : value >= p.min;
+  const bool high = p.max == kInf || (p.max_open ? value < p.max : value <= p.max);
+  if (low && high) return {};
+  return std::string(p.name) + " must be in " + (p.min_open ? "(" : "[") + number_text(p.min) +
+         ", " + number_text(p.max) + (p.max_open ? ")" : "]") + got;
+}
+
+std::string format_value(const ParameterInfo& p, double value) {
+  if (p.type == T::boolean) return value != 0.0 ? "true" : "false";
+  return number_text(value);
+}
+
+double parse_value(const ParameterInfo& p, std::string_view text) {
+  if (p.type == T::boolean) {
+    for (std::string_view t : {"true", "on", "yes", "1"})
+      if (text == t) return 1.0;
+    for (std::string_view f : {"false", "off", "no", "0"})
+      if (text == f) return 0.0;
+    throw InvalidInput(p.flag_name() + ": expected true or false, got '" + std::string(text) + "'");
+  }
+  double v = 0.0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
+    throw InvalidInput(p.flag_name() + ": expected a number, got '" + std::string(text) + "'");
+  return v;
+}
+
+std::span<const ModeInfo> modes() { return kModes; }
+
+ExtractParams mode_params(std::string_view mode) {
+  std::string known;
+  for (const ModeInfo& m : kModes) {
+    if (m.name == mode) return m.make();
+    known += (known.empty() ? "" : ", ") + std::string(m.name);
+  }
+  throw InvalidInput("unknown mode '" + std::string(mode) + "' (expected " + known + ")");
+}
+
+ExtractParams make_params(std::string_view mode, const ParameterOverrides& overrides) {
+  ExtractParams params = mode_params(mode);
+  for (const auto& [name, value] : overrides) {
+    const std::string error = check_value(parameter(name), value);  // also rejects unknown names
+    if (!error.empty()) throw InvalidInput(error);
+  }
+  auto given = [&](std::string_view name) {
+    return std::any_of(overrides.begin(), overrides.end(), [&](const auto& o) { return o.first == name; });
+  };
+  for (const ParameterInfo& p : kParameters) {
+    // The last value given for a name wins.
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+      if (it->first == p.name) {
+        p.set(params, it->second);
+        break;
+      }
+  }
+  for (const ParameterInfo& p : kParameters)
+    if (!p.follows.empty() && !given(p.name) && given(p.follows) && p.get(params) != 0.0)
+      p.set(params, parameter(p.follows).get(params));
+  validate_params(params);
+  return params;
+}
+
+void validate_params(const ExtractParams& params) {
+  for (const ParameterInfo& p : kParameters) {
+    if (!p.dumped) continue;  // a shorthand reads back one of the fields checked under their names
+    const std::string error = check_value(p, p.get(params));
+    if (!error.empty()) throw InvalidInput(error);
+  }
+  if (params.detection.flat_floor_min > params.detection.flat_floor_max)
+    throw InvalidInput("flat_floor_min must not exceed flat_floor_max, got " +
+                       number_text(params.detection.flat_floor_min) + " > " +
+                       number_text(params.detection.flat_floor_max));
+}
+
+}  // namespace fl
