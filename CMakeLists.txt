@@ -113,4 +113,8 @@ if(FL_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
-include(cmake/install.cmake)
+# The CLI, library, CMake package, .pc and three.js (not in a Python wheel: scikit-build-core
+# sets SKBUILD and installs the python component only).
+if(NOT SKBUILD)
+  include(cmake/install.cmake)
+endif()

@@ -267,7 +267,7 @@ int run_batch(const BatchCommand& c) {
       if (fs::is_empty(outdir / stems[i], rm)) fs::remove(outdir / stems[i], rm);
       const nlohmann::json j = {{"input", input}, {"status", "error"}, {"error", error},
                                 {"stem", stems[i]}, {"mode", c.options->mode()}};
-      record(j, false, "error  " + input + ": " + error);
+      record(j, false, "error  " + (error.rfind(input, 0) == 0 ? error : input + ": " + error));
     }
   };
 

@@ -27,6 +27,7 @@ list(APPEND FL_TEST_SOURCES
   tests/detection_test.cpp
   tests/tracing_test.cpp
   tests/cli_test.cpp
+  tests/batch_test.cpp
   tests/accuracy_test.cpp
   tests/shared_data_test.cpp
 )

@@ -56,9 +56,9 @@ else()
 endif()
 set(FL_PYTHON_INSTALL_DIR ${_fl_py_default} CACHE STRING
   "Where the featurelines Python package is installed, relative to the prefix")
-install(TARGETS featurelines_python LIBRARY DESTINATION ${FL_PYTHON_INSTALL_DIR}/featurelines)
+install(TARGETS featurelines_python LIBRARY DESTINATION ${FL_PYTHON_INSTALL_DIR}/featurelines COMPONENT python)
 foreach(_f ${FL_PYTHON_FILES})
-  install(FILES ${_f} DESTINATION ${FL_PYTHON_INSTALL_DIR}/featurelines)
+  install(FILES ${_f} DESTINATION ${FL_PYTHON_INSTALL_DIR}/featurelines COMPONENT python)
 endforeach()
 
 # pytest through CTest (Debian's python3-pytest), against the build tree and the CLI.

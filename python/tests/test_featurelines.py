@@ -249,3 +249,10 @@ def test_no_memory_growth_over_many_calls():
         r.lines, r.k1
     grown = rss_kb() - start
     assert grown < 4096, f"RSS grew by {grown} KiB over 500 calls"
+
+
+def test_every_parameter_is_documented():
+    import pathlib
+    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "formats.md").read_text()
+    for p in fl.parameters():
+        assert f"`{p['name']}" in doc and f"`{p['flag']}`" in doc, p["name"]
