@@ -33,7 +33,7 @@ fl_set_warnings(featurelines_python)
 # The pure-Python part and the stubs are copied beside the extension, so that the build tree is
 # a working package.
 set(FL_PYTHON_FILES featurelines/__init__.py featurelines/__init__.pyi featurelines/_core.pyi
-    featurelines/py.typed)
+    featurelines/py.typed featurelines/dask.py)
 set(_fl_copied)
 foreach(_f ${FL_PYTHON_FILES})
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${_f}

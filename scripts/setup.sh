@@ -12,8 +12,9 @@ core=(build-essential cmake pkg-config
 python=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 # Optional parts: offscreen PNG rendering (OSMesa, libpng), the HTML viewer and its browser
 # test (node, npm, chromium), the peer comparison in the benchmark (CGAL, header-only, used
-# only by the optional bench target), and matplotlib for the figure of docs/python.md.
-extras=(libosmesa6-dev libpng-dev chromium libcgal-dev python3-matplotlib)
+# only by the optional bench target), matplotlib for the figure of docs/python.md, and Dask for
+# featurelines.dask (docs/scale.md) and its test.
+extras=(libosmesa6-dev libpng-dev chromium libcgal-dev python3-matplotlib python3-dask python3-distributed)
 
 want=("${core[@]}")
 if [ "${FL_SETUP_PYTHON:-1}" != 0 ]; then want+=("${python[@]}"); fi

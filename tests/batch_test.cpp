@@ -138,7 +138,9 @@ TEST_F(BatchTest, InterruptKeepsFinishedResultsAndAValidReport) {
   EXPECT_EQ(lines[0]["status"], "ok");
   EXPECT_TRUE(fs::exists(dir_ / "out" / "a_cube" / "a_cube.lines.json"));
   // The interrupted mesh left nothing, not even a temporary file.
-  if (fs::exists(dir_ / "out" / "b_torus")) EXPECT_TRUE(fs::is_empty(dir_ / "out" / "b_torus"));
+  if (fs::exists(dir_ / "out" / "b_torus")) {
+    EXPECT_TRUE(fs::is_empty(dir_ / "out" / "b_torus"));
+  }
 }
 
 }  // namespace
