@@ -1,9 +1,11 @@
 """Run extract over many meshes on a Dask cluster (``python3-dask``, ``python3-distributed``).
 
-    >>> from distributed import Client, LocalCluster
-    >>> from featurelines.dask import extract_many
-    >>> with Client(LocalCluster(n_workers=4, threads_per_worker=1)) as client:
-    ...     report = extract_many(paths, "out", client=client, mode="cad")
+    from distributed import Client, LocalCluster
+    from featurelines.dask import extract_many
+
+    if __name__ == "__main__":   # worker processes re-import the script
+        with Client(LocalCluster(n_workers=4, threads_per_worker=1)) as client:
+            report = extract_many(paths, "out", client=client, mode="cad")
 
 Each mesh is one task: the worker reads it, runs the method and writes OUTDIR/STEM/ exactly as
 ``featurelines batch`` does (the three files of ``featurelines extract``); the records it returns
