@@ -51,7 +51,7 @@ if(SKBUILD)
   set(_fl_py_default ".")
 else()
   execute_process(COMMAND ${Python3_EXECUTABLE} -c
-    "import sysconfig as s; p = s.get_path('platlib', 'posix_prefix', vars={'platbase': '.', 'base': '.'}); print(p[2:].replace('site-packages', 'dist-packages') if 'deb_system' in s.get_scheme_names() else p[2:])"
+    "import os, sysconfig as s; p = os.path.relpath(s.get_path('platlib', 'posix_prefix', vars={'platbase': '/', 'base': '/'}), '/'); print(p.replace('site-packages', 'dist-packages') if 'deb_system' in s.get_scheme_names() else p)"
     OUTPUT_VARIABLE _fl_py_default OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 set(FL_PYTHON_INSTALL_DIR ${_fl_py_default} CACHE STRING

@@ -72,7 +72,8 @@ endif()
 
 # 4. Python module.
 if(PYTHON AND EXISTS ${BUILD_DIR}/python/featurelines/__init__.py)
-  file(GLOB_RECURSE init ${prefix}/lib/*/featurelines/__init__.py)
+  file(GLOB_RECURSE init ${prefix}/lib/*.py)
+  list(FILTER init INCLUDE REGEX "/featurelines/__init__\\.py$")
   list(LENGTH init n)
   if(NOT n EQUAL 1)
     message(FATAL_ERROR "the Python package is not installed under ${prefix}/lib")
