@@ -10,11 +10,14 @@ list(APPEND FL_CORE_SOURCES
   src/tracing.cpp
   src/line_steps.cpp
   src/pipeline.cpp
+  src/parameters.cpp
   src/dihedral.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
   app/cmd_extract.cpp
+  app/extract_run.cpp
+  app/cmd_batch.cpp
 )
 list(APPEND FL_TEST_SOURCES
   tests/mesh_test.cpp
@@ -25,6 +28,7 @@ list(APPEND FL_TEST_SOURCES
   tests/detection_test.cpp
   tests/tracing_test.cpp
   tests/cli_test.cpp
+  tests/batch_test.cpp
   tests/accuracy_test.cpp
   tests/shared_data_test.cpp
 )
