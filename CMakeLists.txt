@@ -38,6 +38,7 @@ include(cmake/sources_core.cmake)
 include(cmake/sources_io.cmake)
 include(cmake/sources_generate.cmake)
 include(cmake/sources_bench.cmake)
+include(cmake/sources_segmentation.cmake)
 
 add_library(featurelines_core ${FL_CORE_SOURCES})
 add_library(featurelines::core ALIAS featurelines_core)

@@ -3,12 +3,18 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.h"
 #include "featurelines/errors.h"
 #include "featurelines/evaluate.h"
+#include "featurelines/evaluate_regions.h"
+#include "featurelines/io.h"
+#include "featurelines/mesh.h"
 #include "featurelines/lines.h"
 
 namespace fl::app {
@@ -21,7 +27,33 @@ struct EvaluateOptions {
   double edge_length = 0.0;  // 0: from the truth file
   bool json = false;
   bool per_curve = false;
+  std::string regions, mesh;  // --regions R.json [--mesh M]: score a segmentation too
 };
+
+// Segmentation scores (issue 14): truth faces vs STEM.regions.json, weighted by the areas of
+// the mesh (--mesh, else STEM.vertices.ply beside the regions file, else face counts).
+RegionEvaluation score_regions(const EvaluateOptions& o, const TruthFile& truth) {
+  if (truth.faces.empty()) throw InvalidInput(o.truth + ": no truth \"faces\" to score --regions against");
+  const RegionsFile regions = read_regions_json(o.regions);
+  std::string mesh_path = o.mesh;
+  const std::string suffix = ".regions.json";
+  if (mesh_path.empty() && o.regions.size() > suffix.size() &&
+      o.regions.compare(o.regions.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    const std::string sibling = o.regions.substr(0, o.regions.size() - suffix.size()) + ".vertices.ply";
+    std::error_code ec;
+    if (std::filesystem::exists(sibling, ec)) mesh_path = sibling;
+  }
+  std::vector<double> area(truth.face_region.size(), 1.0);
+  if (!mesh_path.empty()) {
+    MeshData data = read_mesh(mesh_path);
+    const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+    if (mesh.n_faces() != area.size())
+      throw InvalidInput(mesh_path + ": " + std::to_string(mesh.n_faces()) + " faces, the truth has " +
+                         std::to_string(area.size()));
+    area = face_geometry(mesh).areas;
+  }
+  return evaluate_regions(truth.face_region, truth.faces, regions, area);
+}
 
 std::string pct(double v) {
   if (!std::isfinite(v)) return "n/a";
@@ -45,10 +77,19 @@ void run_evaluate(const EvaluateOptions& o) {
   if (!(e > 0))
     throw InvalidInput(o.truth + ": no \"mean_edge_length\"; pass --edge-length");
   const EvaluationResult r = evaluate_lines(truth.curves, lines.curves, e, o.params);
+  std::optional<RegionEvaluation> seg;
+  if (!o.regions.empty()) seg = score_regions(o, truth);
   if (o.json) {
-    std::cout << evaluation_json(r);
+    if (!seg) {
+      std::cout << evaluation_json(r);
+      return;
+    }
+    nlohmann::json doc = nlohmann::json::parse(evaluation_json(r));
+    doc["regions"] = nlohmann::json::parse(region_evaluation_json(*seg));
+    std::cout << doc.dump(1) << "\n";
     return;
   }
+
   std::cout << "tau " << num(r.tau) << " mean edge lengths (mean edge length " << r.mean_edge_length
             << ")\n"
             << "recall        " << pct(r.recall) << " of " << num(r.truth_length / e)
@@ -71,6 +112,7 @@ void run_evaluate(const EvaluateOptions& o) {
                 << num(r.per_curve[k].truth_length / e) << "  " << pct(r.per_curve[k].recall) << "\n";
     }
   }
+  if (seg) std::cout << region_evaluation_text(*seg);
 }
 
 }  // namespace
@@ -87,6 +129,12 @@ void add_evaluate_command(CLI::App& app) {
                   "Mean edge length in model units [default: the truth file's]")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--per-curve", o->per_curve, "Also list the recall of every truth curve");
+  cmd->add_option("--regions", o->regions,
+                  "Also score a segmentation (STEM.regions.json of extract --segment) against the "
+                  "truth faces: purity, completeness, type accuracy, radius errors");
+  cmd->add_option("--mesh", o->mesh,
+                  "Mesh whose face areas weight --regions [default: STEM.vertices.ply beside it, "
+                  "else face counts]");
   cmd->add_flag("--json", o->json, "Print the report as JSON (featurelines.evaluation/1)");
   cmd->callback([o] { run_evaluate(*o); });
 }

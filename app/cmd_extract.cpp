@@ -32,6 +32,7 @@ struct ExtractOptions {
   bool quiet = false;
   int threads = 0;
   std::string colours = "kinds";
+  bool segment = false;  // --segment: regions, primitives, fillets (segmentation.h)
   std::string method = "tensor";
   std::string png;  // --png: render the result (flat-shaded mesh + lines) to this file
   DihedralParams dihedral;
@@ -60,6 +61,7 @@ void run_extract(const ExtractOptions& o) {
   if (o.gap_ratio) params.detection.gap_ratio = *o.gap_ratio;
   if (o.flat_curvature) params.detection.flat_curvature = *o.flat_curvature;
   if (o.min_length) params.tracing.min_length = *o.min_length;
+  params.segment = o.segment || o.colours == "regions";  // region colours need the regions
   saliency_epsilon(params.saliency.crease_angle_deg);  // validates φ before any work
 
   Progress progress(!o.quiet);
@@ -78,7 +80,9 @@ void run_extract(const ExtractOptions& o) {
   info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
   for (auto& w : mesh_warnings(mesh.report)) info.warnings.push_back(std::move(w));
 
-  ExtractResult result = extract(mesh, params, progress.callback());
+  ExtractParams run = params;
+  if (o.method == "dihedral") run.segment = false;  // segmented below, on the baseline's lines
+  ExtractResult result = extract(mesh, run, progress.callback());
   if (o.method == "dihedral") {
     // The baseline replaces only the lines; per-vertex outputs stay the tensor method's.
     auto t = std::chrono::steady_clock::now();
@@ -88,6 +92,11 @@ void run_extract(const ExtractOptions& o) {
     result.timings_ms.emplace_back("dihedral_lines", ms_since(t));
     info.method = "dihedral";
     info.dihedral_angle_deg = dp.angle_deg;
+    if (params.segment) {  // regions follow the lines that are written
+      t = std::chrono::steady_clock::now();
+      result.segmentation = segment_regions(mesh, result.tracing.lines, params.segmentation);
+      result.timings_ms.emplace_back("segment", ms_since(t));
+    }
   }
 
   throw_if_cancelled();
@@ -99,7 +108,9 @@ void run_extract(const ExtractOptions& o) {
   fs::create_directories(outdir, ec);
   if (!fs::is_directory(outdir)) throw IoError(o.outdir + ": cannot create output directory");
   const std::string stem = fs::path(o.input).stem().string();
-  const ColourScheme colours = o.colours == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+  const ColourScheme colours = o.colours == "c0c1"      ? ColourScheme::c0c1
+                               : o.colours == "regions" ? ColourScheme::regions
+                                                        : ColourScheme::kinds;
   // Each file is atomic; a Ctrl-C between two of them removes the ones already written, so an
   // interrupted run leaves no output at all rather than a mismatched set.
   std::vector<fs::path> written;
@@ -120,6 +131,12 @@ void run_extract(const ExtractOptions& o) {
   write_lines_json(outdir / (stem + ".lines.json"), mesh, result, params, info);
   written.push_back(outdir / (stem + ".lines.json"));
   between_files();
+  if (params.segment) {
+    write_regions_json(outdir / (stem + ".regions.json"), result.segmentation, mesh,
+                       params.segmentation, o.input);
+    written.push_back(outdir / (stem + ".regions.json"));
+    between_files();
+  }
 #ifdef FL_HAVE_RENDER
   if (!o.png.empty()) {
     progress("render", 0.0);
@@ -157,11 +174,23 @@ void run_extract(const ExtractOptions& o) {
   std::printf("  lines: %zu (%zu C0, %zu C1; %zu convex, %zu concave, %zu inflection)\n",
               result.tracing.lines.size(), c0, result.tracing.lines.size() - c0, kinds[0], kinds[1],
               kinds[2]);
+  if (params.segment) {
+    const SegmentationResult& sg = result.segmentation;
+    std::size_t types[6] = {0, 0, 0, 0, 0, 0}, fillets = 0, chamfers = 0;
+    for (const Region& reg : sg.regions)
+      ++types[int(reg.fit.primitive.type)], fillets += reg.fillet.has_value(),
+          chamfers += reg.chamfer.has_value();
+    std::printf("  regions: %zu (%zu plane, %zu cylinder, %zu cone, %zu sphere, %zu torus, %zu "
+                "freeform; %zu fillets, %zu chamfers)\n",
+                sg.regions.size(), types[0], types[1], types[2], types[3], types[4], types[5],
+                fillets, chamfers);
+  }
   std::printf("  timings ms:");
   for (const auto& [n, ms] : info.extra_timings_ms) if (n != "write") std::printf(" %s %.1f", n.c_str(), ms);
   for (const auto& [n, ms] : result.timings_ms) std::printf(" %s %.1f", n.c_str(), ms);
   std::printf(" write %.1f total %.1f\n", write_ms, total);
-  std::printf("  wrote %s/%s.{vertices.ply,lines.json,lines.obj}\n", o.outdir.c_str(), stem.c_str());
+  std::printf("  wrote %s/%s.{vertices.ply,lines.json,lines.obj%s}\n", o.outdir.c_str(), stem.c_str(),
+              params.segment ? ",regions.json" : "");
 }
 
 }  // namespace
@@ -195,9 +224,14 @@ void add_extract_command(CLI::App& app) {
                   "Drop open lines shorter than this many mean edge lengths [default 4]")
       ->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--colors", o->colours,
-                  "Vertex colours: kinds (red convex, blue concave, green inflection) or c0c1 "
-                  "(red C0, yellow C1)")
-      ->check(CLI::IsMember({"kinds", "c0c1"}));
+                  "Vertex colours: kinds (red convex, blue concave, green inflection), c0c1 "
+                  "(red C0, yellow C1) or regions (one colour per region, fillets orange; implies "
+                  "--segment)")
+      ->check(CLI::IsMember({"kinds", "c0c1", "regions"}));
+  cmd->add_flag("--segment", o->segment,
+                "Also segment into regions bounded by the lines, fit plane/cylinder/cone/sphere/"
+                "torus per region, report fillets and chamfers: writes STEM.regions.json and the "
+                "face property 'region' in STEM.vertices.ply");
   cmd->add_option("--method", o->method,
                   "Line method: tensor (the paper's) or dihedral (baseline: edges whose normals "
                   "turn by more than --dihedral-angle, chained)")

@@ -144,6 +144,59 @@ FeatureLine make_line(int id, LineCause cause, LineKind kind, bool closed,
   return line;
 }
 
+void label_faces(GeneratedMesh& mesh, const std::function<int(const Eigen::Vector3d&)>& classify) {
+  mesh.face_truth.resize(mesh.n_faces());
+  for (std::size_t f = 0; f < mesh.n_faces(); ++f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t v = mesh.triangles[3 * f + k];
+      c += Eigen::Vector3d(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+    }
+    mesh.face_truth[f] = classify(c / 3.0);
+  }
+}
+
+TruthFace plane_face(int id, const Eigen::Vector3d& normal, const Eigen::Vector3d& point) {
+  TruthFace f;
+  f.id = id;
+  f.surface.type = PrimitiveType::plane;
+  f.surface.axis = normal.normalized();
+  f.surface.point = point;
+  return f;
+}
+
+TruthFace cylinder_face(int id, const Eigen::Vector3d& axis, const Eigen::Vector3d& point,
+                        double r) {
+  TruthFace f;
+  f.id = id;
+  f.surface.type = PrimitiveType::cylinder;
+  f.surface.axis = axis.normalized();
+  f.surface.point = point;
+  f.surface.radius = r;
+  return f;
+}
+
+TruthFace sphere_face(int id, const Eigen::Vector3d& centre, double r) {
+  TruthFace f;
+  f.id = id;
+  f.surface.type = PrimitiveType::sphere;
+  f.surface.point = centre;
+  f.surface.radius = r;
+  return f;
+}
+
+TruthFace torus_face(int id, const Eigen::Vector3d& axis, const Eigen::Vector3d& centre, double R,
+                     double r) {
+  TruthFace f;
+  f.id = id;
+  f.surface.type = PrimitiveType::torus;
+  f.surface.axis = axis.normalized();
+  f.surface.point = centre;
+  f.surface.radius = R;
+  f.surface.minor_radius = r;
+  return f;
+}
+
 void finish_common(GeneratedMesh& mesh) {
   mesh.mean_edge_length = mean_edge_length(mesh.positions, mesh.triangles);
 }
@@ -204,6 +257,8 @@ GeneratedMesh generate_plane(int n, double size) {
   m.closed = false;
   m.euler_characteristic = 1;
   m.surface_distance = [](const Eigen::Vector3d& p) { return std::abs(p.z()); };
+  m.faces = {detail::plane_face(0, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero())};
+  m.face_truth.assign(m.n_faces(), 0);
   detail::finish_common(m);
   return m;
 }
@@ -250,6 +305,8 @@ GeneratedMesh generate_sphere(double radius, int subdivisions) {
   m.euler_characteristic = 2;
   m.exact_volume = 4.0 / 3.0 * kPi * radius * radius * radius;
   m.surface_distance = [radius](const Eigen::Vector3d& p) { return std::abs(p.norm() - radius); };
+  m.faces = {detail::sphere_face(0, Eigen::Vector3d::Zero(), radius)};
+  m.face_truth.assign(m.n_faces(), 0);
   detail::finish_common(m);
   return m;
 }
@@ -282,6 +339,8 @@ GeneratedMesh generate_cylinder(double radius, double height, int n_around, int 
   m.surface_distance = [radius](const Eigen::Vector3d& p) {
     return std::abs(std::hypot(p.x(), p.y()) - radius);
   };
+  m.faces = {detail::cylinder_face(0, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero(), radius)};
+  m.face_truth.assign(m.n_faces(), 0);
   detail::finish_common(m);
   return m;
 }
@@ -315,6 +374,8 @@ GeneratedMesh generate_torus(const TorusParams& params) {
   m.surface_distance = [R, r](const Eigen::Vector3d& p) {
     return std::abs(std::hypot(std::hypot(p.x(), p.y()) - R, p.z()) - r);
   };
+  m.faces = {detail::torus_face(0, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero(), R, r)};
+  m.face_truth.assign(m.n_faces(), 0);
   detail::finish_common(m);
   return m;
 }
@@ -352,6 +413,18 @@ GeneratedMesh generate_cube(double size, int n_per_edge) {
     const double inside = std::min(q.maxCoeff(), 0.0);
     return std::abs(outside + inside);
   };
+  // Face 2a + (s < 0) is the side at x_a = s·h: the axis of the centroid's largest |x_a|.
+  for (int a = 0; a < 3; ++a)
+    for (int s : {1, -1}) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[a] = s;
+      m.faces.push_back(detail::plane_face(2 * a + (s < 0), n, h * n));
+    }
+  detail::label_faces(m, [](const Eigen::Vector3d& c) {
+    int a = 0;
+    c.cwiseAbs().maxCoeff(&a);
+    return 2 * a + (c[a] < 0);
+  });
   detail::finish_common(m);
   // The 12 edges: along axis a at the four sign combinations of the other two coordinates.
   int id = 0;
@@ -378,6 +451,8 @@ void flip_orientation(GeneratedMesh& mesh) {
   for (std::size_t f = 0; f + 2 < mesh.triangles.size(); f += 3)
     std::swap(mesh.triangles[f + 1], mesh.triangles[f + 2]);
   for (double& h : mesh.mean_curvature) h = -h;
+  for (TruthFace& f : mesh.faces)
+    if (f.surface.type == PrimitiveType::plane) f.surface.axis = -f.surface.axis;
   for (auto& line : mesh.truth) {
     if (line.kind == LineKind::convex)
       line.kind = LineKind::concave;
@@ -421,6 +496,8 @@ TruthFile truth_file(const GeneratedMesh& mesh, const std::string& source) {
   t.curves = mesh.truth;
   t.mean_curvature = mesh.mean_curvature;
   t.gaussian_curvature = mesh.gaussian_curvature;
+  t.faces = mesh.faces;
+  t.face_region = mesh.face_truth;
   return t;
 }
 

@@ -44,6 +44,16 @@ std::vector<Eigen::Vector3d> sample_curve(const std::function<Eigen::Vector3d(do
 FeatureLine make_line(int id, LineCause cause, LineKind kind, bool closed,
                       std::vector<Eigen::Vector3d> points);
 
+// Fills mesh.face_truth with classify(centroid) for every triangle (truth faces by centroid).
+void label_faces(GeneratedMesh& mesh, const std::function<int(const Eigen::Vector3d&)>& classify);
+
+// Truth-face constructors (model units).
+TruthFace plane_face(int id, const Eigen::Vector3d& normal, const Eigen::Vector3d& point);
+TruthFace cylinder_face(int id, const Eigen::Vector3d& axis, const Eigen::Vector3d& point, double r);
+TruthFace sphere_face(int id, const Eigen::Vector3d& centre, double r);
+TruthFace torus_face(int id, const Eigen::Vector3d& axis, const Eigen::Vector3d& centre, double R,
+                     double r);
+
 // Fills mean_edge_length (and nothing else) from the arrays.
 void finish_common(GeneratedMesh& mesh);
 

@@ -246,6 +246,59 @@ void add_grid_facing(MeshBuilder& b, const std::vector<Vector3d>& pts, int nu, i
   b.add_grid(pts, nu, nv, false, false, flip);
 }
 
+// The surface swept by profile segment k: extrusion along y (`revolve` false: lines are planes,
+// arcs cylinders) or revolution about z (lines at constant ρ are cylinders, at constant z
+// planes, others cones; arcs are tori). Outward normals from the loop's orientation.
+TruthFace profile_face(const Profile& p, std::size_t k, bool revolve) {
+  const Segment& g = p.segs[k];
+  const double orient = p.signed_area() > 0 ? 1.0 : -1.0;
+  const int id = static_cast<int>(k);
+  if (g.arc) {
+    if (!revolve) return cylinder_face(id, Vector3d::UnitY(), Vector3d(g.c.x(), 0, g.c.y()), g.r);
+    return torus_face(id, Vector3d::UnitZ(), Vector3d(0, 0, g.c.y()), g.c.x(), g.r);
+  }
+  const Vector2d d = (g.p1 - g.p0).normalized();
+  const Vector2d out = orient * Vector2d(d.y(), -d.x());
+  if (!revolve) return plane_face(id, Vector3d(out.x(), 0, out.y()), Vector3d(g.p0.x(), 0, g.p0.y()));
+  if (std::abs(d.x()) < 1e-12) return cylinder_face(id, Vector3d::UnitZ(), Vector3d::Zero(), g.p0.x());
+  if (std::abs(d.y()) < 1e-12) return plane_face(id, Vector3d(0, 0, out.y()), Vector3d(0, 0, g.p0.y()));
+  // A cone: apex where the line meets the axis, half angle from the line's slope.
+  TruthFace f;
+  f.id = id;
+  f.surface.type = PrimitiveType::cone;
+  const double z_apex = g.p0.y() - g.p0.x() * d.y() / d.x();
+  f.surface.point = Vector3d(0, 0, z_apex);
+  const double mid_z = 0.5 * (g.p0.y() + g.p1.y());
+  f.surface.axis = Vector3d(0, 0, mid_z > z_apex ? 1.0 : -1.0);
+  f.surface.half_angle_deg = std::atan2(std::abs(d.y()) < 1e-300 ? 0.0 : std::abs(d.x()),
+                                        std::abs(d.y())) * 180.0 / kPi;
+  return f;
+}
+
+// Blend radius of a profile face for the fillet rule (+inf for planes and cones).
+double profile_radius(const TruthFace& f) { return blend_radius(f.surface); }
+
+// A profile face is a fillet when it is a cylinder or torus reached across feature (C1, not
+// sharp) junctions at both ends whose neighbours curve less (larger radius, planes = ∞): the
+// rounding blends two faces. The same rule that segmentation applies to extracted regions.
+void mark_profile_fillets(const Profile& p, std::vector<TruthFace>& faces, std::size_t first,
+                          std::size_t count) {
+  for (std::size_t k = first; k < first + count; ++k) {
+    TruthFace& f = faces[k];
+    if (f.surface.type != PrimitiveType::cylinder && f.surface.type != PrimitiveType::torus) continue;
+    const std::size_t kl = k - first, prev = (kl + count - 1) % count, next = (kl + 1) % count;
+    const Junction& j0 = p.junctions[kl];
+    const Junction& j1 = p.junctions[next];
+    if (!j0.feature || j0.cause == LineCause::sharp || !j1.feature || j1.cause == LineCause::sharp)
+      continue;
+    const double r = profile_radius(f);
+    if (!(profile_radius(faces[first + prev]) > r && profile_radius(faces[first + next]) > r)) continue;
+    f.fillet = true;
+    f.fillet_radius = r;
+    f.between = {faces[first + prev].id, faces[first + next].id};
+  }
+}
+
 }  // namespace
 
 GeneratedMesh generate_cube_part(const PartParams& params) {
@@ -343,6 +396,53 @@ GeneratedMesh generate_rounded_box(const PartParams& params) {
     return std::abs(sdf);
   };
   finish_common(m);
+
+  // Truth faces: 6 planes 2A + (s < 0); 12 edge cylinders 6 + 4K + 2(s_B < 0) + (s_C < 0)
+  // along axis K, between the planes of B and C; 8 corner spheres 18 + 4(x < 0) + 2(y < 0) +
+  // (z < 0). A point is on the plane, cylinder or sphere as 1, 2 or 3 of its |x_k| exceed a_k.
+  for (int A = 0; A < 3; ++A)
+    for (int s : {1, -1}) {
+      Vector3d n = Vector3d::Zero();
+      n[A] = s;
+      m.faces.push_back(plane_face(2 * A + (s < 0), n, (a[A] + r) * n));
+    }
+  for (int K = 0; K < 3; ++K) {
+    const int B = (K + 1) % 3, C = (K + 2) % 3;
+    for (int sb : {1, -1})
+      for (int sc : {1, -1}) {
+        Vector3d p = Vector3d::Zero();
+        p[B] = sb * a[B];
+        p[C] = sc * a[C];
+        TruthFace f = cylinder_face(6 + 4 * K + 2 * (sb < 0) + (sc < 0), Vector3d::Unit(K), p, r);
+        f.fillet = true;
+        f.fillet_radius = r;
+        f.between = {2 * B + (sb < 0), 2 * C + (sc < 0)};
+        m.faces.push_back(f);
+      }
+  }
+  for (int sx : {1, -1})
+    for (int sy : {1, -1})
+      for (int sz : {1, -1})
+        m.faces.push_back(sphere_face(18 + 4 * (sx < 0) + 2 * (sy < 0) + (sz < 0),
+                                      Vector3d(sx * a.x(), sy * a.y(), sz * a.z()), r));
+  std::sort(m.faces.begin(), m.faces.end(),
+            [](const TruthFace& x, const TruthFace& y) { return x.id < y.id; });
+  label_faces(m, [a](const Vector3d& c) {
+    int out[3], n = 0;
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(c[k]) > a[k]) out[n++] = k;
+    if (n == 3) return 18 + 4 * (c.x() < 0) + 2 * (c.y() < 0) + (c.z() < 0);
+    if (n == 2) {
+      const int K = 3 - out[0] - out[1], B = (K + 1) % 3, C = (K + 2) % 3;
+      return 6 + 4 * K + 2 * (c[B] < 0) + (c[C] < 0);
+    }
+    int A = 0;
+    if (n == 1)
+      A = out[0];
+    else
+      (c.cwiseAbs() - a).maxCoeff(&A);
+    return 2 * A + (c[A] < 0);
+  });
 
   // Truth: on each face the boundary of the flat part, |x_B| = a_B or |x_C| = a_C: four
   // plane–cylinder tangent lines joined at the sphere-octant corners, one closed loop per face.
@@ -479,6 +579,25 @@ GeneratedMesh generate_inflection(const PartParams& params) {
     for (const auto& q : densify_loop(loop, rows[j], ebar)) pts.emplace_back(q.x(), D * j / ny, q.y());
     m.truth.push_back(make_line(id++, LineCause::sharp, LineKind::convex, true, std::move(pts)));
   }
+  // Truth faces: the loop's segments 0..6 (bottom, right wall, low flat, concave arc, convex
+  // arc, high flat, left wall) swept along y, then the end walls 7 (y = 0) and 8 (y = D).
+  for (std::size_t k = 0; k < loop.segs.size(); ++k) m.faces.push_back(profile_face(loop, k, false));
+  mark_profile_fillets(loop, m.faces, 0, loop.segs.size());
+  const int n_loop_faces = static_cast<int>(loop.segs.size());
+  m.faces.push_back(plane_face(n_loop_faces, -Vector3d::UnitY(), Vector3d::Zero()));
+  m.faces.push_back(plane_face(n_loop_faces + 1, Vector3d::UnitY(), Vector3d(0, D, 0)));
+  label_faces(m, [loop, D, n_loop_faces](const Vector3d& c) {
+    // End-wall triangles lie in y = 0 or D; side triangles span a row, so their centroid does not.
+    const double tol = 1e-9 * D;
+    if (std::abs(c.y()) < tol) return n_loop_faces;
+    if (std::abs(c.y() - D) < tol) return n_loop_faces + 1;
+    const Vector2d q(c.x(), c.z());
+    int best = 0;
+    double d = std::numeric_limits<double>::max();
+    for (std::size_t k = 0; k < loop.segs.size(); ++k)
+      if (const double e = loop.segs[k].distance(q); e < d) d = e, best = static_cast<int>(k);
+    return best;
+  });
   return m;
 }
 
@@ -550,6 +669,18 @@ GeneratedMesh generate_revolved(const PartParams& params) {
     m.truth.push_back(make_line(id++, jn.cause, jn.kind, true,
                                 sample_curve(circle, ntheta, 2 * kPi * q.x(), m.mean_edge_length, true)));
   }
+  // Truth faces: one per profile segment (bottom, flange rim, flange round, flange top, concave
+  // fillet, body, convex round, top, bore), by the nearest segment of the centroid's (ρ, z).
+  for (std::size_t k = 0; k < p.segs.size(); ++k) m.faces.push_back(profile_face(p, k, true));
+  mark_profile_fillets(p, m.faces, 0, p.segs.size());
+  label_faces(m, [p](const Vector3d& c) {
+    const Vector2d q(std::hypot(c.x(), c.y()), c.z());
+    int best = 0;
+    double d = std::numeric_limits<double>::max();
+    for (std::size_t k = 0; k < p.segs.size(); ++k)
+      if (const double e = p.segs[k].distance(q); e < d) d = e, best = static_cast<int>(k);
+    return best;
+  });
   return m;
 }
 

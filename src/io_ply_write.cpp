@@ -57,6 +57,8 @@ void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
   check_size(path, a.feature, nv, "feature");
   check_size(path, a.convexity, nv, "convexity");
   check_size(path, a.rgb, 3 * nv, "rgb");
+  check_size(path, a.face_region, nf, "face_region");
+  const bool regions = !a.face_region.empty();
 
   std::string out = "ply\n";
   out += ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
@@ -66,7 +68,9 @@ void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
   out += "property uchar saliency\nproperty uchar feature\nproperty char convexity\n";
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "element face " + std::to_string(nf) + "\n";
-  out += "property list uchar int vertex_indices\nend_header\n";
+  out += "property list uchar int vertex_indices\n";
+  if (regions) out += "property int region\n";
+  out += "end_header\n";
 
   // One vertex's 14 floats and 6 bytes; missing attributes are zeros.
   struct Record {
@@ -114,6 +118,10 @@ void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
         s += ' ';
         append_int(s, static_cast<long>(mesh.triangles[3 * t + c]));
       }
+      if (regions) {
+        s += ' ';
+        append_int(s, static_cast<long>(a.face_region[t]));
+      }
       s += '\n';
     });
   } else {
@@ -123,12 +131,13 @@ void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
       std::memcpy(dst, r.f, sizeof r.f);
       std::memcpy(dst + sizeof r.f, r.b, sizeof r.b);
     });
-    detail::write_fixed_records(os, nf, 13, [&](std::size_t t, char* dst) {
+    detail::write_fixed_records(os, nf, regions ? 17 : 13, [&](std::size_t t, char* dst) {
       dst[0] = 3;
       for (int c = 0; c < 3; ++c) {
         const auto v = static_cast<std::int32_t>(mesh.triangles[3 * t + c]);
         std::memcpy(dst + 1 + 4 * c, &v, 4);
       }
+      if (regions) std::memcpy(dst + 13, &a.face_region[t], 4);
     });
   }
   file.commit();

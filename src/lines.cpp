@@ -3,6 +3,7 @@
 // compare a truth file against a truth file (the identity check) as well as against lines.
 #include "featurelines/lines.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -11,6 +12,7 @@
 
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
+#include "detail/primitive_json.h"
 
 namespace fl {
 
@@ -114,6 +116,43 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   file.commit();
 }
 
+// "faces": {"region": [#F ids], "surfaces": [{id, type, params, fillet}]}; every region id
+// must name a surface, so that scoring never indexes out of range.
+void parse_truth_faces(const json& j, const std::string& name, TruthFile& t) {
+  if (!j.is_object() || !j.contains("region") || !j["region"].is_array() ||
+      !j.contains("surfaces") || !j["surfaces"].is_array())
+    bad(name, "'faces' must be an object with arrays 'region' and 'surfaces'");
+  std::vector<int> known;
+  for (std::size_t k = 0; k < j["surfaces"].size(); ++k) {
+    const json& s = j["surfaces"][k];
+    const std::string where = name + ": faces.surfaces " + std::to_string(k);
+    if (!s.is_object() || !s.contains("id") || !s["id"].is_number_integer())
+      throw InvalidInput(where + ": missing integer 'id'");
+    TruthFace f;
+    f.id = s["id"].get<int>();
+    f.surface = detail::parse_primitive(s, where);
+    if (s.contains("fillet") && s["fillet"].is_object()) {
+      f.fillet = true;
+      f.fillet_radius = detail::parse_number(s["fillet"], "radius", where + ": fillet");
+      const json& b = s["fillet"].contains("between") ? s["fillet"]["between"] : json();
+      if (!b.is_array() || b.size() != 2 || !b[0].is_number_integer() || !b[1].is_number_integer())
+        throw InvalidInput(where + ": fillet.between must be two ids");
+      f.between = {b[0].get<int>(), b[1].get<int>()};
+    }
+    known.push_back(f.id);
+    t.faces.push_back(f);
+  }
+  std::sort(known.begin(), known.end());
+  t.face_region.reserve(j["region"].size());
+  for (const json& v : j["region"]) {
+    if (!v.is_number_integer()) bad(name, "faces.region holds a non-integer");
+    const auto id = v.get<std::int64_t>();
+    if (!std::binary_search(known.begin(), known.end(), id))
+      bad(name, "faces.region names surface " + std::to_string(id) + ", which is not listed");
+    t.face_region.push_back(static_cast<std::int32_t>(id));
+  }
+}
+
 }  // namespace
 
 const char* to_string(LineKind kind) {
@@ -168,6 +207,18 @@ std::string truth_json_string(const TruthFile& truth) {
   doc["curves"] = std::move(curves);
   if (!truth.mean_curvature.empty() || !truth.gaussian_curvature.empty())
     doc["vertex_curvature"] = {{"H", truth.mean_curvature}, {"K", truth.gaussian_curvature}};
+  if (!truth.faces.empty()) {
+    json surfaces = json::array();
+    for (const TruthFace& f : truth.faces) {
+      json s = {{"id", f.id}, {"type", to_string(f.surface.type)},
+                {"params", detail::primitive_params_json(f.surface)}};
+      s["fillet"] = f.fillet ? json{{"radius", f.fillet_radius},
+                                    {"between", {f.between[0], f.between[1]}}}
+                             : json(nullptr);
+      surfaces.push_back(std::move(s));
+    }
+    doc["faces"] = {{"region", truth.face_region}, {"surfaces", std::move(surfaces)}};
+  }
   // nlohmann prints doubles with the shortest round-trip form: exact and diffable.
   return doc.dump(1) + "\n";
 }
@@ -230,6 +281,7 @@ TruthFile parse_lines_json(std::string_view text, const std::string& name) {
     if (vc.contains("K"))
       t.gaussian_curvature = parse_numbers(vc["K"], name + ": vertex_curvature.K");
   }
+  if (doc.contains("faces")) parse_truth_faces(doc["faces"], name, t);
   return t;
 }
 

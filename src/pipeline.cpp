@@ -197,6 +197,10 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, tracing,
                        fine_tensors.empty() ? nullptr : &fine);
   });
+  if (params.segment)
+    r.segmentation = timer.run("segment", [&] {
+      return segment_regions(mesh, r.tracing.lines, params.segmentation);
+    });
   return r;
 }
 
@@ -229,6 +233,22 @@ VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& 
       rgb[0] = 220, rgb[1] = 30, rgb[2] = 30;
     }
     for (int k = 0; k < 3; ++k) a.rgb[3 * v + k] = rgb[k];
+  }
+  const SegmentationResult& seg = result.segmentation;
+  if (!seg.face_region.empty()) {
+    a.face_region = seg.face_region;
+    if (colours == ColourScheme::regions) {
+      // Vertices take the colour of their first face's region (boundary vertices pick a side).
+      for (std::size_t v = 0; v < nv; ++v) {
+        const auto faces = mesh.faces_of(v);
+        const std::array<std::uint8_t, 3> c =
+            faces.empty() ? std::array<std::uint8_t, 3>{160, 160, 160}
+                          : region_colour(seg.regions[seg.face_region[faces[0]]]);
+        for (int k = 0; k < 3; ++k) a.rgb[3 * v + k] = c[k];
+      }
+    }
+  } else if (colours == ColourScheme::regions) {
+    a.rgb.assign(3 * nv, 160);
   }
   return a;
 }

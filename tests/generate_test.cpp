@@ -452,3 +452,132 @@ TEST(GenerateParts, FlippedPartHasConcaveTruth) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Truth faces (issue 14): every triangle names the exact CAD face it lies on.
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+double triangle_area(const GeneratedMesh& m, std::size_t f) {
+  const Eigen::Vector3d a = vertex(m, m.triangles[3 * f]), b = vertex(m, m.triangles[3 * f + 1]),
+                        c = vertex(m, m.triangles[3 * f + 2]);
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+// Area per truth face id.
+std::map<int, double> face_areas(const GeneratedMesh& m) {
+  std::map<int, double> out;
+  for (std::size_t f = 0; f < m.n_faces(); ++f) out[m.face_truth[f]] += triangle_area(m, f);
+  return out;
+}
+
+}  // namespace
+
+// Aligned parts have mesh edges along every face boundary, so every vertex of every triangle
+// lies on the surface of the face the triangle is labelled with.
+TEST(GenerateParts, AlignedTrianglesLieOnTheirTruthFace) {
+  for (const std::string name : {"cube", "rounded-box", "inflection", "revolved"}) {
+    const GeneratedMesh m = fl::generate_part(name);
+    ASSERT_EQ(m.face_truth.size(), m.n_faces()) << name;
+    std::set<int> ids;
+    for (const auto& f : m.faces) ids.insert(f.id);
+    ASSERT_EQ(ids.size(), m.faces.size()) << name;
+    double worst = 0;
+    std::set<int> used;
+    for (std::size_t f = 0; f < m.n_faces(); ++f) {
+      const int id = m.face_truth[f];
+      ASSERT_TRUE(ids.count(id)) << name;
+      used.insert(id);
+      const auto it = std::find_if(m.faces.begin(), m.faces.end(),
+                                   [id](const fl::TruthFace& t) { return t.id == id; });
+      for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, fl::primitive_distance(it->surface, vertex(m, m.triangles[3 * f + k])));
+    }
+    EXPECT_LT(worst, 1e-9) << name;
+    EXPECT_EQ(used.size(), m.faces.size()) << name << ": a truth face has no triangle";
+  }
+}
+
+TEST(GenerateParts, TruthFaceInventory) {
+  const GeneratedMesh box = fl::generate_part("rounded-box");
+  ASSERT_EQ(box.faces.size(), 26u);  // 6 planes, 12 edge cylinders, 8 corner spheres
+  int fillets = 0;
+  for (const auto& f : box.faces) {
+    if (!f.fillet) continue;
+    ++fillets;
+    EXPECT_EQ(f.surface.type, fl::PrimitiveType::cylinder);
+    EXPECT_DOUBLE_EQ(f.fillet_radius, 0.3);
+    EXPECT_EQ(box.faces[f.between[0]].surface.type, fl::PrimitiveType::plane);
+    EXPECT_EQ(box.faces[f.between[1]].surface.type, fl::PrimitiveType::plane);
+  }
+  EXPECT_EQ(fillets, 12);
+  // The flat parts of the faces are exactly triangulated: 2(LxLy + LyLz + LzLx), L = 2a.
+  double plane_area = 0;
+  for (const auto& [id, area] : face_areas(box)) plane_area += id < 6 ? area : 0.0;
+  EXPECT_NEAR(plane_area, 2 * (2.0 * 1.4 + 1.4 * 1.0 + 1.0 * 2.0), 1e-9);
+
+  const GeneratedMesh rev = fl::generate_part("revolved");
+  ASSERT_EQ(rev.faces.size(), 9u);
+  const fl::PrimitiveType expected[9] = {
+      fl::PrimitiveType::plane, fl::PrimitiveType::cylinder, fl::PrimitiveType::torus,
+      fl::PrimitiveType::plane, fl::PrimitiveType::torus,    fl::PrimitiveType::cylinder,
+      fl::PrimitiveType::torus, fl::PrimitiveType::plane,    fl::PrimitiveType::cylinder};
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(rev.faces[k].surface.type, expected[k]) << k;
+  // The flange round (r 0.2, rim ↔ flange top) and the concave fillet (r 0.25, flange top ↔
+  // body) are fillets; the 45° round ends in a sharp edge and is not.
+  EXPECT_TRUE(rev.faces[2].fillet && rev.faces[4].fillet && !rev.faces[6].fillet);
+  EXPECT_DOUBLE_EQ(rev.faces[2].fillet_radius, 0.2);
+  EXPECT_EQ(rev.faces[2].between, (std::array<int, 2>{1, 3}));
+  EXPECT_DOUBLE_EQ(rev.faces[4].fillet_radius, 0.25);
+  EXPECT_EQ(rev.faces[4].between, (std::array<int, 2>{3, 5}));
+  EXPECT_DOUBLE_EQ(rev.faces[8].surface.radius, 1.0);  // the bore
+  // The bottom annulus between the bore (ρ 1) and the flange (ρ 2.6) is exactly flat.
+  EXPECT_NEAR(face_areas(rev)[0], kPi * (2.6 * 2.6 - 1.0), 0.01 * kPi * (2.6 * 2.6 - 1.0));
+
+  const GeneratedMesh inf = fl::generate_part("inflection");
+  ASSERT_EQ(inf.faces.size(), 9u);
+  EXPECT_EQ(inf.faces[3].surface.type, fl::PrimitiveType::cylinder);
+  EXPECT_DOUBLE_EQ(inf.faces[3].surface.radius, 0.6);
+  EXPECT_TRUE(inf.faces[3].fillet);
+  EXPECT_EQ(inf.faces[4].surface.type, fl::PrimitiveType::cylinder);
+  EXPECT_DOUBLE_EQ(inf.faces[4].surface.radius, 0.8);
+  EXPECT_FALSE(inf.faces[4].fillet);
+  // The end walls' area is the profile's area.
+  const auto areas = face_areas(inf);
+  EXPECT_GT(areas.at(7), 0.0);
+  EXPECT_NEAR(areas.at(7), areas.at(8), 1e-9);
+}
+
+// Irregular parts: triangles straddling a C1 boundary go by their centroid, so face areas
+// converge to the aligned ones.
+TEST(GenerateParts, IrregularTruthFaceAreasMatchAligned) {
+  for (const std::string name : {"rounded-box", "revolved"}) {
+    fl::PartParams pp;
+    const auto aligned = face_areas(fl::generate_part(name, pp));
+    pp.tess = fl::Tessellation::irregular;
+    const auto irregular = face_areas(fl::generate_part(name, pp));
+    ASSERT_EQ(aligned.size(), irregular.size()) << name;
+    for (const auto& [id, area] : aligned) EXPECT_NEAR(irregular.at(id), area, 0.05 * area + 0.01) << name << " " << id;
+  }
+}
+
+TEST(GenerateParts, TruthFacesRoundTripThroughTheTruthFile) {
+  const GeneratedMesh m = fl::generate_part("revolved");
+  const fl::TruthFile t = fl::parse_lines_json(fl::truth_json_string(fl::truth_file(m, "t")), "mem");
+  ASSERT_EQ(t.face_region, m.face_truth);
+  ASSERT_EQ(t.faces.size(), m.faces.size());
+  for (std::size_t k = 0; k < t.faces.size(); ++k) {
+    EXPECT_EQ(t.faces[k].surface.type, m.faces[k].surface.type);
+    EXPECT_DOUBLE_EQ(t.faces[k].surface.radius, m.faces[k].surface.radius);
+    EXPECT_DOUBLE_EQ(t.faces[k].surface.minor_radius, m.faces[k].surface.minor_radius);
+    EXPECT_EQ(t.faces[k].fillet, m.faces[k].fillet);
+    EXPECT_EQ(t.faces[k].between, m.faces[k].between);
+  }
+  // A region id that names no surface is rejected with the file name.
+  std::string bad = fl::truth_json_string(fl::truth_file(fl::generate_part("cube"), "t"));
+  const auto pos = bad.find("\"region\": [");
+  ASSERT_NE(pos, std::string::npos);
+  bad.replace(pos, 11, "\"region\": [99,");
+  EXPECT_THROW(fl::parse_lines_json(bad, "mem"), fl::InvalidInput);
+}

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "featurelines/lines.h"
+#include "featurelines/primitive.h"
 
 namespace fl {
 
@@ -30,6 +31,11 @@ struct GeneratedMesh {
   double exact_volume = 0.0;      //!< enclosed volume of the exact surface (closed shapes only)
   //! Unsigned distance from a point to the exact (analytic) surface; for tests and checks.
   std::function<double(const Eigen::Vector3d&)> surface_distance;
+  //! The exact part's faces (CAD faces: planes, cylinders, fillet tori, ...) and, per mesh
+  //! triangle, the id of the face its centroid lies on (#F; empty when not known). Irregular
+  //! tessellations have triangles that straddle two faces: they go by their centroid.
+  std::vector<TruthFace> faces;
+  std::vector<std::int32_t> face_truth;
 
   std::size_t n_vertices() const { return positions.size() / 3; }
   std::size_t n_faces() const { return triangles.size() / 3; }

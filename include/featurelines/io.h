@@ -83,11 +83,14 @@ struct VertexPlyAttributes {
   std::vector<std::uint8_t> feature;    //!< #V: bits 1 C0, 2 C1, 4 C2, 8 C3
   std::vector<std::int8_t> convexity;   //!< #V: +1 convex, -1 concave, 0 flat/undefined
   std::vector<std::uint8_t> rgb;        //!< 3·#V
+  //! #F segmentation region per face (`extract --segment`); written as the face property
+  //! `int region` when non-empty.
+  std::vector<std::int32_t> face_region;
 };
 
 //! \brief Writes the vertex PLY: element vertex `x y z nx ny nz k1 k2 e2x e2y e2z e3x e3y e3z`
 //! (float) `saliency feature` (uchar) `convexity` (char) `red green blue` (uchar), element face
-//! `list uchar int vertex_indices`. Binary little endian unless \p ascii. Atomic.
+//! `list uchar int vertex_indices` (then `int region` when attributes.face_region is set). Binary little endian unless \p ascii. Atomic.
 void write_vertex_ply(const std::filesystem::path& path, const TriMesh& mesh,
                       const VertexPlyAttributes& attributes, bool ascii = false);
 

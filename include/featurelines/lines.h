@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "featurelines/primitive.h"
+
 namespace fl {
 
 //! The three colours of the paper's Fig. 1: red convex, blue concave, green inflection.
@@ -50,6 +52,10 @@ struct TruthFile {
   std::vector<FeatureLine> curves;
   //! Exact per-vertex mean and Gaussian curvature ("vertex_curvature": {"H", "K"}); may be empty.
   std::vector<double> mean_curvature, gaussian_curvature;
+  //! Truth faces ("faces": {"region", "surfaces"}): per mesh triangle the id of its exact
+  //! face, and the faces' surfaces (docs/formats.md). Both empty when not stored.
+  std::vector<std::int32_t> face_region;
+  std::vector<TruthFace> faces;
 };
 
 //! Writes a truth file (atomic). Keys: format, source, mean_edge_length (when > 0), curves,

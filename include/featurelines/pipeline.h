@@ -12,6 +12,7 @@
 #include "featurelines/io.h"
 #include "featurelines/normal_tensor.h"
 #include "featurelines/saliency.h"
+#include "featurelines/segmentation.h"
 #include "featurelines/tensor_smoothing.h"
 #include "featurelines/tracing.h"
 
@@ -47,6 +48,10 @@ struct ExtractParams {
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
+  //! Segment the mesh into regions bounded by the lines, fit primitives, find fillets and
+  //! chamfers (`--segment`; segmentation.h). Off by default: it is a use of the lines.
+  bool segment = false;
+  SegmentationParams segmentation;
 
   //! The paper's settings for noisy scans: tensor smoothing (10 iterations, 2-ring), 2-ring
   //! curvature and neighbour search, sharp lines averaged over their band.
@@ -62,6 +67,7 @@ struct ExtractResult {
   Curvatures curvature;
   DetectionResult detection;
   TracingResult tracing;
+  SegmentationResult segmentation;  //!< filled when params.segment
   std::size_t n_surface = 0, n_crease = 0, n_corner = 0;
   std::size_t n_creases_denoised = 0;  //!< noisy path: raw creases/corners demoted to surface
   //! Stage name and wall time in milliseconds, in run order.
@@ -74,8 +80,9 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params = {},
                       const ProgressFn& progress = {});
 
 //! How the vertex PLY is coloured: by line kind (red convex, blue concave, green inflection,
-//! grey otherwise; Fig. 1) or by continuity (red C0, yellow C1; Fig. 2).
-enum class ColourScheme { kinds, c0c1 };
+//! grey otherwise; Fig. 1), by continuity (red C0, yellow C1; Fig. 2) or by segmentation
+//! region (region_colour(); needs a segmentation, grey without one).
+enum class ColourScheme { kinds, c0c1, regions };
 
 //! Per-vertex attributes of STEM.vertices.ply from a result.
 VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& result,

@@ -1,0 +1,66 @@
+#pragma once
+//! \file primitive_fit.h
+//! \brief Robust least-squares fits of planes, cylinders, cones, spheres and tori to weighted
+//! point sets with normals, and the choice of the type (docs/method.md, "Segmentation").
+//!
+//! Every fit starts from a closed-form estimate that needs no initial guess (PCA for planes,
+//! the algebraic sphere, the normal-cone axis for cylinders and cones, the Plücker axis of
+//! revolution for tori), then refines the geometric distance by Levenberg–Marquardt with
+//! Huber weights (iteratively reweighted), so that a few points of a neighbouring face do not
+//! bend the result.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "featurelines/primitive.h"
+
+namespace fl {
+
+struct FitParams {
+  //! Above this RMS residual, in units of `unit` (ē), no type fits and the region is
+  //! freeform. Default 0.1 ē: well above the RMS normal offset of uniform 0.1 ē noise
+  //! (≈ 0.033 ē) and of the chord error of fillets sampled at ≥ 4 faces per quarter turn.
+  double freeform_rms = 0.1;
+  //! A simpler type is kept when its RMS is at most this factor times the best type's RMS
+  //! (plus complexity_slack). > 1; larger = prefer simpler types more.
+  double complexity_factor = 1.25;
+  //! Absolute slack of the comparison above, in `unit` (ē): on clean data every good fit has
+  //! RMS ≈ 0 and the simplest must win. Default 0.005 ē.
+  double complexity_slack = 0.005;
+  //! At most this many points enter a fit (a deterministic stride over the input). ≥ 50.
+  int max_points = 4000;
+  //! Levenberg–Marquardt iterations per robust reweighting round (≥ 1).
+  int iterations = 40;
+  //! Huber threshold in robust standard deviations (1.4826·MAD of the residuals). > 0.
+  double huber_k = 2.0;
+};
+
+//! A fit and its quality.
+struct PrimitiveFit {
+  Primitive primitive;          //!< the chosen type (freeform when nothing fits)
+  double rms = 0.0;             //!< weighted RMS distance of the points to it, model units
+  //! RMS of every type's best fit, indexed by PrimitiveType (plane..torus); +inf when the
+  //! closed-form start failed (e.g. a cone whose normals show no opening angle).
+  std::array<double, 5> rms_per_type{};
+  std::array<Primitive, 5> per_type{};  //!< every type's fit
+};
+
+//! Input of a fit: points (model units), unit normals (outward, for the starts) and weights
+//! (area represented; all ≥ 0). The three vectors have the same length.
+struct PointSet {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> weights;
+};
+
+//! \brief Fits one type. Returns the primitive and its weighted RMS (model units) in \p rms
+//! (+inf when the start failed). \param unit the length scale (ē) that the tolerances use.
+Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
+                             const FitParams& params = {});
+
+//! \brief Fits every type and keeps the simplest within tolerance of the best (order plane,
+//! sphere, cylinder, cone, torus), or freeform when even the best RMS exceeds
+//! params.freeform_rms·unit. \throw InvalidInput on an empty set or unit ≤ 0.
+PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {});
+
+}  // namespace fl

@@ -1,0 +1,460 @@
+// Primitive fitting (include/featurelines/primitive_fit.h). Each type: a closed-form start that
+// needs no guess, then Levenberg–Marquardt on the geometric distance, reweighted by Huber
+// weights so that faces of a neighbouring surface left in a region do not bend the fit.
+// Fits run on centred, unit-scaled coordinates so that one finite-difference step and one
+// damping schedule suit parts of any size (the scale sweep in the tests checks this).
+#include "featurelines/primitive_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+
+#include "featurelines/errors.h"
+
+namespace fl {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Signed distance of x to the surface with parameter vector q (the layouts below).
+using Residual = std::function<double(const VectorXd& q, const Vector3d& x)>;
+
+double plane_residual(const VectorXd& q, const Vector3d& x) {
+  const Vector3d n = q.head<3>();
+  return (n.dot(x) - q[3]) / std::max(n.norm(), 1e-300);
+}
+double sphere_residual(const VectorXd& q, const Vector3d& x) {
+  return (x - q.head<3>()).norm() - q[3];
+}
+double cylinder_residual(const VectorXd& q, const Vector3d& x) {
+  const Vector3d a = q.segment<3>(3);
+  return (x - q.head<3>()).cross(a).norm() / std::max(a.norm(), 1e-300) - q[6];
+}
+double cone_residual(const VectorXd& q, const Vector3d& x) {
+  const Vector3d a = q.segment<3>(3) / std::max(q.segment<3>(3).norm(), 1e-300);
+  const Vector3d v = x - q.head<3>();
+  const double h = v.dot(a);
+  const double rho = (v - h * a).norm();
+  return rho * std::cos(q[6]) - h * std::sin(q[6]);
+}
+double torus_residual(const VectorXd& q, const Vector3d& x) {
+  const Vector3d a = q.segment<3>(3) / std::max(q.segment<3>(3).norm(), 1e-300);
+  const Vector3d v = x - q.head<3>();
+  const double h = v.dot(a);
+  const double rho = (v - h * a).norm();
+  return std::hypot(rho - q[6], h) - q[7];
+}
+
+struct Work {
+  std::vector<Vector3d> x, n;  // centred, scaled points; normals
+  std::vector<double> w;       // normalised weights (sum 1)
+};
+
+double weighted_rms(const Work& s, const Residual& f, const VectorXd& q) {
+  double sum = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const double r = f(q, s.x[i]);
+    sum += s.w[i] * r * r;
+  }
+  return std::sqrt(sum);
+}
+
+// Levenberg–Marquardt with forward-difference Jacobian on weights w (fixed during the call).
+void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Residual& f,
+                         VectorXd& q, int iterations) {
+  const std::size_t n = s.x.size();
+  const int k = static_cast<int>(q.size());
+  auto cost_of = [&](const VectorXd& p) {
+    double c = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = f(p, s.x[i]);
+      c += w[i] * r * r;
+    }
+    return c;
+  };
+  double cost = cost_of(q), lambda = 1e-3;
+  VectorXd r(n);
+  Eigen::MatrixXd J(n, k);
+  for (int it = 0; it < iterations; ++it) {
+    for (std::size_t i = 0; i < n; ++i) r[i] = f(q, s.x[i]);
+    for (int j = 0; j < k; ++j) {
+      VectorXd p = q;
+      const double h = 1e-7 * std::max(1.0, std::abs(q[j]));
+      p[j] += h;
+      for (std::size_t i = 0; i < n; ++i) J(i, j) = (f(p, s.x[i]) - r[i]) / h;
+    }
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k);
+    VectorXd g = VectorXd::Zero(k);
+    for (std::size_t i = 0; i < n; ++i) {
+      A.noalias() += w[i] * J.row(i).transpose() * J.row(i);
+      g.noalias() += w[i] * r[i] * J.row(i).transpose();
+    }
+    bool improved = false;
+    for (int tries = 0; tries < 12; ++tries) {
+      Eigen::MatrixXd B = A;
+      for (int j = 0; j < k; ++j) B(j, j) += lambda * A(j, j) + 1e-12;
+      const VectorXd d = B.ldlt().solve(-g);
+      if (!d.allFinite()) {
+        lambda *= 10;
+        continue;
+      }
+      const VectorXd p = q + d;
+      const double c = cost_of(p);
+      if (std::isfinite(c) && c < cost) {
+        const double gain = cost - c;
+        q = p;
+        cost = c;
+        lambda = std::max(lambda / 3, 1e-12);
+        improved = gain > 1e-14 * std::max(cost, 1e-30) && d.norm() > 1e-12;
+        break;
+      }
+      lambda *= 4;
+    }
+    if (!improved) break;
+  }
+}
+
+// Huber-reweighted refinement: a few rounds of LM, each with weights from the last residuals.
+void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParams& params,
+                   double unit) {
+  std::vector<double> w = s.w;
+  for (int round = 0; round < 3; ++round) {
+    levenberg_marquardt(s, w, f, q, params.iterations);
+    std::vector<double> a(s.x.size());
+    for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(f(q, s.x[i]));
+    std::vector<double> sorted = a;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double sigma = std::max(1.4826 * sorted[sorted.size() / 2], 1e-3 * unit);
+    const double c = params.huber_k * sigma;
+    for (std::size_t i = 0; i < s.x.size(); ++i) w[i] = s.w[i] * (a[i] <= c ? 1.0 : c / a[i]);
+  }
+}
+
+// Smallest-eigenvalue eigenvector of a symmetric 3×3 matrix.
+Vector3d smallest_eigenvector(const Matrix3d& m) {
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(m);
+  return es.eigenvectors().col(0);
+}
+
+Vector3d weighted_mean(const std::vector<Vector3d>& v, const std::vector<double>& w) {
+  Vector3d m = Vector3d::Zero();
+  for (std::size_t i = 0; i < v.size(); ++i) m += w[i] * v[i];
+  return m;
+}
+
+// Kåsa's algebraic circle fit: minimises Σ w (|p − c|² − r²)², linear in (c, r² − |c|²).
+bool circle_fit(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& w,
+                Eigen::Vector2d& c, double& r) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3d row(2 * p[i].x(), 2 * p[i].y(), 1.0);
+    A += w[i] * row * row.transpose();
+    b += w[i] * row * p[i].squaredNorm();
+  }
+  const Eigen::Vector3d s = A.ldlt().solve(b);
+  if (!s.allFinite()) return false;
+  c = s.head<2>();
+  const double r2 = s[2] + c.squaredNorm();
+  if (!(r2 > 0)) return false;
+  r = std::sqrt(r2);
+  return true;
+}
+
+void frame_of(const Vector3d& a, Vector3d& u, Vector3d& v) {
+  u = (std::abs(a.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY()).cross(a).normalized();
+  v = a.cross(u);
+}
+
+// The starts. Each returns false when the data show no such surface.
+bool start_plane(const Work& s, VectorXd& q) {
+  const Vector3d c = weighted_mean(s.x, s.w);
+  Matrix3d C = Matrix3d::Zero();
+  for (std::size_t i = 0; i < s.x.size(); ++i) C += s.w[i] * (s.x[i] - c) * (s.x[i] - c).transpose();
+  Vector3d n = smallest_eigenvector(C);
+  if (n.dot(weighted_mean(s.n, s.w)) < 0) n = -n;
+  q.resize(4);
+  q << n, n.dot(c);
+  return true;
+}
+
+bool start_sphere(const Work& s, VectorXd& q) {
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d b = Eigen::Vector4d::Zero();
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const Eigen::Vector4d row(2 * s.x[i].x(), 2 * s.x[i].y(), 2 * s.x[i].z(), 1.0);
+    A += s.w[i] * row * row.transpose();
+    b += s.w[i] * row * s.x[i].squaredNorm();
+  }
+  const Eigen::Vector4d sol = A.ldlt().solve(b);
+  if (!sol.allFinite()) return false;
+  const Vector3d c = sol.head<3>();
+  const double r2 = sol[3] + c.squaredNorm();
+  if (!(r2 > 0)) return false;
+  q.resize(4);
+  q << c, std::sqrt(r2);
+  return true;
+}
+
+// A cylinder's normals are perpendicular to its axis: the axis is the direction the normals
+// vary least along (uncentred second moment), the cross-section a circle.
+bool start_cylinder(const Work& s, VectorXd& q) {
+  Matrix3d M = Matrix3d::Zero();
+  for (std::size_t i = 0; i < s.n.size(); ++i) M += s.w[i] * s.n[i] * s.n[i].transpose();
+  const Vector3d a = smallest_eigenvector(M);
+  Vector3d u, v;
+  frame_of(a, u, v);
+  std::vector<Eigen::Vector2d> p(s.x.size());
+  for (std::size_t i = 0; i < s.x.size(); ++i) p[i] = {s.x[i].dot(u), s.x[i].dot(v)};
+  Eigen::Vector2d c;
+  double r = 0;
+  if (!circle_fit(p, s.w, c, r)) return false;
+  q.resize(7);
+  q << c.x() * u + c.y() * v, a, r;
+  return true;
+}
+
+// A cone's normals keep one angle to the axis: they lie on a circle of the unit sphere whose
+// plane is perpendicular to the axis (centred second moment); every tangent plane holds the
+// apex (linear least squares).
+bool start_cone(const Work& s, VectorXd& q) {
+  const Vector3d nm = weighted_mean(s.n, s.w);
+  Matrix3d C = Matrix3d::Zero(), M = Matrix3d::Zero();
+  Vector3d b = Vector3d::Zero();
+  for (std::size_t i = 0; i < s.n.size(); ++i) {
+    C += s.w[i] * (s.n[i] - nm) * (s.n[i] - nm).transpose();
+    const Matrix3d nn = s.n[i] * s.n[i].transpose();
+    M += s.w[i] * nn;
+    b += s.w[i] * nn * s.x[i];
+  }
+  Vector3d a = smallest_eigenvector(C);
+  const double c = std::abs(nm.dot(a));
+  if (c < std::sin(2.0 * kDeg) || c > std::sin(88.0 * kDeg)) return false;
+  const Vector3d apex = M.ldlt().solve(b);
+  if (!apex.allFinite() || apex.norm() > 1e3) return false;
+  if ((weighted_mean(s.x, s.w) - apex).dot(a) < 0) a = -a;
+  q.resize(7);
+  q << apex, a, std::asin(std::min(c, 1.0));
+  return true;
+}
+
+// Every normal of a surface of revolution meets its axis. In Plücker coordinates, the line
+// (d, m) meets the normal line (n, x × n) when d·(x × n) + n·m = 0: linear in (d, m), so the
+// axis is the smallest-eigenvalue eigenvector of a 6×6 moment matrix. The profile in
+// (distance from the axis, height) is then a circle.
+bool start_torus(const Work& s, VectorXd& q) {
+  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    Eigen::Matrix<double, 6, 1> row;
+    row << s.x[i].cross(s.n[i]), s.n[i];
+    M += s.w[i] * row * row.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(M);
+  const Eigen::Matrix<double, 6, 1> sol = es.eigenvectors().col(0);
+  const Vector3d d = sol.head<3>(), m = sol.tail<3>();
+  if (d.norm() < 1e-6) return false;
+  const Vector3d a = d.normalized();
+  const Vector3d p0 = d.cross(m) / d.squaredNorm();  // the axis point nearest the origin
+  std::vector<Eigen::Vector2d> prof(s.x.size());
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const Vector3d v = s.x[i] - p0;
+    const double h = v.dot(a);
+    prof[i] = {(v - h * a).norm(), h};
+  }
+  Eigen::Vector2d c;
+  double r = 0;
+  if (!circle_fit(prof, s.w, c, r)) return false;
+  q.resize(8);
+  q << p0 + c.y() * a, a, c.x(), r;
+  return true;
+}
+
+Primitive to_primitive(PrimitiveType type, const VectorXd& q, const Vector3d& centre,
+                       double scale) {
+  Primitive p;
+  p.type = type;
+  switch (type) {
+    case PrimitiveType::plane: {
+      const Vector3d n = q.head<3>().normalized();
+      const double d = q[3] / q.head<3>().norm();
+      p.axis = n;
+      p.point = centre + scale * d * n;
+      break;
+    }
+    case PrimitiveType::sphere:
+      p.point = centre + scale * q.head<3>();
+      p.radius = scale * std::abs(q[3]);
+      break;
+    case PrimitiveType::cylinder: {
+      const Vector3d a = q.segment<3>(3).normalized();
+      // The axis point nearest the data centroid (the origin of the scaled frame).
+      const Vector3d x0 = q.head<3>() - q.head<3>().dot(a) * a;
+      p.axis = a;
+      p.point = centre + scale * x0;
+      p.radius = scale * std::abs(q[6]);
+      break;
+    }
+    case PrimitiveType::cone:
+      p.point = centre + scale * q.head<3>();
+      p.axis = q.segment<3>(3).normalized();
+      p.half_angle_deg = q[6] / kDeg;
+      break;
+    case PrimitiveType::torus:
+      p.point = centre + scale * q.head<3>();
+      p.axis = q.segment<3>(3).normalized();
+      p.radius = scale * q[6];
+      p.minor_radius = scale * std::abs(q[7]);
+      break;
+    case PrimitiveType::freeform: break;
+  }
+  return p;
+}
+
+Work prepare(const PointSet& pts, int max_points, Vector3d& centre, double& scale) {
+  const std::size_t n = pts.points.size();
+  const std::size_t stride = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+  Work s;
+  double wsum = 0;
+  for (std::size_t i = 0; i < n; i += stride) {
+    s.x.push_back(pts.points[i]);
+    s.n.push_back(pts.normals[i]);
+    s.w.push_back(pts.weights[i]);
+    wsum += pts.weights[i];
+  }
+  if (!(wsum > 0)) {
+    std::fill(s.w.begin(), s.w.end(), 1.0);
+    wsum = static_cast<double>(s.w.size());
+  }
+  for (double& w : s.w) w /= wsum;
+  centre = weighted_mean(s.x, s.w);
+  scale = 0;
+  for (const auto& x : s.x) scale = std::max(scale, (x - centre).norm());
+  if (!(scale > 0)) scale = 1;
+  for (auto& x : s.x) x = (x - centre) / scale;
+  return s;
+}
+
+}  // namespace
+
+const char* to_string(PrimitiveType type) {
+  switch (type) {
+    case PrimitiveType::plane: return "plane";
+    case PrimitiveType::cylinder: return "cylinder";
+    case PrimitiveType::cone: return "cone";
+    case PrimitiveType::sphere: return "sphere";
+    case PrimitiveType::torus: return "torus";
+    case PrimitiveType::freeform: return "freeform";
+  }
+  return "freeform";
+}
+
+PrimitiveType primitive_type_from_string(const std::string& s) {
+  for (int t = 0; t <= 5; ++t)
+    if (s == to_string(static_cast<PrimitiveType>(t))) return static_cast<PrimitiveType>(t);
+  throw InvalidInput("unknown primitive type '" + s +
+                     "' (expected plane, cylinder, cone, sphere, torus or freeform)");
+}
+
+double primitive_distance(const Primitive& p, const Vector3d& x) {
+  const Vector3d v = x - p.point;
+  switch (p.type) {
+    case PrimitiveType::plane: return std::abs(v.dot(p.axis));
+    case PrimitiveType::sphere: return std::abs(v.norm() - p.radius);
+    case PrimitiveType::cylinder: return std::abs(v.cross(p.axis).norm() - p.radius);
+    case PrimitiveType::cone: {
+      const double h = v.dot(p.axis), rho = (v - h * p.axis).norm(), t = p.half_angle_deg * kDeg;
+      return std::abs(rho * std::cos(t) - h * std::sin(t));
+    }
+    case PrimitiveType::torus: {
+      const double h = v.dot(p.axis), rho = (v - h * p.axis).norm();
+      return std::abs(std::hypot(rho - p.radius, h) - p.minor_radius);
+    }
+    case PrimitiveType::freeform: break;
+  }
+  return kInf;
+}
+
+double blend_radius(const Primitive& p) {
+  switch (p.type) {
+    case PrimitiveType::cylinder:
+    case PrimitiveType::sphere: return p.radius;
+    case PrimitiveType::torus: return p.minor_radius;
+    case PrimitiveType::plane:
+    case PrimitiveType::cone: return kInf;
+    case PrimitiveType::freeform: break;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
+                             const FitParams& params) {
+  if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
+      pts.weights.size() != pts.points.size())
+    throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
+  if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
+  Vector3d centre;
+  double scale = 1;
+  const Work s = prepare(pts, std::max(params.max_points, 50), centre, scale);
+  VectorXd q;
+  Residual f;
+  bool ok = false;
+  switch (type) {
+    case PrimitiveType::plane: ok = start_plane(s, q), f = plane_residual; break;
+    case PrimitiveType::sphere: ok = start_sphere(s, q), f = sphere_residual; break;
+    case PrimitiveType::cylinder: ok = start_cylinder(s, q), f = cylinder_residual; break;
+    case PrimitiveType::cone: ok = start_cone(s, q), f = cone_residual; break;
+    case PrimitiveType::torus: ok = start_torus(s, q), f = torus_residual; break;
+    case PrimitiveType::freeform: break;
+  }
+  if (!ok) {
+    rms = kInf;
+    return Primitive{};
+  }
+  // Planes are exact from PCA for unweighted data; the refinement only matters with outliers.
+  robust_refine(s, f, q, params, unit / scale);
+  rms = scale * weighted_rms(s, f, q);
+  if (!std::isfinite(rms) || !q.allFinite()) {
+    rms = kInf;
+    return Primitive{};
+  }
+  Primitive p = to_primitive(type, q, centre, scale);
+  if (type == PrimitiveType::cone && !(p.half_angle_deg > 0.5 && p.half_angle_deg < 89.5)) rms = kInf;
+  return p;
+}
+
+PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params) {
+  PrimitiveFit out;
+  double best = kInf;
+  for (int t = 0; t < 5; ++t) {
+    const auto type = static_cast<PrimitiveType>(t);
+    out.per_type[t] = fit_primitive_type(pts, type, unit, out.rms_per_type[t], params);
+    best = std::min(best, out.rms_per_type[t]);
+  }
+  out.rms = best;
+  if (!(best <= params.freeform_rms * unit)) {
+    out.primitive = Primitive{};
+    return out;
+  }
+  const PrimitiveType order[5] = {PrimitiveType::plane, PrimitiveType::sphere,
+                                  PrimitiveType::cylinder, PrimitiveType::cone,
+                                  PrimitiveType::torus};
+  for (PrimitiveType t : order) {
+    const double r = out.rms_per_type[static_cast<int>(t)];
+    if (r <= params.complexity_factor * best + params.complexity_slack * unit) {
+      out.primitive = out.per_type[static_cast<int>(t)];
+      out.rms = r;
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace fl

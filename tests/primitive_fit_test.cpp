@@ -1,0 +1,212 @@
+// Primitive fitting on exact point sets with exact normals, clean and with noise: the
+// recovered parameters must match the construction, and the model choice must name the type.
+#include "featurelines/primitive_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "featurelines/errors.h"
+
+namespace {
+
+using Eigen::Vector3d;
+using fl::PointSet;
+using fl::PrimitiveType;
+constexpr double kPi = std::numbers::pi;
+
+// A rotated, shifted frame so that no fit can profit from axis-aligned data.
+struct Frame {
+  Eigen::Matrix3d R = (Eigen::AngleAxisd(0.6, Vector3d(1, 2, 3).normalized()) *
+                       Eigen::AngleAxisd(-0.9, Vector3d::UnitY()))
+                          .toRotationMatrix();
+  Vector3d t = Vector3d(0.3, -1.2, 2.5);
+  Vector3d p(const Vector3d& x) const { return R * x + t; }
+  Vector3d n(const Vector3d& x) const { return R * x; }
+};
+
+// Samples (u, v) on a grid, maps them through the surface and its normal; adds noise of
+// amplitude `noise` along random directions (deterministic).
+template <typename Surface>
+PointSet sample(const Surface& s, int nu, int nv, double noise, const Frame& fr = {}) {
+  PointSet out;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u01(-1.0, 1.0);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = (i + 0.5) / nu, v = (j + 0.5) / nv;
+      Vector3d x, n;
+      s(u, v, x, n);
+      const Vector3d d(u01(rng), u01(rng), u01(rng));
+      out.points.push_back(fr.p(x + noise * d));
+      out.normals.push_back(fr.n(n));
+      out.weights.push_back(1.0);
+    }
+  return out;
+}
+
+double angle_deg(const Vector3d& a, const Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / kPi;
+}
+
+// Distance from point x to the line (p, a).
+double line_distance(const Vector3d& x, const Vector3d& p, const Vector3d& a) {
+  return (x - p).cross(a.normalized()).norm();
+}
+
+const Frame kFrame;
+const double kUnit = 0.05;  // the "mean edge length" the tolerances refer to
+
+auto plane_patch = [](double u, double v, Vector3d& x, Vector3d& n) {
+  x = Vector3d(2 * u - 1, 1.5 * v, 0.0);
+  n = Vector3d::UnitZ();
+};
+// Quarter of a cylinder r = 0.3 (a fillet), axis z, length 2.
+auto cylinder_patch = [](double u, double v, Vector3d& x, Vector3d& n) {
+  const double a = 0.5 * kPi * u;
+  n = Vector3d(std::cos(a), std::sin(a), 0);
+  x = 0.3 * n + Vector3d(0, 0, 2 * v);
+};
+// Cone of half angle 30°, apex at the origin, axis +z, heights 0.5..1.5, half way around.
+auto cone_patch = [](double u, double v, Vector3d& x, Vector3d& n) {
+  const double a = kPi * u, h = 0.5 + v, t = 30.0 * kPi / 180.0;
+  const Vector3d radial(std::cos(a), std::sin(a), 0);
+  x = h * Vector3d::UnitZ() + h * std::tan(t) * radial;
+  n = (std::cos(t) * radial - std::sin(t) * Vector3d::UnitZ()).normalized();
+};
+// Sphere octant r = 0.4 (a rounded corner).
+auto sphere_patch = [](double u, double v, Vector3d& x, Vector3d& n) {
+  const double a = 0.5 * kPi * u, b = 0.5 * kPi * (0.05 + 0.9 * v);
+  n = Vector3d(std::cos(a) * std::sin(b), std::sin(a) * std::sin(b), std::cos(b));
+  x = 0.4 * n;
+};
+// Torus R = 2.15, r = 0.25, the concave quarter of the tube (the revolved part's fillet),
+// all the way round the axis.
+auto torus_patch = [](double u, double v, Vector3d& x, Vector3d& n) {
+  const double a = 2 * kPi * u, b = kPi + 0.5 * kPi * v;
+  const Vector3d radial(std::cos(a), std::sin(a), 0);
+  n = std::cos(b) * radial + std::sin(b) * Vector3d::UnitZ();
+  x = 2.15 * radial + 0.25 * n;
+};
+
+TEST(PrimitiveFit, ExactPlane) {
+  const PointSet s = sample(plane_patch, 30, 20, 0.0, kFrame);
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::plane);
+  EXPECT_LT(angle_deg(f.primitive.axis, kFrame.n(Vector3d::UnitZ())), 1e-6);
+  EXPECT_NEAR(fl::primitive_distance(f.primitive, kFrame.t), 0.0, 1e-9);
+  EXPECT_LT(f.rms, 1e-9);
+}
+
+TEST(PrimitiveFit, ExactCylinder) {
+  const PointSet s = sample(cylinder_patch, 24, 40, 0.0, kFrame);
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder) << "rms per type " << f.rms_per_type[0];
+  EXPECT_NEAR(f.primitive.radius, 0.3, 1e-6);
+  EXPECT_LT(angle_deg(f.primitive.axis, kFrame.n(Vector3d::UnitZ())), 1e-4);
+  EXPECT_LT(line_distance(kFrame.t, f.primitive.point, f.primitive.axis), 1e-6);
+}
+
+TEST(PrimitiveFit, ExactCone) {
+  const PointSet s = sample(cone_patch, 40, 20, 0.0, kFrame);
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::cone);
+  EXPECT_NEAR(f.primitive.half_angle_deg, 30.0, 1e-4);
+  EXPECT_LT((f.primitive.point - kFrame.t).norm(), 1e-5);
+  EXPECT_GT(f.primitive.axis.dot(kFrame.n(Vector3d::UnitZ())), 0.999999);
+}
+
+TEST(PrimitiveFit, ExactSphere) {
+  const PointSet s = sample(sphere_patch, 20, 20, 0.0, kFrame);
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::sphere);
+  EXPECT_NEAR(f.primitive.radius, 0.4, 1e-9);
+  EXPECT_LT((f.primitive.point - kFrame.t).norm(), 1e-9);
+}
+
+TEST(PrimitiveFit, ExactTorus) {
+  const PointSet s = sample(torus_patch, 120, 12, 0.0, kFrame);
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::torus);
+  EXPECT_NEAR(f.primitive.radius, 2.15, 1e-5);
+  EXPECT_NEAR(f.primitive.minor_radius, 0.25, 1e-5);
+  EXPECT_LT((f.primitive.point - kFrame.t).norm(), 1e-5);
+  EXPECT_LT(angle_deg(f.primitive.axis, kFrame.n(Vector3d::UnitZ())), 1e-3);
+}
+
+// Noise of 0.1 ē in every coordinate (the noisy target): radii within 2 %.
+TEST(PrimitiveFit, NoisyShapesKeepTypeAndRadius) {
+  const double noise = 0.1 * kUnit;
+  {
+    const fl::PrimitiveFit f = fl::fit_primitive(sample(plane_patch, 30, 20, noise, kFrame), kUnit);
+    EXPECT_EQ(f.primitive.type, PrimitiveType::plane);
+    EXPECT_LT(angle_deg(f.primitive.axis, kFrame.n(Vector3d::UnitZ())), 0.2);
+  }
+  {
+    const fl::PrimitiveFit f = fl::fit_primitive(sample(cylinder_patch, 24, 40, noise, kFrame), kUnit);
+    ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder);
+    EXPECT_NEAR(f.primitive.radius, 0.3, 0.02 * 0.3);
+  }
+  {
+    const fl::PrimitiveFit f = fl::fit_primitive(sample(cone_patch, 40, 20, noise, kFrame), kUnit);
+    ASSERT_EQ(f.primitive.type, PrimitiveType::cone);
+    EXPECT_NEAR(f.primitive.half_angle_deg, 30.0, 0.5);
+  }
+  {
+    const fl::PrimitiveFit f = fl::fit_primitive(sample(sphere_patch, 20, 20, noise, kFrame), kUnit);
+    ASSERT_EQ(f.primitive.type, PrimitiveType::sphere);
+    EXPECT_NEAR(f.primitive.radius, 0.4, 0.02 * 0.4);
+  }
+  {
+    const fl::PrimitiveFit f = fl::fit_primitive(sample(torus_patch, 120, 12, noise, kFrame), kUnit);
+    ASSERT_EQ(f.primitive.type, PrimitiveType::torus);
+    EXPECT_NEAR(f.primitive.minor_radius, 0.25, 0.02 * 0.25);
+    EXPECT_NEAR(f.primitive.radius, 2.15, 0.01 * 2.15);
+  }
+}
+
+// A tenth of the points from another surface (a neighbouring plane left in the region): the
+// Huber reweighting keeps the cylinder radius within 2 %.
+TEST(PrimitiveFit, OutliersDoNotBendTheCylinder) {
+  PointSet s = sample(cylinder_patch, 24, 40, 0.0, kFrame);
+  const PointSet wall = sample([](double u, double v, Vector3d& x, Vector3d& n) {
+    x = Vector3d(0.3 + 0.2 * u, 0.0, 2 * v);  // the tangent plane y = 0 beyond the fillet
+    n = Vector3d(0, -1, 0);
+  }, 4, 24, 0.0, kFrame);
+  s.points.insert(s.points.end(), wall.points.begin(), wall.points.end());
+  s.normals.insert(s.normals.end(), wall.normals.begin(), wall.normals.end());
+  s.weights.insert(s.weights.end(), wall.weights.begin(), wall.weights.end());
+  double rms = 0;
+  const fl::Primitive c = fl::fit_primitive_type(s, PrimitiveType::cylinder, kUnit, rms);
+  EXPECT_NEAR(c.radius, 0.3, 0.02 * 0.3);
+}
+
+// Model units do not matter: the same cylinder at 1e-3 and 1e3 gives the same relative radius.
+TEST(PrimitiveFit, ScaleInvariant) {
+  for (double scale : {1e-3, 1e3}) {
+    PointSet s = sample(cylinder_patch, 24, 40, 0.0, kFrame);
+    for (auto& p : s.points) p *= scale;
+    const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit * scale);
+    ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder) << scale;
+    EXPECT_NEAR(f.primitive.radius / scale, 0.3, 1e-6) << scale;
+  }
+}
+
+TEST(PrimitiveFit, RejectsEmptyInput) {
+  EXPECT_THROW(fl::fit_primitive(PointSet{}, kUnit), fl::InvalidInput);
+  const PointSet s = sample(plane_patch, 4, 4, 0.0);
+  EXPECT_THROW(fl::fit_primitive(s, 0.0), fl::InvalidInput);
+}
+
+TEST(PrimitiveFit, TypeNamesRoundTrip) {
+  for (int t = 0; t <= 5; ++t) {
+    const auto type = static_cast<PrimitiveType>(t);
+    EXPECT_EQ(fl::primitive_type_from_string(fl::to_string(type)), type);
+  }
+  EXPECT_THROW(fl::primitive_type_from_string("blob"), fl::InvalidInput);
+}
+
+}  // namespace

@@ -1,0 +1,204 @@
+// Segmentation into regions on generated parts with known truth faces: first with the exact
+// truth curves as lines (the segmentation alone), then end to end after extract().
+#include "featurelines/segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "featurelines/errors.h"
+#include "featurelines/evaluate_regions.h"
+#include "featurelines/generate.h"
+#include "featurelines/io.h"
+#include "featurelines/pipeline.h"
+#include "test_util.h"
+
+namespace {
+
+using fl::PrimitiveType;
+
+fl::RegionEvaluation score(const fl::GeneratedMesh& g, const fl::TriMesh& mesh,
+                           const fl::SegmentationResult& seg) {
+  return fl::evaluate_regions(g.face_truth, g.faces, fl::to_regions_file(seg),
+                              fl::face_geometry(mesh).areas);
+}
+
+// Cut every open truth curve short by `cut` at both ends (the gaps tracing leaves at corners).
+std::vector<fl::FeatureLine> shortened(const std::vector<fl::FeatureLine>& lines, double cut) {
+  std::vector<fl::FeatureLine> out;
+  for (fl::FeatureLine l : lines) {
+    if (!l.closed) {
+      std::vector<Eigen::Vector3d> kept;
+      for (const auto& p : l.points)
+        if ((p - l.points.front()).norm() > cut && (p - l.points.back()).norm() > cut) kept.push_back(p);
+      l.points = kept;
+    }
+    out.push_back(l);
+  }
+  return out;
+}
+
+TEST(Segmentation, CubeFromTruthLinesHasSixPlanes) {
+  const fl::GeneratedMesh g = fl::generate_part("cube");
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
+  ASSERT_EQ(seg.regions.size(), 6u);
+  for (const auto& r : seg.regions) {
+    EXPECT_EQ(r.fit.primitive.type, PrimitiveType::plane);
+    EXPECT_NEAR(r.area, 4.0, 1e-9);
+    EXPECT_LT(r.fit.rms, 1e-9);
+    ASSERT_EQ(r.neighbours.size(), 4u);  // a cube face touches four others, across C0 edges
+    for (const auto& n : r.neighbours) EXPECT_EQ(n.across, fl::Across::c0);
+    EXPECT_FALSE(r.fillet || r.chamfer);
+  }
+  const fl::RegionEvaluation e = score(g, mesh, seg);
+  EXPECT_DOUBLE_EQ(e.purity, 1.0);
+  EXPECT_DOUBLE_EQ(e.completeness, 1.0);
+  EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
+}
+
+// Lines that stop 2.5 ē short of the corners: without gap closing the faces leak into each
+// other at the corners; the extensions close them.
+TEST(Segmentation, GapClosingStopsLeaksAtCorners) {
+  const fl::GeneratedMesh g = fl::generate_part("cube");
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const auto lines = shortened(g.truth, 2.5 * mesh.mean_edge_length);
+  fl::SegmentationParams off;
+  off.gap_close = 0;
+  EXPECT_EQ(fl::segment_regions(mesh, lines, off).regions.size(), 1u);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, lines);
+  EXPECT_EQ(seg.n_gaps_closed, 24u);  // both ends of the 12 edges
+  ASSERT_EQ(seg.regions.size(), 6u);
+  EXPECT_GT(score(g, mesh, seg).purity, 0.99);
+}
+
+// The flanged ring: nine faces, two of them fillets of known radius between known faces.
+TEST(Segmentation, RevolvedFromTruthLinesFindsFacesAndFillets) {
+  const fl::GeneratedMesh g = fl::generate_part("revolved");
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
+  ASSERT_EQ(seg.regions.size(), 9u);
+  const fl::RegionEvaluation e = score(g, mesh, seg);
+  EXPECT_GT(e.purity, 0.99);
+  EXPECT_GT(e.completeness, 0.99);
+  EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
+  EXPECT_LT(e.radius_error_max, 0.01);
+  EXPECT_EQ(e.n_fillets, 2u);
+  EXPECT_EQ(e.n_fillets_found, 2u);
+  EXPECT_LT(e.fillet_radius_error_max, 0.01);
+  // The round r 0.2 blends the flange rim (truth 1) and the flange top (truth 3).
+  const fl::TruthFaceScore& round = e.per_face[2];
+  const fl::Region& r = seg.regions[round.region];
+  ASSERT_TRUE(r.fillet);
+  const std::set<int> between{r.fillet->between[0], r.fillet->between[1]};
+  EXPECT_EQ(between, (std::set<int>{e.per_face[1].region, e.per_face[3].region}));
+  std::size_t fillets = 0;
+  for (const auto& reg : seg.regions) fillets += reg.fillet.has_value();
+  EXPECT_EQ(fillets, 2u);  // no other region is mistaken for one
+}
+
+TEST(Segmentation, WithoutLinesEachComponentIsOneRegion) {
+  const fl::GeneratedMesh g = fl::generate_sphere(2.0, 3);
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, {});
+  ASSERT_EQ(seg.regions.size(), 1u);
+  EXPECT_EQ(seg.regions[0].fit.primitive.type, PrimitiveType::sphere);
+  EXPECT_NEAR(seg.regions[0].fit.primitive.radius, 2.0, 0.01 * 2.0);
+  EXPECT_EQ(seg.n_band_faces, 0u);
+}
+
+TEST(Segmentation, RejectsBadParameters) {
+  const fl::TriMesh mesh = fl::test::mesh_of(fl::generate_part("cube"));
+  fl::SegmentationParams p;
+  p.band_width = 0;
+  EXPECT_THROW(fl::segment_regions(mesh, {}, p), fl::InvalidInput);
+  p = {};
+  p.sample_step = 1.0;  // ≥ 2·band_width: a line could slip between samples
+  EXPECT_THROW(fl::segment_regions(mesh, {}, p), fl::InvalidInput);
+}
+
+// End to end: extract() then --segment on the aligned and irregular revolved part.
+TEST(Segmentation, ExtractSegmentRevolved) {
+  for (const auto tess : {fl::Tessellation::aligned, fl::Tessellation::irregular}) {
+    fl::PartParams pp;
+    pp.tess = tess;
+    const fl::GeneratedMesh g = fl::generate_part("revolved", pp);
+    const fl::TriMesh mesh = fl::test::mesh_of(g);
+    fl::ExtractParams params;
+    params.segment = true;
+    const fl::ExtractResult r = fl::extract(mesh, params);
+    ASSERT_EQ(r.segmentation.face_region.size(), mesh.n_faces());
+    const fl::RegionEvaluation e = score(g, mesh, r.segmentation);
+    EXPECT_GT(e.purity, 0.97) << fl::to_string(tess);
+    EXPECT_GT(e.completeness, 0.97) << fl::to_string(tess);
+    EXPECT_GT(e.type_accuracy, 0.95) << fl::to_string(tess);
+    EXPECT_LT(e.radius_error_median, 0.01) << fl::to_string(tess);
+  }
+}
+
+TEST(Segmentation, RegionsFileAndPlyFacePropertyRoundTrip) {
+  const fl::GeneratedMesh g = fl::generate_part("revolved");
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
+  const auto dir = std::filesystem::temp_directory_path() / "fl_segmentation_test";
+  std::filesystem::create_directories(dir);
+  const auto json_path = dir / "part.regions.json";
+  fl::write_regions_json(json_path, seg, mesh, {}, "part.ply");
+  const fl::RegionsFile back = fl::read_regions_json(json_path);
+  EXPECT_EQ(back.face_region, seg.face_region);
+  ASSERT_EQ(back.regions.size(), seg.regions.size());
+  for (std::size_t k = 0; k < back.regions.size(); ++k) {
+    EXPECT_EQ(back.regions[k].fit.primitive.type, seg.regions[k].fit.primitive.type);
+    EXPECT_DOUBLE_EQ(back.regions[k].fit.primitive.radius, seg.regions[k].fit.primitive.radius);
+    EXPECT_EQ(back.regions[k].fillet.has_value(), seg.regions[k].fillet.has_value());
+  }
+  // The vertex PLY with the face property reads back as the same mesh, ascii and binary.
+  fl::VertexPlyAttributes a;
+  a.face_region = seg.face_region;
+  for (bool ascii : {false, true}) {
+    const auto ply = dir / (ascii ? "a.vertices.ply" : "b.vertices.ply");
+    fl::write_vertex_ply(ply, mesh, a, ascii);
+    const fl::MeshData m = fl::read_mesh(ply);
+    EXPECT_EQ(m.triangles, mesh.triangles) << ascii;
+  }
+  // A face_region id that names no region is an error, not an out-of-range read.
+  std::string text = fl::regions_json_string(seg, mesh, {}, "x");
+  const auto pos = text.find("\"face_region\": [");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 16, "\"face_region\": [999,");
+  std::ofstream(dir / "bad.regions.json") << text;
+  EXPECT_THROW(fl::read_regions_json(dir / "bad.regions.json"), fl::InvalidInput);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(EvaluateRegions, IdentityAndSwappedHalves) {
+  // Four unit faces, truth 0 0 1 1: regions that match score 1; one region over all scores
+  // purity 1/2 and completeness 1.
+  std::vector<fl::TruthFace> truth(2);
+  truth[0].id = 0, truth[0].surface.type = PrimitiveType::plane;
+  truth[1].id = 1, truth[1].surface.type = PrimitiveType::cylinder, truth[1].surface.radius = 2;
+  const std::vector<std::int32_t> tr{0, 0, 1, 1};
+  const std::vector<double> area{1, 1, 1, 1};
+  fl::RegionsFile rf;
+  rf.face_region = {0, 0, 1, 1};
+  rf.regions.resize(2);
+  rf.regions[0].fit.primitive.type = PrimitiveType::plane;
+  rf.regions[1].fit.primitive.type = PrimitiveType::cylinder;
+  rf.regions[1].fit.primitive.radius = 2.1;
+  fl::RegionEvaluation e = fl::evaluate_regions(tr, truth, rf, area);
+  EXPECT_DOUBLE_EQ(e.purity, 1.0);
+  EXPECT_DOUBLE_EQ(e.completeness, 1.0);
+  EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
+  EXPECT_NEAR(e.radius_error_median, 0.05, 1e-12);
+  rf.face_region = {0, 0, 0, 0};
+  e = fl::evaluate_regions(tr, truth, rf, area);
+  EXPECT_DOUBLE_EQ(e.purity, 0.5);
+  EXPECT_DOUBLE_EQ(e.completeness, 1.0);
+  EXPECT_DOUBLE_EQ(e.type_accuracy, 0.5);
+  rf.face_region = {0, 0, 0};
+  EXPECT_THROW(fl::evaluate_regions(tr, truth, rf, area), fl::InvalidInput);
+}
+
+}  // namespace
