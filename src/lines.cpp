@@ -281,7 +281,8 @@ TruthFile parse_lines_json(std::string_view text, const std::string& name) {
     if (vc.contains("K"))
       t.gaussian_curvature = parse_numbers(vc["K"], name + ": vertex_curvature.K");
   }
-  if (doc.contains("faces")) parse_truth_faces(doc["faces"], name, t);
+  // lines.json has "faces" too: the face count. Only truth files carry truth faces.
+  if (format == kTruthFormat && doc.contains("faces")) parse_truth_faces(doc["faces"], name, t);
   return t;
 }
 

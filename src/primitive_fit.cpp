@@ -122,19 +122,29 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Resi
   }
 }
 
-// Huber-reweighted refinement: a few rounds of LM, each with weights from the last residuals.
+// Reweighted refinement: rounds of LM, each with weights from the last residuals: Huber first
+// (convex, safe from a rough start), then Tukey's biweight, which drops points far off the
+// surface entirely (another face's points left in a region).
 void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParams& params,
                    double unit) {
   std::vector<double> w = s.w;
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < 5; ++round) {
     levenberg_marquardt(s, w, f, q, params.iterations);
     std::vector<double> a(s.x.size());
     for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(f(q, s.x[i]));
     std::vector<double> sorted = a;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double sigma = std::max(1.4826 * sorted[sorted.size() / 2], 1e-3 * unit);
-    const double c = params.huber_k * sigma;
-    for (std::size_t i = 0; i < s.x.size(); ++i) w[i] = s.w[i] * (a[i] <= c ? 1.0 : c / a[i]);
+    if (round < 2) {
+      const double c = params.huber_k * sigma;
+      for (std::size_t i = 0; i < s.x.size(); ++i) w[i] = s.w[i] * (a[i] <= c ? 1.0 : c / a[i]);
+    } else {
+      const double c = 4.685 * sigma;
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        const double u = a[i] / c;
+        w[i] = u < 1 ? s.w[i] * (1 - u * u) * (1 - u * u) : 0.0;
+      }
+    }
   }
 }
 

@@ -147,14 +147,20 @@ std::vector<Sample> sample_lines(const std::vector<FeatureLine>& lines, double s
   return out;
 }
 
-// Extends open line ends straight along their end tangent until they come within `hit` of
-// another line's sample (or of the far part of their own line); keeps only extensions that
-// meet something, so a line that really ends is not prolonged into a face.
+// Extends open line ends straight along their end tangent (up to `reach`) and keeps an
+// extension up to where it first comes within `hit` of another line, of the far part of its own
+// line, or of another end's extension: tracing usually stops every line meeting at a corner a
+// little short of it, so the extensions must be able to meet each other, not only lines. An
+// extension that meets nothing is dropped, so a line that really ends is not prolonged.
 std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<double>& lengths,
-                       std::vector<Sample>& samples, const SampleGrid& grid, double step,
-                       double reach, double hit, double ebar) {
-  std::size_t closed = 0;
-  std::vector<Sample> added;
+                       std::vector<Sample>& samples, double cell, double step, double reach,
+                       double hit, double ebar) {
+  struct Ray {
+    std::uint32_t line;
+    double s_end;
+    std::vector<Vector3d> q;
+  };
+  std::vector<Ray> rays;
   for (std::size_t li = 0; li < lines.size(); ++li) {
     const FeatureLine& l = lines[li];
     if (l.closed || l.points.size() < 2 || lengths[li] < ebar) continue;
@@ -171,26 +177,49 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
       }
       const Vector3d t = (e - back).normalized();
       if (!t.allFinite()) continue;
-      const double s_end = end == 0 ? 0.0 : lengths[li];
-      std::vector<Sample> ext;
-      bool met = false;
-      for (double d = step; d <= reach + 1e-12 && !met; d += step) {
-        const Vector3d q = e + d * t;
-        ext.push_back({q, static_cast<std::uint32_t>(li), s_end});
-        const Vector3d r = Vector3d::Constant(hit);
-        grid.visit(q - r, q + r, [&](const Sample& s) {
-          if (s.line == li && std::abs(s.s - s_end) < reach + 2 * ebar) return true;
-          if ((s.p - q).norm() <= hit) met = true;
-          return !met;
-        });
-      }
-      if (met) {
-        ++closed;
-        added.insert(added.end(), ext.begin(), ext.end());
-      }
+      Ray ray{static_cast<std::uint32_t>(li), end == 0 ? 0.0 : lengths[li], {}};
+      for (double d = step; d <= reach + 1e-12; d += step) ray.q.push_back(e + d * t);
+      rays.push_back(std::move(ray));
     }
   }
-  samples.insert(samples.end(), added.begin(), added.end());
+  // One grid over the line samples and every ray's samples; ray r's samples carry line
+  // n_lines + r and their index along the ray in `s`. Two rays meeting head-on each keep the
+  // part up to where they meet: when ray a's k-th sample reaches ray b's j-th, a keeps k + 1
+  // samples and b keeps j + 1, so the two pieces always join.
+  const auto n_lines = static_cast<std::uint32_t>(lines.size());
+  std::vector<Sample> all = samples;
+  for (std::size_t r = 0; r < rays.size(); ++r)
+    for (std::size_t j = 0; j < rays[r].q.size(); ++j)
+      all.push_back({rays[r].q[j], n_lines + static_cast<std::uint32_t>(r), static_cast<double>(j)});
+  const SampleGrid grid(std::move(all), cell);
+  std::vector<std::size_t> keep(rays.size(), 0);
+  for (std::size_t r = 0; r < rays.size(); ++r) {
+    const Ray& ray = rays[r];
+    bool met = false;
+    for (std::size_t k = 0; k < ray.q.size() && !met; ++k) {
+      const Vector3d& q = ray.q[k];
+      const Vector3d box = Vector3d::Constant(hit);
+      grid.visit(q - box, q + box, [&](const Sample& s) {
+        if ((s.p - q).norm() > hit) return true;
+        if (s.line >= n_lines) {
+          const std::size_t other = s.line - n_lines;
+          if (other == r) return true;  // its own samples
+          keep[other] = std::max(keep[other], static_cast<std::size_t>(s.s) + 1);
+        } else if (s.line == ray.line && std::abs(s.s - ray.s_end) < reach + 2 * ebar) {
+          return true;  // the line it continues
+        }
+        keep[r] = std::max(keep[r], k + 1);
+        met = true;
+        return false;
+      });
+    }
+  }
+  std::size_t closed = 0;
+  for (std::size_t r = 0; r < rays.size(); ++r) {
+    if (keep[r] == 0) continue;
+    ++closed;
+    for (std::size_t k = 0; k < keep[r]; ++k) samples.push_back({rays[r].q[k], rays[r].line, rays[r].s_end});
+  }
   return closed;
 }
 
@@ -265,11 +294,9 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   std::vector<double> lengths;
   std::vector<Sample> samples = sample_lines(lines, params.sample_step * ebar, lengths);
   const double cell = std::max(ebar, 2 * w);
-  if (params.gap_close > 0 && !samples.empty()) {
-    const SampleGrid base(samples, cell);
-    out.n_gaps_closed = close_gaps(lines, lengths, samples, base, params.sample_step * ebar,
+  if (params.gap_close > 0 && !samples.empty())
+    out.n_gaps_closed = close_gaps(lines, lengths, samples, cell, params.sample_step * ebar,
                                    params.gap_close * ebar, w + params.sample_step * ebar, ebar);
-  }
   const SampleGrid grid(std::move(samples), cell);
 
   // 2. Band faces: within w of any sample.

@@ -550,10 +550,12 @@ TEST(GenerateParts, TruthFaceInventory) {
 }
 
 // Irregular parts: triangles straddling a C1 boundary go by their centroid, so face areas
-// converge to the aligned ones.
+// converge to the aligned ones (at resolution 32 the narrowest face, the flange rim 3 cells
+// high at 16, is within 5 %).
 TEST(GenerateParts, IrregularTruthFaceAreasMatchAligned) {
   for (const std::string name : {"rounded-box", "revolved"}) {
     fl::PartParams pp;
+    pp.resolution = 32;
     const auto aligned = face_areas(fl::generate_part(name, pp));
     pp.tess = fl::Tessellation::irregular;
     const auto irregular = face_areas(fl::generate_part(name, pp));
