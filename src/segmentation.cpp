@@ -258,6 +258,136 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   return std::isfinite(d) ? d : 1e9;
 }
 
+// Unit normal of a primitive at (near) x, up to sign; zero where undefined.
+Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
+  const Vector3d v = x - p.point;
+  switch (p.type) {
+    case PrimitiveType::plane: return p.axis;
+    case PrimitiveType::sphere: return v.normalized();
+    case PrimitiveType::cylinder: return (v - v.dot(p.axis) * p.axis).normalized();
+    case PrimitiveType::cone: {
+      const double h = v.dot(p.axis), t = p.half_angle_deg * std::numbers::pi / 180.0;
+      const Vector3d radial = (v - h * p.axis).normalized();
+      return (std::cos(t) * radial - std::sin(t) * p.axis).normalized();
+    }
+    case PrimitiveType::torus: {
+      const double h = v.dot(p.axis);
+      const Vector3d radial = (v - h * p.axis).normalized();
+      return (v - p.radius * radial).normalized();
+    }
+    case PrimitiveType::freeform: break;
+  }
+  return Vector3d::Zero();
+}
+
+Vector3d face_normal(const FaceGeometry& geo, std::size_t f) {
+  return {geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]};
+}
+
+Vector3d face_centroid(const TriMesh& mesh, std::size_t f) {
+  return (vpos(mesh, mesh.corner(f, 0)) + vpos(mesh, mesh.corner(f, 1)) + vpos(mesh, mesh.corner(f, 2))) / 3.0;
+}
+
+// Splits a region that no primitive fits (two faces joined through a gap in a line, or blends
+// no line separates, like the cylinders and corner spheres of a rounded box) by greedy
+// primitive growing, after Schnabel et al.'s largest-consensus-first: from a few seeds, fit a
+// small patch, grow it over faces that lie on the patch's primitive (distance and normal),
+// refit once, keep the largest, repeat. Faces left over join the adjacent part they fit best.
+std::vector<std::vector<std::uint32_t>> split_by_primitives(
+    const TriMesh& mesh, const FaceGeometry& geo, const std::vector<std::int32_t>& adj,
+    const std::vector<std::uint32_t>& faces, double ebar, const SegmentationParams& params,
+    std::vector<std::int32_t>& scratch) {
+  // scratch[f]: −1 outside the region, −2 unclaimed, ≥ 0 the part it went to.
+  for (auto f : faces) scratch[f] = -2;
+  const double min_area = std::max(params.min_region_area, 1.0) * ebar * ebar;
+  const double cos_max = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+  const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
+  std::vector<std::vector<std::uint32_t>> parts;
+  std::vector<std::uint32_t> remaining = faces;
+  auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
+                  std::vector<std::uint32_t>& out, std::int32_t mark) {
+    // BFS over unclaimed faces; `mark` (≤ −3) flags visited faces of this grow only.
+    out.clear();
+    std::vector<std::uint32_t> queue{seed};
+    scratch[seed] = mark;
+    for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
+      const std::uint32_t f = queue[i];
+      out.push_back(f);
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * f + k];
+        if (g < 0 || scratch[g] != -2) continue;
+        if (prim.type != PrimitiveType::freeform) {
+          if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
+          const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
+          if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
+        }
+        scratch[g] = mark;
+        queue.push_back(static_cast<std::uint32_t>(g));
+      }
+    }
+    for (auto f : queue) scratch[f] = -2;  // unmark (claiming happens outside)
+  };
+  std::int32_t mark = -3;
+  for (int iter = 0; iter < params.split_max_parts && !remaining.empty(); ++iter) {
+    double area_left = 0;
+    for (auto f : remaining) area_left += geo.areas[f];
+    if (area_left < min_area) break;
+    std::vector<std::uint32_t> best, patch, grown;
+    double best_area = 0;
+    const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
+    for (std::size_t si = 0; si < n_seeds; ++si) {
+      const std::uint32_t seed = remaining[(si * remaining.size()) / n_seeds + remaining.size() / (2 * n_seeds)];
+      grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch, mark--);
+      if (patch.size() < 8) continue;
+      PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
+      if (fit.primitive.type == PrimitiveType::freeform) continue;
+      double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
+      grow(seed, fit.primitive, tol, faces.size(), grown, mark--);
+      // Refit on what grew (a patch is too small for an accurate radius), then grow again.
+      fit = fit_primitive(region_points(mesh, geo, grown, max_pts), ebar, params.fit);
+      if (fit.primitive.type == PrimitiveType::freeform) continue;
+      tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
+      grow(seed, fit.primitive, tol, faces.size(), grown, mark--);
+      double a = 0;
+      for (auto f : grown) a += geo.areas[f];
+      if (a > best_area) best_area = a, best = grown;
+    }
+    if (best_area < min_area) break;
+    const auto id = static_cast<std::int32_t>(parts.size());
+    for (auto f : best) scratch[f] = id;
+    parts.push_back(best);
+    std::vector<std::uint32_t> rest;
+    for (auto f : remaining)
+      if (scratch[f] == -2) rest.push_back(f);
+    remaining.swap(rest);
+  }
+  if (parts.empty()) {
+    for (auto f : faces) scratch[f] = -1;
+    return {faces};
+  }
+  // Leftovers: flood from the parts, nearest by hops (they are thin seams between parts).
+  std::vector<std::uint32_t> frontier;
+  for (const auto& part : parts) frontier.insert(frontier.end(), part.begin(), part.end());
+  for (std::size_t i = 0; i < frontier.size(); ++i) {
+    const std::uint32_t f = frontier[i];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g >= 0 && scratch[g] == -2) {
+        scratch[g] = scratch[f];
+        parts[scratch[f]].push_back(static_cast<std::uint32_t>(g));
+        frontier.push_back(static_cast<std::uint32_t>(g));
+      }
+    }
+  }
+  // Anything still unclaimed (not connected to a part) is one more part.
+  std::vector<std::uint32_t> lost;
+  for (auto f : faces)
+    if (scratch[f] == -2) lost.push_back(f);
+  if (!lost.empty()) parts.push_back(lost);
+  for (auto f : faces) scratch[f] = -1;
+  return parts;
+}
+
 void check_params(const SegmentationParams& p) {
   auto require = [](bool ok, const char* what) {
     if (!ok) throw InvalidInput(std::string("segmentation: ") + what);
@@ -268,6 +398,9 @@ void check_params(const SegmentationParams& p) {
   require(p.gap_close >= 0 && p.gap_close <= 100, "gap_close must be in [0, 100]");
   require(p.min_region_area >= 0 && std::isfinite(p.min_region_area), "min_region_area must be >= 0");
   require(p.fit.freeform_rms > 0 && p.fit.complexity_factor >= 1, "bad fit tolerances");
+  require(p.split_tolerance > 0 && p.split_normal_deg > 0 && p.split_normal_deg < 90 &&
+              p.split_patch_faces >= 8 && p.split_max_parts >= 1,
+          "bad split parameters");
 }
 
 }  // namespace
@@ -435,6 +568,35 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     reg.fit = fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit);
   });
 
+  // 7b. Regions no primitive fits are split by primitive growing; the parts get ids after all
+  // existing regions (deterministic: regions in id order, parts in extraction order).
+  if (params.split_freeform) {
+    std::vector<std::int32_t> scratch(nf, -1);
+    const std::size_t n0 = out.regions.size();
+    std::vector<std::vector<std::uint32_t>> extra;
+    for (std::size_t r = 0; r < n0; ++r) {
+      if (out.regions[r].fit.primitive.type != PrimitiveType::freeform) continue;
+      auto parts = split_by_primitives(mesh, geo, adj, members[r], ebar, params, scratch);
+      if (parts.size() < 2) continue;
+      ++out.n_regions_split;
+      members[r] = std::move(parts[0]);
+      for (std::size_t k = 1; k < parts.size(); ++k) extra.push_back(std::move(parts[k]));
+    }
+    for (auto& e : extra) members.push_back(std::move(e));
+    if (members.size() > n0 || out.n_regions_split > 0) {
+      for (std::size_t r = 0; r < members.size(); ++r)
+        for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
+      out.regions.assign(members.size(), Region{});
+      tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
+        Region& reg = out.regions[r];
+        reg.id = static_cast<int>(r);
+        reg.n_faces = members[r].size();
+        for (auto f : members[r]) reg.area += geo.areas[f];
+        reg.fit = fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit);
+      });
+    }
+  }
+
   // 8. Neighbours: shared boundary length per pair, split by the kind of the nearest line.
   struct PairInfo {
     std::array<double, 3> length{};                    // by Across
@@ -583,6 +745,11 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
                        {"min_region_area", p.min_region_area},
                        {"chamfer_aspect", p.chamfer_aspect},
                        {"chamfer_turn_deg", {p.chamfer_turn_deg[0], p.chamfer_turn_deg[1]}},
+                       {"split_freeform", p.split_freeform},
+                       {"split_tolerance", p.split_tolerance},
+                       {"split_normal_deg", p.split_normal_deg},
+                       {"split_patch_faces", p.split_patch_faces},
+                       {"split_max_parts", p.split_max_parts},
                        {"fit",
                         {{"freeform_rms", p.fit.freeform_rms},
                          {"complexity_factor", p.fit.complexity_factor},
@@ -593,6 +760,7 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
   doc["n_band_faces"] = r.n_band_faces;
   doc["n_slivers_merged"] = r.n_slivers_merged;
   doc["n_gaps_closed"] = r.n_gaps_closed;
+  doc["n_regions_split"] = r.n_regions_split;
   json regions = json::array();
   for (const Region& reg : r.regions) {
     json j;

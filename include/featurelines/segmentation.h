@@ -42,6 +42,19 @@ struct SegmentationParams {
   //! chamfer_turn_deg = [min, max] against both neighbours. 0.25.
   double chamfer_aspect = 0.25;
   std::array<double, 2> chamfer_turn_deg{15.0, 75.0};
+  //! Regions that no primitive fits (freeform) are split by greedy primitive growing
+  //! (largest consensus first, Schnabel et al.): blends no line separates (a rounded box's edge
+  //! cylinders and corner spheres) and faces joined through a line gap come apart.
+  bool split_freeform = true;
+  //! A face joins a growing part when it lies within max(3·RMS of the part's fit, this) ē of
+  //! the part's primitive... 0.05 ē: above the chord error of blends of ≥ 4 ē radius.
+  double split_tolerance = 0.05;
+  //! ... and its normal is within this of the primitive's normal, degrees. 20.
+  double split_normal_deg = 20.0;
+  //! Faces in the seed patch whose fit starts a part (≥ 8). 48 ≈ a disc of radius 3 ē.
+  int split_patch_faces = 48;
+  //! At most this many parts per split region (≥ 1). 64.
+  int split_max_parts = 64;
   //! Primitive fitting (tolerances in ē).
   FitParams fit;
 };
@@ -82,6 +95,7 @@ struct SegmentationResult {
   std::size_t n_band_faces = 0;           //!< faces within band_width of a line
   std::size_t n_slivers_merged = 0;       //!< regions below min_region_area dissolved
   std::size_t n_gaps_closed = 0;          //!< line-end extensions that met another line
+  std::size_t n_regions_split = 0;        //!< freeform regions split by primitive growing
 };
 
 //! \brief Segments \p mesh along \p lines (any continuity; points on or near the surface).
