@@ -503,6 +503,29 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     if (comps[c].empty()) return;
     core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
   });
+  // Cores no primitive fits are split before the band is handed out, so that band faces go to
+  // the part whose surface they lie on (a freeform core would only attract them by hops).
+  if (params.split_freeform) {
+    std::vector<std::int32_t> scratch(nf, -1);
+    const std::size_t n0 = comps.size();
+    for (std::size_t c = 0; c < n0; ++c) {
+      if (comps[c].empty() || core[c].type != PrimitiveType::freeform) continue;
+      auto parts = split_by_primitives(mesh, geo, adj, comps[c], ebar, params, scratch);
+      if (parts.size() < 2) continue;
+      ++out.n_regions_split;
+      comps[c] = std::move(parts[0]);
+      for (std::size_t k = 1; k < parts.size(); ++k) comps.push_back(std::move(parts[k]));
+    }
+    core.resize(comps.size());
+    for (std::size_t c = 0; c < comps.size(); ++c)
+      for (auto f : comps[c]) label[f] = static_cast<std::int32_t>(c);
+    tbb::parallel_for(n0, comps.size(), [&](std::size_t c) {
+      core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+    });
+    for (std::size_t c = 0; c < n0; ++c)
+      if (!comps[c].empty() && core[c].type == PrimitiveType::freeform)
+        core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+  }
 
   // 6. Band and sliver faces join an adjacent region, the best-fitting (face, region) pair
   // first: a face reached from both sides of a line goes to the surface it lies on.
@@ -584,6 +607,66 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     }
     for (auto& e : extra) members.push_back(std::move(e));
     if (members.size() > n0 || out.n_regions_split > 0) {
+      for (std::size_t r = 0; r < members.size(); ++r)
+        for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
+      out.regions.assign(members.size(), Region{});
+      tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
+        Region& reg = out.regions[r];
+        reg.id = static_cast<int>(r);
+        reg.n_faces = members[r].size();
+        for (auto f : members[r]) reg.area += geo.areas[f];
+        reg.fit = fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit);
+      });
+    }
+  }
+
+  // 7c. Neighbouring regions that are one surface (a spurious line across a face, a split that
+  // cut a cylinder in two) merge when the union fits their common type as well as each does.
+  if (params.merge_same_surface) {
+    std::map<std::pair<int, int>, double> touching;
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * f + k];
+        if (g < 0 || static_cast<std::size_t>(g) < f) continue;
+        const int a = out.face_region[f], b = out.face_region[g];
+        if (a != b) touching[{std::min(a, b), std::max(a, b)}] += 1.0;
+      }
+    std::vector<int> parent(members.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+    auto find = [&](int x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    bool merged = false;
+    for (const auto& [key, n] : touching) {
+      const int a = find(key.first), b = find(key.second);
+      if (a == b) continue;
+      const PrimitiveFit& fa = out.regions[a].fit;
+      const PrimitiveFit& fb = out.regions[b].fit;
+      const PrimitiveType t = fa.primitive.type;
+      if (t == PrimitiveType::freeform || fb.primitive.type != t) continue;
+      std::vector<std::uint32_t> both = members[a];
+      both.insert(both.end(), members[b].begin(), members[b].end());
+      const PrimitiveFit fu = fit_primitive(region_points(mesh, geo, both, max_pts), ebar, params.fit);
+      const double allowed = params.fit.complexity_factor * std::max(fa.rms, fb.rms) +
+                             params.fit.complexity_slack * ebar;
+      if (fu.primitive.type != t || !(fu.rms <= allowed)) continue;
+      const int lo = std::min(a, b), hi = std::max(a, b);
+      parent[hi] = lo;
+      members[lo] = std::move(both);
+      members[hi].clear();
+      out.regions[lo].fit = fu;
+      merged = true;
+      ++out.n_regions_merged;
+    }
+    if (merged) {
+      std::vector<std::vector<std::uint32_t>> kept;
+      for (auto& m : members)
+        if (!m.empty()) kept.push_back(std::move(m));
+      std::sort(kept.begin(), kept.end(), [](const auto& x, const auto& y) {
+        return *std::min_element(x.begin(), x.end()) < *std::min_element(y.begin(), y.end());
+      });
+      members = std::move(kept);
       for (std::size_t r = 0; r < members.size(); ++r)
         for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
       out.regions.assign(members.size(), Region{});
@@ -746,6 +829,7 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
                        {"chamfer_aspect", p.chamfer_aspect},
                        {"chamfer_turn_deg", {p.chamfer_turn_deg[0], p.chamfer_turn_deg[1]}},
                        {"split_freeform", p.split_freeform},
+                       {"merge_same_surface", p.merge_same_surface},
                        {"split_tolerance", p.split_tolerance},
                        {"split_normal_deg", p.split_normal_deg},
                        {"split_patch_faces", p.split_patch_faces},
@@ -761,6 +845,7 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
   doc["n_slivers_merged"] = r.n_slivers_merged;
   doc["n_gaps_closed"] = r.n_gaps_closed;
   doc["n_regions_split"] = r.n_regions_split;
+  doc["n_regions_merged"] = r.n_regions_merged;
   json regions = json::array();
   for (const Region& reg : r.regions) {
     json j;

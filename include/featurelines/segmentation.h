@@ -55,6 +55,10 @@ struct SegmentationParams {
   int split_patch_faces = 48;
   //! At most this many parts per split region (≥ 1). 64.
   int split_max_parts = 64;
+  //! Touching regions of one type merge when their union fits that type within
+  //! fit.complexity_factor × the worse RMS (+ fit.complexity_slack): one surface cut by a
+  //! spurious line, or split in two, becomes one region again.
+  bool merge_same_surface = true;
   //! Primitive fitting (tolerances in ē).
   FitParams fit;
 };
@@ -96,6 +100,7 @@ struct SegmentationResult {
   std::size_t n_slivers_merged = 0;       //!< regions below min_region_area dissolved
   std::size_t n_gaps_closed = 0;          //!< line-end extensions that met another line
   std::size_t n_regions_split = 0;        //!< freeform regions split by primitive growing
+  std::size_t n_regions_merged = 0;       //!< merges of touching regions on one surface
 };
 
 //! \brief Segments \p mesh along \p lines (any continuity; points on or near the surface).
