@@ -295,8 +295,10 @@ Vector3d face_centroid(const TriMesh& mesh, std::size_t f) {
 // refit once, keep the largest, repeat. Faces left over join the adjacent part they fit best.
 std::vector<std::vector<std::uint32_t>> split_by_primitives(
     const TriMesh& mesh, const FaceGeometry& geo, const std::vector<std::int32_t>& adj,
-    const std::vector<std::uint32_t>& faces, double ebar, const SegmentationParams& params,
-    std::vector<std::int32_t>& scratch) {
+    const std::vector<std::uint32_t>& faces, double ebar, double noise,
+    const SegmentationParams& params, std::vector<std::int32_t>& scratch) {
+  // Clean patches only: half the growth tolerance on clean data, above the noise otherwise.
+  const double patch_rms_max = std::max(0.5 * params.split_tolerance * ebar, 1.5 * noise);
   // scratch[f]: −1 outside the region, −2 unclaimed, ≥ 0 the part it went to.
   for (auto f : faces) scratch[f] = -2;
   const double min_area = std::max(params.min_region_area, 1.0) * ebar * ebar;
@@ -340,7 +342,10 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch, mark--);
       if (patch.size() < 8) continue;
       PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
-      if (fit.primitive.type == PrimitiveType::freeform) continue;
+      // A patch straddling two surfaces (a cylinder and its corner sphere) fits some third
+      // type loosely; such a start would grow across both, so only clean patches start parts.
+      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max)
+        continue;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown, mark--);
       // Refit on what grew (a patch is too small for an accurate radius), then grow again.
@@ -505,12 +510,38 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   });
   // Cores no primitive fits are split before the band is handed out, so that band faces go to
   // the part whose surface they lie on (a freeform core would only attract them by hops).
+  // The noise level: the area-weighted median RMS of the cores that fit a primitive.
+  double noise = 0;
+  {
+    std::vector<std::pair<double, double>> rms_area;
+    double total = 0;
+    for (std::size_t c = 0; c < comps.size(); ++c) {
+      if (comps[c].empty() || core[c].type == PrimitiveType::freeform) continue;
+      double a = 0;
+      for (auto f : comps[c]) a += geo.areas[f];
+      double rms = 0;
+      const Primitive& p = core[c];
+      for (auto f : comps[c]) {
+        const double d = face_cost(mesh, f, p, ebar) * ebar;
+        rms += geo.areas[f] * d * d;
+      }
+      rms_area.emplace_back(std::sqrt(rms / std::max(a, 1e-300)), a);
+      total += a;
+    }
+    std::sort(rms_area.begin(), rms_area.end());
+    double acc = 0;
+    for (const auto& [rms, a] : rms_area)
+      if ((acc += a) >= 0.5 * total) {
+        noise = rms;
+        break;
+      }
+  }
   if (params.split_freeform) {
     std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = comps.size();
     for (std::size_t c = 0; c < n0; ++c) {
       if (comps[c].empty() || core[c].type != PrimitiveType::freeform) continue;
-      auto parts = split_by_primitives(mesh, geo, adj, comps[c], ebar, params, scratch);
+      auto parts = split_by_primitives(mesh, geo, adj, comps[c], ebar, noise, params, scratch);
       if (parts.size() < 2) continue;
       ++out.n_regions_split;
       comps[c] = std::move(parts[0]);
@@ -599,7 +630,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     std::vector<std::vector<std::uint32_t>> extra;
     for (std::size_t r = 0; r < n0; ++r) {
       if (out.regions[r].fit.primitive.type != PrimitiveType::freeform) continue;
-      auto parts = split_by_primitives(mesh, geo, adj, members[r], ebar, params, scratch);
+      auto parts = split_by_primitives(mesh, geo, adj, members[r], ebar, noise, params, scratch);
       if (parts.size() < 2) continue;
       ++out.n_regions_split;
       members[r] = std::move(parts[0]);
