@@ -50,7 +50,8 @@ double torus_residual(const VectorXd& q, const Vector3d& x) {
   const Vector3d v = x - q.head<3>();
   const double h = v.dot(a);
   const double rho = (v - h * a).norm();
-  return std::hypot(rho - q[6], h) - q[7];
+  const double d = rho - q[6];
+  return std::sqrt(d * d + h * h) - q[7];  // not std::hypot: this is the fits' inner loop
 }
 
 struct Work {
@@ -91,12 +92,10 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Resi
       p[j] += h;
       for (std::size_t i = 0; i < n; ++i) J(i, j) = (f(p, s.x[i]) - r[i]) / h;
     }
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k);
-    VectorXd g = VectorXd::Zero(k);
-    for (std::size_t i = 0; i < n; ++i) {
-      A.noalias() += w[i] * J.row(i).transpose() * J.row(i);
-      g.noalias() += w[i] * r[i] * J.row(i).transpose();
-    }
+    const Eigen::Map<const VectorXd> wv(w.data(), static_cast<Eigen::Index>(n));
+    const Eigen::MatrixXd JtW = J.transpose() * wv.asDiagonal();
+    const Eigen::MatrixXd A = JtW * J;
+    const VectorXd g = JtW * r;
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {
       Eigen::MatrixXd B = A;
@@ -128,14 +127,14 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Resi
 void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParams& params,
                    double unit) {
   std::vector<double> w = s.w;
-  for (int round = 0; round < 5; ++round) {
+  for (int round = 0; round < 4; ++round) {
     levenberg_marquardt(s, w, f, q, params.iterations);
     std::vector<double> a(s.x.size());
     for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(f(q, s.x[i]));
     std::vector<double> sorted = a;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double sigma = std::max(1.4826 * sorted[sorted.size() / 2], 1e-3 * unit);
-    if (round < 2) {
+    if (round < 1) {
       const double c = params.huber_k * sigma;
       for (std::size_t i = 0; i < s.x.size(); ++i) w[i] = s.w[i] * (a[i] <= c ? 1.0 : c / a[i]);
     } else {

@@ -28,9 +28,11 @@ struct FitParams {
   //! RMS ≈ 0 and the simplest must win. Default 0.005 ē.
   double complexity_slack = 0.005;
   //! At most this many points enter a fit (a deterministic stride over the input). ≥ 50.
-  int max_points = 4000;
-  //! Levenberg–Marquardt iterations per robust reweighting round (≥ 1).
-  int iterations = 40;
+  //! The fit's cost is proportional; 1500 keeps radii of clean fillets within 1e-6.
+  int max_points = 1500;
+  //! Levenberg–Marquardt iterations per robust reweighting round (≥ 1; the loop stops earlier
+  //! when the cost no longer falls).
+  int iterations = 20;
   //! Huber threshold in robust standard deviations (1.4826·MAD of the residuals). > 0.
   double huber_k = 2.0;
 };
