@@ -134,7 +134,7 @@ void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParam
     std::vector<double> sorted = a;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double sigma = std::max(1.4826 * sorted[sorted.size() / 2], 1e-3 * unit);
-    if (round < 1) {
+    if (round < 2) {
       const double c = params.huber_k * sigma;
       for (std::size_t i = 0; i < s.x.size(); ++i) w[i] = s.w[i] * (a[i] <= c ? 1.0 : c / a[i]);
     } else {

@@ -59,16 +59,23 @@ TEST(Segmentation, CubeFromTruthLinesHasSixPlanes) {
   EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
 }
 
-// Lines that stop 2.5 ē short of the corners: without gap closing the faces leak into each
-// other at the corners; the extensions close them.
+// Lines that stop 2.5 ē short of the corners: without gap closing and splitting the faces
+// leak into each other at the corners; either the extensions or the split alone separate them.
 TEST(Segmentation, GapClosingStopsLeaksAtCorners) {
   const fl::GeneratedMesh g = fl::generate_part("cube");
   const fl::TriMesh mesh = fl::test::mesh_of(g);
   const auto lines = shortened(g.truth, 2.5 * mesh.mean_edge_length);
   fl::SegmentationParams off;
   off.gap_close = 0;
+  off.split_freeform = false;
   EXPECT_EQ(fl::segment_regions(mesh, lines, off).regions.size(), 1u);
-  const fl::SegmentationResult seg = fl::segment_regions(mesh, lines);
+  off.split_freeform = true;  // the leaked region fits no primitive: split into the six planes
+  const fl::SegmentationResult split = fl::segment_regions(mesh, lines, off);
+  EXPECT_EQ(split.regions.size(), 6u);
+  EXPECT_GT(score(g, mesh, split).purity, 0.97);
+  fl::SegmentationParams no_split;
+  no_split.split_freeform = false;
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, lines, no_split);
   EXPECT_EQ(seg.n_gaps_closed, 24u);  // both ends of the 12 edges
   ASSERT_EQ(seg.regions.size(), 6u);
   EXPECT_GT(score(g, mesh, seg).purity, 0.99);
