@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <nlohmann/json.hpp>
+#include <cstdlib>
 
 #include "featurelines/errors.h"
 #include "featurelines/evaluate_regions.h"
@@ -179,6 +181,35 @@ TEST(Segmentation, RegionsFileAndPlyFacePropertyRoundTrip) {
   EXPECT_THROW(fl::read_regions_json(dir / "bad.regions.json"), fl::InvalidInput);
   std::filesystem::remove_all(dir);
 }
+
+#ifdef FL_HAVE_GENERATE
+// The command line end to end: generate → extract --segment → evaluate --regions --json.
+TEST(Segmentation, CliSegmentAndEvaluate) {
+  const auto dir = std::filesystem::temp_directory_path() / "fl_segmentation_cli";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string d = dir.string();
+  const std::string cli = FL_CLI_PATH;
+  ASSERT_EQ(std::system((cli + " generate revolved -o " + d + "/part.ply --truth " + d +
+                         "/truth.json > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((cli + " extract " + d + "/part.ply -o " + d +
+                         " --segment --colors regions -q").c_str()), 0);
+  ASSERT_TRUE(std::filesystem::exists(dir / "part.regions.json"));
+  ASSERT_EQ(std::system((cli + " evaluate " + d + "/truth.json " + d + "/part.lines.json --regions " +
+                         d + "/part.regions.json --json > " + d + "/eval.json").c_str()), 0);
+  std::ifstream in(dir / "eval.json");
+  const nlohmann::json e = nlohmann::json::parse(in);
+  // The aligned revolved part segments exactly (docs/accuracy.md): purity 1, both fillets.
+  EXPECT_GT(e["regions"]["purity"].get<double>(), 0.999);
+  EXPECT_GT(e["regions"]["completeness"].get<double>(), 0.999);
+  EXPECT_EQ(e["regions"]["fillets"]["found"].get<int>(), 2);
+  EXPECT_GT(e["recall"].get<double>(), 0.5);  // the lines report is still there
+  // Regions against a truth file without faces is a clear error, not a crash.
+  EXPECT_NE(std::system((cli + " evaluate " + d + "/part.lines.json " + d + "/part.lines.json --edge-length 1 --regions " +
+                         d + "/part.regions.json > /dev/null 2>&1").c_str()), 0);
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 TEST(EvaluateRegions, IdentityAndSwappedHalves) {
   // Four unit faces, truth 0 0 1 1: regions that match score 1; one region over all scores
