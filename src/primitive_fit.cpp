@@ -127,7 +127,7 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Resi
 void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParams& params,
                    double unit) {
   std::vector<double> w = s.w;
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 5; ++round) {
     levenberg_marquardt(s, w, f, q, params.iterations);
     std::vector<double> a(s.x.size());
     for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(f(q, s.x[i]));
