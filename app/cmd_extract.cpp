@@ -53,11 +53,23 @@ void run_extract(const ExtractCommand& c) {
   std::printf("  lines: %zu (%zu C0, %zu C1; %zu convex, %zu concave, %zu inflection)\n",
               result.tracing.lines.size(), c0, result.tracing.lines.size() - c0, kinds[0], kinds[1],
               kinds[2]);
+  if (run.params.segment) {
+    const SegmentationResult& sg = result.segmentation;
+    std::size_t types[6] = {0, 0, 0, 0, 0, 0}, fillets = 0, chamfers = 0;
+    for (const Region& reg : sg.regions)
+      ++types[int(reg.fit.primitive.type)], fillets += reg.fillet.has_value(),
+          chamfers += reg.chamfer.has_value();
+    std::printf("  regions: %zu (%zu plane, %zu cylinder, %zu cone, %zu sphere, %zu torus, %zu "
+                "freeform; %zu fillets, %zu chamfers)\n",
+                sg.regions.size(), types[0], types[1], types[2], types[3], types[4], types[5],
+                fillets, chamfers);
+  }
   std::printf("  timings ms:");
   for (const auto& [n, ms] : info.extra_timings_ms) if (n != "write") std::printf(" %s %.1f", n.c_str(), ms);
   for (const auto& [n, ms] : result.timings_ms) std::printf(" %s %.1f", n.c_str(), ms);
   std::printf(" write %.1f total %.1f\n", write_ms, total);
-  std::printf("  wrote %s/%s.{vertices.ply,lines.json,lines.obj}\n", c.outdir.c_str(), stem.c_str());
+  std::printf("  wrote %s/%s.{vertices.ply,lines.json,lines.obj%s}\n", c.outdir.c_str(), stem.c_str(),
+              run.params.segment ? ",regions.json" : "");
 }
 
 }  // namespace

@@ -54,9 +54,14 @@ void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o
     if (!p.primary) opt->group("Method parameters (lines.json \"parameters\"; docs/formats.md)");
   }
   cmd->add_option("--colors", o->colours,
-                  "Vertex colours: kinds (red convex, blue concave, green inflection) or c0c1 "
-                  "(red C0, yellow C1)")
-      ->check(CLI::IsMember({"kinds", "c0c1"}));
+                  "Vertex colours: kinds (red convex, blue concave, green inflection), c0c1 "
+                  "(red C0, yellow C1) or regions (one colour per region, fillets orange; implies "
+                  "--segment)")
+      ->check(CLI::IsMember({"kinds", "c0c1", "regions"}));
+  cmd->add_flag("--segment", o->segment,
+                "Also segment into regions bounded by the lines, fit plane/cylinder/cone/sphere/"
+                "torus per region, report fillets and chamfers: writes STEM.regions.json and the "
+                "face property 'region' in STEM.vertices.ply");
   cmd->add_option("--method", o->method,
                   "Line method: tensor (the paper's) or dihedral (baseline: edges whose normals "
                   "turn by more than --dihedral-angle, chained)")
@@ -72,6 +77,7 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
                         Progress* progress) {
   ExtractRun run;
   run.params = make_params(o.mode(), o.overrides);
+  run.params.segment = o.segment || o.colours == "regions";  // region colours need the regions
   ProgressFn callback = progress ? progress->callback() : ProgressFn{};
   RunInfo& info = run.info;
   info.input = input;
@@ -88,7 +94,9 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
   info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
   for (auto& w : mesh_warnings(run.mesh.report)) info.warnings.push_back(std::move(w));
 
-  run.result = extract(run.mesh, run.params, callback);
+  ExtractParams method_params = run.params;
+  if (o.method == "dihedral") method_params.segment = false;  // segmented below, on the baseline's lines
+  run.result = extract(run.mesh, method_params, callback);
   if (o.method == "dihedral") {
     // The baseline replaces only the lines; per-vertex outputs stay the tensor method's.
     const auto t = std::chrono::steady_clock::now();
@@ -98,12 +106,19 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
     run.result.timings_ms.emplace_back("dihedral_lines", ms_since(t));
     info.method = "dihedral";
     info.dihedral_angle_deg = dp.angle_deg;
+    if (run.params.segment) {  // regions follow the lines that are written
+      const auto ts = std::chrono::steady_clock::now();
+      run.result.segmentation = segment_regions(run.mesh, run.result.tracing.lines, run.params.segmentation);
+      run.result.timings_ms.emplace_back("segment", ms_since(ts));
+    }
   }
 
   throw_if_cancelled();
   if (callback) callback("write", 0.0);
   OutputOptions out;
-  out.colours = o.colours == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+  out.colours = o.colours == "c0c1"      ? ColourScheme::c0c1
+                : o.colours == "regions" ? ColourScheme::regions
+                                         : ColourScheme::kinds;
   out.ascii = o.ascii;
   write_outputs(outdir, stem, run.mesh, run.result, run.params, info, out);
 #ifdef FL_HAVE_RENDER

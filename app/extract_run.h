@@ -19,6 +19,7 @@ struct ExtractOptions {
   bool noisy = false;
   bool ascii = false;
   std::string colours = "kinds";
+  bool segment = false;  // --segment: regions, primitives, fillets (segmentation.h)
   std::string method = "tensor";
   std::string png;  // --png (extract only): render the result to this file
   DihedralParams dihedral;
