@@ -34,10 +34,12 @@ set(FL_CORE_SOURCES)
 set(FL_APP_SOURCES)
 set(FL_TEST_SOURCES)
 set(FL_APP_DEFINITIONS)   # e.g. FL_HAVE_GENERATE, set by the fragments that provide a subcommand
+set(FL_CORE_PRIVATE_LIBRARIES)  # extra private dependencies of the core named by a fragment
 include(cmake/sources_core.cmake)
 include(cmake/sources_io.cmake)
 include(cmake/sources_generate.cmake)
 include(cmake/sources_bench.cmake)
+include(cmake/sources_abc.cmake)
 
 add_library(featurelines_core ${FL_CORE_SOURCES})
 add_library(featurelines::core ALIAS featurelines_core)
@@ -45,7 +47,8 @@ target_include_directories(featurelines_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(featurelines_core
   PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json FastFloat::fast_float tinyobjloader::tinyobjloader_double)
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json FastFloat::fast_float tinyobjloader::tinyobjloader_double
+          ${FL_CORE_PRIVATE_LIBRARIES})
 target_compile_definitions(featurelines_core PUBLIC FL_VERSION="${PROJECT_VERSION}")
 fl_set_warnings(featurelines_core)
 # Eq. (5)'s weights four at a time on x86-64 CPUs with AVX2, chosen at run time. No FMA and no

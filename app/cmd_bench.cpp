@@ -590,6 +590,7 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 100));
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });
+  add_bench_abc_command(*bench);  // app/cmd_bench_abc.cpp
 
   auto one = std::make_shared<SpeedOneOptions>();
   CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");

@@ -18,6 +18,10 @@ void add_generate_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
 #endif
 void add_bench_command(CLI::App& app);
+#ifdef FL_HAVE_ABC
+void add_abc_truth_command(CLI::App& app);
+void add_bench_abc_command(CLI::App& bench);  // `bench abc`, registered by add_bench_command
+#endif
 #ifdef FL_HAVE_RENDER
 void add_render_command(CLI::App& app);
 #endif

@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
 #ifdef FL_HAVE_BENCH_COMMAND
   fl::app::add_bench_command(app);
 #endif
+#ifdef FL_HAVE_ABC
+  fl::app::add_abc_truth_command(app);
+#endif
 #ifdef FL_HAVE_RENDER
   fl::app::add_render_command(app);
 #endif

@@ -6,7 +6,7 @@ set -euo pipefail
 
 core=(build-essential cmake pkg-config
       libeigen3-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfast-float-dev
-      libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev)
+      libtinyobjloader-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev)
 # Optional parts: offscreen PNG rendering (OSMesa, libpng), the HTML viewer and its browser
 # test (node, npm, chromium), and the peer comparison in the benchmark (CGAL, header-only, used
 # only by the optional bench target).

@@ -4,6 +4,9 @@
 // (vertex i stays vertex i) and every `f` with its raw indices, so we can reject what our
 // contract forbids.
 //
+// Negative indices are relative (OBJ spec: -1 is the most recent vertex); they are resolved
+// against the vertices read before the face record.
+//
 // tinyobjloader cannot report two things we must reject, so a light validating pass over the
 // `v` and `f` lines runs first: it turns an unparsable coordinate ("nan", "abc", a missing z)
 // into 0.0 without a word, and it reads indices with atoi, which wraps values beyond 32 bits.
@@ -97,8 +100,10 @@ Scan validate(std::string_view bytes, const std::string& name, std::vector<doubl
         if (!detail::parse_int64(v, index)) {
           fail(name, face + "vertex index " + detail::quote(v) + " is not an integer" + at);
         }
-        if (index < 0) {
-          fail(name, face + "relative (negative) vertex index " + std::to_string(index) + " is not supported" + at);
+        // A negative index is relative: -1 is the last vertex defined before this record.
+        if (index < -static_cast<std::int64_t>(scan.n_vertices)) {
+          fail(name, face + "relative vertex index " + std::to_string(index) + " reaches before the first vertex (" +
+                         std::to_string(scan.n_vertices) + " vertices defined so far)" + at);
         }
         if (index == 0 || index > std::numeric_limits<std::int32_t>::max()) {
           fail(name, face + "vertex index " + std::to_string(index) + " out of range (OBJ indices start at 1)" + at);
@@ -143,9 +148,12 @@ void on_face(void* user, tinyobj::index_t* indices, int n) {
   if (!c.error.empty()) return;
   c.corners.clear();
   for (int k = 0; k < n; ++k) {
-    const int index = indices[k].vertex_index;  // raw, 1-based as written in the file
+    // Raw as written in the file: 1-based, or negative = relative to the vertices read so far
+    // (the validating pass checked that it reaches a vertex).
+    const std::int64_t raw = indices[k].vertex_index;
+    const std::int64_t index = raw < 0 ? static_cast<std::int64_t>(c.n_seen_vertices) + raw + 1 : raw;
     if (index < 1 || static_cast<std::size_t>(index) > c.n_vertices) {
-      c.error = "face " + std::to_string(face) + ": vertex index " + std::to_string(index) +
+      c.error = "face " + std::to_string(face) + ": vertex index " + std::to_string(raw) +
                 " out of range (" + std::to_string(c.n_vertices) + " vertices, OBJ indices start at 1)";
       return;
     }

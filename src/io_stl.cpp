@@ -237,23 +237,42 @@ MeshData read_ascii(std::string_view bytes, const std::string& name) {
       fail(name, "facet " + std::to_string(facet) + ": expected '" + std::string(keyword) + "', found " + detail::quote(t) + where());
     }
   };
+  // The grammar is whitespace-separated tokens: line breaks are not significant, so a facet
+  // may be written on one line ("facet normal 0 0 1 outer loop vertex ... endloop endfacet").
+  // Only the names after `solid` and `endsolid` are line-bound: they run to the end of their
+  // line, unless a keyword that can follow them appears on that line first (a file written on
+  // a single line), so a solid cannot be named "facet" or "endsolid".
+  auto after_name = [&](std::string_view next_a, std::string_view next_b) {
+    for (std::string_view w = cursor.next_on_line(); !w.empty(); w = cursor.next_on_line())
+      if (equals_nocase(w, next_a) || equals_nocase(w, next_b)) return w;
+    return cursor.next();
+  };
   std::string_view t = cursor.next();
   // A file may hold several solids one after another.
   while (!t.empty()) {
     if (!equals_nocase(t, "solid")) fail(name, "expected 'solid', found " + detail::quote(t) + where());
-    cursor.skip_line();  // the solid's name
+    t = after_name("facet", "endsolid");
     while (true) {
-      t = cursor.next();
       if (t.empty()) fail(name, "no 'endsolid' (truncated file?)");
       if (equals_nocase(t, "endsolid")) {
-        cursor.skip_line();
+        t = after_name("solid", "solid");
         break;
       }
       if (!equals_nocase(t, "facet")) {
         fail(name, "facet " + std::to_string(facet) + ": expected 'facet' or 'endsolid', found " + detail::quote(t) + where());
       }
-      cursor.skip_line();  // "normal ni nj nk": ignored, normals are recomputed downstream
-      expect("outer");
+      // "normal ni nj nk": ignored (normals are recomputed downstream, and exporters write
+      // "nan" or zeros there), but exactly three tokens so that "outer" is found after them.
+      t = cursor.next();
+      if (equals_nocase(t, "normal")) {
+        for (int k = 0; k < 3; ++k)
+          if (cursor.next().empty()) fail(name, "facet " + std::to_string(facet) + ": unexpected end of file in its normal (truncated file?)");
+        t = cursor.next();
+      }
+      if (t.empty()) fail(name, "facet " + std::to_string(facet) + ": unexpected end of file, expected 'outer' (truncated file?)");
+      if (!equals_nocase(t, "outer")) {
+        fail(name, "facet " + std::to_string(facet) + ": expected 'normal' and three numbers, then 'outer', found " + detail::quote(t) + where());
+      }
       expect("loop");
       corners.clear();
       while (true) {
@@ -284,8 +303,8 @@ MeshData read_ascii(std::string_view bytes, const std::string& name) {
       detail::append_fan(data.triangles, corners.data(), corners.size());
       expect("endfacet");
       ++facet;
+      t = cursor.next();
     }
-    t = cursor.next();
   }
   if (facet == 0) fail(name, "no faces (ascii STL without facets)");
   if (cursor.saw_cr()) data.report.warnings.push_back("CRLF line endings");

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "featurelines/errors.h"
+#include "featurelines/evaluate.h"
 #include "featurelines/pipeline.h"
 #include "test_util.h"
 
@@ -281,6 +283,86 @@ TEST(Detection, NoisyInflectionGivesOneThinLineAndNoGapFlanks) {
   // Flank gap points: 39 without the filter, 14 with it.
   EXPECT_GT(double(flanked.gap_flank), line);
   EXPECT_LE(now.gap_flank, flanked.gap_flank / 2);
+}
+
+// A plate with a round bore, as on the ABC hex nut: the top (z = 0, annulus 1 ≤ r ≤ 3) has
+// narrow rings of quads next to the rim (radial step \p top_step) and long ones out to r = 3;
+// the bore wall (r = 1, z ≤ 0) has \p rows rows of height \p row_height, each turned by half
+// a step against the one above. With the top's faces small at the rim, Max's weights give the
+// rim vertices the top's normal as E1 (the hex nut's case). The n rim vertices come first.
+GeneratedMesh bore_plate(int n, double top_step, int rows, double row_height) {
+  GeneratedMesh g;
+  g.name = "bore-plate";
+  const double pi = std::numbers::pi, step = 2 * pi / n;
+  auto add = [&](double r, double angle, double z) {
+    g.positions.insert(g.positions.end(), {r * std::cos(angle), r * std::sin(angle), z});
+    return static_cast<std::uint32_t>(g.positions.size() / 3 - 1);
+  };
+  std::vector<std::vector<std::uint32_t>> wall(rows + 1), top;
+  for (int j = 0; j <= rows; ++j)
+    for (int i = 0; i < n; ++i) wall[j].push_back(add(1.0, (i + 0.5 * (j % 2)) * step, -j * row_height));
+  top.push_back(wall[0]);
+  for (double r : {1.0 + top_step, 1.0 + 2 * top_step, 3.0}) {
+    top.emplace_back();
+    for (int i = 0; i < n; ++i) top.back().push_back(add(r, i * step, 0.0));
+  }
+  // Each triangle is oriented by its expected outward normal: +z on the top, towards the axis
+  // on the wall (the material is outside the bore).
+  auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, bool on_top) {
+    const Eigen::Vector3d pa = test::at(g.positions, a), pb = test::at(g.positions, b), pc = test::at(g.positions, c);
+    const Eigen::Vector3d normal = (pb - pa).cross(pc - pa), centre = (pa + pb + pc) / 3.0;
+    const Eigen::Vector3d out = on_top ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(-centre.x(), -centre.y(), 0.0);
+    if (normal.dot(out) < 0) std::swap(b, c);
+    g.triangles.insert(g.triangles.end(), {a, b, c});
+  };
+  for (int i = 0; i < n; ++i) {
+    const int k = (i + 1) % n;
+    for (std::size_t j = 0; j + 1 < top.size(); ++j) {
+      tri(top[j][i], top[j][k], top[j + 1][k], true);
+      tri(top[j][i], top[j + 1][k], top[j + 1][i], true);
+    }
+    for (int j = 0; j < rows; ++j) {
+      // Row j + 1 is turned by +half a step if j is even, back by half a step if j is odd.
+      const auto& up = wall[j];
+      const auto& down = wall[j + 1];
+      if (j % 2 == 0) {
+        tri(up[i], up[k], down[i], false);
+        tri(up[k], down[k], down[i], false);
+      } else {
+        tri(down[i], down[k], up[i], false);
+        tri(up[i], down[k], up[k], false);
+      }
+    }
+  }
+  return g;
+}
+
+TEST(Detection, CreaseNeighboursAreAlongTheRimNotAcrossIt) {
+  // The hex nut's failure (issue 12): at a rim vertex the nearest neighbour "in the direction
+  // E3", with the edges projected on E1's tangent plane, was a wall vertex half a step along the
+  // rim and a short row below: its edge projects to a short vector tangent to the circle, better
+  // aligned than the rim's own chords (δ/4 off the tangent against δ/2). Every rim vertex then
+  // saw only surface vertices along ±E3 and the consistency filter dropped the whole rim.
+  const int n = 64;
+  const TriMesh m = test::mesh_of(bore_plate(n, 0.1 * 2 * std::numbers::pi / n, 2, 0.3));
+  const ExtractResult r = extract(m);
+  std::size_t kept = 0;
+  for (std::uint32_t v = 0; v < std::uint32_t(n); ++v) kept += (r.detection.feature[v] & kFeatureSharp) != 0;
+  EXPECT_EQ(kept, std::size_t(n));
+  // Nothing else on the plate is a feature but the open boundaries (outer circle, lowest row).
+  for (std::uint32_t v = n; v < m.n_vertices(); ++v) {
+    if (!m.is_boundary[v]) {
+      EXPECT_EQ(r.detection.feature[v], 0) << v;
+    }
+  }
+  // And the rim is one closed C0 line.
+  FeatureLine circle;
+  circle.c0 = true, circle.closed = true;
+  for (std::uint32_t v = 0; v < std::uint32_t(n); ++v) circle.points.push_back(m.position(v));
+  std::vector<FeatureLine> c0;
+  for (const FeatureLine& l : r.tracing.lines)
+    if (l.c0) c0.push_back(l);
+  EXPECT_GE(evaluate_lines({circle}, c0, m.mean_edge_length).recall, 0.99);
 }
 
 TEST(Detection, RejectsBadParameters) {

@@ -589,6 +589,32 @@ TEST_F(IoTest, StlMalformed) {
   EXPECT_CONTAINS(invalid("ply.stl", kTetraAsciiPly), "looks like PLY");
 }
 
+TEST_F(IoTest, StlAsciiLineBreaksAreNotSignificant) {
+  // The ascii grammar is whitespace-separated tokens: a facet on one line, tabs, the whole file
+  // on one line, a facet without its normal, a multi-word name, two solids.
+  const std::string f1 = "facet normal 0 0 -1 outer loop vertex 0 0 0 vertex 0 1 0 vertex 1 0 0 endloop endfacet";
+  const std::string f2 = "facet\tnormal 0 -1 0\touter loop\tvertex 0 0 0 vertex 1 0 0 vertex 0 0 1 endloop endfacet";
+  const std::string f3 = "facet normal -1 0 0\nouter loop vertex 0 0 0\nvertex 0 0 1 vertex 0 1 0\nendloop endfacet";
+  const std::string f4 = "facet outer loop vertex 1 0 0 vertex 0 1 0 vertex 0 0 1 endloop endfacet";
+  const std::vector<double> p = {0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1};
+  const std::vector<std::uint32_t> t = {0, 1, 2, 0, 2, 3, 0, 3, 1, 2, 1, 3};
+  for (const std::string& text :
+       {"solid part one\n" + f1 + "\n" + f2 + "\n" + f3 + "\n" + f4 + "\nendsolid part one\n",
+        "solid t " + f1 + " " + f2 + " " + f3 + " " + f4 + " endsolid t",
+        "solid " + f1 + " " + f2 + " endsolid solid b\n" + f3 + " " + f4 + " endsolid b\n",
+        "solid\n" + f1 + " " + f2 + " endsolid\nsolid\n" + f3 + " " + f4 + "\nendsolid"}) {
+    const auto m = fl::read_mesh(write("one.stl", text));
+    EXPECT_EQ(m.report.format, "stl-ascii") << text;
+    EXPECT_EQ(m.positions, p) << text;
+    EXPECT_EQ(m.triangles, t) << text;
+  }
+  // Still strict where the grammar is: a normal needs three numbers before "outer".
+  EXPECT_CONTAINS(invalid("norm.stl", "solid t facet normal 0 0 outer loop vertex 0 0 0 vertex 1 0 0 vertex 0 1 0 endloop endfacet endsolid"),
+                  "facet 0: expected 'normal' and three numbers, then 'outer', found 'loop'");
+  EXPECT_CONTAINS(invalid("noouter.stl", "solid t facet normal 0 0 1 loop vertex 0 0 0 endloop endfacet endsolid"),
+                  "facet 0: expected 'normal' and three numbers, then 'outer', found 'loop'");
+}
+
 TEST_F(IoTest, StlAsciiPolygonLoopIsTriangulated) {
   const auto m = fl::read_mesh(write("quad.stl",
       "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid q\n"));
@@ -665,10 +691,24 @@ TEST_F(IoTest, ObjPolygonsFanTriangulated) {
   EXPECT_EQ(m.report.n_polygons_triangulated, 1u);
 }
 
+TEST_F(IoTest, ObjNegativeIndicesAreRelativeToTheVerticesSoFar) {
+  // OBJ spec: -1 is the most recent vertex. "f -4 -2 -3" after four vertices is "f 1 3 2".
+  const auto all = fl::read_mesh(write("rel.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                                  "f -4 -2 -3\nf -4/1/1 -3//1 -1\nf 1 -1 3\nf -3 -2 -1\n"));
+  EXPECT_EQ(all.positions, kTetraPositions);
+  EXPECT_EQ(all.triangles, kTetraTriangles);
+  // Interleaved: each face refers to the vertices written just before it.
+  const auto inter = fl::read_mesh(write("inter.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -1 -2\nv 0 0 1\n"
+                                                      "f -4 -3 -1\nf 1 4 3\nf -3 -2 -1\n"));
+  EXPECT_EQ(inter.triangles, kTetraTriangles);
+}
+
 TEST_F(IoTest, ObjMalformed) {
   const std::string v4 = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
   EXPECT_CONTAINS(invalid("oor.obj", v4 + "f 1 2 3\nf 1 2 9\n"), "face 1: vertex index 9 out of range (4 vertices, OBJ indices start at 1)");
-  EXPECT_CONTAINS(invalid("rel.obj", v4 + "f -1 -2 -3\n"), "face 0: relative (negative) vertex index -1 is not supported, line 5");
+  EXPECT_CONTAINS(invalid("rel.obj", v4 + "f -1 -2 -5\n"), "face 0: relative vertex index -5 reaches before the first vertex (4 vertices defined so far), line 5");
+  // Relative indices count the vertices before the face, not all of the file's.
+  EXPECT_CONTAINS(invalid("relfwd.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0\n"), "face 0: relative vertex index -3 reaches before");
   EXPECT_CONTAINS(invalid("zero.obj", v4 + "f 0 1 2\n"), "face 0: vertex index 0 out of range");
   EXPECT_CONTAINS(invalid("wrap.obj", v4 + "f 1 2 4294967297\n"), "vertex index 4294967297 out of range");
   EXPECT_CONTAINS(invalid("two.obj", v4 + "f 1 2\n"), "face 0: 2 vertices, a face needs at least three");
