@@ -10,6 +10,7 @@ list(APPEND FL_CORE_SOURCES
   src/tracing.cpp
   src/pipeline.cpp
   src/dihedral.cpp
+  src/shallow_creases.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
@@ -22,6 +23,7 @@ list(APPEND FL_TEST_SOURCES
   tests/tensor_smoothing_test.cpp
   tests/curvature_test.cpp
   tests/detection_test.cpp
+  tests/shallow_creases_test.cpp
   tests/tracing_test.cpp
   tests/cli_test.cpp
   tests/accuracy_test.cpp

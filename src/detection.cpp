@@ -515,7 +515,11 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         continue;
       }
       const Eigen::Vector3d s = vec(along_e3, v);
-      const std::uint32_t right = ctx.along(v, s), left = ctx.along(v, -s);
+      // At a crease E1 may be one side's normal: an edge straight across the crease projects to
+      // a sliver that can point along E3; only edges that keep half their length count.
+      const double keep = saliency[v] == Saliency::surface ? 0.0 : detail::kCreaseMinFraction;
+      const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, keep);
+      const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, keep);
       if ((right != kNone && raw[right]) || (left != kNone && raw[left])) r.feature[v] = raw[v];
     }
   });

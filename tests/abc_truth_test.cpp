@@ -265,7 +265,7 @@ TEST(AbcTruth, ObjCornerNormalsFollowTheFanSplit) {
 TEST(AbcTruth, SharedAbcModelsGiveRequiredCurvesOnEveryModel) {
   const fs::path dir = fs::path(FL_SHARED_DATA_DIR) / "abc";
   if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " not found: ABC model test skipped";
-  std::size_t models = 0;
+  std::size_t models = 0, required = 0;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     const std::size_t at = name.rfind("_trimesh_");
@@ -273,12 +273,18 @@ TEST(AbcTruth, SharedAbcModelsGiveRequiredCurvesOnEveryModel) {
     const fs::path yml = dir / (name.substr(0, at) + "_features_" + name.substr(at + 9, name.size() - at - 13) + ".yml");
     const AbcModel m = load_abc_model(e.path(), yml);
     ++models;
-    EXPECT_GT(m.truth.n_sharp + m.truth.n_c1, 0u) << name;
-    // Most of each model's curves are kept (only seams and unusable curves are dropped).
-    EXPECT_GE(m.truth.curves.size() + m.truth.n_seams + m.truth.n_unusable, m.truth.n_yaml_curves) << name;
+    required += m.truth.n_sharp + m.truth.n_c1;
+    // Every curve is accounted for: kept, a seam, or unusable (few of those).
+    EXPECT_EQ(m.truth.curves.size() + m.truth.n_seams + m.truth.n_unusable, m.truth.n_yaml_curves) << name;
     EXPECT_LE(m.truth.n_unusable, m.truth.n_yaml_curves / 10) << name;
+    // 00000691 is a plain torus: its two curves are seams, nothing is a feature.
+    if (name.starts_with("00000691")) {
+      EXPECT_EQ(m.truth.n_seams, 2u);
+      EXPECT_TRUE(m.truth.curves.empty());
+    }
   }
   EXPECT_EQ(models, 22u);
+  EXPECT_GT(required, 1000u);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "featurelines/io.h"
 #include "featurelines/normal_tensor.h"
 #include "featurelines/saliency.h"
+#include "featurelines/shallow_creases.h"
 #include "featurelines/tensor_smoothing.h"
 #include "featurelines/tracing.h"
 
@@ -25,6 +26,10 @@ struct ExtractParams {
   //! creases even where Eq. (2) says surface (uneven weights), with E3 along that edge. The
   //! noisy path never does this (noise turns single edges).
   bool promote_sharp_edges = true;
+  //! CAD path, with promote_sharp_edges: the ends of shallow-crease edges (15°–φ, not facets of
+  //! a tessellated round; shallow_crease_directions()) are creases too, with E3 along the edge.
+  //! min_angle_deg = 0 turns it off; max_angle_deg is set to the crease angle φ.
+  ShallowCreaseParams shallow_creases;
   //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
   bool smooth = false;
   SmoothingParams smoothing;

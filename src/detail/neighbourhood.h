@@ -1,7 +1,7 @@
 #pragma once
 // Shared by detection and tracing: "the nearest neighbour of V in the direction D" of the
 // paper's §3.2 (Fig. 5 right): the candidate whose edge from V, projected on V's tangent plane,
-// points along D, weighed by how much of the edge's length the projection keeps.
+// makes the smallest angle with D (at creases: among the edges the projection does not flatten).
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
@@ -18,33 +18,39 @@ inline Eigen::Vector3d vec3(const std::vector<double>& a, std::size_t v) {
   return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
 }
 
-//! The candidate best aligned with \p dir within 60° (score > 0.5), or kNoVertex. The score is
-//! the projected edge's cosine with dir times the fraction of the edge's length the projection
-//! keeps, i.e. (projected edge · dir) / |3-D edge|. \p normals are the per-vertex unit normals
-//! (3·#V) giving V's tangent plane; isolated vertices are skipped.
+//! The candidate best aligned with \p dir within 60° (cos > 0.5), or kNoVertex. \p normals are
+//! the per-vertex unit normals (3·#V) giving V's tangent plane; isolated vertices are skipped.
+//! Candidates whose edge's projection keeps less than \p min_fraction of its 3-D length are
+//! skipped too.
 //!
 //! Why the length: at a crease vertex E1 is one side's normal wherever Max's weights favour that
 //! side (issue 12, a hex nut's bore rim); an edge straight across the crease then projects to a
 //! near-zero vector whose direction is arbitrary, and on a staggered tessellation it pointed
-//! along E3 better than the rim's own chords, so "the neighbour along E3" was off the rim. On a
-//! smooth surface the projection keeps nearly all of an edge (cos of half the turn across it),
-//! so the choice there is the same as by the projected angle alone.
+//! along E3 better than the rim's own chords, so "the neighbour along E3" was off the rim and
+//! the consistency filter dropped the whole rim. Detection asks for half the length at crease
+//! and corner vertices (kCreaseMinFraction); elsewhere, and in tracing, 0 keeps the paper's
+//! projected angle alone: requiring half the length everywhere sent a C0 trace on the noisy
+//! cube off the edge across a face (bench lines: precision 1.00 → 0.86, seed 1).
 inline std::uint32_t best_aligned(const TriMesh& mesh, const std::vector<double>& normals,
                                   std::uint32_t v, std::span<const std::uint32_t> candidates,
-                                  const Eigen::Vector3d& dir) {
+                                  const Eigen::Vector3d& dir, double min_fraction = 0.0) {
   const Eigen::Vector3d p = mesh.position(v), n = vec3(normals, v);
   std::uint32_t best = kNoVertex;
-  double best_score = 0.5;
+  double best_cos = 0.5;
   for (std::uint32_t u : candidates) {
     if (mesh.is_isolated(u)) continue;
     const Eigen::Vector3d e = mesh.position(u) - p;
-    const double len = e.norm();
-    if (len == 0.0) continue;
     const Eigen::Vector3d d = e - e.dot(n) * n;
-    const double score = d.dot(dir) / len;
-    if (score > best_score) best_score = score, best = u;
+    const double len = d.norm();
+    if (len == 0.0 || len < min_fraction * e.norm()) continue;
+    const double c = d.dot(dir) / len;
+    if (c > best_cos) best_cos = c, best = u;
   }
   return best;
 }
+
+//! The fraction of its length an edge must keep, projected, to be "along" a direction at a
+//! crease or corner vertex (edges within 60° of the tangent plane).
+inline constexpr double kCreaseMinFraction = 0.5;
 
 }  // namespace fl::detail

@@ -1,0 +1,35 @@
+#pragma once
+//! \file shallow_creases.h
+//! \brief CAD path: creases of 15–45° (chamfers, drafts) that Eq. (2) with φ = 45° misses, told
+//! apart from the facets of a coarsely tessellated round (docs/method.md, "Shallow creases").
+#include <vector>
+
+#include "featurelines/mesh.h"
+
+namespace fl {
+
+struct ShallowCreaseParams {
+  //! Edges whose faces turn by at least this angle (degrees) and at most max_angle_deg are
+  //! candidates. 15°: the shallowest chamfers and drafts of the ABC models (issue 12); 0 = off.
+  double min_angle_deg = 15.0;
+  //! Steeper edges are the crease angle's (sharp_edge_directions()); the pipeline sets φ here.
+  double max_angle_deg = 45.0;
+  //! A parallel edge one face across (through the face's third vertex, within
+  //! parallel_angle_deg of the edge) that turns the same way by at least this fraction of the
+  //! edge's angle continues a run of turns, as on a tessellated cylinder or fillet. 1/3: the
+  //! end facets of a round inscribed in its arc turn by half as much as the inner ones (a 90°
+  //! fillet in three facets turns 15°, 30°, 30°, 15°), so 1/2 sat exactly on that ratio.
+  double run_fraction = 1.0 / 3.0;
+  double parallel_angle_deg = 30.0;
+  //! An edge in a run of this many parallel turns or more (counted across the band, both ways)
+  //! is a facet of a round, not a crease. 3: a chamfer is a run of two (its two creases), the
+  //! facets of a round of three or more segments are all in runs of three or more.
+  int round_run = 3;
+};
+
+//! Per vertex, the unit direction of the shallow-crease edges through it (sign-aligned and
+//! averaged, as sharp_edge_directions()), zero where there is none. 3·#V. Parallel.
+std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                              const ShallowCreaseParams& params = {});
+
+}  // namespace fl

@@ -1,0 +1,152 @@
+// Shallow creases (issue 12, docs/method.md "Shallow creases"). A CAD chamfer or draft turns the
+// surface by 15–45° along one edge chain: below the paper's φ, so Eq. (2) calls its vertices
+// surface, but a C0 line on a CAD mesh. The facets of a coarsely tessellated cylinder or fillet
+// turn by as much (360°/n), so the angle alone cannot tell them apart; what does is the band
+// across the edge: a round turns again one face further on, parallel to the edge and the same
+// way, and again after that, while a crease has flat faces beside it (a chamfer: one more turn,
+// its other crease, then flat).
+#include "featurelines/shallow_creases.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
+namespace fl {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+
+struct Edge {
+  std::uint32_t a = kNone, b = kNone, f0 = kNone, f1 = kNone;
+  double angle = 0.0;  // degrees
+  bool convex = false;
+};
+
+class Band {
+ public:
+  Band(const TriMesh& mesh, const FaceGeometry& faces, const ShallowCreaseParams& p)
+      : mesh_(mesh), faces_(faces), p_(p), cos_parallel_(std::cos(p.parallel_angle_deg * kDeg)) {}
+
+  Eigen::Vector3d normal(std::uint32_t f) const { return Eigen::Vector3d(&faces_.normals[3 * std::size_t(f)]); }
+
+  std::uint32_t third(std::uint32_t f, std::uint32_t a, std::uint32_t b) const {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t c = mesh_.corner(f, k);
+      if (c != a && c != b) return c;
+    }
+    return kNone;
+  }
+
+  // The manifold edge (a, b) with its turn; angle 0 on boundary / non-manifold edges.
+  Edge edge(std::uint32_t a, std::uint32_t b) const {
+    Edge e;
+    e.a = a, e.b = b;
+    std::uint32_t shared[2];
+    if (mesh_.faces_of_edge(a, b, shared) != 2) return e;
+    e.f0 = shared[0], e.f1 = shared[1];
+    const Eigen::Vector3d n0 = normal(e.f0), n1 = normal(e.f1);
+    e.angle = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) / kDeg;
+    const std::uint32_t c1 = third(e.f1, a, b);
+    e.convex = c1 != kNone && n0.dot(mesh_.position(c1) - mesh_.position(a)) < 0;
+    return e;
+  }
+
+  // From edge e towards its face f: the edge through f's third vertex, parallel to e, turning
+  // the same way by at least run_fraction of \p angle (the strongest such); a = kNone if none.
+  Edge next_across(const Edge& e, std::uint32_t f, double angle) const {
+    Edge best;
+    const std::uint32_t c = third(f, e.a, e.b);
+    if (c == kNone) return best;
+    const Eigen::Vector3d dir = (mesh_.position(e.b) - mesh_.position(e.a)).normalized();
+    for (std::uint32_t w : mesh_.neighbours_of(c)) {
+      if (w == e.a || w == e.b) continue;
+      const Eigen::Vector3d d = (mesh_.position(w) - mesh_.position(c)).normalized();
+      if (std::abs(d.dot(dir)) < cos_parallel_) continue;
+      const Edge x = edge(c, w);
+      if (x.f0 == kNone || x.convex != e.convex || x.angle < p_.run_fraction * angle) continue;
+      if (x.angle > best.angle) best = x;
+    }
+    return best;
+  }
+
+  // The face of edge x on the far side from the edge it was reached from (a, b).
+  std::uint32_t far_face(const Edge& x, std::uint32_t a, std::uint32_t b) const {
+    auto touches = [&](std::uint32_t f) {
+      for (int k = 0; k < 3; ++k)
+        if (mesh_.corner(f, k) == a || mesh_.corner(f, k) == b) return true;
+      return false;
+    };
+    if (touches(x.f0) && !touches(x.f1)) return x.f1;
+    if (touches(x.f1) && !touches(x.f0)) return x.f0;
+    // Neither (the parallel edge is past the face's third vertex) or both: the farther face.
+    const Eigen::Vector3d m = 0.5 * (mesh_.position(a) + mesh_.position(b));
+    const double d0 = (mesh_.position(third(x.f0, x.a, x.b)) - m).norm();
+    const double d1 = (mesh_.position(third(x.f1, x.a, x.b)) - m).norm();
+    return d0 >= d1 ? x.f0 : x.f1;
+  }
+
+  // Turns counted from e across the band towards face f, up to \p limit.
+  int run(const Edge& e, std::uint32_t f, int limit) const {
+    int n = 0;
+    Edge cur = e;
+    std::uint32_t face = f;
+    while (n < limit) {
+      const Edge x = next_across(cur, face, e.angle);
+      if (x.a == kNone) break;
+      ++n;
+      face = far_face(x, cur.a, cur.b);
+      cur = x;
+    }
+    return n;
+  }
+
+  bool is_shallow_crease(std::uint32_t a, std::uint32_t b) const {
+    const Edge e = edge(a, b);
+    if (e.f0 == kNone || e.angle < p_.min_angle_deg || e.angle > p_.max_angle_deg) return false;
+    const int limit = p_.round_run - 1;
+    const int r0 = run(e, e.f0, limit);
+    const int r1 = r0 >= limit ? 0 : run(e, e.f1, limit - r0);
+    return 1 + r0 + r1 < p_.round_run;
+  }
+
+ private:
+  const TriMesh& mesh_;
+  const FaceGeometry& faces_;
+  const ShallowCreaseParams& p_;
+  double cos_parallel_;
+};
+
+}  // namespace
+
+std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                              const ShallowCreaseParams& params) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<double> out(3 * nv, 0.0);
+  if (!(params.min_angle_deg > 0.0) || params.min_angle_deg > params.max_angle_deg) return out;
+  const Band band(mesh, faces, params);
+  // Parallel over vertices; each writes only its own slot (deterministic; an edge is judged
+  // from both ends, identically).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        if (!band.is_shallow_crease(std::min(u, v), std::max(u, v))) continue;
+        Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
+        if (d.dot(sum) < 0) d = -d;
+        sum += d;
+      }
+      const double len = sum.norm();
+      if (len > 0)
+        for (int k = 0; k < 3; ++k) out[3 * v + k] = sum[k] / len;
+    }
+  });
+  return out;
+}
+
+}  // namespace fl

@@ -1,0 +1,136 @@
+// Shallow creases (shallow_creases.h): a 30° crease is a C0 line on the CAD path, the 30°
+// facets of a coarse 12-sided cylinder are not, and neither are those of a tessellated fillet.
+#include "featurelines/shallow_creases.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "featurelines/evaluate.h"
+#include "featurelines/pipeline.h"
+#include "test_util.h"
+
+namespace fl {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A grid over a profile curve (x(s), z(s)) swept along y in [0, 2]: rows along the profile,
+// n_y columns; triangles oriented with +z-ish up (outward = left of the profile direction).
+struct Sheet {
+  std::vector<double> positions;
+  std::vector<std::uint32_t> triangles;
+};
+Sheet sweep(const std::vector<Eigen::Vector2d>& profile, int n_y) {
+  Sheet s;
+  for (const Eigen::Vector2d& p : profile)
+    for (int j = 0; j <= n_y; ++j) s.positions.insert(s.positions.end(), {p.x(), 2.0 * j / n_y, p.y()});
+  auto id = [&](std::size_t i, int j) { return std::uint32_t(i * std::size_t(n_y + 1) + std::size_t(j)); };
+  for (std::size_t i = 0; i + 1 < profile.size(); ++i)
+    for (int j = 0; j < n_y; ++j) {
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  return s;
+}
+
+// Plane z = 0 for x in [-2, 0], then turned down by \p angle_deg for 2 more units.
+std::vector<Eigen::Vector2d> roof(double angle_deg, int per_side) {
+  std::vector<Eigen::Vector2d> p;
+  const double a = angle_deg * kPi / 180.0;
+  for (int i = -per_side; i <= per_side; ++i) {
+    const double s = 2.0 * i / per_side;
+    p.emplace_back(i <= 0 ? Eigen::Vector2d(s, 0.0) : Eigen::Vector2d(s * std::cos(a), -s * std::sin(a)));
+  }
+  return p;
+}
+
+// Plane z = 0 for x in [-2, 0], a convex fillet of radius 1 in \p segments facets (90°), and a
+// wall going down x = 1 for 2 units.
+std::vector<Eigen::Vector2d> filleted_step(int segments, int per_side) {
+  std::vector<Eigen::Vector2d> p;
+  for (int i = -per_side; i < 0; ++i) p.emplace_back(2.0 * i / per_side, 0.0);
+  for (int k = 0; k <= segments; ++k) {
+    const double t = 0.5 * kPi * k / segments;
+    p.emplace_back(std::sin(t), std::cos(t) - 1.0);
+  }
+  for (int i = 1; i <= per_side; ++i) p.emplace_back(1.0, -1.0 - 2.0 * i / per_side);
+  return p;
+}
+
+std::size_t marked(const std::vector<double>& dirs) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < dirs.size(); i += 3) n += dirs[i] != 0 || dirs[i + 1] != 0 || dirs[i + 2] != 0;
+  return n;
+}
+
+TEST(ShallowCreases, ThirtyDegreeCreaseIsAC0Line) {
+  const Sheet s = sweep(roof(30.0, 10), 20);
+  const TriMesh m = build_mesh(s.positions, s.triangles);
+  // The 21 vertices of the crease line x = 0 and nothing else.
+  const std::vector<double> dirs = shallow_crease_directions(m, face_geometry(m));
+  EXPECT_EQ(marked(dirs), 21u);
+  for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+    if (dirs[3 * v] != 0 || dirs[3 * v + 1] != 0 || dirs[3 * v + 2] != 0) {
+      EXPECT_NEAR(m.position(v).x(), 0.0, 1e-12);
+      EXPECT_NEAR(std::abs(dirs[3 * v + 1]), 1.0, 1e-12);  // along y
+    }
+  // Through the pipeline: one C0 line along the crease; without the rule, none.
+  FeatureLine crease;
+  crease.c0 = true;
+  crease.points = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 2, 0)};
+  auto c0_recall = [&](double min_angle) {
+    ExtractParams p;
+    p.shallow_creases.min_angle_deg = min_angle;
+    const ExtractResult r = extract(m, p);
+    std::vector<FeatureLine> c0;
+    for (const FeatureLine& l : r.tracing.lines)
+      if (l.c0) c0.push_back(l);
+    return c0.empty() ? 0.0 : evaluate_lines({crease}, c0, m.mean_edge_length).recall;
+  };
+  EXPECT_GE(c0_recall(15.0), 0.95);
+  EXPECT_EQ(c0_recall(0.0), 0.0);
+  // 10° is below the default 15°.
+  const Sheet gentle = sweep(roof(10.0, 10), 20);
+  const TriMesh mg = build_mesh(gentle.positions, gentle.triangles);
+  EXPECT_EQ(marked(shallow_crease_directions(mg, face_geometry(mg))), 0u);
+}
+
+TEST(ShallowCreases, FacetsOfACoarseCylinderOrFilletAreNotCreases) {
+  // A 12-sided closed cylinder (30° per facet): no generator edge is a shallow crease.
+  {
+    std::vector<Eigen::Vector2d> ring;
+    for (int k = 0; k <= 12; ++k) ring.emplace_back(std::cos(2 * kPi * k / 12), std::sin(2 * kPi * k / 12));
+    Sheet s = sweep(ring, 10);
+    // Weld the seam: the last profile row is the first.
+    const std::uint32_t per_row = 11, n_rows = 12;
+    for (std::uint32_t& t : s.triangles)
+      if (t / per_row == n_rows) t -= std::uint32_t(n_rows * per_row);
+    s.positions.resize(3 * n_rows * per_row);
+    const TriMesh m = build_mesh(s.positions, s.triangles);
+    EXPECT_EQ(m.report.n_boundary_edges, 2u * 12u);  // open ends only: the seam is welded
+    EXPECT_EQ(marked(shallow_crease_directions(m, face_geometry(m))), 0u);
+    const ExtractResult r = extract(m);
+    std::size_t interior_sharp = 0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+      interior_sharp += !m.is_boundary[v] && (r.detection.feature[v] & kFeatureSharp);
+    EXPECT_EQ(interior_sharp, 0u);
+  }
+  // A 90° fillet in 3, 4 or 6 facets between a plane and a wall: a round, not creases.
+  for (int segments : {3, 4, 6}) {
+    const Sheet s = sweep(filleted_step(segments, 8), 20);
+    const TriMesh m = build_mesh(s.positions, s.triangles);
+    EXPECT_EQ(marked(shallow_crease_directions(m, face_geometry(m))), 0u) << segments;
+  }
+  // One 45° facet between the plane and the wall is a chamfer: its two edges are creases (run
+  // of two; 45° is the range's upper end, raised here past rounding).
+  const Sheet chamfer = sweep(filleted_step(1, 8), 20);
+  const TriMesh mc = build_mesh(chamfer.positions, chamfer.triangles);
+  ShallowCreaseParams steep;
+  steep.max_angle_deg = 50.0;
+  EXPECT_EQ(marked(shallow_crease_directions(mc, face_geometry(mc), steep)), 2u * 21u);
+}
+
+}  // namespace
+}  // namespace fl
