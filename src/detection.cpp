@@ -276,6 +276,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     throw InvalidInput("automatic flat floor: need 0 < min <= max");
   if (!(params.orthogonal_angle_deg > 0.0 && params.orthogonal_angle_deg <= 90.0))
     throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
+  if (!(params.crease_neighbour_fraction >= 0.0 && params.crease_neighbour_fraction < 1.0))
+    throw InvalidInput("crease neighbour fraction must be in [0, 1)");
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
@@ -517,7 +519,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       const Eigen::Vector3d s = vec(along_e3, v);
       // At a crease E1 may be one side's normal: an edge straight across the crease projects to
       // a sliver that can point along E3; only edges that keep half their length count.
-      const double keep = saliency[v] == Saliency::surface ? 0.0 : detail::kCreaseMinFraction;
+      const double keep = saliency[v] == Saliency::surface ? 0.0 : params.crease_neighbour_fraction;
       const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, keep);
       const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, keep);
       if ((right != kNone && raw[right]) || (left != kNone && raw[left])) r.feature[v] = raw[v];

@@ -55,6 +55,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.max_link_c1 = 5.0;
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
+  p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
   return p;
 }
 
@@ -281,6 +282,7 @@ nlohmann::json params_json(const ExtractParams& p) {
       {"orthogonal_angle_deg", p.detection.orthogonal_angle_deg},
       {"anisotropy", p.detection.anisotropy},
       {"consistency_filter", p.detection.consistency_filter},
+      {"crease_neighbour_fraction", p.detection.crease_neighbour_fraction},
       {"thin_gap_band", p.detection.thin_gap_band},
       {"gap_half_step", p.detection.gap_half_step},
       {"gap_reach", p.detection.gap_reach},

@@ -129,14 +129,36 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   std::vector<double> out(3 * nv, 0.0);
   if (!(params.min_angle_deg > 0.0) || params.min_angle_deg > params.max_angle_deg) return out;
   const Band band(mesh, faces, params);
-  // Parallel over vertices; each writes only its own slot (deterministic; an edge is judged
-  // from both ends, identically).
+  const double cos_sharp = std::cos(params.max_angle_deg * kDeg);
+  // Per vertex: its shallow-crease edges (neighbour ids), and whether a sharp edge (> max
+  // angle) ends there. Parallel over vertices, each writing only its own slot; an edge is
+  // judged from both ends, identically.
+  std::vector<std::vector<std::uint32_t>> weak(nv);
+  std::vector<std::uint8_t> sharp_end(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        std::uint32_t shared[2];
+        if (mesh.faces_of_edge(v, u, shared) == 2 &&
+            band.normal(shared[0]).dot(band.normal(shared[1])) < cos_sharp)
+          sharp_end[v] = 1;
+        if (band.is_shallow_crease(std::min(u, v), std::max(u, v))) weak[v].push_back(u);
+      }
+    }
+  });
+  // Hysteresis along the line: an edge is kept only where each of its ends continues the line
+  // (another shallow-crease edge or a sharp edge there) or is an open boundary. A chamfer or
+  // draft is a chain of such edges ending at corners; an edge of a jittered fillet tessellation
+  // that turns by 15° here and there is alone (irregular rounded box: precision 0.997 → 0.982
+  // without this).
+  auto continues = [&](std::uint32_t v) { return weak[v].size() >= 2 || sharp_end[v] || mesh.is_boundary[v]; };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const auto v = static_cast<std::uint32_t>(vi);
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (std::uint32_t u : mesh.neighbours_of(v)) {
-        if (!band.is_shallow_crease(std::min(u, v), std::max(u, v))) continue;
+      for (std::uint32_t u : weak[v]) {
+        if (!continues(v) || !continues(u)) continue;
         Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
         if (d.dot(sum) < 0) d = -d;
         sum += d;

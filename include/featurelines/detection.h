@@ -45,6 +45,12 @@ struct DetectionParams {
   double anisotropy = 0.7;
   //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
   bool consistency_filter = true;
+  //! At crease and corner vertices V_R / V_L are taken only among the edges whose projection on
+  //! the tangent plane keeps at least this fraction of their length (issue 12: with E1 one
+  //! side's normal, an edge straight across the crease projects to a sliver that can point
+  //! along E3). [0, 1); 0 = the paper's projected angle alone. 0.5 on the CAD path; 0 with
+  //! --noisy, where it let a trace of noise creases across the noisy cube (precision 1.00 → 0.86).
+  double crease_neighbour_fraction = 0.5;
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
   //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
   bool thin_gap_band = false;

@@ -28,7 +28,9 @@ struct ShallowCreaseParams {
 };
 
 //! Per vertex, the unit direction of the shallow-crease edges through it (sign-aligned and
-//! averaged, as sharp_edge_directions()), zero where there is none. 3·#V. Parallel.
+//! averaged, as sharp_edge_directions()), zero where there is none. 3·#V. Parallel. An edge
+//! counts only where both its ends continue the line (another shallow-crease edge, a sharp
+//! edge steeper than max_angle_deg, or an open boundary there): hysteresis along the line.
 std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
                                               const ShallowCreaseParams& params = {});
 

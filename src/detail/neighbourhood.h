@@ -28,9 +28,10 @@ inline Eigen::Vector3d vec3(const std::vector<double>& a, std::size_t v) {
 //! near-zero vector whose direction is arbitrary, and on a staggered tessellation it pointed
 //! along E3 better than the rim's own chords, so "the neighbour along E3" was off the rim and
 //! the consistency filter dropped the whole rim. Detection asks for half the length at crease
-//! and corner vertices (kCreaseMinFraction); elsewhere, and in tracing, 0 keeps the paper's
-//! projected angle alone: requiring half the length everywhere sent a C0 trace on the noisy
-//! cube off the edge across a face (bench lines: precision 1.00 → 0.86, seed 1).
+//! and corner vertices on the CAD path (DetectionParams::crease_neighbour_fraction); elsewhere,
+//! and in tracing, 0 keeps the paper's projected angle alone: requiring half the length
+//! everywhere sent a C0 trace on the noisy cube off the edge across a face (bench lines:
+//! precision 1.00 → 0.86, seed 1).
 inline std::uint32_t best_aligned(const TriMesh& mesh, const std::vector<double>& normals,
                                   std::uint32_t v, std::span<const std::uint32_t> candidates,
                                   const Eigen::Vector3d& dir, double min_fraction = 0.0) {
@@ -48,9 +49,5 @@ inline std::uint32_t best_aligned(const TriMesh& mesh, const std::vector<double>
   }
   return best;
 }
-
-//! The fraction of its length an edge must keep, projected, to be "along" a direction at a
-//! crease or corner vertex (edges within 60° of the tangent plane).
-inline constexpr double kCreaseMinFraction = 0.5;
 
 }  // namespace fl::detail
