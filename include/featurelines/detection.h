@@ -49,7 +49,7 @@ struct DetectionParams {
   //! the tangent plane keeps at least this fraction of their length (issue 12: with E1 one
   //! side's normal, an edge straight across the crease projects to a sliver that can point
   //! along E3). [0, 1); 0 = the paper's projected angle alone. 0.5 on the CAD path; 0 with
-  //! --noisy, where it let a trace of noise creases across the noisy cube (precision 1.00 → 0.86).
+  //! --noisy, where it cost the noisy cube a line off its edge (precision 1.00 → 0.86).
   double crease_neighbour_fraction = 0.5;
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
   //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
