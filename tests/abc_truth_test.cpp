@@ -10,8 +10,11 @@
 #include <filesystem>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 #include "featurelines/errors.h"
+#include "featurelines/evaluate.h"
+#include "featurelines/pipeline.h"
 #include "featurelines/generate.h"
 #include "featurelines/mesh.h"
 #include "test_util.h"
@@ -285,6 +288,31 @@ TEST(AbcTruth, SharedAbcModelsGiveRequiredCurvesOnEveryModel) {
   }
   EXPECT_EQ(models, 22u);
   EXPECT_GT(required, 1000u);
+}
+
+TEST(AbcTruth, ChamfersDraftsAndCreaseRimsAreC0LinesOnAbcModels) {
+  // Issue 12's losses: 00000008 (crease points dropped by the consistency filter, 0.85 before;
+  // default parameters), 00001318 and 00007827 (45° chamfers, 0.52 and 0.33), 00003817 (a 31°
+  // draft, 0.61): with shallow creases at 15° (off by default, docs/accuracy.md).
+  const fs::path dir = fs::path(FL_SHARED_DATA_DIR) / "abc";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " not found: ABC model test skipped";
+  const std::pair<const char*, const char*> models[] = {{"00000008_9b3d6a97e8de4aa193b81000", "000"},
+                                                        {"00001318_6a5a7dbad03b4a57b33f2c0d", "001"},
+                                                        {"00003817_3ddfbb9694b443d78397f858", "007"},
+                                                        {"00007827_bc93fa5ffecd48ffabb1159b", "000"}};
+  for (const auto& [id, variant] : models) {
+    const std::string obj = std::string(id) + "_trimesh_" + variant + ".obj";
+    const AbcModel m = load_abc_model(dir / obj, dir / (std::string(id) + "_features_" + variant + ".yml"));
+    std::vector<FeatureLine> sharp, c0;
+    for (const AbcCurve& c : m.truth.curves)
+      if (!c.optional && c.line.c0) sharp.push_back(c.line);
+    ExtractParams p;
+    if (std::string(id) != "00000008_9b3d6a97e8de4aa193b81000") p.shallow_creases.min_angle_deg = 15.0;
+    for (const FeatureLine& l : extract(m.mesh, p).tracing.lines)
+      if (l.c0) c0.push_back(l);
+    ASSERT_FALSE(sharp.empty()) << obj;
+    EXPECT_GE(evaluate_lines(sharp, c0, m.mesh.mean_edge_length).recall, 0.99) << obj;
+  }
 }
 
 }  // namespace

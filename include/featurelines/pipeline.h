@@ -26,10 +26,13 @@ struct ExtractParams {
   //! creases even where Eq. (2) says surface (uneven weights), with E3 along that edge. The
   //! noisy path never does this (noise turns single edges).
   bool promote_sharp_edges = true;
-  //! CAD path, with promote_sharp_edges: the ends of shallow-crease edges (15°–φ, not facets of
-  //! a tessellated round; shallow_crease_directions()) are creases too, with E3 along the edge.
-  //! min_angle_deg = 0 turns it off; max_angle_deg is set to the crease angle φ.
-  ShallowCreaseParams shallow_creases;
+  //! CAD path, with promote_sharp_edges: the ends of shallow-crease edges (min_angle_deg to φ,
+  //! not facets of a tessellated round; shallow_crease_directions()) are creases too, with E3
+  //! along the edge; max_angle_deg is set to the crease angle φ. Off by default
+  //! (min_angle_deg = 0): at 15° it lifts the ABC models' lowest sharp recall from 0.49 to
+  //! 0.95, but costs fillet boundaries tessellated as one facet (strict C1 recall) and the
+  //! rocker arm's coverage of its 45° edges (1.00 → 0.80) — docs/accuracy.md, "ABC models".
+  ShallowCreaseParams shallow_creases{.min_angle_deg = 0.0};
   //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
   bool smooth = false;
   SmoothingParams smoothing;
