@@ -265,6 +265,37 @@ double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& sa
   return std::clamp(params.flat_floor_noise_factor * *q, params.flat_floor_min, params.flat_floor_max);
 }
 
+std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdjacency& ring,
+                                             const TensorFrames& frames, const std::vector<Saliency>& saliency,
+                                             const std::vector<std::uint8_t>& raw,
+                                             const std::vector<double>& line_direction,
+                                             double crease_neighbour_fraction) {
+  const std::size_t nv = mesh.n_vertices();
+  if (raw.size() != nv || line_direction.size() != 3 * nv || saliency.size() != nv || frames.e1.size() != 3 * nv)
+    throw InvalidInput("consistency filter: per-vertex arrays of the wrong size");
+  // Isolated points are noise. Corners are kept: their E3 is undefined and they are where
+  // lines meet.
+  std::vector<std::uint8_t> kept(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      if (!raw[v]) continue;
+      if (saliency[v] == Saliency::corner) {
+        kept[v] = raw[v];
+        continue;
+      }
+      const Eigen::Vector3d s = vec(line_direction, v);
+      // At a crease E1 may be one side's normal: an edge straight across the crease projects to
+      // a sliver that can point along E3; only edges that keep enough of their length count.
+      const double keep = saliency[v] == Saliency::surface ? 0.0 : crease_neighbour_fraction;
+      const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, keep);
+      const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, keep);
+      if ((right != kNone && raw[right]) || (left != kNone && raw[left])) kept[v] = raw[v];
+    }
+  });
+  return kept;
+}
+
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
@@ -505,26 +536,10 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     raw.swap(thinned);
   }
 
-  // Consistency filter (§3.2, last paragraph): isolated points are noise. Corners are kept:
-  // their E3 is undefined and they are where lines meet.
-  r.feature.assign(nv, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
-    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
-      const auto v = static_cast<std::uint32_t>(vi);
-      if (!raw[v]) continue;
-      if (!params.consistency_filter || saliency[v] == Saliency::corner) {
-        r.feature[v] = raw[v];
-        continue;
-      }
-      const Eigen::Vector3d s = vec(along_e3, v);
-      // At a crease E1 may be one side's normal: an edge straight across the crease projects to
-      // a sliver that can point along E3; only edges that keep half their length count.
-      const double keep = saliency[v] == Saliency::surface ? 0.0 : params.crease_neighbour_fraction;
-      const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, keep);
-      const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, keep);
-      if ((right != kNone && raw[right]) || (left != kNone && raw[left])) r.feature[v] = raw[v];
-    }
-  });
+  // Consistency filter (§3.2, last paragraph).
+  r.feature = params.consistency_filter
+                  ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction)
+                  : raw;
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
   // its valley is on a C3 line — at least three C3 points, after the consistency filter, among

@@ -365,6 +365,46 @@ TEST(Detection, CreaseNeighboursAreAlongTheRimNotAcrossIt) {
   EXPECT_GE(evaluate_lines({circle}, c0, m.mean_edge_length).recall, 0.99);
 }
 
+TEST(Detection, ConsistencyFilterAloneKeepsPointsWithANeighbourAlongTheLine) {
+  // A 10×10 grid of the plane z = 0 (spacing 0.2), E1 = +z, every line direction +x. Points: a
+  // row of three along x (kept: each has a point at ±x), one point alone (dropped), one whose
+  // only point neighbour is across the line at +y (dropped: V_R / V_L are along ±x), and a
+  // corner alone (kept).
+  const TriMesh m = test::mesh_of(generate_plane(10, 2.0));
+  const std::size_t nv = m.n_vertices();
+  auto at = [&](double x, double y) {
+    for (std::uint32_t v = 0; v < nv; ++v)
+      if ((m.position(v) - Eigen::Vector3d(x, y, 0)).norm() < 1e-9) return v;
+    ADD_FAILURE() << "no vertex at " << x << " " << y;
+    return std::uint32_t(0);
+  };
+  TensorFrames frames;
+  frames.e1.assign(3 * nv, 0.0);
+  for (std::size_t v = 0; v < nv; ++v) frames.e1[3 * v + 2] = 1.0;
+  std::vector<double> dir(3 * nv, 0.0);
+  for (std::size_t v = 0; v < nv; ++v) dir[3 * v] = 1.0;
+  std::vector<Saliency> saliency(nv, Saliency::surface);
+  std::vector<std::uint8_t> raw(nv, 0);
+  const std::uint32_t row[3] = {at(-0.4, 0.0), at(-0.2, 0.0), at(0.0, 0.0)};
+  for (std::uint32_t v : row) raw[v] = kFeatureGap;
+  const std::uint32_t alone = at(0.6, 0.6), across = at(-0.2, 0.2), corner = at(-0.6, -0.6);
+  raw[alone] = kFeatureGap, raw[across] = kFeatureSign, raw[corner] = kFeatureSharp;
+  saliency[corner] = Saliency::corner;
+  const RingAdjacency ring = ring_adjacency(m, 1);
+  const std::vector<std::uint8_t> kept = consistency_filter(m, ring, frames, saliency, raw, dir);
+  for (std::uint32_t v : row) EXPECT_EQ(kept[v], kFeatureGap) << v;
+  EXPECT_EQ(kept[alone], 0);
+  EXPECT_EQ(kept[across], 0);
+  EXPECT_EQ(kept[corner], kFeatureSharp);
+  std::size_t n = 0;
+  for (std::uint8_t b : kept) n += b != 0;
+  EXPECT_EQ(n, 4u);
+  // Along +y instead, the point across the row has the row's middle as V_L.
+  for (std::size_t v = 0; v < nv; ++v) dir[3 * v] = 0.0, dir[3 * v + 1] = 1.0;
+  EXPECT_EQ(consistency_filter(m, ring, frames, saliency, raw, dir)[across], kFeatureSign);
+  EXPECT_THROW(consistency_filter(m, ring, frames, saliency, raw, {}), InvalidInput);
+}
+
 TEST(Detection, RejectsBadParameters) {
   const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
   ExtractParams p;

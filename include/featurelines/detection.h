@@ -117,4 +117,18 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                                       const Curvatures& curvature,
                                       const DetectionParams& params = {});
 
+//! \brief The consistency filter of §3.2's last paragraph alone (the last step of
+//! detect_feature_points() with DetectionParams::consistency_filter): a point (raw[v] ≠ 0) is
+//! kept where V_R or V_L — the ring vertices best aligned with ±line_direction[v] on E1's
+//! tangent plane — is a point too; corners always (their E3 is undefined, lines meet there).
+//! At creases and corners only edges whose projection keeps crease_neighbour_fraction of their
+//! length are candidates (DetectionParams::crease_neighbour_fraction). Returns the kept bits.
+//! \param raw #V bitmasks before the filter. \param line_direction 3·#V (DetectionResult::
+//! line_direction). \throw InvalidInput on arrays of the wrong size.
+std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdjacency& ring,
+                                             const TensorFrames& frames, const std::vector<Saliency>& saliency,
+                                             const std::vector<std::uint8_t>& raw,
+                                             const std::vector<double>& line_direction,
+                                             double crease_neighbour_fraction = 0.5);
+
 }  // namespace fl
