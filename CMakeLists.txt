@@ -42,11 +42,13 @@ set(FL_CORE_SOURCES)
 set(FL_APP_SOURCES)
 set(FL_TEST_SOURCES)
 set(FL_APP_DEFINITIONS)   # e.g. FL_HAVE_GENERATE, set by the fragments that provide a subcommand
+set(FL_CORE_PRIVATE_LIBRARIES)  # extra private dependencies of the core named by a fragment
 include(cmake/sources_core.cmake)
 include(cmake/sources_io.cmake)
 include(cmake/sources_generate.cmake)
 include(cmake/sources_bench.cmake)
 include(cmake/sources_segmentation.cmake)
+include(cmake/sources_abc.cmake)
 
 add_library(featurelines_core ${FL_CORE_SOURCES})
 add_library(featurelines::core ALIAS featurelines_core)
@@ -59,7 +61,7 @@ target_include_directories(featurelines_core PUBLIC
 target_link_libraries(featurelines_core
   PUBLIC Eigen3::Eigen
   PRIVATE TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:FastFloat::fast_float>
-          tinyobjloader::tinyobjloader_double)
+          tinyobjloader::tinyobjloader_double $<BUILD_INTERFACE:${FL_CORE_PRIVATE_LIBRARIES}>)
 target_compile_definitions(featurelines_core PUBLIC $<BUILD_INTERFACE:FL_VERSION="${PROJECT_VERSION}">)
 fl_set_warnings(featurelines_core)
 # Eq. (5)'s weights four at a time on x86-64 CPUs with AVX2, chosen at run time. No FMA and no

@@ -668,6 +668,7 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 100));
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });
+  add_bench_abc_command(*bench);  // app/cmd_bench_abc.cpp
 
   auto po = std::make_shared<PairsOptions>();
   CLI::App* pairs = bench->add_subcommand(

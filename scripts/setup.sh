@@ -7,7 +7,7 @@ set -euo pipefail
 
 core=(build-essential cmake pkg-config
       libeigen3-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfast-float-dev
-      libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev)
+      libtinyobjloader-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev)
 # The Python module (python/, docs/python.md) and its pytest suite, for Debian's /usr/bin/python3.
 python=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 # Optional parts: offscreen PNG rendering (OSMesa, libpng), the HTML viewer and its browser

@@ -45,6 +45,12 @@ struct DetectionParams {
   double anisotropy = 0.7;
   //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
   bool consistency_filter = true;
+  //! At crease and corner vertices V_R / V_L are taken only among the edges whose projection on
+  //! the tangent plane keeps at least this fraction of their length (issue 12: with E1 one
+  //! side's normal, an edge straight across the crease projects to a sliver that can point
+  //! along E3). [0, 1); 0 = the paper's projected angle alone. 0.5 on the CAD path; 0 with
+  //! --noisy, where it cost the noisy cube a line off its edge (precision 1.00 → 0.86).
+  double crease_neighbour_fraction = 0.5;
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
   //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
   bool thin_gap_band = false;
@@ -110,5 +116,19 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                                       const std::vector<Saliency>& saliency,
                                       const Curvatures& curvature,
                                       const DetectionParams& params = {});
+
+//! \brief The consistency filter of §3.2's last paragraph alone (the last step of
+//! detect_feature_points() with DetectionParams::consistency_filter): a point (raw[v] ≠ 0) is
+//! kept where V_R or V_L — the ring vertices best aligned with ±line_direction[v] on E1's
+//! tangent plane — is a point too; corners always (their E3 is undefined, lines meet there).
+//! At creases and corners only edges whose projection keeps crease_neighbour_fraction of their
+//! length are candidates (DetectionParams::crease_neighbour_fraction). Returns the kept bits.
+//! \param raw #V bitmasks before the filter. \param line_direction 3·#V (DetectionResult::
+//! line_direction). \throw InvalidInput on arrays of the wrong size.
+std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdjacency& ring,
+                                             const TensorFrames& frames, const std::vector<Saliency>& saliency,
+                                             const std::vector<std::uint8_t>& raw,
+                                             const std::vector<double>& line_direction,
+                                             double crease_neighbour_fraction = 0.5);
 
 }  // namespace fl

@@ -1,7 +1,7 @@
 #pragma once
 // Shared by detection and tracing: "the nearest neighbour of V in the direction D" of the
-// paper's §3.2 (Fig. 5 right), i.e. the candidate whose edge from V, projected on V's tangent
-// plane, makes the smallest angle with D.
+// paper's §3.2 (Fig. 5 right): the candidate whose edge from V, projected on V's tangent plane,
+// makes the smallest angle with D (at creases: among the edges the projection does not flatten).
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
@@ -20,18 +20,30 @@ inline Eigen::Vector3d vec3(const std::vector<double>& a, std::size_t v) {
 
 //! The candidate best aligned with \p dir within 60° (cos > 0.5), or kNoVertex. \p normals are
 //! the per-vertex unit normals (3·#V) giving V's tangent plane; isolated vertices are skipped.
+//! Candidates whose edge's projection keeps less than \p min_fraction of its 3-D length are
+//! skipped too.
+//!
+//! Why the length: at a crease vertex E1 is one side's normal wherever Max's weights favour that
+//! side (issue 12, a hex nut's bore rim); an edge straight across the crease then projects to a
+//! near-zero vector whose direction is arbitrary, and on a staggered tessellation it pointed
+//! along E3 better than the rim's own chords, so "the neighbour along E3" was off the rim and
+//! the consistency filter dropped the whole rim. Detection asks for half the length at crease
+//! and corner vertices on the CAD path (DetectionParams::crease_neighbour_fraction); elsewhere,
+//! and in tracing, 0 keeps the paper's projected angle alone: requiring half the length
+//! everywhere sent a C0 trace on the noisy cube off the edge across a face (bench lines:
+//! precision 1.00 → 0.86, seed 1).
 inline std::uint32_t best_aligned(const TriMesh& mesh, const std::vector<double>& normals,
                                   std::uint32_t v, std::span<const std::uint32_t> candidates,
-                                  const Eigen::Vector3d& dir) {
+                                  const Eigen::Vector3d& dir, double min_fraction = 0.0) {
   const Eigen::Vector3d p = mesh.position(v), n = vec3(normals, v);
   std::uint32_t best = kNoVertex;
   double best_cos = 0.5;
   for (std::uint32_t u : candidates) {
     if (mesh.is_isolated(u)) continue;
-    Eigen::Vector3d d = mesh.position(u) - p;
-    d -= d.dot(n) * n;
+    const Eigen::Vector3d e = mesh.position(u) - p;
+    const Eigen::Vector3d d = e - e.dot(n) * n;
     const double len = d.norm();
-    if (len == 0.0) continue;
+    if (len == 0.0 || len < min_fraction * e.norm()) continue;
     const double c = d.dot(dir) / len;
     if (c > best_cos) best_cos = c, best = u;
   }
