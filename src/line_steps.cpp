@@ -597,14 +597,16 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
   std::size_t removed = 0;
   std::vector<LineChain> kept;
   kept.reserve(chains.size());
-  std::array<std::vector<double>, 2> side;
+  std::array<std::vector<double>, 4> side;  // near / far values of side +b, then of side −b
   for (LineChain& c : chains) {
     if (c.c0 || dominant_cause(c) != 1 || c.points.size() < 2) {
       kept.push_back(std::move(c));
       continue;
     }
     const std::size_t n = c.points.size();
-    side[0].clear(), side[1].clear();
+    // Per side: the larger of the values at 1.5 ē and 3 ē (the curved side of a narrow fillet)
+    // and the value at 3 ē alone (the flat side, past the smoothing's blur of the step).
+    for (auto& v : side) v.clear();
     for (std::size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d t = c.points[std::min(k + 1, n - 1)] - c.points[k > 0 ? k - 1 : 0];
       const std::uint32_t v = c.hints[k];
@@ -613,13 +615,16 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
       if (b.norm() == 0.0) continue;
       b.normalize();
       for (int s = 0; s < 2; ++s) {
-        double best = -1.0;
-        for (double off : {1.5, 3.0}) {
+        double at[2] = {-1.0, -1.0};
+        for (int o = 0; o < 2; ++o) {
+          const double off = o == 0 ? 1.5 : 3.0;
           std::uint32_t u = v;
           project_to_mesh(mesh, c.points[k] + (s == 0 ? off : -off) * ebar * b, v, &u);
-          if (!near_sharp[u]) best = std::max(best, std::abs(k1[u]));
+          if (!near_sharp[u]) at[o] = std::abs(k1[u]);
         }
-        if (best >= 0.0) side[s].push_back(best);
+        if (at[1] >= 0.0) side[2 * s + 1].push_back(at[1]);
+        const double best = std::max(at[0], at[1]);
+        if (best >= 0.0) side[2 * s].push_back(best);
       }
     }
     auto median = [](std::vector<double>& x) {
@@ -627,7 +632,10 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
       std::nth_element(x.begin(), x.begin() + long(x.size() / 2), x.end());
       return x[x.size() / 2];
     };
-    const double a = median(side[0]), b = median(side[1]);
+    const double near_a = median(side[0]), far_a = median(side[1]);
+    const double near_b = median(side[2]), far_b = median(side[3]);
+    const bool a_high = near_a >= near_b;
+    const double a = a_high ? near_a : far_a, b = a_high ? far_b : near_b;
     // A side with no readable value (a sharp edge beside it) says nothing: keep the line.
     if (a < 0.0 || b < 0.0 || (std::max(a, b) + flat) >= min_ratio * (std::min(a, b) + flat)) {
       kept.push_back(std::move(c));

@@ -195,7 +195,7 @@ const ParameterInfo kParameters[] = {
      false, true, "", FL_FIELD(tracing.flank_distance)},
     {"min_side_ratio", "", T::real, 0, 1000, false, false,
      "A C1 gap line whose two sides' median |k1| differ by less than this factor is dropped "
-     "(0 = off; the noisy path sets 1.5)",
+     "(0 = off; the noisy path sets 2 = e)",
      false, true, "", FL_FIELD(tracing.min_side_ratio)},
     {"line_smoothing_iterations", "", T::integer, 0, 1000, false, false,
      "Taubin smoothing passes over the emitted polylines (0 = off)", false, true, "",

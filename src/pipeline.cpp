@@ -54,7 +54,7 @@ ExtractParams ExtractParams::noisy() {
   p.set_ring(2);
   p.tracing.sharp_on_vertices = false;
   p.tracing.max_link_c1 = 5.0;
-  p.tracing.min_side_ratio = 1.5;
+  p.tracing.min_side_ratio = 2.0;  // = e: the gap the line stands for, along its whole length
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h

@@ -122,14 +122,16 @@ TEST_F(BatchTest, BadParameterIsAUsageErrorBeforeAnyWork) {
 }
 
 TEST_F(BatchTest, InterruptKeepsFinishedResultsAndAValidReport) {
-  // A small cube first, then a 1.2M-face torus on the noisy path (seconds); SIGINT after 1.5 s.
+  // A small cube first, then a 2.4M-face torus on the noisy path (seconds); SIGINT once the
+  // cube's line is in the report (a fixed delay raced the torus on an idle machine).
   const GeneratedMesh cube = generate_cube(2.0, 4);
   write_mesh(dir_ / "in" / "a_cube.ply", cube.positions, cube.triangles);
-  ASSERT_EQ(run_shell(cli("generate torus --nu 1000 --nv 600 -o " + (dir_ / "in" / "b_torus.ply").string())), 0);
+  ASSERT_EQ(run_shell(cli("generate torus --nu 1500 --nv 800 -o " + (dir_ / "in" / "b_torus.ply").string())), 0);
   std::ostringstream cmd;
   cmd << '(' << FL_CLI_PATH << " batch " << (dir_ / "in").string() << " -o " << (dir_ / "out").string()
       << " --noisy >" << (dir_ / "stdout.txt").string() << " 2>" << (dir_ / "stderr.txt").string()
-      << " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid)";
+      << " & pid=$!; for i in $(seq 300); do [ -s " << (dir_ / "out" / "report.jsonl").string()
+      << " ] && break; sleep 0.1; done; sleep 0.3; kill -INT $pid; wait $pid)";
   EXPECT_EQ(run_shell(cmd.str()), 130) << slurp(dir_ / "stderr.txt");
   EXPECT_NE(slurp(dir_ / "stderr.txt").find("--resume"), std::string::npos);
   const std::vector<nlohmann::json> lines = report(dir_ / "out" / "report.jsonl");

@@ -86,8 +86,9 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
                                        double flank_distance = 0.0);
 
 //! \brief A C1 gap line must separate two different curvatures *along its whole length*: the
-//! medians over the line of |k1| beside it (the larger of the values 1.5 ē and 3 ē to each side,
-//! on the surface) must differ by \p min_ratio (with \p flat, in 1/length, added to both).
+//! medians over the line of |k1| beside it, on the surface, must differ by \p min_ratio (with
+//! \p flat, in 1/length, added to both): on the higher side the larger of the values 1.5 ē and
+//! 3 ē away (a narrow fillet), on the lower side the value 3 ē away (past the blur of the step).
 //! Noise on a smooth surface (a scanned handle) makes short gap bands whose sides agree; a
 //! fillet boundary's sides differ by e or more. Lines that fail are removed.
 //! \param normals, k1, near_sharp per-vertex (3·#V, #V, #V); values at near-sharp vertices

@@ -68,7 +68,7 @@ struct TracingParams {
   double flank_distance = 0.0;
   //! A C1 gap line whose two sides' median |k1| differ by less than this factor is removed
   //! (drop_featureless_lines()). 0 = off (the CAD path: its estimates are noise-free); the
-  //! noisy path sets 1.5.
+  //! noisy path sets 2 (= e, the gap ratio of C1).
   double min_side_ratio = 0.0;
   //! Smoothing of the emitted polylines (its spacing is resample_spacing).
   LineSmoothingParams smoothing;
