@@ -29,6 +29,7 @@ list(APPEND FL_TEST_SOURCES
   tests/detection_test.cpp
   tests/shallow_creases_test.cpp
   tests/tracing_test.cpp
+  tests/line_steps_test.cpp
   tests/cli_test.cpp
   tests/batch_test.cpp
   tests/accuracy_test.cpp

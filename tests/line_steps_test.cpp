@@ -1,0 +1,169 @@
+// The named steps of line creation (line_steps.h), each alone, on a flat grid where every answer
+// is known exactly: holes bridged straight and around corners, loops closed, duplicates cut and
+// crossings kept, sharp ends extended onto the line they run into, smoothing that stays on the
+// surface, and the side test of a gap line.
+#include "featurelines/line_steps.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace fl {
+namespace {
+
+// A flat n × n grid of unit cells in z = 0 (ē ≈ 1.14 with the diagonals), vertex (i, j) = i + n·j.
+TriMesh grid(int n) {
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) p.insert(p.end(), {double(i), double(j), 0.0});
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = i + n * j, b = a + 1, c = a + n, d = c + 1;
+      t.insert(t.end(), {a, b, d, a, d, c});
+    }
+  return build_mesh(p, t);
+}
+
+// A C1 gap chain through the given points (hints: the nearest grid vertex of a 40-grid).
+LineChain chain(const std::vector<Eigen::Vector2d>& pts, bool c0 = false, int n = 40) {
+  LineChain c;
+  c.c0 = c0;
+  c.votes = c0 ? std::array<std::size_t, 4>{pts.size(), 0, 0, 0} : std::array<std::size_t, 4>{0, pts.size(), 0, 0};
+  for (const auto& q : pts) {
+    c.points.emplace_back(q.x(), q.y(), 0.0);
+    c.hints.push_back(static_cast<std::uint32_t>(std::lround(q.x()) + n * std::lround(q.y())));
+  }
+  return c;
+}
+
+// Points from a to b every `step`.
+std::vector<Eigen::Vector2d> run(Eigen::Vector2d a, Eigen::Vector2d b, double step = 1.0) {
+  std::vector<Eigen::Vector2d> out;
+  const int k = static_cast<int>(std::round((b - a).norm() / step));
+  for (int i = 0; i <= k; ++i) out.push_back(a + (b - a) * (double(i) / k));
+  return out;
+}
+
+TEST(LineSteps, CollinearPiecesAcrossAHoleBecomeOneLine) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run({15 + 4 * e, 20}, {30, 20}))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(chain_length(c[0]), 25.0, 1e-9);  // straight bridge: no point inserted
+  EXPECT_FALSE(c[0].closed);
+}
+
+TEST(LineSteps, ParallelOffsetPiecesAndFarPiecesAreNotBridged) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // 3 ē to the side (two features that merely overlap), and 12 ē along (beyond the C1 reach).
+  std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run({17, 20 + 3 * e}, {30, 20 + 3 * e})),
+                              chain(run({15 + 12 * e, 10}, {38, 10})), chain(run({5, 10}, {15, 10}))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 0u);
+  EXPECT_EQ(c.size(), 4u);
+}
+
+TEST(LineSteps, PiecesMeetingAtACornerGetTheCornerPoint) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // Horizontal piece ending 2 ē before (20, 20), vertical one starting 2 ē above it.
+  std::vector<LineChain> c = {chain(run({8, 20}, {20 - 2 * e, 20})), chain(run({20, 20 + 2 * e}, {20, 32}))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  double best = 1e9;
+  for (const auto& p : c[0].points) best = std::min(best, (p - Eigen::Vector3d(20, 20, 0)).norm());
+  EXPECT_LT(best, 1e-9);  // the corner of the two tangent rays, on the surface
+}
+
+TEST(LineSteps, ARectangleWithOpenCornersBecomesOneClosedLoop) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  const double g = 1.5 * e;  // each side stops 1.5 ē short of its corners
+  std::vector<LineChain> c = {chain(run({10 + g, 10}, {30 - g, 10})), chain(run({30, 10 + g}, {30, 25 - g})),
+                              chain(run({30 - g, 25}, {10 + g, 25})), chain(run({10, 25 - g}, {10, 10 + g}))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 4u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_TRUE(c[0].closed);
+  EXPECT_NEAR(chain_length(c[0]), 2 * 20 + 2 * 15, 1e-9);  // the exact rectangle
+}
+
+TEST(LineSteps, DifferentKindsOrClassesAreNeverBridged) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run({15 + 2 * e, 20}, {30, 20}))};
+  c[1].kind = LineKind::concave;
+  EXPECT_EQ(bridge_gaps(m, c, e), 0u);
+  std::vector<LineChain> d = {chain(run({5, 20}, {15, 20})), chain(run({15 + 2 * e, 20}, {30, 20}), true)};
+  EXPECT_EQ(bridge_gaps(m, d, e), 0u);
+}
+
+TEST(LineSteps, AParallelDuplicateIsCutAndACrossingIsKept) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  std::vector<LineChain> c = {chain(run({5, 20}, {30, 20})), chain(run({10, 20 + 0.5 * e}, {20, 20 + 0.5 * e})),
+                              chain(run({18, 8}, {18, 32}))};
+  EXPECT_EQ(remove_parallel_duplicates(c, e), 1u);
+  ASSERT_EQ(c.size(), 2u);  // the long line and the crossing, whole
+  EXPECT_NEAR(chain_length(c[0]) + chain_length(c[1]), 25.0 + 24.0, 1e-9);
+  // Two real boundaries 3 ē apart both stay.
+  std::vector<LineChain> d = {chain(run({5, 20}, {30, 20})), chain(run({5, 20 + 3 * e}, {30, 20 + 3 * e}))};
+  EXPECT_EQ(remove_parallel_duplicates(d, e), 0u);
+  EXPECT_EQ(d.size(), 2u);
+}
+
+TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  std::vector<LineChain> c = {chain(run({20, 5}, {20, 35}), true), chain(run({8, 12}, {20 - 2.5 * e, 12}), true)};
+  EXPECT_EQ(connect_ends_to_lines(m, c, e), 1u);
+  EXPECT_NEAR((c[1].points.back() - Eigen::Vector3d(20, 12, 0)).norm(), 0.0, 1e-9);
+  EXPECT_TRUE(c[1].end_fixed[1]);
+  EXPECT_FALSE(c[1].end_fixed[0]);
+  // A C1 end is left alone (C1 ends meet sharp lines in trace_lines()).
+  std::vector<LineChain> d = {chain(run({20, 5}, {20, 35})), chain(run({8, 12}, {20 - 2.5 * e, 12}))};
+  EXPECT_EQ(connect_ends_to_lines(m, d, e), 0u);
+}
+
+TEST(LineSteps, SmoothingRemovesAZigZagAndStaysOnTheSurface) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  std::vector<Eigen::Vector2d> zig;
+  for (int i = 0; i <= 20; ++i) zig.emplace_back(10 + i, 20 + (i % 2 ? 0.3 * e : -0.3 * e));
+  zig.front().y() = 20, zig.back().y() = 20;
+  const LineChain c = chain(zig);
+  const std::vector<Eigen::Vector3d> out = smooth_on_surface(m, c);
+  ASSERT_GE(out.size(), 15u);
+  double worst = 0.0;
+  for (const auto& p : out) {
+    EXPECT_NEAR(p.z(), 0.0, 1e-12);  // on the plane
+    if (p.x() > 12 && p.x() < 28) worst = std::max(worst, std::abs(p.y() - 20));
+  }
+  EXPECT_LT(worst, 0.1 * e);  // was 0.3 ē
+  EXPECT_NEAR((out.front() - Eigen::Vector3d(10, 20, 0)).norm(), 0.0, 1e-9);  // ends kept
+  EXPECT_NEAR((out.back() - Eigen::Vector3d(30, 20, 0)).norm(), 0.0, 1e-9);
+  for (std::size_t k = 1; k < out.size(); ++k) EXPECT_NEAR((out[k] - out[k - 1]).norm(), e, 0.2 * e);
+}
+
+TEST(LineSteps, AGapLineMustSeparateTwoCurvatures) {
+  const TriMesh m = grid(40);
+  std::vector<double> normals(3 * m.n_vertices(), 0.0), k1(m.n_vertices(), 0.0);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) normals[3 * v + 2] = 1.0;
+  const std::vector<std::uint8_t> near_sharp(m.n_vertices(), 0);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) k1[v] = m.position(v).x() > 20 ? 0.5 : 0.0;
+  // Along x = 20: one side curved, the other flat: a boundary.
+  std::vector<LineChain> c = {chain(run({20, 5}, {20, 35}))};
+  EXPECT_EQ(drop_featureless_lines(m, normals, k1, near_sharp, c, 2.0, 0.01), 0u);
+  EXPECT_EQ(c.size(), 1u);
+  // Along x = 30, inside the curved half: both sides agree, no feature.
+  std::vector<LineChain> d = {chain(run({30, 5}, {30, 35}))};
+  EXPECT_EQ(drop_featureless_lines(m, normals, k1, near_sharp, d, 2.0, 0.01), 1u);
+  EXPECT_TRUE(d.empty());
+  // Sharp lines are not judged by curvature.
+  std::vector<LineChain> s = {chain(run({30, 5}, {30, 35}), true)};
+  EXPECT_EQ(drop_featureless_lines(m, normals, k1, near_sharp, s, 2.0, 0.01), 0u);
+}
+
+}  // namespace
+}  // namespace fl
