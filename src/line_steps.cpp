@@ -93,6 +93,15 @@ class PointGrid {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
 };
 
+// Inserts segment ab into a grid of cell `cell` as sample points at most cell/2 apart, so that
+// a segment whose closest point lies within 0.75·cell of a query is found by for_near(): long
+// segments (CAD tessellations) do not widen the cells of the whole grid.
+void insert_segment(PointGrid& grid, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cell,
+                    std::uint32_t id) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * cell))));
+  for (int i = 0; i <= n; ++i) grid.insert(a + (b - a) * (double(i) / n), id);
+}
+
 // Closest point of segment ab to p, and its parameter.
 Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                    const Eigen::Vector3d& b) {
@@ -378,31 +387,25 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
   const double r = reach * ebar;
   const double cos_cone = std::cos(30.0 * kDeg);
-  // Segments of every chain, indexed by their midpoints (segments are about ē long; the grid
-  // cell is the reach plus the longest segment so that nothing in reach is missed).
+  // Segments of every chain, indexed by samples along them (insert_segment()).
   struct Seg {
     std::uint32_t chain;
     std::uint32_t k;  // points[k] → points[k + 1 (mod n)]
   };
   std::vector<Seg> segs;
-  double longest = 0.0;
   for (std::uint32_t c = 0; c < chains.size(); ++c) {
-    const auto& p = chains[c].points;
-    const std::size_t n = p.size();
+    const std::size_t n = chains[c].points.size();
     const std::size_t m = chains[c].closed && n > 2 ? n : (n > 0 ? n - 1 : 0);
-    for (std::uint32_t k = 0; k < m; ++k) {
-      segs.push_back({c, k});
-      longest = std::max(longest, (p[(k + 1) % n] - p[k]).norm());
-    }
+    for (std::uint32_t k = 0; k < m; ++k) segs.push_back({c, k});
   }
-  const double cell = r + longest;
+  const double cell = r / 0.75;
   PointGrid grid(cell);
   auto seg_a = [&](const Seg& s) -> const Eigen::Vector3d& { return chains[s.chain].points[s.k]; };
   auto seg_b = [&](const Seg& s) -> const Eigen::Vector3d& {
     const auto& p = chains[s.chain].points;
     return p[(s.k + 1) % p.size()];
   };
-  for (std::uint32_t i = 0; i < segs.size(); ++i) grid.insert(0.5 * (seg_a(segs[i]) + seg_b(segs[i])), i);
+  for (std::uint32_t i = 0; i < segs.size(); ++i) insert_segment(grid, seg_a(segs[i]), seg_b(segs[i]), cell, i);
 
   const std::vector<End> ends = open_ends(chains, 3.0 * ebar);
   struct Extension {
@@ -475,20 +478,18 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
     int cause;
   };
   std::vector<Seg> accepted;
-  double longest = 0.0;
-  for (const LineChain& c : chains)
-    for (std::size_t k = 1; k < c.points.size(); ++k) longest = std::max(longest, (c.points[k] - c.points[k - 1]).norm());
   // A C1 gap line running beside an inflection line within flank_distance is the smoothed
   // |k1| valley of the inflection read as a fillet boundary (detection's flank filter misses
   // some on noisy meshes): cut out like a duplicate.
   const double flank = std::max(dist, flank_distance * ebar);
-  PointGrid grid(flank + longest);
+  const double cell = flank / 0.75;
+  PointGrid grid(cell);
   auto accept = [&](const LineChain& c) {
     const std::size_t n = c.points.size();
     const std::size_t m = c.closed && n > 2 ? n : (n > 0 ? n - 1 : 0);
     for (std::size_t k = 0; k < m; ++k) {
       const Seg s{c.points[k], c.points[(k + 1) % n], c.c0, dominant_cause(c)};
-      grid.insert(0.5 * (s.a + s.b), static_cast<std::uint32_t>(accepted.size()));
+      insert_segment(grid, s.a, s.b, cell, static_cast<std::uint32_t>(accepted.size()));
       accepted.push_back(s);
     }
   };
