@@ -67,7 +67,7 @@ TEST(Tracing, LongSharpMeshEdgesAreLinkedAlongTheEdge) {
   const std::vector<FeatureLine> baseline = dihedral_lines(m, {45.0});
   auto c0_coverage = [&](double link_angle) {
     ExtractParams p;
-    p.tracing.sharp_edge_link_angle_deg = link_angle;  // extract() overrides a non-zero value by φ
+    p.tracing.sharp_edge_link_angle_deg = link_angle;  // used as given (φ = 45° here)
     const ExtractResult r = extract(m, p);
     std::vector<FeatureLine> c0;
     for (const FeatureLine& l : r.tracing.lines)

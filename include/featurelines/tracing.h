@@ -1,7 +1,8 @@
 #pragma once
 //! \file tracing.h
 //! \brief Line creation of the paper's §3.3: representative points, tracing along ±E3, chains
-//! split by kind, joined through corners, closed loops, spur removal, interpolation.
+//! split by kind, joined through corners, closed loops; then the whole-line steps of
+//! line_steps.h (bridges, junctions, duplicates, featureless lines), spur removal, smoothing.
 #include <vector>
 
 #include "featurelines/detection.h"
@@ -41,7 +42,7 @@ struct TracingParams {
   //! points are averaged like the others, since a noisy crease is a band, not a vertex row.
   bool sharp_on_vertices = true;
   //! With sharp_on_vertices: two C0 vertices joined by a mesh edge whose faces turn by more than
-  //! this angle (degrees; extract() replaces a non-zero value by the crease angle φ) are linked, whatever
+  //! this angle (degrees; the CLI and Python set it to --crease-angle unless it is given itself, parameters.h) are linked, whatever
   //! the edge's length and the vertices' E3 (long CAD triangles; junctions of several sharp
   //! edges, where E3 is an average). 0 = off.
   double sharp_edge_link_angle_deg = 45.0;
