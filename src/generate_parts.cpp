@@ -574,10 +574,29 @@ GeneratedMesh generate_inflection(const PartParams& params) {
     along_y(top.segs[k].start(), top.junctions[k].cause, top.junctions[k].kind);
   for (const Vector2d& q : {Vector2d(0, 0), Vector2d(W, 0), Vector2d(W, h0), Vector2d(0, h1)})
     along_y(q, LineCause::sharp, LineKind::convex);
+  // Each end-wall boundary is split at the four block corners, where three sharp edges meet: a
+  // line ends at such a junction (issue 10), so one truth curve runs between two of them (the
+  // cube's twelve edges the same way). The top run passes the T-junctions of the C1 curves.
+  const Vector2d corners[4] = {Vector2d(0, 0), Vector2d(W, 0), Vector2d(W, h0), Vector2d(0, h1)};
   for (int j : {0, ny}) {
-    std::vector<Vector3d> pts;
-    for (const auto& q : densify_loop(loop, rows[j], ebar)) pts.emplace_back(q.x(), D * j / ny, q.y());
-    m.truth.push_back(make_line(id++, LineCause::sharp, LineKind::convex, true, std::move(pts)));
+    const std::vector<Vector2d> q = densify_loop(loop, rows[j], ebar);
+    std::vector<std::size_t> cut;
+    for (const Vector2d& c : corners) {
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < q.size(); ++k)
+        if ((q[k] - c).squaredNorm() < (q[best] - c).squaredNorm()) best = k;
+      cut.push_back(best);
+    }
+    std::sort(cut.begin(), cut.end());
+    for (std::size_t c = 0; c < cut.size(); ++c) {
+      std::vector<Vector3d> pts;
+      const std::size_t from = cut[c], to = cut[(c + 1) % cut.size()];
+      for (std::size_t k = from;; k = (k + 1) % q.size()) {
+        pts.emplace_back(q[k].x(), D * j / ny, q[k].y());
+        if (k == to) break;
+      }
+      m.truth.push_back(make_line(id++, LineCause::sharp, LineKind::convex, false, std::move(pts)));
+    }
   }
   // Truth faces: the loop's segments 0..6 (bottom, right wall, low flat, concave arc, convex
   // arc, high flat, left wall) swept along y, then the end walls 7 (y = 0) and 8 (y = D).

@@ -372,20 +372,34 @@ TEST(GenerateParts, CurveInventory) {
   }
   EXPECT_NEAR(fl::polyline_length(rb.truth[0]), 4.0 * (0.7 + 0.5), 1e-12);
   // Inflection: one sign line, two gap lines (convex, concave), four sharp edges along y and
-  // the two end-wall loops.
+  // each end wall's boundary as four sharp curves between the block corners.
   const GeneratedMesh in = fl::generate_part("inflection");
   auto n = count_causes(in);
   EXPECT_EQ(n[LineCause::sign], 1);
   EXPECT_EQ(n[LineCause::gap], 2);
-  EXPECT_EQ(n[LineCause::sharp], 6);
-  int n_inflection = 0, n_concave = 0;
+  EXPECT_EQ(n[LineCause::sharp], 12);
+  int n_inflection = 0, n_concave = 0, n_wall = 0;
+  // The end-wall pieces: bottom 3.4, right wall 0.8, left wall 1.5, and the top run: flat 1,
+  // arcs of 60° with radii 0.8 and 0.6, and the low flat up to x = 3.4.
+  const double kPi = 3.14159265358979323846;
+  const double top = 1.0 + 1.4 * kPi / 3 + (3.4 - 1.0 - 1.4 * std::sin(kPi / 3));
+  std::vector<double> wall_lengths;
   for (const auto& l : in.truth) {
     n_inflection += l.kind == LineKind::inflection;
     n_concave += l.kind == LineKind::concave;
-    if (!l.closed) {
+    EXPECT_FALSE(l.closed);
+    const bool along_y = std::abs(l.points.front().y() - l.points.back().y()) > 1.0;
+    if (along_y) {
       EXPECT_NEAR(fl::polyline_length(l), 2.0, 1e-12);
+    } else {
+      ++n_wall;
+      wall_lengths.push_back(fl::polyline_length(l));
     }
   }
+  EXPECT_EQ(n_wall, 8);
+  std::sort(wall_lengths.begin(), wall_lengths.end());
+  const double expected[8] = {0.8, 0.8, 1.5, 1.5, 3.4, 3.4, top, top};
+  for (int k = 0; k < 8 && k < int(wall_lengths.size()); ++k) EXPECT_NEAR(wall_lengths[k], expected[k], 2e-3) << k;
   EXPECT_EQ(n_inflection, 1);
   EXPECT_EQ(n_concave, 1);
   // The inflection line lies where both arcs meet: x = 1 + 0.8 sin 60°, z = 1.5 − 0.8(1 − cos 60°).
