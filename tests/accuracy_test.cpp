@@ -82,20 +82,21 @@ TEST_P(LineIntegrity, MeetsItsThreshold) {
 INSTANTIATE_TEST_SUITE_P(
     Parts, LineIntegrity,
     ::testing::Values(
-        // Targets met.
+        // The issue's targets, met (seed 1, after the issue-10 line steps).
         IntegrityTarget{"cube", "aligned", 0.99, 0.95, 1.1, 0.98, 1.02},
         IntegrityTarget{"revolved", "aligned", 0.99, 0.95, 1.1, 0.98, 1.02},
+        IntegrityTarget{"inflection", "aligned", 0.99, 0.95, 1.1, 0.98, 1.02},
         IntegrityTarget{"cube", "irregular", 0.95, 0.85, 1.3, 0.95, 1.05},
-        // Floors (measured: integrity / worst / lines per curve / length ratio).
-        IntegrityTarget{"cube", "noisy", 0.90, 0.80, 1.5, 0.90, 1.07},                // 0.95 / 0.85 / 1.17 / 0.94
-        IntegrityTarget{"rounded-box", "aligned", 0.42, 0.30, 3.5, 0.88, 1.07},      // 0.47 / 0.36 / 3.0 / 0.93
-        IntegrityTarget{"rounded-box", "irregular", 0.30, 0.25, 4.5, 0.86, 1.07},    // 0.35 / 0.31 / 3.8 / 0.91
-        IntegrityTarget{"rounded-box", "noisy", 0.30, 0.24, 4.5, 0.91, 1.07},        // 0.36 / 0.29 / 4.0 / 0.97
-        IntegrityTarget{"inflection", "aligned", 0.61, 0.36, 2.0, 0.95, 1.05},       // 0.66 / 0.41 / 1.67 / 1.00
-        IntegrityTarget{"inflection", "irregular", 0.60, 0.33, 2.2, 0.92, 1.05},     // 0.66 / 0.38 / 1.78 / 0.98
-        IntegrityTarget{"inflection", "noisy", 0.49, 0.29, 2.7, 0.79, 1.07},         // 0.54 / 0.35 / 2.22 / 0.84
-        IntegrityTarget{"revolved", "irregular", 0.85, 0.35, 1.6, 0.95, 1.05},       // 0.91 / 0.40 / 1.33 / 0.99
-        IntegrityTarget{"revolved", "noisy", 0.84, 0.55, 1.6, 0.93, 1.07}),          // 0.89 / 0.60 / 1.33 / 0.98
+        IntegrityTarget{"inflection", "irregular", 0.95, 0.85, 1.3, 0.95, 1.05},
+        IntegrityTarget{"revolved", "irregular", 0.95, 0.85, 1.3, 0.95, 1.05},
+        IntegrityTarget{"cube", "noisy", 0.90, 0.75, 1.5, 0.93, 1.07},
+        IntegrityTarget{"revolved", "noisy", 0.90, 0.75, 1.5, 0.93, 1.07},
+        // Not yet at the targets: floors below today's values (integrity / worst / lines per
+        // curve / length ratio measured), so that a regression shows.
+        IntegrityTarget{"rounded-box", "aligned", 0.80, 0.48, 1.5, 0.95, 1.02},      // 0.84 / 0.52 / 1.33 / 0.97
+        IntegrityTarget{"rounded-box", "irregular", 0.90, 0.65, 1.3, 0.95, 1.05},    // 0.95 / 0.70 / 1.17 / 0.98
+        IntegrityTarget{"rounded-box", "noisy", 0.60, 0.45, 2.3, 0.95, 1.07},        // 0.65 / 0.52 / 2.00 / 1.02
+        IntegrityTarget{"inflection", "noisy", 0.75, 0.30, 1.5, 0.85, 1.07}),        // 0.82 / 0.34 / 1.13 / 0.90
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
