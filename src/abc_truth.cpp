@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "detail/read_text.h"
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 
@@ -401,25 +402,14 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
   return r;
 }
 
-namespace {
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path.string() + ": read failed");
-  return ss.str();
-}
-}  // namespace
-
 AbcModel load_abc_model(const std::filesystem::path& obj, const std::filesystem::path& yml,
                         const AbcTruthParams& params) {
-  const std::string text = read_text(obj);
+  const std::string text = detail::read_text(obj);
   MeshData data = read_obj(text, obj.string());
   const std::vector<double> normals = obj_corner_normals(text, obj.string());
   AbcModel m;
   m.mesh = build_mesh(data.positions, data.triangles);
-  m.truth = abc_truth(data.positions, data.triangles, normals, read_text(yml), yml.string(),
+  m.truth = abc_truth(data.positions, data.triangles, normals, detail::read_text(yml), yml.string(),
                       m.mesh.mean_edge_length, params);
   return m;
 }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "detail/read_text.h"
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 #include "detail/primitive_json.h"
@@ -96,18 +97,6 @@ std::vector<double> parse_numbers(const json& j, const std::string& where) {
     out.push_back(v.get<double>());
   }
   return out;
-}
-
-std::string read_text(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path.string() + ": is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path.string() + ": read failed");
-  return ss.str();
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
@@ -287,7 +276,7 @@ TruthFile parse_lines_json(std::string_view text, const std::string& name) {
 }
 
 TruthFile read_truth_json(const std::filesystem::path& path) {
-  return parse_lines_json(read_text(path), path.string());
+  return parse_lines_json(detail::read_text(path), path.string());
 }
 
 std::vector<FeatureLine> read_lines_json(const std::filesystem::path& path) {

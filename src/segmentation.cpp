@@ -25,6 +25,7 @@
 #include <unordered_map>
 
 #include "detail/primitive_json.h"
+#include "detail/read_text.h"
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 
@@ -918,13 +919,9 @@ void write_regions_json(const std::filesystem::path& path, const SegmentationRes
 
 RegionsFile read_regions_json(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(name + ": cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
   json doc;
   try {
-    doc = json::parse(ss.str());
+    doc = json::parse(detail::read_text(path));
   } catch (const json::parse_error& e) {
     throw InvalidInput(name + ": not valid JSON (" + e.what() + ")");
   }
