@@ -174,6 +174,9 @@ nlohmann::json ok_record(const std::string& input, const std::string& stem, cons
           {"error", nullptr},
           {"stem", stem},
           {"mode", mode},
+          {"path", run.mode.path},
+          {"noise_estimate", run.mode.estimated ? nlohmann::json(std::round(run.mode.noise.level * 1e6) / 1e6)
+                                                : nlohmann::json(nullptr)},
           {"method", run.info.method},
           {"vertices", run.mesh.n_vertices()},
           {"faces", run.mesh.n_faces()},

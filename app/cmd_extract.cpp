@@ -41,9 +41,13 @@ void run_extract(const ExtractCommand& c) {
   const DetectionResult& d = result.detection;
   std::size_t kinds[3] = {0, 0, 0}, c0 = 0;
   for (const FeatureLine& l : result.tracing.lines) ++kinds[int(l.kind)], c0 += l.c0;
-  std::printf("featurelines: %s: %zu vertices, %zu faces, mean edge %.4g%s\n", c.input.c_str(),
-              run.mesh.n_vertices(), run.mesh.n_faces(), run.mesh.mean_edge_length,
-              run.params.smooth ? " (noisy path: tensor smoothing)" : "");
+  std::printf("featurelines: %s: %zu vertices, %zu faces, mean edge %.4g\n", c.input.c_str(),
+              run.mesh.n_vertices(), run.mesh.n_faces(), run.mesh.mean_edge_length);
+  std::printf("  mode: %s -> %s path", run.mode.requested.c_str(), run.mode.path.c_str());
+  if (run.mode.estimated) std::printf(" (noise estimate %.3g mean edges)", run.mode.noise.level);
+  if (run.mode.smoothing_iterations > 0)
+    std::printf("; tensor smoothing %d iterations, %d-ring", run.mode.smoothing_iterations, run.mode.ring);
+  std::printf("\n");
   for (const auto& w : info.warnings) std::printf("  warning: %s\n", w.c_str());
   std::printf("  saliency: %zu surface, %zu crease, %zu corner (crease angle %g deg)\n",
               result.n_surface, result.n_crease, result.n_corner, run.params.saliency.crease_angle_deg);

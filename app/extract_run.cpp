@@ -27,9 +27,14 @@ std::string default_text(const ParameterInfo& p) {
 }  // namespace
 
 void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o) {
+  cmd->add_option("--mode", o->mode_name,
+                  "auto: the noise is estimated and a clean tessellation takes the cad path, "
+                  "anything noisier the noisy path (recorded in lines.json \"mode\"); cad or noisy "
+                  "force a path [default auto]")
+      ->check(CLI::IsMember({"auto", "cad", "noisy"}));
   cmd->add_flag("--noisy", o->noisy,
-                "Noisy-scan path of the paper: tensor smoothing (Eq. 5, 10 iterations, 2-ring) "
-                "and 2-ring neighbourhoods");
+                "The same as --mode noisy: the paper's path for scans, tensor smoothing (Eq. 5, "
+                "10 iterations, 2-ring) and 2-ring neighbourhoods");
   for (const ParameterInfo& p : parameters()) {
     // The value is checked here against the table so that a bad flag is a usage error (exit 2)
     // naming the flag, before any file is read.
@@ -76,8 +81,9 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
                         const std::filesystem::path& outdir, const std::string& stem,
                         Progress* progress) {
   ExtractRun run;
-  run.params = make_params(o.mode(), o.overrides);
-  run.params.segment = o.segment || o.colours == "regions";  // region colours need the regions
+  if (o.noisy && o.mode_name != "auto" && o.mode_name != "noisy")
+    throw InvalidInput("--noisy contradicts --mode " + o.mode_name);
+  make_params(o.mode(), o.overrides);  // a bad parameter fails before the file is read
   ProgressFn callback = progress ? progress->callback() : ProgressFn{};
   RunInfo& info = run.info;
   info.input = input;
@@ -93,6 +99,13 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
   run.mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
   info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
   for (auto& w : mesh_warnings(run.mesh.report)) info.warnings.push_back(std::move(w));
+
+  t0 = std::chrono::steady_clock::now();
+  if (callback && o.mode() == "auto") callback("noise_estimate", 0.0);
+  run.params = resolve_params(o.mode(), run.mesh, o.overrides, &run.mode);
+  run.params.segment = o.segment || o.colours == "regions";  // region colours need the regions
+  if (o.mode() == "auto") info.extra_timings_ms.emplace_back("noise_estimate", ms_since(t0));
+  info.mode = run_info_mode(run.mode);
 
   ExtractParams method_params = run.params;
   if (o.method == "dihedral") method_params.segment = false;  // segmented below, on the baseline's lines

@@ -16,7 +16,8 @@ namespace fl::app {
 class Progress;
 
 struct ExtractOptions {
-  bool noisy = false;
+  bool noisy = false;               // --noisy: the same as --mode noisy
+  std::string mode_name = "auto";   // --mode auto|cad|noisy
   bool ascii = false;
   std::string colours = "kinds";
   bool segment = false;  // --segment: regions, primitives, fillets (segmentation.h)
@@ -24,10 +25,10 @@ struct ExtractOptions {
   std::string png;  // --png (extract only): render the result to this file
   DihedralParams dihedral;
   ParameterOverrides overrides;  // every parameters() flag given, in parse order
-  std::string mode() const { return noisy ? "noisy" : "cad"; }
+  std::string mode() const { return noisy ? "noisy" : mode_name; }
 };
 
-// Adds --noisy, one flag per entry of parameters() (the primary ones among the main options,
+// Adds --mode, --noisy, one flag per entry of parameters() (the primary ones among the main options,
 // the others under "Method parameters"), --method, --dihedral-angle, --colors and --ascii.
 void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o);
 
@@ -35,6 +36,7 @@ void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o
 struct ExtractRun {
   TriMesh mesh;
   ExtractParams params;
+  ModeChoice mode;  // what --mode chose and what ran
   ExtractResult result;
   RunInfo info;
 };

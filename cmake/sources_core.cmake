@@ -13,6 +13,8 @@ list(APPEND FL_CORE_SOURCES
   src/parameters.cpp
   src/dihedral.cpp
   src/shallow_creases.cpp
+  src/noise_estimate.cpp
+  src/auto_mode.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
@@ -28,6 +30,7 @@ list(APPEND FL_TEST_SOURCES
   tests/curvature_test.cpp
   tests/detection_test.cpp
   tests/shallow_creases_test.cpp
+  tests/noise_estimate_test.cpp
   tests/tracing_test.cpp
   tests/line_steps_test.cpp
   tests/cli_test.cpp

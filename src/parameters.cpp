@@ -207,7 +207,10 @@ const ParameterInfo kParameters[] = {
 #undef FL_FIELD
 
 const ModeInfo kModes[] = {
-    {"cad", "clean CAD tessellations: no smoothing, 1-ring neighbourhoods (the default)",
+    {"auto", "the data chooses (the default): the noise is estimated and a clean tessellation "
+             "takes the cad path, anything else the noisy one (docs/method.md, \"Mode auto\")",
+     [] { return ExtractParams{}; }},
+    {"cad", "clean CAD tessellations: no smoothing, 1-ring neighbourhoods",
      [] { return ExtractParams{}; }},
     {"noisy", "noisy scans: the paper's tensor smoothing (10 iterations, 2-ring) and 2-ring "
               "neighbourhoods (--noisy)",
@@ -291,8 +294,9 @@ ExtractParams mode_params(std::string_view mode) {
   throw InvalidInput("unknown mode '" + std::string(mode) + "' (expected " + known + ")");
 }
 
-ExtractParams make_params(std::string_view mode, const ParameterOverrides& overrides) {
-  ExtractParams params = mode_params(mode);
+namespace {
+
+ExtractParams apply_overrides(ExtractParams params, const ParameterOverrides& overrides) {
   for (const auto& [name, value] : overrides) {
     const std::string error = check_value(parameter(name), value);  // also rejects unknown names
     if (!error.empty()) throw InvalidInput(error);
@@ -312,6 +316,31 @@ ExtractParams make_params(std::string_view mode, const ParameterOverrides& overr
     if (!p.follows.empty() && !given(p.name) && given(p.follows) && p.get(params) != 0.0)
       p.set(params, parameter(p.follows).get(params));
   validate_params(params);
+  return params;
+}
+
+}  // namespace
+
+ExtractParams make_params(std::string_view mode, const ParameterOverrides& overrides) {
+  return apply_overrides(mode_params(mode), overrides);
+}
+
+ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
+                             const ParameterOverrides& overrides, ModeChoice* choice) {
+  ModeChoice c;
+  ExtractParams base;
+  if (mode == "auto") {
+    make_params(mode, overrides);  // a bad name or value fails before the estimate
+    c = choose_mode(estimate_noise(mesh));
+    base = mode_choice_params(c);
+  } else {
+    base = mode_params(mode);
+    c.requested = std::string(mode);
+    c.path = base.smooth ? "noisy" : "cad";
+  }
+  ExtractParams params = apply_overrides(std::move(base), overrides);
+  record_run_scale(c, params);
+  if (choice) *choice = std::move(c);
   return params;
 }
 

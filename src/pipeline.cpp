@@ -309,6 +309,20 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   doc["faces"] = mesh.n_faces();
   doc["mean_edge_length"] = mesh.mean_edge_length;
   doc["method"] = info.method;
+  if (!info.mode.requested.empty()) {
+    const RunInfo::Mode& m = info.mode;
+    nlohmann::json mode = {{"requested", m.requested}, {"path", m.path},
+                           {"smoothing_iterations", m.smoothing_iterations}, {"ring", m.ring}};
+    if (m.estimated) {
+      mode["noise_estimate"] = round_to(m.noise_estimate, 1e6);
+      mode["noise_sigma"] = round_to(m.noise_sigma, 1e6);
+      mode["exact_fraction"] = round_to(m.exact_fraction, 1e6);
+      mode["coplanar_fraction"] = round_to(m.coplanar_fraction, 1e6);
+    } else {
+      mode["noise_estimate"] = nullptr;
+    }
+    doc["mode"] = mode;
+  }
   doc["parameters"] = params_json(params);
   if (info.method == "dihedral") doc["parameters"]["dihedral_angle_deg"] = info.dihedral_angle_deg;
   nlohmann::json timings = nlohmann::json::object();

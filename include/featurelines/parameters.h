@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "featurelines/auto_mode.h"
 #include "featurelines/pipeline.h"
 
 namespace fl {
@@ -65,8 +66,10 @@ std::string format_value(const ParameterInfo& p, double value);
 //! \throw InvalidInput naming the flag.
 double parse_value(const ParameterInfo& p, std::string_view text);
 
-//! A named starting point for the parameters: "cad" (ExtractParams{}, the default) or "noisy"
-//! (ExtractParams::noisy(), `--noisy`). One entry per mode in src/parameters.cpp.
+//! A named starting point for the parameters: "auto" (the default: the data chooses, see
+//! resolve_params()), "cad" (ExtractParams{}) or "noisy" (ExtractParams::noisy(), `--noisy`).
+//! One entry per mode in src/parameters.cpp. Without a mesh, "auto" stands for the CAD
+//! parameters (what a clean mesh gets), e.g. to validate overrides before reading any file.
 struct ModeInfo {
   std::string_view name;
   std::string_view meaning;
@@ -83,6 +86,13 @@ using ParameterOverrides = std::vector<std::pair<std::string, double>>;
 //! (the later of two values of one name wins), then the `follows` rule, then
 //! validate_params(). \throw InvalidInput for an unknown mode or name or a value out of range.
 ExtractParams make_params(std::string_view mode, const ParameterOverrides& overrides);
+
+//! \brief The parameters of a run on \p mesh: for mode "auto", estimate_noise() and
+//! choose_mode() pick the path and scale; "cad" and "noisy" force one. Then \p overrides as in
+//! make_params() (a parameter given explicitly wins over auto's choice). \p choice, when given,
+//! receives what was chosen and what will run. \throw InvalidInput as make_params().
+ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
+                             const ParameterOverrides& overrides, ModeChoice* choice = nullptr);
 
 //! \brief Checks every parameter against its range, and the few relations between them
 //! (flat_floor_min ≤ flat_floor_max). extract() calls it first. \throw InvalidInput.

@@ -106,6 +106,16 @@ struct RunInfo {
   double dihedral_angle_deg = 0.0;    //!< the baseline's threshold when method = "dihedral"
   std::vector<std::string> warnings;  //!< reader and mesh warnings, one line each
   std::vector<std::pair<std::string, double>> extra_timings_ms;  //!< e.g. read, write
+  //! What --mode chose (lines.json "mode"); resolve_params() fills it. Empty requested: not
+  //! recorded (a caller that built the parameters itself).
+  struct Mode {
+    std::string requested, path;
+    bool estimated = false;
+    double noise_estimate = 0.0;  //!< NoiseEstimate::level, generator convention (ē)
+    double noise_sigma = 0.0;     //!< NoiseEstimate::sigma
+    double exact_fraction = 0.0, coplanar_fraction = 0.0;
+    int smoothing_iterations = 0, ring = 1;
+  } mode;
 };
 
 //! Writes STEM.lines.json ("featurelines.lines/1", docs/formats.md). Atomic.

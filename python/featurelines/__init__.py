@@ -8,7 +8,7 @@ framework), from Python.
     >>> r.write("out", "part")                  # the CLI's three files
 
 Every keyword of extract() is a parameter of the method (see ``parameters()`` and
-docs/formats.md); ``mode`` picks the starting point ("cad" or "noisy"). Errors raise ValueError
+docs/formats.md); ``mode`` is "auto" (the default: the data chooses the path), "cad" or "noisy". Errors raise ValueError
 (bad input) or OSError (I/O) with the command-line tool's one-line messages; Ctrl-C interrupts a
 long extract with KeyboardInterrupt. The work runs without the GIL.
 """
@@ -87,13 +87,14 @@ def _overrides(params: dict[str, Any]) -> list[tuple[str, float]]:
     return out
 
 
-def extract(mesh, faces=None, *, mode: str = "cad", **params) -> Result:
+def extract(mesh, faces=None, *, mode: str = "auto", **params) -> Result:
     """Runs the method on a mesh and returns a Result.
 
     ``mesh`` is an (n, 3) float array of positions with ``faces`` an (m, 3) integer array; or an
     object with ``.vertices`` and ``.faces`` (trimesh) or ``.triangles`` (Open3D); or a path to a
     mesh file (then Result.write() gives byte for byte the files of ``featurelines extract``,
-    timings aside). ``mode`` is "cad" (clean tessellations, the default) or "noisy" (the
+    timings aside). ``mode`` is "auto" (the default, as the CLI: the noise is estimated and
+    the path chosen; Result.mode says what ran), "cad" (clean tessellations) or "noisy" (the
     paper's noisy-scan path, ``--noisy``). Each keyword sets one parameter by its lines.json
     name, e.g. ``crease_angle_deg=30``, ``ring=2``, ``min_length=6`` (see parameters()).
 

@@ -5,7 +5,7 @@
 
     if __name__ == "__main__":   # worker processes re-import the script
         with Client(LocalCluster(n_workers=4, threads_per_worker=1)) as client:
-            report = extract_many(paths, "out", client=client, mode="cad")
+            report = extract_many(paths, "out", client=client, mode="auto")
 
 Each mesh is one task: the worker reads it, runs the method and writes OUTDIR/STEM/ exactly as
 ``featurelines batch`` does (the three files of ``featurelines extract``); the records it returns
@@ -38,7 +38,7 @@ def _stems(paths: list[str]) -> list[str]:
     return out
 
 
-def extract_one(path: str, outdir: str, stem: str, mode: str = "cad", **params: Any) -> dict:
+def extract_one(path: str, outdir: str, stem: str, mode: str = "auto", **params: Any) -> dict:
     """Extracts one mesh file into OUTDIR/STEM/ and returns its report record (never raises
     for a bad mesh: the error is in the record)."""
     start = time.perf_counter()
@@ -74,7 +74,7 @@ def mesh_paths(inputs: Iterable[str]) -> list[str]:
     return out
 
 
-def extract_many(paths: Iterable[str], outdir: str, client=None, mode: str = "cad",
+def extract_many(paths: Iterable[str], outdir: str, client=None, mode: str = "auto",
                  **params: Any) -> list[dict]:
     """Maps extract_one over ``paths`` (files or directories) with a Dask ``client`` (default:
     the current distributed client, else a local one that is closed at the end), writes the

@@ -151,7 +151,14 @@ py::dict params_dict(const ExtractParams& params) {
   return d;
 }
 
-std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r) {
+// --mode resolved on the mesh (auto estimates the noise), as `featurelines extract` does.
+std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r, const std::string& mode,
+                                    const ParameterOverrides& overrides) {
+  ModeChoice choice;
+  const auto t0 = std::chrono::steady_clock::now();
+  r->params = resolve_params(mode, r->mesh, overrides, &choice);
+  if (mode == "auto") r->info.extra_timings_ms.emplace_back("noise_estimate", ms_since(t0));
+  r->info.mode = run_info_mode(choice);
   r->result = extract(r->mesh, r->params);
   return r;
 }
@@ -159,7 +166,7 @@ std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r) {
 std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::array& faces,
                                        const std::string& mode, const ParameterOverrides& overrides) {
   auto r = std::make_unique<Result>();
-  r->params = make_params(mode, overrides);
+  make_params(mode, overrides);  // a bad mode, name or value fails before any work
   std::vector<double> positions = positions_of(vertices);
   std::vector<std::uint32_t> triangles = triangles_of(faces, positions.size() / 3);
   r->info.input = "<array>";
@@ -168,7 +175,7 @@ std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::arra
     r->mesh = build_mesh(std::move(positions), std::move(triangles));
     r->info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
     r->info.warnings = mesh_warnings(r->mesh.report);
-    return run_extract(std::move(r));
+    return run_extract(std::move(r), mode, overrides);
   });
 }
 
@@ -176,7 +183,7 @@ std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::arra
 std::unique_ptr<Result> extract_path(const std::string& path, const std::string& mode,
                                      const ParameterOverrides& overrides) {
   auto r = std::make_unique<Result>();
-  r->params = make_params(mode, overrides);
+  make_params(mode, overrides);  // a bad mode, name or value fails before any work
   r->info.input = path;
   return run_released([&] {
     auto t0 = std::chrono::steady_clock::now();
@@ -188,7 +195,7 @@ std::unique_ptr<Result> extract_path(const std::string& path, const std::string&
     r->mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
     r->info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
     for (auto& w : mesh_warnings(r->mesh.report)) r->info.warnings.push_back(std::move(w));
-    return run_extract(std::move(r));
+    return run_extract(std::move(r), mode, overrides);
   });
 }
 
@@ -320,6 +327,20 @@ PYBIND11_MODULE(_core, m) {
           "Wall time of each stage in milliseconds, in run order")
       .def_property_readonly("params", [](const Result& r) { return params_dict(r.params); },
                              "Every parameter of the run (lines.json's \"parameters\")")
+      .def_property_readonly(
+          "mode",
+          [](const Result& r) {
+            const RunInfo::Mode& m = r.info.mode;
+            py::dict d;
+            d["requested"] = m.requested;
+            d["path"] = m.path;
+            d["noise_estimate"] = m.estimated ? py::object(py::float_(m.noise_estimate)) : py::none();
+            d["smoothing_iterations"] = m.smoothing_iterations;
+            d["ring"] = m.ring;
+            return d;
+          },
+          "What mode chose (lines.json's \"mode\"): requested, path, noise_estimate, "
+          "smoothing_iterations, ring")
       .def_property_readonly("warnings", [](const Result& r) { return r.info.warnings; })
       .def_property_readonly(
           "counts",

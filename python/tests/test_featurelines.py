@@ -89,7 +89,20 @@ def test_keywords_set_parameters_and_mode():
     assert off.params["smooth"] is False
     names = {p["name"] for p in fl.parameters()}
     assert {"ring", "gap_ratio", "junction_reach"} <= names
-    assert fl.modes() == ["cad", "noisy"]
+    assert fl.modes() == ["auto", "cad", "noisy"]
+    # The default is auto: a clean cube is a clean tessellation, so the CAD path runs unsmoothed.
+    assert r.mode["requested"] == "auto" and r.mode["path"] == "cad"
+    assert r.mode["smoothing_iterations"] == 0 and r.mode["noise_estimate"] < 0.01
+    assert n.mode == {"requested": "noisy", "path": "noisy", "noise_estimate": None,
+                      "smoothing_iterations": 10, "ring": 2}
+
+
+def test_auto_mode_takes_the_noisy_path_on_a_noisy_part():
+    V, F, _, _ = fl.generate("rounded-box", tess="irregular", noise=0.2, seed=2)
+    r = fl.extract(V, F)
+    assert r.mode["path"] == "noisy" and r.mode["smoothing_iterations"] == 10
+    # The generator's noise 0.2 is the level the estimate reports (within the 25 %).
+    assert abs(r.mode["noise_estimate"] - 0.2) < 0.05
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -97,7 +110,7 @@ def test_keywords_set_parameters_and_mode():
     ({"ring": 9}, "ring must be in [1, 4], got 9"),
     ({"ring": 1.5}, "ring must be an integer, got 1.5"),
     ({"gap_ratio": 1}, "gap_ratio must be in (1, 1000], got 1"),
-    ({"mode": "fast"}, "unknown mode 'fast' (expected cad, noisy)"),
+    ({"mode": "fast"}, "unknown mode 'fast' (expected auto, cad, noisy)"),
 ])
 def test_bad_parameters_raise_value_error_with_the_cli_message(kwargs, message):
     V, F, _, _ = cube()
@@ -176,7 +189,7 @@ def test_files_identical_to_the_cli_on_a_generated_part(cli, tmp_path):
 def test_files_identical_to_the_cli_on_fandisk(cli, shared_data, tmp_path, name, args):
     mesh = shared_data / name
     run_cli(cli, "extract", mesh, "-o", tmp_path / "cli", "-q", *args)
-    r = fl.extract(mesh, mode="noisy" if args else "cad")
+    r = fl.extract(mesh, mode="noisy" if args else "auto")
     r.write(tmp_path / "py", mesh.stem)
     same_files(tmp_path / "cli", tmp_path / "py", mesh.stem)
     cli_json = json.loads((tmp_path / "cli" / (mesh.stem + ".lines.json")).read_text())

@@ -1,0 +1,159 @@
+// The noise estimate of `--mode auto` (noise_estimate.h): quadric fits over sampled 2-rings, a low
+// quantile of their residual variances, corrected by the χ² law of pure noise.
+#include "featurelines/noise_estimate.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace fl {
+namespace {
+
+struct Sample {
+  double variance = -1.0;  // RSS / (n − 6) in model units², < 0 when the vertex was skipped
+  int dof = 0;             // n − 6
+  double edge_sum = 0.0, edge_sq_sum = 0.0;
+  int edges = 0;
+  int flat_edges = 0;  // 1-ring edges whose two faces are coplanar to within kCoplanar
+  int interior_edges = 0;
+  bool exact = false;  // the quadric fits to rounding: a clean tessellation of a smooth piece
+};
+// Residual standard deviation below which a fit is exact, in local edge lengths: 6-digit
+// coordinates round at ~1e-4 ē, noise 0.01 ē (level 0.03) gives ~3e-3 ē.
+constexpr double kExact = 1e-3;
+
+// Two faces of a clean tessellation of a plane (or of a cylinder's planar quads) are coplanar
+// to rounding; noise of 0.01 ē already turns them by ~0.5°. 1e-3 rad = 0.057°.
+constexpr double kCoplanar = 1e-3;
+
+Eigen::Vector3d face_normal(const TriMesh& mesh, std::uint32_t f) {
+  const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
+  return (mesh.position(mesh.corner(f, 1)) - a).cross(mesh.position(mesh.corner(f, 2)) - a);
+}
+
+Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& ring) {
+  Sample s;
+  if (mesh.is_isolated(v) || mesh.is_boundary[v]) return s;
+  const Eigen::Vector3d pv = mesh.position(v);
+  ring.clear();
+  for (std::uint32_t u : mesh.neighbours_of(v)) {
+    const double l = (mesh.position(u) - pv).norm();
+    s.edge_sum += l, s.edge_sq_sum += l * l, ++s.edges;
+    ring.push_back(u);
+    std::uint32_t two[2];
+    if (mesh.faces_of_edge(v, u, two) == 2) {
+      const Eigen::Vector3d n0 = face_normal(mesh, two[0]), n1 = face_normal(mesh, two[1]);
+      const double denom = n0.norm() * n1.norm();
+      if (denom > 0.0) {
+        ++s.interior_edges;
+        s.flat_edges += n0.cross(n1).norm() <= kCoplanar * denom && n0.dot(n1) > 0.0;
+      }
+    }
+    for (std::uint32_t w : mesh.neighbours_of(u)) ring.push_back(w);
+  }
+  std::sort(ring.begin(), ring.end());
+  ring.erase(std::unique(ring.begin(), ring.end()), ring.end());  // v itself is in it once
+  const int n = int(ring.size());
+  if (n < 10 || n > 4096) return s;  // too few for 6 unknowns; a fan of thousands is no surface
+  // Principal plane of the points: the frame of the height field (its tilt is absorbed by the
+  // linear terms, its centre by the constant).
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::uint32_t u : ring) c += mesh.position(u);
+  c /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::uint32_t u : ring) {
+    const Eigen::Vector3d d = mesh.position(u) - c;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d nz = eig.eigenvectors().col(0);
+  const Eigen::Vector3d nx = eig.eigenvectors().col(2);
+  const Eigen::Vector3d ny = nz.cross(nx);
+  // Coordinates in units of the local edge length: the 6 columns stay of one magnitude.
+  const double scale = s.edges > 0 && s.edge_sum > 0.0 ? s.edges / s.edge_sum : 1.0;
+  Eigen::MatrixXd a(n, 6);
+  Eigen::VectorXd z(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = (mesh.position(ring[i]) - c) * scale;
+    const double x = d.dot(nx), y = d.dot(ny);
+    a.row(i) << x * x, x * y, y * y, x, y, 1.0;
+    z[i] = d.dot(nz);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  if (qr.rank() < 6) return s;  // points on a line or a conic: no height field to fit
+  const double rss = (a * qr.solve(z) - z).squaredNorm();
+  s.dof = n - 6;
+  s.variance = rss / s.dof / (scale * scale);
+  s.exact = rss / s.dof <= kExact * kExact;
+  return s;
+}
+
+// The q-quantile of χ²_ν / ν (Wilson–Hilferty), what a pure-noise variance estimate with ν
+// degrees of freedom has at that quantile relative to the true variance.
+double chi2_quantile_over_dof(double q, double dof) {
+  // Inverse normal CDF by bisection on erfc: exact enough and dependency-free.
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < q ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi);
+  const double t = 2.0 / (9.0 * dof);
+  return std::pow(std::max(0.0, 1.0 - t + z * std::sqrt(t)), 3.0);
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& params) {
+  NoiseEstimate out;
+  out.clean_edge_length = mesh.mean_edge_length;
+  const std::size_t nv = mesh.n_vertices();
+  if (nv == 0 || params.max_samples == 0) return out;
+  const std::size_t stride = std::max<std::size_t>(1, (nv + params.max_samples - 1) / params.max_samples);
+  const std::size_t n_samples = (nv + stride - 1) / stride;
+  std::vector<Sample> samples(n_samples);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_samples, 256), [&](const auto& range) {
+    std::vector<std::uint32_t> ring;
+    for (std::size_t i = range.begin(); i != range.end(); ++i)
+      samples[i] = fit_at(mesh, std::uint32_t(i * stride), ring);
+  });
+  std::vector<double> variances;
+  std::vector<int> dofs;
+  double edge_sq_sum = 0.0;
+  std::size_t exact = 0, flat = 0, interior = 0;
+  for (const Sample& s : samples) {
+    flat += s.flat_edges, interior += s.interior_edges;
+    if (s.variance < 0.0) continue;
+    exact += s.exact;
+    variances.push_back(s.variance);
+    dofs.push_back(s.dof);
+    edge_sq_sum += s.edge_sq_sum;
+  }
+  out.samples = variances.size();
+  if (interior > 0) out.coplanar_fraction = double(flat) / double(interior);
+  if (variances.empty()) return out;
+  out.exact_fraction = double(exact) / double(variances.size());
+  const double q = std::clamp(params.quantile, 0.01, 0.99);
+  const auto at = variances.begin() + std::ptrdiff_t(q * double(variances.size() - 1));
+  std::nth_element(variances.begin(), at, variances.end());
+  std::nth_element(dofs.begin(), dofs.begin() + std::ptrdiff_t(dofs.size() / 2), dofs.end());
+  const double variance = *at / chi2_quantile_over_dof(q, dofs[dofs.size() / 2]);
+  const double sigma_abs = std::sqrt(std::max(0.0, variance));
+  // Isotropic noise of per-axis σ adds 6σ² to every squared edge length on average.
+  double edges = 0.0;
+  for (const Sample& s : samples)
+    if (s.variance >= 0.0) edges += s.edges;
+  const double mean_l2 = edge_sq_sum / edges;
+  const double shrink = std::sqrt(std::max(0.25, 1.0 - 6.0 * sigma_abs * sigma_abs / mean_l2));
+  out.clean_edge_length = mesh.mean_edge_length * shrink;
+  if (out.clean_edge_length > 0.0) out.sigma = sigma_abs / out.clean_edge_length;
+  out.level = 3.0 * out.sigma;
+  return out;
+}
+
+}  // namespace fl

@@ -1,0 +1,117 @@
+// estimate_noise() and the auto-mode rule (noise_estimate.h, auto_mode.h) on generated parts of
+// known noise, and resolve_params() with explicit overrides.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "featurelines/auto_mode.h"
+#include "featurelines/errors.h"
+#include "featurelines/generate.h"
+#include "featurelines/noise_estimate.h"
+#include "featurelines/parameters.h"
+
+namespace fl {
+namespace {
+
+TriMesh part_mesh(const std::string& name, Tessellation tess, double noise, std::uint64_t seed,
+                  double resolution = 16.0) {
+  PartParams pp;
+  pp.tess = tess;
+  pp.seed = seed;
+  pp.resolution = resolution;
+  GeneratedMesh g = generate_part(name, pp);
+  add_noise(g, noise, seed * 31 + 7);
+  return build_mesh(g.positions, g.triangles);
+}
+
+TEST(NoiseEstimate, CleanPartsMeasureZeroAndAreCleanTessellations) {
+  for (const std::string part : {"cube", "rounded-box", "revolved"})
+    for (Tessellation tess : {Tessellation::aligned, Tessellation::irregular}) {
+      const NoiseEstimate e = estimate_noise(part_mesh(part, tess, 0.0, 1));
+      EXPECT_LT(e.level, 0.01) << part;
+      // A clean tessellation fits exactly at most vertices: the auto rule's signature.
+      EXPECT_GT(e.exact_fraction, 0.3) << part;
+      EXPECT_EQ(choose_mode(e).path, "cad") << part;
+    }
+}
+
+TEST(NoiseEstimate, RecoversTheGeneratorsNoiseLevelWithin25Percent) {
+  // The generator's --noise F moves every vertex uniformly within a ball of F·ē: per-axis
+  // standard deviation F/3, which the estimate reports as level = 3σ = F.
+  for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
+    for (double f : {0.05, 0.1, 0.2, 0.3, 0.5})
+      for (std::uint64_t seed : {1u, 2u}) {
+        const NoiseEstimate e = estimate_noise(part_mesh(part, Tessellation::irregular, f, seed));
+        EXPECT_NEAR(e.level, f, 0.25 * f) << part << " noise " << f << " seed " << seed;
+        EXPECT_NEAR(e.sigma, f / 3.0, 0.25 * f / 3.0);
+        EXPECT_EQ(e.exact_fraction, 0.0);  // noise never fits exactly
+        EXPECT_EQ(choose_mode(e).path, "noisy") << part << " noise " << f;
+      }
+}
+
+TEST(NoiseEstimate, FlatGridWithGaussianHeightsGivesItsSigma) {
+  // A 60×60 grid of unit spacing with heights N(0, 0.02²) per vertex: σ = 0.02 ē (the edge
+  // length of the grid is 1 along the axes, √2 on the diagonals: ē from the mesh itself).
+  const int n = 60;
+  std::vector<double> pos;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) pos.insert(pos.end(), {double(i), double(j), 0.0});
+  std::vector<std::uint32_t> tri;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      tri.insert(tri.end(), {a, b, d, a, d, c});
+    }
+  TriMesh clean = build_mesh(pos, tri);
+  const double sigma = 0.02 * clean.mean_edge_length;
+  for (std::size_t v = 0; v < pos.size() / 3; ++v) pos[3 * v + 2] = sigma * gauss(rng);
+  const NoiseEstimate e = estimate_noise(build_mesh(pos, tri));
+  EXPECT_NEAR(e.sigma, 0.02, 0.003);
+  EXPECT_NEAR(e.level, 0.06, 0.009);
+  const NoiseEstimate c = estimate_noise(clean);
+  EXPECT_EQ(c.level, 0.0);
+  EXPECT_EQ(c.exact_fraction, 1.0);  // every interior vertex of a plane fits exactly
+  EXPECT_EQ(c.coplanar_fraction, 1.0);
+}
+
+TEST(NoiseEstimate, SamplesAreCappedAndDeterministic) {
+  const TriMesh m = part_mesh("rounded-box", Tessellation::irregular, 0.1, 3, 32.0);
+  NoiseEstimateParams p;
+  p.max_samples = 500;
+  const NoiseEstimate a = estimate_noise(m, p), b = estimate_noise(m, p);
+  EXPECT_LE(a.samples, 500u);
+  EXPECT_GT(a.samples, 400u);
+  EXPECT_EQ(a.level, b.level);
+  EXPECT_NEAR(a.level, 0.1, 0.025);  // 500 samples still pin it
+}
+
+TEST(AutoMode, ResolveParamsChoosesThePathAndKeepsExplicitOverrides) {
+  const TriMesh clean = part_mesh("cube", Tessellation::irregular, 0.0, 1);
+  const TriMesh noisy = part_mesh("cube", Tessellation::irregular, 0.2, 1);
+  ModeChoice c;
+  ExtractParams p = resolve_params("auto", clean, {}, &c);
+  EXPECT_EQ(c.path, "cad");
+  EXPECT_FALSE(p.smooth);
+  EXPECT_EQ(c.smoothing_iterations, 0);
+  p = resolve_params("auto", noisy, {}, &c);
+  EXPECT_EQ(c.path, "noisy");
+  EXPECT_TRUE(p.smooth);
+  EXPECT_EQ(c.smoothing_iterations, 10);
+  EXPECT_EQ(c.ring, 2);
+  // An explicit value wins over the choice, and the record says what ran.
+  p = resolve_params("auto", noisy, {{"smooth_iterations", 4}}, &c);
+  EXPECT_EQ(p.smoothing.iterations, 4);
+  EXPECT_EQ(c.smoothing_iterations, 4);
+  // A forced mode does not estimate.
+  p = resolve_params("cad", noisy, {}, &c);
+  EXPECT_EQ(c.path, "cad");
+  EXPECT_FALSE(c.estimated);
+  EXPECT_FALSE(p.smooth);
+  EXPECT_THROW(resolve_params("fast", noisy, {}, &c), InvalidInput);
+  EXPECT_THROW(resolve_params("auto", noisy, {{"ring", 9}}, &c), InvalidInput);
+}
+
+}  // namespace
+}  // namespace fl
