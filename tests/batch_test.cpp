@@ -78,7 +78,9 @@ TEST_F(BatchTest, CorruptFileIsReportedAndTheOthersMatchExtract) {
   EXPECT_EQ(by_stem["cube"]["lines"], 12);
   EXPECT_EQ(by_stem["cube"]["lines_C0"], 12);
   EXPECT_EQ(by_stem["cube"]["faces"], cube.n_faces());
-  EXPECT_EQ(by_stem["cube"]["mode"], "cad");
+  EXPECT_EQ(by_stem["cube"]["mode"], "auto");  // the default; a clean cube takes the CAD path
+  EXPECT_EQ(by_stem["cube"]["path"], "cad");
+  EXPECT_LT(by_stem["cube"]["noise_estimate"].get<double>(), 0.01);
   EXPECT_TRUE(by_stem["cube"]["timings_ms"].contains("total"));
   EXPECT_EQ(by_stem["cube2"]["status"], "ok");
   EXPECT_EQ(by_stem["box"]["status"], "ok");
