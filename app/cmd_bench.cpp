@@ -29,6 +29,7 @@
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 #include "featurelines/mesh.h"
+#include "featurelines/parameters.h"
 #include "featurelines/pipeline.h"
 
 namespace fl::app {
@@ -84,6 +85,15 @@ SeedSummary summarise(const std::vector<CurvatureErrors>& runs) {
   return s;
 }
 
+// The run a user gets with no flags: resolve_params("auto") on the mesh itself.
+CurvatureErrors auto_curvature_errors(const GeneratedMesh& torus, std::string* path) {
+  const TriMesh mesh = build_mesh(torus.positions, torus.triangles);
+  ModeChoice choice;
+  const ExtractParams p = resolve_params("auto", mesh, {}, &choice);
+  if (path) *path = choice.path;
+  return bench::our_curvature_errors(torus, p);
+}
+
 std::vector<CurvatureErrors> noisy_runs(int seeds, const ExtractParams* params) {
   std::vector<CurvatureErrors> out;
   for (int s = 1; s <= seeds; ++s) {
@@ -107,6 +117,16 @@ void run_curvature(const CurvatureOptions& o) {
   const CurvatureErrors meyer_clean = bench::meyer_curvature_errors(clean);
   const ExtractParams noisy = ExtractParams::noisy();
   const SeedSummary ours_noisy = summarise(noisy_runs(o.seeds, &noisy));
+  std::string auto_clean_path, auto_noisy_path;
+  const CurvatureErrors auto_clean = auto_curvature_errors(clean, &auto_clean_path);
+  std::vector<CurvatureErrors> auto_runs;
+  for (int s = 1; s <= o.seeds; ++s) {
+    std::string path;
+    auto_runs.push_back(auto_curvature_errors(bench::table2_torus(std::uint64_t(s)), &path));
+    if (auto_noisy_path.empty() || auto_noisy_path == path) auto_noisy_path = path;
+    else auto_noisy_path = "mixed";
+  }
+  const SeedSummary auto_noisy = summarise(auto_runs);
   const SeedSummary meyer_noisy = summarise(noisy_runs(o.seeds, nullptr));
 
   struct SweepRow {
@@ -127,6 +147,9 @@ void run_curvature(const CurvatureOptions& o) {
     doc["format"] = "featurelines.bench.curvature/1";
     doc["torus"] = {{"R", 2.0}, {"r", 1.0}, {"nu", 96}, {"nv", 48}, {"noise_fraction", bench::kTable2Noise},
                     {"seeds", o.seeds}};
+    doc["auto"] = {{"clean", to_json(auto_clean)}, {"clean_path", auto_clean_path},
+                   {"noisy_median", to_json(auto_noisy.median)},
+                   {"noisy_worst", to_json(auto_noisy.worst)}, {"noisy_path", auto_noisy_path}};
     doc["ours"] = {{"clean", to_json(ours_clean)},
                    {"noisy_median", to_json(ours_noisy.median)},
                    {"noisy_worst", to_json(ours_noisy.worst)}};
@@ -169,7 +192,9 @@ void run_curvature(const CurvatureOptions& o) {
                 cell2(n.median.mean_curvature.max, n.worst.mean_curvature.max).c_str(),
                 cell2(n.median.gaussian_curvature.max, n.worst.gaussian_curvature.max).c_str());
   };
-  row("ours (clean: CAD 1-ring; noisy: --noisy)", ours_clean, ours_noisy);
+  const std::string auto_name = "ours, no flags (auto: " + auto_clean_path + " / " + auto_noisy_path + ")";
+  row(auto_name.c_str(), auto_clean, auto_noisy);
+  row("ours (clean: --mode cad; noisy: --noisy)", ours_clean, ours_noisy);
   row("Meyer et al. (meyer_curvatures)", meyer_clean, meyer_noisy);
   std::printf("  noisy mean relative error, median over seeds: ours H %.4f K %.4f; Meyer H %.4f K %.4f\n",
               ours_noisy.median.mean_curvature.mean, ours_noisy.median.gaussian_curvature.mean,
@@ -635,6 +660,83 @@ void run_pairs(const PairsOptions& o) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// bench auto: the generated parts, irregular, at rising noise, run with no flags (--mode auto)
+
+struct AutoOptions {
+  double resolution = 16.0;
+  int seeds = 3;
+  std::vector<double> noise = {0.0, 0.05, 0.1, 0.2, 0.3, 0.5};
+  bool json = false;
+};
+
+// Issue 11's curve: what a user gets with no flags, per part and noise level (means over the
+// seeds, worst seed beside recall and precision), with the estimate against the true level.
+void run_auto(const AutoOptions& o) {
+  json rows = json::array();
+  if (!o.json) {
+    std::printf("Mode auto (no flags) on the generated parts, irregular, resolution %g, seeds 1..%d;"
+                " tau = 1.5 mean edges. estimate = noise estimate / true level (min-max)\n\n",
+                o.resolution, o.seeds);
+    std::printf("| part | noise | path (seeds) | estimate | recall mean / worst | precision mean / worst"
+                " | integrity | lines per curve | p95 |\n|---|---|---|---|---|---|---|---|---|\n");
+  }
+  for (const std::string& part : part_names()) {
+    if (part == "sample") continue;  // the revolved part is its core
+    for (double f : o.noise) {
+      double est_min = 1e300, est_max = 0.0, r_sum = 0.0, r_min = 1.0, p_sum = 0.0, p_min = 1.0;
+      double integrity = 0.0, lpc = 0.0, p95 = 0.0;
+      int noisy_paths = 0;
+      for (int seed = 1; seed <= o.seeds; ++seed) {
+        PartParams pp;
+        pp.tess = Tessellation::irregular;
+        pp.resolution = o.resolution;
+        pp.seed = std::uint64_t(seed);
+        GeneratedMesh g = generate_part(part, pp);
+        add_noise(g, f, std::uint64_t(seed) ^ 0x9e3779b97f4a7c15ull);
+        const TriMesh mesh = build_mesh(g.positions, g.triangles);
+        ModeChoice choice;
+        const ExtractParams params = resolve_params("auto", mesh, {}, &choice);
+        noisy_paths += choice.path == "noisy";
+        const double ratio = f > 0.0 ? choice.noise.level / f : choice.noise.level;
+        est_min = std::min(est_min, ratio), est_max = std::max(est_max, ratio);
+        const EvaluationResult e = evaluate_lines(g.truth, extract(mesh, params).tracing.lines, g.mean_edge_length);
+        const double prec = std::isnan(e.precision) ? 0.0 : e.precision;
+        r_sum += e.recall, r_min = std::min(r_min, e.recall);
+        p_sum += prec, p_min = std::min(p_min, prec);
+        integrity += std::isnan(e.integrity) ? 0.0 : e.integrity;
+        lpc += e.lines_per_curve;
+        p95 += std::isnan(e.p95_distance) ? 0.0 : e.p95_distance;
+      }
+      const double n = o.seeds;
+      if (o.json) {
+        rows.push_back({{"part", part}, {"noise", f}, {"noisy_paths", noisy_paths}, {"seeds", o.seeds},
+                        {"estimate_ratio_min", est_min}, {"estimate_ratio_max", est_max},
+                        {"recall_mean", r_sum / n}, {"recall_worst", r_min},
+                        {"precision_mean", p_sum / n}, {"precision_worst", p_min},
+                        {"integrity_mean", integrity / n}, {"lines_per_curve_mean", lpc / n},
+                        {"p95_mean", p95 / n}});
+        continue;
+      }
+      const std::string path = noisy_paths == 0 ? "cad" : noisy_paths == o.seeds ? "noisy"
+                                                                                  : "mixed";
+      char est[64];
+      if (f > 0.0) std::snprintf(est, sizeof est, "%.2f-%.2f", est_min, est_max);
+      else std::snprintf(est, sizeof est, "level %.3f", est_max);
+      std::printf("| %s | %.2f | %s | %s | %.3f / %.3f | %.3f / %.3f | %.3f | %.2f | %.2f |\n", part.c_str(), f,
+                  path.c_str(), est, r_sum / n, r_min, p_sum / n, p_min, integrity / n, lpc / n, p95 / n);
+      std::fflush(stdout);
+    }
+  }
+  if (o.json) {
+    json doc;
+    doc["format"] = "featurelines.bench.auto/1";
+    doc["resolution"] = o.resolution;
+    doc["rows"] = rows;
+    std::cout << doc.dump(2) << '\n';
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -669,6 +771,15 @@ void add_bench_command(CLI::App& app) {
   lines->add_flag("--json", lo->json, "Print JSON instead of the table");
   lines->callback([lo] { run_lines(*lo); });
   add_bench_abc_command(*bench);  // app/cmd_bench_abc.cpp
+
+  auto ao = std::make_shared<AutoOptions>();
+  CLI::App* autob = bench->add_subcommand(
+      "auto", "Mode auto (no flags) on the generated parts at noise 0..0.5: path, noise estimate, accuracy.");
+  autob->add_option("--resolution", ao->resolution, "Part resolution [default 16]")->check(CLI::Range(4.0, 64.0));
+  autob->add_option("--seeds", ao->seeds, "Seeds 1..N [default 3]")->check(CLI::Range(1, 100));
+  autob->add_option("--noise", ao->noise, "Noise levels [default 0 0.05 0.1 0.2 0.3 0.5]");
+  autob->add_flag("--json", ao->json, "Print JSON instead of the table");
+  autob->callback([ao] { run_auto(*ao); });
 
   auto po = std::make_shared<PairsOptions>();
   CLI::App* pairs = bench->add_subcommand(

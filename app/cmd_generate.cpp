@@ -23,6 +23,8 @@ struct GenerateOptions {
   std::string tess = "aligned";
   double resolution = PartParams{}.resolution;
   double noise = 0.0;
+  double outliers = 0.0;          // share of vertices moved by outlier_distance
+  double outlier_distance = 3.0;  // ē
   std::uint64_t seed = 1;
   bool inside_out = false;
 };
@@ -39,6 +41,7 @@ std::string source_string(const GenerateOptions& o) {
   else
     s << " --tess " << o.tess << " --resolution " << o.resolution;
   if (o.noise > 0) s << " --noise " << o.noise;
+  if (o.outliers > 0) s << " --outliers " << o.outliers << " --outlier-distance " << o.outlier_distance;
   s << " --seed " << o.seed;
   if (o.inside_out) s << " --inside-out";
   return s.str();
@@ -60,6 +63,7 @@ void run_generate(const GenerateOptions& o) {
   if (o.inside_out) flip_orientation(m);
   // The noise stream is separate from the irregular-mode jitter stream.
   add_noise(m, o.noise, o.seed ^ 0x9e3779b97f4a7c15ull);
+  add_outliers(m, o.outliers, o.outlier_distance, o.seed ^ 0x632be59bd9b4e019ull);
   // Like `extract -o`, missing output directories are created.
   for (const std::string& out : {o.output, o.truth}) {
     const std::filesystem::path parent = std::filesystem::path(out).parent_path();
@@ -103,6 +107,13 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--noise", o->noise,
                   "Move each vertex by up to F mean edge lengths, uniform direction [default 0]")
       ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--outliers", o->outliers,
+                  "Impulsive noise: move this share of the vertices (0..1) by exactly "
+                  "--outlier-distance mean edge lengths, uniform direction [default 0]")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--outlier-distance", o->outlier_distance,
+                  "Distance of the --outliers moves, mean edge lengths [default 3]")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--seed", o->seed, "Seed of the noise and of the irregular jitter [default 1]");
   cmd->add_flag("--inside-out", o->inside_out,
                 "Reverse the orientation (concave truth, negated H)");

@@ -15,6 +15,7 @@ list(APPEND FL_CORE_SOURCES
   src/shallow_creases.cpp
   src/noise_estimate.cpp
   src/auto_mode.cpp
+  src/outliers.cpp
 )
 list(APPEND FL_APP_SOURCES
   app/main.cpp
@@ -31,6 +32,7 @@ list(APPEND FL_TEST_SOURCES
   tests/detection_test.cpp
   tests/shallow_creases_test.cpp
   tests/noise_estimate_test.cpp
+  tests/outliers_test.cpp
   tests/tracing_test.cpp
   tests/line_steps_test.cpp
   tests/cli_test.cpp

@@ -479,6 +479,31 @@ void add_noise(GeneratedMesh& mesh, double fraction, std::uint64_t seed) {
   }
 }
 
+void add_outliers(GeneratedMesh& mesh, double share, double distance, std::uint64_t seed) {
+  require(share >= 0 && share <= 1, "outliers: share must be in [0, 1]");
+  require(distance >= 0 && std::isfinite(distance), "outliers: distance must be >= 0");
+  const std::size_t nv = mesh.n_vertices();
+  const std::size_t count = std::size_t(std::llround(share * double(nv)));
+  if (count == 0 || distance == 0.0) return;
+  std::mt19937_64 rng(seed);
+  // A partial Fisher–Yates shuffle picks distinct vertices with our own index draw (the
+  // standard distributions differ between libraries).
+  std::vector<std::uint32_t> order(nv);
+  for (std::size_t v = 0; v < nv; ++v) order[v] = std::uint32_t(v);
+  const double len = distance * mesh.mean_edge_length;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t j = i + std::min(nv - i - 1, std::size_t(detail::unit_double(rng) * double(nv - i)));
+    std::swap(order[i], order[j]);
+    const std::size_t v = order[i];
+    const double z = 2.0 * detail::unit_double(rng) - 1.0;
+    const double phi = 2.0 * kPi * detail::unit_double(rng);
+    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+    mesh.positions[3 * v] += len * s * std::cos(phi);
+    mesh.positions[3 * v + 1] += len * s * std::sin(phi);
+    mesh.positions[3 * v + 2] += len * z;
+  }
+}
+
 const char* to_string(Tessellation t) {
   return t == Tessellation::aligned ? "aligned" : "irregular";
 }

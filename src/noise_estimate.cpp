@@ -76,17 +76,36 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
   const Eigen::Vector3d ny = nz.cross(nx);
   // Coordinates in units of the local edge length: the 6 columns stay of one magnitude.
   const double scale = s.edges > 0 && s.edge_sum > 0.0 ? s.edges / s.edge_sum : 1.0;
-  Eigen::MatrixXd a(n, 6);
-  Eigen::VectorXd z(n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = (mesh.position(ring[i]) - c) * scale;
+  // Normal equations of the 6 unknowns, fixed size (no allocation per vertex); the residuals
+  // are then summed point by point, not from the normal equations, so that an exact fit reads 0.
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+  Vector6 atz = Vector6::Zero();
+  auto row = [&](std::uint32_t u, double& z) {
+    const Eigen::Vector3d d = (mesh.position(u) - c) * scale;
     const double x = d.dot(nx), y = d.dot(ny);
-    a.row(i) << x * x, x * y, y * y, x, y, 1.0;
-    z[i] = d.dot(nz);
+    z = d.dot(nz);
+    Vector6 r;
+    r << x * x, x * y, y * y, x, y, 1.0;
+    return r;
+  };
+  for (std::uint32_t u : ring) {
+    double z;
+    const Vector6 r = row(u, z);
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(r);
+    atz += z * r;
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  if (qr.rank() < 6) return s;  // points on a line or a conic: no height field to fit
-  const double rss = (a * qr.solve(z) - z).squaredNorm();
+  ata = ata.selfadjointView<Eigen::Lower>();
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
+  // Points on a line or a conic leave no height field to fit.
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-12) return s;
+  const Vector6 coef = ldlt.solve(atz);
+  double rss = 0.0;
+  for (std::uint32_t u : ring) {
+    double z;
+    const Vector6 r = row(u, z);
+    rss += (r.dot(coef) - z) * (r.dot(coef) - z);
+  }
   s.dof = n - 6;
   s.variance = rss / s.dof / (scale * scale);
   s.exact = rss / s.dof <= kExact * kExact;

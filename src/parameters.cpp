@@ -23,6 +23,10 @@ using T = ParameterType;
 
 // Order = precedence (parameters.h) and the order of lines.json's "parameters".
 const ParameterInfo kParameters[] = {
+    {"outlier_distance", "", T::real, 0, 1000, false, false,
+     "Vertices farther than this (mean edge lengths) off their neighbours' surface are "
+     "impulsive-noise outliers, moved back before any stage (0 = off)",
+     false, true, "", FL_FIELD(outliers.distance)},
     {"crease_angle_deg", "crease-angle", T::real, 0, 180, true, true,
      "Crease angle phi of Eq. (3), degrees: normals turning by more than phi make a crease (C0)",
      true, true, "", FL_FIELD(saliency.crease_angle_deg)},
@@ -52,6 +56,13 @@ const ParameterInfo kParameters[] = {
      "Noisy path: C1 points are localised on the estimate after this many smoothing iterations "
      "(0 = the final one)",
      false, true, "", FL_FIELD(localisation_iterations)},
+    {"output_curvature_iterations", "", T::integer, 0, 1000, false, false,
+     "Noisy path: the reported curvature is Eq. (4) after this many smoothing iterations",
+     false, true, "", FL_FIELD(output_curvature_iterations)},
+    {"output_curvature_ring", "", T::integer, 0, 4, false, false,
+     "Noisy path: ring of the reported curvature's gradient (0 = report the line stages' "
+     "estimate)",
+     false, true, "", FL_FIELD(output_curvature_ring)},
     {"crease_confirm_fraction", "", T::real, 0, 4, false, false,
      "Noisy path: a raw crease stays one only where its smoothed 1-ring normals spread by this "
      "fraction of phi (0 = off)",

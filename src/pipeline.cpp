@@ -1,9 +1,11 @@
 // extract(): chains the stages and records their wall times. --noisy only changes parameters.
 #include "featurelines/pipeline.h"
+#include "featurelines/outliers.h"
 
 #include <Eigen/Geometry>
 #include <chrono>
 #include <algorithm>
+#include <utility>
 #include <map>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -68,11 +70,43 @@ void ExtractParams::set_ring(int ring) {
   detection.ring = ring;
 }
 
+namespace {
+
+ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
+                             const ProgressFn& progress, ExtractResult r);
+
+}  // namespace
+
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   validate_params(params);  // every range of parameters.h, before any work
   ExtractResult r;
+  // Impulsive noise first: every later stage would read an outlier's folded faces as a crease.
+  OutlierResult outliers;
+  if (params.outliers.distance > 0.0)
+    outliers = StageTimer(r.timings_ms, progress).run("outliers", [&] { return find_outliers(mesh, params.outliers); });
+  r.n_outliers = outliers.vertices.size();
+  if (outliers.vertices.empty()) return extract_stages(mesh, params, progress, std::move(r));
+  TriMesh repaired = mesh;  // the same connectivity; only the outliers move
+  for (std::size_t i = 0; i < outliers.vertices.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      repaired.positions[3 * std::size_t(outliers.vertices[i]) + k] = outliers.repaired[3 * i + k];
+  return extract_stages(repaired, params, progress, std::move(r));
+}
+
+namespace {
+
+ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
+                             const ProgressFn& progress, ExtractResult r) {
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
+  // Noisy path: the tensors the reported curvature is computed from (after
+  // output_curvature_iterations; empty when that is the full count, i.e. the final tensors).
+  std::vector<double> output_tensors;
+  const bool separate_output = params.smooth && params.smoothing.iterations > 0 &&
+                               params.output_curvature_ring > 0;
+  const int output_iterations =
+      separate_output ? std::clamp(params.output_curvature_iterations, 0, params.smoothing.iterations)
+                      : params.smoothing.iterations;
   // Each neighbourhood depth is built once and shared by the stages that use it.
   std::map<int, RingAdjacency> rings;
   auto ring = [&](int k) -> const RingAdjacency& {
@@ -101,16 +135,30 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     timer.run("smoothing", [&] {
       if (params.smoothing.ring < 1 || params.smoothing.ring > 4)
         throw InvalidInput("smoothing ring must be in 1..4");
-      const int fine_iterations = std::clamp(params.localisation_iterations, 0, params.smoothing.iterations);
-      SmoothingParams first = params.smoothing, rest = params.smoothing;
-      first.iterations = fine_iterations;
-      rest.iterations = params.smoothing.iterations - fine_iterations;
-      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, first);
-      if (fine_iterations > 0 && rest.iterations > 0) {
-        detail::reserve_huge(fine_tensors, tensors.tensors.size());
-        fine_tensors.assign(tensors.tensors.begin(), tensors.tensors.end());
+      const int total = params.smoothing.iterations;
+      const int fine_iterations = std::clamp(params.localisation_iterations, 0, total);
+      // Eq. (5) runs in segments up to each snapshot: iterations are independent passes, so
+      // the final tensors are those of one uninterrupted run.
+      int done = 0;
+      auto advance = [&](int to) {
+        if (to <= done) return;
+        SmoothingParams segment = params.smoothing;
+        segment.iterations = to - done;
+        smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, segment);
+        done = to;
+      };
+      auto snapshot = [&](std::vector<double>& out) {
+        detail::reserve_huge(out, tensors.tensors.size());
+        out.assign(tensors.tensors.begin(), tensors.tensors.end());
+      };
+      const bool fine_wanted = fine_iterations > 0 && fine_iterations < total;
+      const bool output_wanted = output_iterations < total;
+      for (int mark : {std::min(fine_iterations, output_iterations), std::max(fine_iterations, output_iterations)}) {
+        advance(mark);
+        if (fine_wanted && mark == fine_iterations && fine_tensors.empty()) snapshot(fine_tensors);
+        if (output_wanted && mark == output_iterations && output_tensors.empty()) snapshot(output_tensors);
       }
-      smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, rest);
+      advance(total);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
     // Strong noise alone can spread a raw 1-ring's face normals by φ; the denoised normals
@@ -207,12 +255,26 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
                        fine_tensors.empty() ? nullptr : &fine);
   });
+  if (separate_output)
+    r.line_curvature = std::exchange(r.curvature, timer.run("curvature_output", [&] {
+      // What is reported (vertices.ply, Python) is Eq. (4) at the scale measured best for
+      // curvature itself: fewer smoothing iterations and a wider gradient ring than the line
+      // stages use (docs/method.md, "Reported curvature on the noisy path"). The line stages
+      // above read their own estimate.
+      const TensorFrames frames = decompose_tensors(
+          output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
+      CurvatureParams cp = params.curvature;
+      cp.ring = params.output_curvature_ring;
+      return principal_curvatures(mesh, ring(cp.ring), frames, r.saliency, cp);
+    }));
   if (params.segment)
     r.segmentation = timer.run("segment", [&] {
       return segment_regions(mesh, r.tracing.lines, params.segmentation);
     });
   return r;
 }
+
+}  // namespace
 
 VertexPlyAttributes vertex_attributes(const TriMesh& mesh, const ExtractResult& result,
                                       ColourScheme colours) {
@@ -332,6 +394,7 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   timings["total"] = round_to(total, 1000);
   doc["timings_ms"] = timings;
   doc["warnings"] = info.warnings;
+  doc["outliers"] = result.n_outliers;
   doc["saliency"] = {{"surface", result.n_surface}, {"crease", result.n_crease}, {"corner", result.n_corner}};
   const DetectionResult& d = result.detection;
   doc["points"] = {{"total", d.n_points}, {"C0", d.n_sharp}, {"C1", d.n_gap},

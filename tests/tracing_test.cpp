@@ -147,7 +147,7 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
   const Curvatures whole = principal_curvatures(m, ring, decompose_tensors(t.tensors, r.frames.e1),
                                                 r.saliency, params.curvature);
   const std::vector<std::uint32_t> at =
-      localisation_vertices(m, r.frames, r.curvature, r.detection, params.tracing);
+      localisation_vertices(m, r.frames, r.line_curvature.k1.empty() ? r.curvature : r.line_curvature, r.detection, params.tracing);
   ASSERT_GT(r.detection.n_gap, 0u);
   ASSERT_FALSE(at.empty());
   std::vector<std::uint32_t> with_rings(at);
@@ -165,7 +165,8 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
     EXPECT_EQ(part.degenerate[i], whole.degenerate[at[i]]);
   }
   const TracingResult a =
-      trace_lines(m, r.frames, r.saliency, r.curvature, r.detection, params.tracing, &whole);
+      trace_lines(m, r.frames, r.saliency, r.line_curvature.k1.empty() ? r.curvature : r.line_curvature,
+                  r.detection, params.tracing, &whole);
   ASSERT_EQ(a.lines.size(), r.tracing.lines.size());
   for (std::size_t i = 0; i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].points, r.tracing.lines[i].points);
 }

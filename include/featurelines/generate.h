@@ -89,6 +89,11 @@ void flip_orientation(GeneratedMesh& mesh);
 //! \param fraction F ≥ 0 (0 = no-op).
 void add_noise(GeneratedMesh& mesh, double fraction, std::uint64_t seed);
 
+//! \brief Impulsive noise: moves round(share·#V) distinct vertices, chosen by \p seed, by exactly
+//! distance·ē in a uniform direction (the outliers of a scan: a few samples far off the surface).
+//! \param share in [0, 1]; \param distance ≥ 0 in ē. Deterministic as add_noise().
+void add_outliers(GeneratedMesh& mesh, double share, double distance, std::uint64_t seed);
+
 // ---------------------------------------------------------------------------------------------
 // CAD-like parts with exact feature curves
 // ---------------------------------------------------------------------------------------------

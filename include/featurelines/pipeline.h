@@ -11,6 +11,7 @@
 #include "featurelines/detection.h"
 #include "featurelines/io.h"
 #include "featurelines/normal_tensor.h"
+#include "featurelines/outliers.h"
 #include "featurelines/saliency.h"
 #include "featurelines/segmentation.h"
 #include "featurelines/shallow_creases.h"
@@ -25,6 +26,9 @@ namespace fl {
 //! Every field is used as given: a caller who changes saliency.crease_angle_deg and wants the
 //! sharp-edge links to follow sets tracing.sharp_edge_link_angle_deg too (make_params() does).
 struct ExtractParams {
+  //! Impulsive-noise outliers are moved back onto their neighbours' surface before any stage
+  //! (outliers.h; distance 0 = off).
+  OutlierParams outliers;
   SaliencyParams saliency;
   //! CAD path: the two ends of every edge whose faces turn by more than the crease angle are
   //! creases even where Eq. (2) says surface (uneven weights), with E3 along that edge. The
@@ -45,6 +49,14 @@ struct ExtractParams {
   //! the final estimate). Clamped to smoothing.iterations. 1: measured best from noise 0.05 to
   //! 0.2 ē (docs/method.md, §3.3 "Two scales").
   int localisation_iterations = 1;
+  //! Noisy path: the curvature reported (k1, k2, d1, d2 of vertices.ply and Python) is Eq. (4)
+  //! on the tensors after this many smoothing iterations (clamped to smoothing.iterations) with
+  //! an output_curvature_ring gradient; the line stages keep their own estimate. 2 and 3: the
+  //! Table-2 noisy torus's worst-seed errors H 0.15 / K 0.16, vs 0.28 / 0.48 from the line
+  //! stages' 10 iterations over 2 rings (docs/method.md). output_curvature_ring 0 = report the
+  //! line stages' estimate.
+  int output_curvature_iterations = 2;
+  int output_curvature_ring = 3;
   //! Noisy path: a raw-tensor crease or corner stays one only where the smoothed normals of its
   //! 1-ring spread by at least this fraction of the crease angle (confirm_creases(); 0 = off).
   //! 1/3 of φ = 15°: noise at 0.3 ē leaves most smoothed 1-rings within 10°, real creases keep
@@ -75,17 +87,22 @@ struct ExtractParams {
 struct ExtractResult {
   TensorFrames frames;
   std::vector<Saliency> saliency;
+  //! The reported curvature (vertices.ply, Python). On the noisy path it is the output
+  //! estimate (output_curvature_iterations / _ring); line_curvature is then what C1–C3 and
+  //! the lines read.
   Curvatures curvature;
+  Curvatures line_curvature;  //!< noisy path with a separate output estimate; empty otherwise
   DetectionResult detection;
   TracingResult tracing;
   SegmentationResult segmentation;  //!< filled when params.segment
+  std::size_t n_outliers = 0;  //!< vertices moved back by find_outliers() (outliers.h)
   std::size_t n_surface = 0, n_crease = 0, n_corner = 0;
   std::size_t n_creases_denoised = 0;  //!< noisy path: raw creases/corners demoted to surface
   //! Stage name and wall time in milliseconds, in run order.
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 
-//! \brief Runs the method: face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
+//! \brief Runs the method: outliers (outliers.h), face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
 //! detection and §3.3 lines. \param progress optional; called between and inside stages.
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params = {},
                       const ProgressFn& progress = {});

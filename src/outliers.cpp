@@ -1,0 +1,145 @@
+// Impulsive-noise outliers (outliers.h): the distance of each vertex to the planes its neighbours
+// span without it, and folded faces.
+#include "featurelines/outliers.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace fl {
+namespace {
+
+bool has_vertex(const TriMesh& mesh, std::uint32_t f, std::uint32_t v) {
+  return mesh.corner(f, 0) == v || mesh.corner(f, 1) == v || mesh.corner(f, 2) == v;
+}
+
+Eigen::Vector3d area_normal(const TriMesh& mesh, std::uint32_t f) {
+  const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
+  return (mesh.position(mesh.corner(f, 1)) - a).cross(mesh.position(mesh.corner(f, 2)) - a);
+}
+
+// u's unit normal from its faces that do not contain v (zero when it has none or they cancel).
+Eigen::Vector3d normal_without(const TriMesh& mesh, std::uint32_t u, std::uint32_t v) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (std::uint32_t f : mesh.faces_of(u))
+    if (!has_vertex(mesh, f, v)) n += area_normal(mesh, f);
+  const double len = n.norm();
+  return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+}
+
+// Whether v is off its neighbours' planes by more than the distance (the median over them).
+bool off_surface(const TriMesh& mesh, std::uint32_t v, double limit, std::vector<double>& distances) {
+  const Eigen::Vector3d pv = mesh.position(v);
+  distances.clear();
+  for (std::uint32_t u : mesh.neighbours_of(v)) {
+    const Eigen::Vector3d n = normal_without(mesh, u, v);
+    if (n.squaredNorm() > 0.0) distances.push_back(std::abs((pv - mesh.position(u)).dot(n)));
+  }
+  if (distances.size() < 3) return false;
+  auto mid = distances.begin() + std::ptrdiff_t(distances.size() / 2);
+  std::nth_element(distances.begin(), mid, distances.end());
+  return *mid > limit;
+}
+
+// The unit mean of v's neighbours' normals without v: the side the surface faces there.
+Eigen::Vector3d neighbours_normal(const TriMesh& mesh, std::uint32_t v) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (std::uint32_t u : mesh.neighbours_of(v)) n += normal_without(mesh, u, v);
+  const double len = n.norm();
+  return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+}
+
+// The faces of v that face away from its neighbours' surface with v at \p at.
+int folded_faces(const TriMesh& mesh, std::uint32_t v, const Eigen::Vector3d& at,
+                 const Eigen::Vector3d& side) {
+  int folded = 0;
+  for (std::uint32_t f : mesh.faces_of(v)) {
+    Eigen::Vector3d p[3];
+    for (int i = 0; i < 3; ++i) p[i] = mesh.corner(f, i) == v ? at : mesh.position(mesh.corner(f, i));
+    folded += (p[1] - p[0]).cross(p[2] - p[0]).dot(side) < 0.0;
+  }
+  return folded;
+}
+
+Eigen::Vector3d neighbour_centroid(const TriMesh& mesh, std::uint32_t v) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::uint32_t u : mesh.neighbours_of(v)) c += mesh.position(u);
+  return c / double(mesh.neighbours_of(v).size());
+}
+
+// A vertex moved along the surface folds some of its faces over, and with them the neighbours
+// sharing those faces; the outlier is the one whose faces all unfold when it moves to the
+// centroid of its neighbours (a neighbour's folds stay: the outlier is still out of place).
+bool folded_outlier(const TriMesh& mesh, std::uint32_t v, double limit) {
+  const Eigen::Vector3d side = neighbours_normal(mesh, v);
+  if (side.squaredNorm() == 0.0) return false;
+  const Eigen::Vector3d c = neighbour_centroid(mesh, v);
+  // An outlier moved along the surface is far from its ring's centre; a vertex of a sliver fan
+  // or of a wrongly oriented face is not (its ring is as large as its edges).
+  if ((mesh.position(v) - c).norm() <= limit) return false;
+  if (folded_faces(mesh, v, mesh.position(v), side) == 0) return false;
+  return folded_faces(mesh, v, c, side) == 0;
+}
+
+// The median length of the edges opposite v in its faces: the size of its ring without v's
+// own edges (an outlier stretches those, not these). The distances are measured against it
+// so that the long edges of CAD sliver fans do not look like displacements.
+double ring_scale(const TriMesh& mesh, std::uint32_t v, std::vector<double>& lengths) {
+  lengths.clear();
+  for (std::uint32_t f : mesh.faces_of(v)) {
+    std::uint32_t o[2];
+    int k = 0;
+    for (int i = 0; i < 3; ++i)
+      if (mesh.corner(f, i) != v && k < 2) o[k++] = mesh.corner(f, i);
+    if (k == 2) lengths.push_back((mesh.position(o[0]) - mesh.position(o[1])).norm());
+  }
+  if (lengths.empty()) return 0.0;
+  auto mid = lengths.begin() + std::ptrdiff_t(lengths.size() / 2);
+  std::nth_element(lengths.begin(), mid, lengths.end());
+  return *mid;
+}
+
+}  // namespace
+
+OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
+  OutlierResult out;
+  if (!(params.distance > 0.0)) return out;
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint8_t> flag(nv, 0);
+  auto usable = [&](std::size_t v) { return !mesh.is_isolated(v) && !mesh.is_boundary[v]; };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    std::vector<double> distances, lengths;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (!usable(v)) continue;
+      // ē where the ring is of ordinary size; the ring's own size inside sliver fans.
+      const double scale = ring_scale(mesh, std::uint32_t(v), lengths);
+      const double limit = params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);
+      flag[v] = off_surface(mesh, std::uint32_t(v), limit, distances) ||
+                folded_outlier(mesh, std::uint32_t(v), limit);
+    }
+  });
+  for (std::size_t v = 0; v < nv; ++v)
+    if (flag[v]) out.vertices.push_back(std::uint32_t(v));
+  out.repaired.resize(3 * out.vertices.size());
+  tbb::parallel_for(std::size_t(0), out.vertices.size(), [&](std::size_t i) {
+    const std::uint32_t v = out.vertices[i];
+    // The centroid of the other neighbours: on a plane exactly on it, on a curved surface
+    // inside it by the sagitta (< 0.1 ē where the curvature is below 0.2/ē). Tried and
+    // measured worse: lifting it onto the neighbours' tangent planes (next to a crease they
+    // tilt: up to 0.3 ē off a flat face), and the least-squares point of the neighbours' face
+    // planes where they turn by 45° (on the revolved part 7 spurious spurs instead of 2).
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::uint32_t u : mesh.neighbours_of(v))
+      if (!flag[u]) c += mesh.position(u), ++n;
+    const Eigen::Vector3d p = n > 0 ? Eigen::Vector3d(c / n) : mesh.position(v);
+    for (int k = 0; k < 3; ++k) out.repaired[3 * i + k] = p[k];
+  });
+  return out;
+}
+
+}  // namespace fl
