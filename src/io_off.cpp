@@ -2,6 +2,7 @@
 // and loses faces after comments). The format is read as whitespace-separated tokens with '#'
 // comments anywhere; each vertex and face record ends its line, so extra columns (COFF/NOFF
 // colours and normals, per-face colours) are skipped without having to know their count.
+// docs/formats.md, "Input formats", lists what was checked against Geomview's description.
 #include "detail/io_common.h"
 
 #include <limits>
@@ -11,14 +12,31 @@ namespace {
 
 using detail::fail;
 
-bool is_off_keyword(std::string_view t) {
-  // [ST][C][N]OFF: the prefixes only add per-vertex columns, which each record's skip_line drops.
-  if (t.size() < 3 || t.substr(t.size() - 3) != "OFF") return false;
+// The header keyword of Geomview's OFF: [ST][C][N][4][n]OFF. ST, C and N only add per-vertex
+// columns after the coordinates, which each vertex record's skip_line drops; 4 adds a final
+// homogeneous component; n says the space dimension follows the keyword.
+struct OffKeyword {
+  bool ok = false;
+  bool homogeneous = false;  // 4: x y z w
+  bool dimension = false;    // n: Ndim follows
+};
+
+OffKeyword parse_off_keyword(std::string_view t) {
+  OffKeyword k;
+  if (t.size() < 3 || t.substr(t.size() - 3) != "OFF") return k;
   std::string_view prefix = t.substr(0, t.size() - 3);
-  if (prefix.substr(0, 2) == "ST") prefix.remove_prefix(2);
-  if (!prefix.empty() && prefix[0] == 'C') prefix.remove_prefix(1);
-  if (!prefix.empty() && prefix[0] == 'N') prefix.remove_prefix(1);
-  return prefix.empty();
+  auto take = [&](std::string_view p) {
+    if (prefix.substr(0, p.size()) != p) return false;
+    prefix.remove_prefix(p.size());
+    return true;
+  };
+  take("ST");
+  take("C");
+  take("N");
+  k.homogeneous = take("4");
+  k.dimension = take("n");
+  k.ok = prefix.empty();
+  return k;
 }
 
 }  // namespace
@@ -30,21 +48,39 @@ MeshData read_off(std::string_view bytes, const std::string& name) {
   auto line = [&] { return ", line " + std::to_string(cursor.last_line()); };
   const std::string_view keyword = cursor.next();
   if (keyword.empty()) fail(name, bytes.empty() ? "empty file" : "no OFF header (only comments or blanks)");
-  if (!is_off_keyword(keyword)) {
+  const OffKeyword kw = parse_off_keyword(keyword);
+  std::uint64_t first_count = 0;
+  // Geomview: "An OFF file may begin with the keyword OFF; it's recommended but optional": a
+  // file that starts with its vertex count is an OFF file without the keyword.
+  const bool no_keyword = !kw.ok && detail::parse_uint64(keyword, first_count);
+  if (!kw.ok && !no_keyword) {
     const std::string kind = detail::sniff_format(bytes);
     std::string what = "not an OFF file (expected 'OFF', found " + detail::quote(keyword);
-    if (keyword.size() > 3 && keyword.substr(keyword.size() - 3) == "OFF") what = "unsupported OFF variant " + detail::quote(keyword) + " (only 3D OFF, COFF, NOFF, STOFF)";
+    if (keyword.size() > 3 && keyword.substr(keyword.size() - 3) == "OFF")
+      what = "unknown OFF variant " + detail::quote(keyword) + " (the keyword is [ST][C][N][4][n]OFF)";
     else if (!kind.empty()) what += "; the content looks like " + kind + ")";
     else what += ")";
     fail(name, what);
   }
-  const std::string_view maybe_binary = cursor.next_on_line();
-  if (maybe_binary == "BINARY") fail(name, "binary OFF is not supported");
+  if (no_keyword) data.report.warnings.push_back("no OFF keyword (optional in Geomview's format)");
+  std::string_view pending = no_keyword ? keyword : cursor.next_on_line();  // the vertex count, if read
+  if (pending == "BINARY") fail(name, "binary OFF is not supported");
+  if (kw.dimension) {
+    // nOFF: the space dimension comes first. Only 3-D vertices make a surface mesh.
+    const std::string_view t = pending.empty() ? cursor.next() : pending;
+    pending = {};
+    std::uint64_t dim = 0;
+    if (!detail::parse_uint64(t, dim)) {
+      fail(name, "header: dimension " + detail::quote(t) + " of " + detail::quote(keyword) + " is not a non-negative integer" + line());
+    }
+    if (dim != 3) fail(name, "header: " + std::to_string(dim) + "-dimensional vertices (" + std::string(keyword) + "); only 3-D is read");
+  }
+  const std::size_t n_coords = kw.homogeneous ? 4 : 3;
 
   std::uint64_t counts[2] = {0, 0};
   const char* count_names[2] = {"vertex count", "face count"};
   for (int k = 0; k < 2; ++k) {
-    const std::string_view t = (k == 0 && !maybe_binary.empty()) ? maybe_binary : cursor.next();
+    const std::string_view t = (k == 0 && !pending.empty()) ? pending : cursor.next();
     if (t.empty()) fail(name, std::string("header: missing ") + count_names[k] + " (truncated file?)");
     if (!detail::parse_uint64(t, counts[k])) {
       fail(name, std::string("header: ") + count_names[k] + " " + detail::quote(t) +
@@ -77,7 +113,8 @@ MeshData read_off(std::string_view bytes, const std::string& name) {
   data.report.n_file_faces = static_cast<std::size_t>(nf);
   data.positions.resize(static_cast<std::size_t>(3 * nv));
   for (std::size_t i = 0; i < nv; ++i) {
-    for (std::size_t c = 0; c < 3; ++c) {
+    double xyzw[4] = {0.0, 0.0, 0.0, 1.0};
+    for (std::size_t c = 0; c < n_coords; ++c) {
       const std::string_view t = cursor.next();
       if (t.empty()) fail(name, "vertex " + std::to_string(i) + ": unexpected end of file (truncated file?)");
       double value = 0.0;
@@ -86,6 +123,15 @@ MeshData read_off(std::string_view bytes, const std::string& name) {
       }
       if (!std::isfinite(value)) {
         fail(name, "vertex " + std::to_string(i) + ": coordinate " + detail::quote(t) + " is not a finite number" + line());
+      }
+      xyzw[c] = value;
+    }
+    // 4OFF: homogeneous coordinates, the point is (x/w, y/w, z/w).
+    if (xyzw[3] == 0.0) fail(name, "vertex " + std::to_string(i) + ": homogeneous w = 0 (a point at infinity)" + line());
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double value = xyzw[c] / xyzw[3];
+      if (!std::isfinite(value)) {
+        fail(name, "vertex " + std::to_string(i) + ": x/w, y/w or z/w is not a finite number" + line());
       }
       data.positions[3 * i + c] = value;
     }

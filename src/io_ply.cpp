@@ -221,6 +221,7 @@ constexpr int kSkip = -1;
 struct Plan {
   std::size_t vertex_element = SIZE_MAX, face_element = SIZE_MAX;
   std::size_t index_property = SIZE_MAX;       // in the face element
+  bool strips = false;  // the faces are an element 'tristrips' (triangle strips, -1 restarts)
   std::vector<int> vertex_target;             // per vertex property: 0..2 coordinate, 3+k kept k
   std::uint64_t n_vertices = 0, n_faces = 0;
 };
@@ -231,6 +232,12 @@ Plan make_plan(const Header& header, const std::string& name, const ReadOptions&
   for (std::size_t e = 0; e < header.elements.size(); ++e) {
     if (header.elements[e].name == "vertex") plan.vertex_element = e;
     if (header.elements[e].name == "face") plan.face_element = e;
+  }
+  // The PLY description's other face layout: triangle strips ("element tristrips" with a list
+  // "vertex_indices", -1 starting a new strip), used by older scanners and exporters.
+  if (plan.face_element == SIZE_MAX) {
+    for (std::size_t e = 0; e < header.elements.size(); ++e)
+      if (header.elements[e].name == "tristrips") plan.face_element = e, plan.strips = true;
   }
   if (plan.vertex_element == SIZE_MAX) fail(name, "no 'element vertex' in the header");
   const Element& vertex = header.elements[plan.vertex_element];
@@ -267,9 +274,9 @@ Plan make_plan(const Header& header, const std::string& name, const ReadOptions&
       break;
     }
   }
-  if (plan.index_property == SIZE_MAX) fail(name, "element face has no 'vertex_indices' list");
+  if (plan.index_property == SIZE_MAX) fail(name, "element " + face.name + " has no 'vertex_indices' list");
   plan.n_faces = face.count;
-  if (plan.n_faces == 0) fail(name, "no faces (element face 0)");
+  if (plan.n_faces == 0) fail(name, "no faces (element " + face.name + " 0)");
   return plan;
 }
 
@@ -322,6 +329,10 @@ class RecordReader {
           continue;
         }
         const std::uint64_t m = body().list_count(p, element, i);
+        if (plan.strips) {
+          read_strip(p, m, element, i, plan, data);
+          continue;
+        }
         if (m < 3) {
           fail(name_, "face " + std::to_string(i) + ": " + std::to_string(m) +
                           " vertices, a face needs at least three" + body().where());
@@ -347,6 +358,35 @@ class RecordReader {
 
  private:
   Body& body() { return static_cast<Body&>(*this); }
+
+  // One tristrips record: strips of vertex indices separated by -1; triangle k of a strip is
+  // (s[k], s[k+1], s[k+2]), every second one reversed so that all keep the strip's winding.
+  // The degenerate triangles strips use to turn are left to build_mesh (dropped and counted).
+  void read_strip(const Property& p, std::uint64_t m, const Element& element, std::uint64_t i, const Plan& plan,
+                  MeshData& data) {
+    body().begin_corners(p, m, element, i);
+    std::size_t run = 0;  // vertices in the current strip
+    std::uint32_t a = 0, b = 0;
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::int64_t index = body().corner_index(p, c, element, i);
+      if (index == -1) {
+        run = 0;
+        continue;
+      }
+      if (index < 0 || static_cast<std::uint64_t>(index) >= plan.n_vertices) {
+        fail(name_, record_name(element, i) + ": vertex index " + std::to_string(index) + " out of range (" +
+                        std::to_string(plan.n_vertices) + " vertices; -1 separates strips)" + body().where());
+      }
+      const auto v = static_cast<std::uint32_t>(index);
+      if (run >= 2) {
+        const bool odd = (run % 2) == 1;
+        data.triangles.push_back(odd ? b : a);
+        data.triangles.push_back(odd ? a : b);
+        data.triangles.push_back(v);
+      }
+      a = b, b = v, ++run;
+    }
+  }
 
   std::vector<std::uint32_t> corners_;
 };
@@ -453,7 +493,7 @@ class BinaryBody : public RecordReader<BinaryBody> {
     // Fast path for the layout nearly every writer uses (ours included): a face element with
     // only `list uchar int|uint`, little endian, all triangles. It falls back to the general
     // loop at the first record that is not a triangle.
-    if (element.properties.size() == 1 && list.count_type == Type::kU8 && !swap_ &&
+    if (!plan.strips && element.properties.size() == 1 && list.count_type == Type::kU8 && !swap_ &&
         (list.type == Type::kI32 || list.type == Type::kU32) &&
         plan.n_vertices <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
       detail::resize_huge(data.triangles, 3 * n);

@@ -449,6 +449,41 @@ TEST_F(IoTest, PlyBinaryBigEndianWithMixedTypesAndExtraElements) {
   EXPECT_FALSE(m.report.warnings.empty());  // CRLF
 }
 
+// The PLY description's triangle strips: "element tristrips" with a vertex_indices list, -1
+// starting a new strip, every second triangle reversed so that all keep the strip's winding.
+TEST_F(IoTest, PlyTriangleStrips) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
+                           "property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+                           "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n";
+  // Strip 0 1 2 3: (0 1 2), (2 1 3); then -1 and the strip 0 1 4: (0 1 4).
+  const auto m = fl::read_mesh(write("strip.ply", head + "8 0 1 2 3 -1 0 1 4\n"));
+  EXPECT_EQ(m.triangles, (std::vector<std::uint32_t>{0, 1, 2, 2, 1, 3, 0, 1, 4}));
+  // Binary, little endian, int count: the same triangles.
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
+                    "property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n";
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 1.f, 1.f, 0.f, 0.f, 0.f, 1.f}) bin += lef(v);
+  bin += le32(8);
+  for (std::int32_t i : {0, 1, 2, 3, -1, 0, 1, 4}) bin += le32(static_cast<std::uint32_t>(i));
+  EXPECT_EQ(fl::read_mesh(write("strip_bin.ply", bin)).triangles, m.triangles);
+  EXPECT_CONTAINS(invalid("strip_bad.ply", head + "4 0 1 2 -2\n"), "vertex index -2 out of range");
+  EXPECT_CONTAINS(invalid("strip_oor.ply", head + "3 0 1 9\n"), "vertex index 9 out of range");
+}
+
+// Header lines the description allows anywhere: comments and obj_info between property lines
+// and after the last element; list counts of any integer type.
+TEST_F(IoTest, PlyCommentsAnywhereAndAnyListCountType) {
+  for (const char* count : {"uchar", "char", "ushort", "short", "int", "uint", "uint8", "int32"}) {
+    const std::string text = std::string("ply\ncomment first\nformat ascii 1.0\nobj_info before the elements\n") +
+                             "element vertex 4\nproperty float x\ncomment between properties\nproperty float y\n"
+                             "obj_info between properties\nproperty float z\nelement face 4\ncomment after an element line\n"
+                             "property list " + count + " int vertex_indices\ncomment last\nend_header\n"
+                             "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    const auto m = fl::read_mesh(write("c.ply", text));
+    EXPECT_EQ(m.positions, kTetraPositions) << count;
+    EXPECT_EQ(m.triangles, kTetraTriangles) << count;
+  }
+}
+
 TEST_F(IoTest, PlyPolygonsAreFanTriangulatedAndCounted) {
   const std::string text = ply_header("ascii", "5", "2") + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 2 0\n4 0 1 2 3\n5 0 1 2 4 3\n";
   const auto m = fl::read_mesh(write("poly.ply", text));
@@ -645,8 +680,35 @@ TEST_F(IoTest, OffVariantsAndPolygons) {
   EXPECT_EQ(c.report.n_polygons_triangulated, 1u);
   const auto n = fl::read_mesh(write("n.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n"));
   EXPECT_EQ(n.positions.size(), 9u);
-  EXPECT_CONTAINS(invalid("4.off", "4OFF\n1 1 0\n0 0 0 0\n"), "unsupported OFF variant '4OFF'");
   EXPECT_CONTAINS(invalid("b.off", "OFF BINARY\n"), "binary OFF is not supported");
+  EXPECT_CONTAINS(invalid("x.off", "XOFF\n3 1 0\n"), "unknown OFF variant 'XOFF'");
+}
+
+// Geomview's OFF (docs/formats.md, "Input formats"): valid files that were refused before.
+TEST_F(IoTest, OffGeomviewHeaderForms) {
+  // 4OFF: a final homogeneous component, the point is (x/w, y/w, z/w).
+  const auto h = fl::read_mesh(write("h.off", "4OFF\n4 4 6\n0 0 0 2\n2 0 0 2\n0 0.5 0 0.5\n0 0 -3 -3\n"
+                                             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"));
+  EXPECT_EQ(h.positions, kTetraPositions);
+  EXPECT_EQ(h.triangles, kTetraTriangles);
+  EXPECT_CONTAINS(invalid("w0.off", "4OFF\n3 1 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n3 0 1 2\n"),
+                  "vertex 1: homogeneous w = 0");
+  // nOFF with its dimension line (3: plain vertices; 4nOFF: Ndim + 1 components), with the
+  // prefixes before it (STCN: texture, colour, normal columns after the coordinates).
+  const std::string v = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  const std::string f = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  EXPECT_EQ(fl::read_mesh(write("n3.off", "nOFF\n3\n4 4 6\n" + v + f)).positions, kTetraPositions);
+  EXPECT_EQ(fl::read_mesh(write("n3w.off", "4nOFF 3\n4 4 6\n0 0 0 1\n1 0 0 1\n0 1 0 1\n0 0 1 1\n" + f)).positions,
+            kTetraPositions);
+  EXPECT_EQ(fl::read_mesh(write("stcn.off", "STCNOFF\n4 4 6\n0 0 0 0 0 1 1 0 0 1 0 0\n1 0 0 0 0 1 1 0 0 1 1 0\n"
+                                            "0 1 0 0 0 1 1 0 0 1 0 1\n0 0 1 0 0 1 1 0 0 1 1 1\n" + f)).positions,
+            kTetraPositions);
+  EXPECT_CONTAINS(invalid("n4.off", "nOFF\n4\n4 4 6\n"), "4-dimensional vertices");
+  // No keyword at all ("recommended but optional"): the file starts with its counts.
+  const auto bare = fl::read_mesh(write("bare.off", "# a tetrahedron\n4 4 6\n" + v + f));
+  EXPECT_EQ(bare.positions, kTetraPositions);
+  EXPECT_EQ(bare.triangles, kTetraTriangles);
+  EXPECT_CONTAINS(bare.report.warnings.front(), "no OFF keyword");
 }
 
 TEST_F(IoTest, OffMalformed) {
