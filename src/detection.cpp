@@ -3,6 +3,7 @@
 // why (the method notes' §1–§3: curvature ramps, crease-contaminated estimates, undefined
 // dominant directions).
 #include "featurelines/detection.h"
+#include "featurelines/detection_conditions.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -242,6 +243,181 @@ Eigen::Vector3d orthogonal_crossing(const Context& ctx, std::uint32_t v, const E
   return best;
 }
 
+// C0, IsSharpVtx: a crease or corner vertex of Eq. (2). Its convexity: on crease vertices k1
+// measures the crease and its sign is unreliable after smoothing; the side of the 1-ring
+// relative to the tangent plane tells it robustly (method-notes §6): neighbours below the
+// plane = convex.
+bool sharp_condition(const Context& ctx, std::uint32_t v, std::int8_t* convexity) {
+  if (ctx.saliency[v] == Saliency::surface) return false;
+  const Eigen::Vector3d n = vec(ctx.frames.e1, v);
+  double side = 0.0;
+  const Eigen::Vector3d p = ctx.mesh.position(v);
+  for (std::uint32_t u : ctx.mesh.neighbours_of(v)) {
+    const Eigen::Vector3d d = ctx.mesh.position(u) - p;
+    const double len = d.norm();
+    if (len > 0) side += d.dot(n) / len;
+  }
+  *convexity = side < 0 ? 1 : (side > 0 ? -1 : 0);
+  return true;
+}
+
+// C2 as a zero crossing of the dominance (orthogonal_crossing()), also where V's estimate is
+// isotropic (across() finds no reliable 1-ring neighbour inside a blurred turn). Returns the
+// walk direction across which the turn was found, zero if none.
+Eigen::Vector3d orthogonal_turn(const Context& ctx, std::uint32_t v, double cos_orthogonal) {
+  if (!(ctx.params.orthogonal_crossing && ctx.valid(v) && !ctx.flat(v))) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d n = vec(ctx.frames.e1, v);
+  // The frame: the axes of the line field d1·d1ᵀ of the reliable ring vertices (a blend
+  // of two sides whose directions are orthogonal has their axes, where V's own d1 in the
+  // isotropic band is arbitrary); V's own d1 if none. In closed form on the tangent plane.
+  Eigen::Vector3d d = vec(ctx.curv.d1, v);
+  const Eigen::Vector3d b0 = (d - d.dot(n) * n).normalized(), b1 = n.cross(b0);
+  double xx = 0.0, xy = 0.0, yy = 0.0;
+  for (std::uint32_t u : ctx.ring.of(v))
+    if (ctx.reliable(u)) {
+      const Eigen::Vector3d du = vec(ctx.curv.d1, u);
+      const double x = du.dot(b0), y = du.dot(b1);
+      xx += x * x, xy += x * y, yy += y * y;
+    }
+  if (xx + yy > 0.0) {
+    const double angle = 0.5 * std::atan2(2.0 * xy, xx - yy);
+    d = std::cos(angle) * b0 + std::sin(angle) * b1;
+  }
+  const Eigen::Vector3d tv = (d - d.dot(n) * n).normalized();
+  const Eigen::Vector3d across_turn =
+      tv.allFinite() ? orthogonal_crossing(ctx, v, tv, n.cross(tv), cos_orthogonal) : Eigen::Vector3d::Zero();
+  return across_turn;
+}
+
+// C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
+// and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
+// (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
+// V_F), with one side stable, and V itself not flat (method-notes §1).
+// f and b are V's neighbours along ±t. With gap_half_step the profile test (half_step_gap(),
+// which sets *valley); else the neighbour test below.
+bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
+                   std::uint32_t* valley) {
+  *valley = kNone;
+  if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
+  if (ctx.flat(v)) return false;
+  bool c1 = false;
+  const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
+  const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;
+  const bool f_stable = ff != kNone && ctx.valid(ff) && !ctx.gap(f, ff);
+  const bool b_stable = bb != kNone && ctx.valid(bb) && !ctx.gap(b, bb);
+  if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
+  if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
+  if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+  // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
+  // near zero, so the ratio test fires on both sides of it although the magnitudes of
+  // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
+  // two outer sides also differ by a gap (docs/method.md).
+  if (c1) {
+    bool positive = false, negative = false;
+    for (std::uint32_t u : {v, f, b, ff, bb})
+      if (u != kNone && ctx.valid(u) && !ctx.flat(u)) (ctx.curv.k1[u] > 0 ? positive : negative) = true;
+    if (positive && negative) {
+      // The arcs' own curvatures: three steps out on each side, past the mixed estimates.
+      auto outer = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
+        std::uint32_t last = kNone;
+        for (int step = 0; step < 3 && u != kNone && ctx.valid(u); ++step) {
+          if (!ctx.flat(u)) last = u;
+          u = ctx.along(u, dir);
+        }
+        return last;
+      };
+      const std::uint32_t of = outer(f, t), ob = outer(b, -t);
+      c1 = of != kNone && ob != kNone && ctx.gap(of, ob);
+    }
+  }
+  return c1;
+}
+
+// C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour
+// straddling the boundary has a mixed, unreliable estimate; then the next vertex along
+// the same direction stands for that side (the turn is spread over two vertices,
+// method-notes §4).
+std::uint32_t side_of(const Context& ctx, std::uint32_t v, std::uint32_t first, const Eigen::Vector3d& dir) {
+  if (first == kNone) return kNone;
+  if (ctx.reliable(first)) return first;
+  const std::uint32_t next = ctx.valid(first) ? ctx.along(first, dir) : kNone;
+  return next != kNone && next != v && ctx.reliable(next) ? next : kNone;
+}
+
+// C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
+// Checked across E2 and across E3: on the cylinder side of a cylinder–fillet boundary
+// E2 runs along the boundary, and the turn is seen across E3.
+// (DetectionParams::orthogonal_crossing = false.)
+bool orthogonal_sides_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t,
+                                const Eigen::Vector3d& s, double cos_orthogonal) {
+  for (const Eigen::Vector3d& dir : {t, s}) {
+    const std::uint32_t sf = side_of(ctx, v, ctx.along(v, dir), dir), sb = side_of(ctx, v, ctx.along(v, -dir), -dir);
+    if (sf != kNone && sb != kNone &&
+        std::abs(vec(ctx.curv.d1, sf).dot(vec(ctx.curv.d1, sb))) < cos_orthogonal)
+      return true;
+  }
+  return false;
+}
+
+// C3, IsConvexConcave: the curvature across the line changes sign between V's two sides
+// along E2, steeply, with no flat vertex between (docs/method.md: each of the three
+// conditions and what it rejects).
+// f and b are V's neighbours along ±t.
+bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b) {
+  const std::uint32_t sf = side_of(ctx, v, f, t), sb = side_of(ctx, v, b, -t);
+  // The sign that changes is that of the normal curvature across the line, κ(t) =
+  // k1 cos²θ + k2 sin²θ with θ between t and the side's d1: where a concave fillet meets
+  // a convex cylinder, the cylinder's k1 runs along the boundary and its curvature across
+  // it is 0 — a gap (C1), not an inflection.
+  auto across_curvature = [&](std::uint32_t u) { return ctx.curvature_along(u, t); };
+  if (sf != kNone && sb != kNone && across_curvature(sf) * across_curvature(sb) < 0) {
+    // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out
+    // (four on smoothed estimates, whose plateaus lie farther out: across a 5-edge flat
+    // strip between two small fillets, smoothed into a ramp through zero, three steps
+    // read the ramp and the "inflection" passed as steep — revolved part at resolution 24
+    // with noise, precision 0.94 → 0.99).
+    const int plateau_steps = ctx.params.gap_half_step ? 4 : 3;
+    auto plateau = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
+      const double sign = across_curvature(u);
+      double best = 0.0;
+      for (int step = 0; step < plateau_steps && u != kNone && ctx.valid(u) && across_curvature(u) * sign > 0; ++step) {
+        best = std::max(best, std::abs(across_curvature(u)));
+        u = ctx.along(u, dir);
+      }
+      return best;
+    };
+    const double pf = plateau(sf, t), pb = plateau(sb, -t);
+    // A real inflection crosses zero steeply: the jump between the two sides is of the
+    // order of the arcs' ctx.curv. Across a narrow flat strip between a convex and a
+    // concave fillet the two sides are leaked ramps, small against the fillets.
+    const bool steep = std::abs(across_curvature(sf) - across_curvature(sb)) >= 0.5 * std::min(pf, pb);
+    // A flat vertex between V and a side (skipped by side_of) is a flat strip, however
+    // narrow: two C1 boundaries, not an inflection. (V itself may be flat: it may lie on
+    // the inflection line.)
+    const bool flat_between = ctx.params.sign_strip_test &&
+                              ((sf != f && ctx.valid(f) && ctx.flat(f)) ||
+                               (sb != b && ctx.valid(b) && ctx.flat(b)));
+    // On the zero crossing itself: V is flat there, or κ(t) changes sign between V and a
+    // 1-ring neighbour along ±t and V is the nearer to zero. The sides are compared over
+    // the ring (two rings on the noisy path), so without this every vertex within two
+    // rings of the line fires: a band four vertices wide whose representatives do not
+    // chain (docs/method.md).
+    bool on_crossing = !ctx.params.sign_zero_crossing;
+    if (!on_crossing) {
+      const double kv = across_curvature(v);
+      on_crossing = std::abs(kv) < ctx.floor;
+      for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
+        const std::uint32_t w = detail::best_aligned(ctx.mesh, ctx.frames.e1, v, ctx.mesh.neighbours_of(v), dir);
+        if (w == kNone || !ctx.valid(w)) continue;
+        const double kw = across_curvature(w);
+        if ((kv > 0) != (kw > 0) && std::abs(kv) <= std::abs(kw)) on_crossing = true;
+      }
+    }
+    return steep && !flat_between && on_crossing && std::min(pf, pb) >= ctx.params.gap_ratio * ctx.floor;
+  }
+  return false;
+}
+
 }  // namespace
 
 double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& saliency,
@@ -333,53 +509,20 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       const auto v = static_cast<std::uint32_t>(vi);
       if (mesh.is_isolated(v)) continue;
       const Eigen::Vector3d n = vec(frames.e1, v);
-      // Convexity. On crease vertices k1 measures the crease and its sign is unreliable after
-      // smoothing; the side of the 1-ring relative to the tangent plane tells it robustly
-      // (method-notes §6): neighbours below the plane = convex.
-      if (saliency[v] != Saliency::surface) {
-        double side = 0.0;
-        const Eigen::Vector3d p = mesh.position(v);
-        for (std::uint32_t u : mesh.neighbours_of(v)) {
-          const Eigen::Vector3d d = mesh.position(u) - p;
-          const double len = d.norm();
-          if (len > 0) side += d.dot(n) / len;
-        }
-        r.convexity[v] = side < 0 ? 1 : (side > 0 ? -1 : 0);
+      if (sharp_condition(ctx, v, &r.convexity[v])) {
         raw[v] |= kFeatureSharp;  // C0: IsSharpVtx
         for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = frames.e3[3 * v + k];
         continue;
       }
       if (!ctx.flat(v) && !curvature.degenerate[v])
         r.convexity[v] = curvature.k1[v] > 0 ? 1 : -1;
-
-      // C2 (orthogonal_crossing): also where V's estimate is isotropic (across() finds no
-      // reliable 1-ring neighbour inside a blurred turn), so before that test.
-      if (params.orthogonal_crossing && ctx.valid(v) && !ctx.flat(v)) {
-        // The frame: the axes of the line field d1·d1ᵀ of the reliable ring vertices (a blend
-        // of two sides whose directions are orthogonal has their axes, where V's own d1 in the
-        // isotropic band is arbitrary); V's own d1 if none. In closed form on the tangent plane.
-        Eigen::Vector3d d = vec(curvature.d1, v);
-        const Eigen::Vector3d b0 = (d - d.dot(n) * n).normalized(), b1 = n.cross(b0);
-        double xx = 0.0, xy = 0.0, yy = 0.0;
-        for (std::uint32_t u : ring.of(v))
-          if (ctx.reliable(u)) {
-            const Eigen::Vector3d du = vec(curvature.d1, u);
-            const double x = du.dot(b0), y = du.dot(b1);
-            xx += x * x, xy += x * y, yy += y * y;
-          }
-        if (xx + yy > 0.0) {
-          const double angle = 0.5 * std::atan2(2.0 * xy, xx - yy);
-          d = std::cos(angle) * b0 + std::sin(angle) * b1;
-        }
-        const Eigen::Vector3d tv = (d - d.dot(n) * n).normalized();
-        const Eigen::Vector3d across_turn =
-            tv.allFinite() ? orthogonal_crossing(ctx, v, tv, n.cross(tv), cos_orthogonal) : Eigen::Vector3d::Zero();
-        if (across_turn.squaredNorm() > 0.0) {
-          raw[v] |= kFeatureOrthogonal;
-          // The line runs across the walk; kept below (V's own E2 is arbitrary in the band).
-          const Eigen::Vector3d line = n.cross(across_turn);
-          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k];
-        }
+      // C2 (zero crossing) before across(): it also fires where V's estimate is isotropic.
+      const Eigen::Vector3d across_turn = orthogonal_turn(ctx, v, cos_orthogonal);
+      if (across_turn.squaredNorm() > 0.0) {
+        raw[v] |= kFeatureOrthogonal;
+        // The line runs across the walk; kept below (V's own E2 is arbitrary in the band).
+        const Eigen::Vector3d line = n.cross(across_turn);
+        for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k];
       }
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
@@ -394,123 +537,14 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       if (f == kNone || b == kNone) continue;
       if (ctx.valid(f) && ctx.valid(b))
         step[v] = std::abs(std::abs(curvature.k1[f]) - std::abs(curvature.k1[b]));
-
-      // C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
-      // and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
-      // (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
-      // V_F), with one side stable, and V itself not flat (method-notes §1).
-      if (params.gap_half_step) {
-        if (half_step_gap(ctx, v, t, &valley[v])) raw[v] |= kFeatureGap;
-      } else if (!ctx.flat(v)) {
-        bool c1 = false;
-        const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
-        const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;
-        const bool f_stable = ff != kNone && ctx.valid(ff) && !ctx.gap(f, ff);
-        const bool b_stable = bb != kNone && ctx.valid(bb) && !ctx.gap(b, bb);
-        if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
-        if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
-        if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
-        // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
-        // near zero, so the ratio test fires on both sides of it although the magnitudes of
-        // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
-        // two outer sides also differ by a gap (docs/method.md).
-        if (c1) {
-          bool positive = false, negative = false;
-          for (std::uint32_t u : {v, f, b, ff, bb})
-            if (u != kNone && ctx.valid(u) && !ctx.flat(u)) (curvature.k1[u] > 0 ? positive : negative) = true;
-          if (positive && negative) {
-            // The arcs' own curvatures: three steps out on each side, past the mixed estimates.
-            auto outer = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
-              std::uint32_t last = kNone;
-              for (int step = 0; step < 3 && u != kNone && ctx.valid(u); ++step) {
-                if (!ctx.flat(u)) last = u;
-                u = ctx.along(u, dir);
-              }
-              return last;
-            };
-            const std::uint32_t of = outer(f, t), ob = outer(b, -t);
-            c1 = of != kNone && ob != kNone && ctx.gap(of, ob);
-          }
-        }
-        if (c1) raw[v] |= kFeatureGap;
-      }
-      // C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour
-      // straddling the boundary has a mixed, unreliable estimate; then the next vertex along
-      // the same direction stands for that side (the turn is spread over two vertices,
-      // method-notes §4).
-      auto side_of = [&](std::uint32_t first, const Eigen::Vector3d& dir) -> std::uint32_t {
-        if (first == kNone) return kNone;
-        if (ctx.reliable(first)) return first;
-        const std::uint32_t next = ctx.valid(first) ? ctx.along(first, dir) : kNone;
-        return next != kNone && next != v && ctx.reliable(next) ? next : kNone;
-      };
-      // C2, IsOrthogonal: the two sides' dominant directions turn by more than the angle.
-      // Checked across E2 and across E3: on the cylinder side of a cylinder–fillet boundary
-      // E2 runs along the boundary, and the turn is seen across E3.
-      if (!params.orthogonal_crossing) for (const Eigen::Vector3d& dir : {t, s}) {
-        const std::uint32_t sf = side_of(ctx.along(v, dir), dir), sb = side_of(ctx.along(v, -dir), -dir);
-        if (sf != kNone && sb != kNone &&
-            std::abs(vec(curvature.d1, sf).dot(vec(curvature.d1, sb))) < cos_orthogonal)
-          raw[v] |= kFeatureOrthogonal;
-      }
-      // C3, IsConvexConcave: the curvature across the line changes sign between V's two sides
-      // along E2, steeply, with no flat vertex between (docs/method.md: each of the three
-      // conditions and what it rejects).
-      {
-        const std::uint32_t sf = side_of(f, t), sb = side_of(b, -t);
-        // The sign that changes is that of the normal curvature across the line, κ(t) =
-        // k1 cos²θ + k2 sin²θ with θ between t and the side's d1: where a concave fillet meets
-        // a convex cylinder, the cylinder's k1 runs along the boundary and its curvature across
-        // it is 0 — a gap (C1), not an inflection.
-        auto across_curvature = [&](std::uint32_t u) { return ctx.curvature_along(u, t); };
-        if (sf != kNone && sb != kNone && across_curvature(sf) * across_curvature(sb) < 0) {
-          // Each side's own curvature: the largest |κ(t)| of the same sign up to three steps out
-          // (four on smoothed estimates, whose plateaus lie farther out: across a 5-edge flat
-          // strip between two small fillets, smoothed into a ramp through zero, three steps
-          // read the ramp and the "inflection" passed as steep — revolved part at resolution 24
-          // with noise, precision 0.94 → 0.99).
-          const int plateau_steps = params.gap_half_step ? 4 : 3;
-          auto plateau = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
-            const double sign = across_curvature(u);
-            double best = 0.0;
-            for (int step = 0; step < plateau_steps && u != kNone && ctx.valid(u) && across_curvature(u) * sign > 0; ++step) {
-              best = std::max(best, std::abs(across_curvature(u)));
-              u = ctx.along(u, dir);
-            }
-            return best;
-          };
-          const double pf = plateau(sf, t), pb = plateau(sb, -t);
-          // A real inflection crosses zero steeply: the jump between the two sides is of the
-          // order of the arcs' curvature. Across a narrow flat strip between a convex and a
-          // concave fillet the two sides are leaked ramps, small against the fillets.
-          const bool steep = std::abs(across_curvature(sf) - across_curvature(sb)) >= 0.5 * std::min(pf, pb);
-          // A flat vertex between V and a side (skipped by side_of) is a flat strip, however
-          // narrow: two C1 boundaries, not an inflection. (V itself may be flat: it may lie on
-          // the inflection line.)
-          const bool flat_between = params.sign_strip_test &&
-                                    ((sf != f && ctx.valid(f) && ctx.flat(f)) ||
-                                     (sb != b && ctx.valid(b) && ctx.flat(b)));
-          // On the zero crossing itself: V is flat there, or κ(t) changes sign between V and a
-          // 1-ring neighbour along ±t and V is the nearer to zero. The sides are compared over
-          // the ring (two rings on the noisy path), so without this every vertex within two
-          // rings of the line fires: a band four vertices wide whose representatives do not
-          // chain (docs/method.md).
-          bool on_crossing = !params.sign_zero_crossing;
-          if (!on_crossing) {
-            const double kv = across_curvature(v);
-            on_crossing = std::abs(kv) < ctx.floor;
-            for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
-              const std::uint32_t w = detail::best_aligned(mesh, frames.e1, v, mesh.neighbours_of(v), dir);
-              if (w == kNone || !ctx.valid(w)) continue;
-              const double kw = across_curvature(w);
-              if ((kv > 0) != (kw > 0) && std::abs(kv) <= std::abs(kw)) on_crossing = true;
-            }
-          }
-          if (steep && !flat_between && on_crossing && std::min(pf, pb) >= params.gap_ratio * ctx.floor) {
-            raw[v] |= kFeatureSign;
-            r.convexity[v] = 0;  // an inflection point is neither side
-          }
-        }
+      std::uint32_t low_valley = kNone;
+      if (gap_condition(ctx, v, t, f, b, &low_valley)) raw[v] |= kFeatureGap;
+      if (params.gap_half_step) valley[v] = low_valley;
+      if (!params.orthogonal_crossing && orthogonal_sides_condition(ctx, v, t, s, cos_orthogonal))
+        raw[v] |= kFeatureOrthogonal;
+      if (sign_condition(ctx, v, t, f, b)) {
+        raw[v] |= kFeatureSign;
+        r.convexity[v] = 0;  // an inflection point is neither side
       }
     }
   });
@@ -575,6 +609,66 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     r.n_sign += (fb & kFeatureSign) != 0;
   }
   return r;
+}
+
+namespace {
+
+Context context_of(const DetectionInputs& in) {
+  const double ebar = in.mesh.mean_edge_length > 0 ? in.mesh.mean_edge_length : 1.0;
+  return Context{in.mesh, in.frames, in.saliency, in.curvature, in.params, in.ring, in.flat_floor / ebar};
+}
+
+// What detect_feature_points() has at a surface vertex before C1–C3: E2 (t), n × t, and the
+// neighbours along ±t; ok = false where it goes no further (no direction, invalid estimate,
+// a missing neighbour).
+struct Sides {
+  Eigen::Vector3d t, s;
+  std::uint32_t f = kNone, b = kNone;
+  bool ok = false;
+};
+
+Sides sides_at(const Context& ctx, std::uint32_t v) {
+  Sides x;
+  if (ctx.mesh.is_isolated(v) || ctx.saliency[v] != Saliency::surface) return x;
+  x.t = ctx.across(v);
+  if (x.t.squaredNorm() == 0.0 || !ctx.valid(v)) return x;
+  x.s = vec(ctx.frames.e1, v).cross(x.t);
+  x.f = ctx.along(v, x.t), x.b = ctx.along(v, -x.t);
+  x.ok = x.f != kNone && x.b != kNone;
+  return x;
+}
+
+double cos_orthogonal_of(const DetectionParams& p) { return std::cos(p.orthogonal_angle_deg * std::numbers::pi / 180.0); }
+
+}  // namespace
+
+bool c0_sharp_point(const DetectionInputs& in, std::uint32_t v, std::int8_t* convexity) {
+  if (in.mesh.is_isolated(v)) return false;
+  std::int8_t c = 0;
+  const bool sharp = sharp_condition(context_of(in), v, &c);
+  if (convexity) *convexity = c;
+  return sharp;
+}
+
+bool c1_gap_point(const DetectionInputs& in, std::uint32_t v) {
+  const Context ctx = context_of(in);
+  const Sides x = sides_at(ctx, v);
+  std::uint32_t valley = kNone;
+  return x.ok && gap_condition(ctx, v, x.t, x.f, x.b, &valley);
+}
+
+bool c2_orthogonal_point(const DetectionInputs& in, std::uint32_t v) {
+  const Context ctx = context_of(in);
+  if (in.mesh.is_isolated(v) || in.saliency[v] != Saliency::surface) return false;
+  if (in.params.orthogonal_crossing) return orthogonal_turn(ctx, v, cos_orthogonal_of(in.params)).squaredNorm() > 0.0;
+  const Sides x = sides_at(ctx, v);
+  return x.ok && orthogonal_sides_condition(ctx, v, x.t, x.s, cos_orthogonal_of(in.params));
+}
+
+bool c3_sign_point(const DetectionInputs& in, std::uint32_t v) {
+  const Context ctx = context_of(in);
+  const Sides x = sides_at(ctx, v);
+  return x.ok && sign_condition(ctx, v, x.t, x.f, x.b);
 }
 
 }  // namespace fl

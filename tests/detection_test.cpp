@@ -1,4 +1,5 @@
 #include "featurelines/detection.h"
+#include "featurelines/detection_conditions.h"
 
 #include <gtest/gtest.h>
 
@@ -403,6 +404,82 @@ TEST(Detection, ConsistencyFilterAloneKeepsPointsWithANeighbourAlongTheLine) {
   for (std::size_t v = 0; v < nv; ++v) dir[3 * v] = 0.0, dir[3 * v + 1] = 1.0;
   EXPECT_EQ(consistency_filter(m, ring, frames, saliency, raw, dir)[across], kFeatureSign);
   EXPECT_THROW(consistency_filter(m, ring, frames, saliency, raw, {}), InvalidInput);
+}
+
+// §3.2's conditions one at a time (detection_conditions.h). On every vertex of parts with
+// sharp edges, fillets, turns and inflections, on both paths and with the 1-ring C2, the bits
+// detect_feature_points() sets before its filters are exactly the four conditions' answers.
+TEST(DetectionConditions, TogetherTheyAreDetectionBeforeItsFilters) {
+  for (const char* part : {"rounded-box", "inflection", "revolved", "cube"})
+    for (int mode = 0; mode < 3; ++mode) {
+      const TriMesh m = test::mesh_of(generate_part(part, {}));
+      const ExtractParams p = mode == 1 ? ExtractParams::noisy() : ExtractParams{};
+      const ExtractResult r = extract(m, p);
+      DetectionParams dp = p.detection;
+      dp.consistency_filter = false, dp.thin_gap_band = false, dp.inflection_flank_filter = false;
+      if (mode == 2) dp.orthogonal_crossing = false;
+      const RingAdjacency ring = ring_adjacency(m, dp.ring);
+      const DetectionResult d = detect_feature_points(m, ring, r.frames, r.saliency, r.curvature, dp);
+      const DetectionInputs in{m, ring, r.frames, r.saliency, r.curvature, dp, d.flat_floor};
+      std::size_t n[4] = {0, 0, 0, 0};
+      for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+        const bool c[4] = {c0_sharp_point(in, v), c1_gap_point(in, v), c2_orthogonal_point(in, v), c3_sign_point(in, v)};
+        const std::uint8_t bits = (c[0] ? kFeatureSharp : 0) | (c[1] ? kFeatureGap : 0) |
+                                  (c[2] ? kFeatureOrthogonal : 0) | (c[3] ? kFeatureSign : 0);
+        ASSERT_EQ(bits, d.feature[v]) << part << " mode " << mode << " vertex " << v;
+        for (int k = 0; k < 4; ++k) n[k] += c[k];
+      }
+      // Each part exercises the conditions it is made of.
+      const std::string name = part;
+      if (name == "cube") { EXPECT_GT(n[0], 0u); }
+      if (name == "rounded-box") { EXPECT_GT(n[1], 100u) << mode; }
+      if (name == "inflection") { EXPECT_GT(n[3], 10u) << mode; }
+      if (name == "revolved") { EXPECT_GT(n[2], 10u) << mode; }
+    }
+}
+
+TEST(DetectionConditions, EachAloneOnItsShape) {
+  // C0: exactly the cube's edge vertices, convex (concave inside out).
+  for (bool inside_out : {false, true}) {
+    GeneratedMesh g = generate_cube(2.0, 8);
+    if (inside_out) flip_orientation(g);
+    const TriMesh m = test::mesh_of(g);
+    const ExtractResult r = extract(m);
+    const RingAdjacency ring = ring_adjacency(m, 1);
+    const DetectionParams dp;
+    const DetectionInputs in{m, ring, r.frames, r.saliency, r.curvature, dp, r.detection.flat_floor};
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+      const Eigen::Vector3d q = m.position(v);
+      const int on = (std::abs(std::abs(q.x()) - 1) < 1e-9) + (std::abs(std::abs(q.y()) - 1) < 1e-9) +
+                     (std::abs(std::abs(q.z()) - 1) < 1e-9);
+      std::int8_t convexity = 0;
+      EXPECT_EQ(c0_sharp_point(in, v, &convexity), on >= 2) << v;
+      if (on >= 2) { EXPECT_EQ(convexity, inside_out ? -1 : 1) << v; }
+      EXPECT_FALSE(c1_gap_point(in, v) || c2_orthogonal_point(in, v) || c3_sign_point(in, v)) << v;
+    }
+  }
+  // C1 on the rounded box (no sharp edge): within 1.5 ē of a plane–fillet boundary; C3 on the
+  // inflection part: within 1.5 ē of its inflection line.
+  for (const char* part : {"rounded-box", "inflection"}) {
+    const GeneratedMesh g = generate_part(part, {});
+    const TriMesh m = test::mesh_of(g);
+    const ExtractResult r = extract(m);
+    const RingAdjacency ring = ring_adjacency(m, 1);
+    const DetectionParams dp;
+    const DetectionInputs in{m, ring, r.frames, r.saliency, r.curvature, dp, r.detection.flat_floor};
+    const bool gap = std::string(part) == "rounded-box";
+    std::vector<FeatureLine> truth;
+    for (const FeatureLine& c : g.truth)
+      if (c.cause == (gap ? LineCause::gap : LineCause::sign)) truth.push_back(c);
+    ASSERT_FALSE(truth.empty());
+    std::size_t points = 0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+      if (gap ? c1_gap_point(in, v) : c3_sign_point(in, v)) {
+        ++points;
+        EXPECT_LT(distance_to_truth(truth, m.position(v)), 1.5 * m.mean_edge_length) << part << " " << v;
+      }
+    EXPECT_GT(points, gap ? 100u : 10u) << part;
+  }
 }
 
 TEST(Detection, RejectsBadParameters) {
