@@ -1,6 +1,7 @@
 // §3.3: from the band of characteristic points to lines. The paper sketches it in one
 // paragraph (representatives = projected centroids of 2- or 3-ring neighbourhoods, traced along
-// E3, interpolated); docs/method.md records each step chosen here and why.
+// E3, interpolated); docs/method.md records each step chosen here and why. trace_lines() at the
+// end is the driver: it calls the named steps of tracing.h and line_steps.h in order.
 #include "featurelines/tracing.h"
 
 #include <Eigen/Core>
@@ -23,7 +24,10 @@ namespace fl {
 namespace {
 
 constexpr std::uint32_t kNone = detail::kNoVertex;
+static_assert(kNone == kNoRepresentative);
 Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) { return detail::vec3(a, v); }
+
+double mean_edge_of(const TriMesh& mesh) { return mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0; }
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5).
 Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -54,9 +58,9 @@ std::uint32_t along(const TriMesh& mesh, const std::vector<double>& normals, std
   return detail::best_aligned(mesh, normals, v, mesh.neighbours_of(v), dir);
 }
 
-// The C1 recentring profile of §1 in trace_lines(): from v up to 4 steps along +d1 (side 0)
-// or −d1 (side 1); visit(next) returns false to stop. Shared with localisation_vertices(),
-// which must reach every vertex the profile can read.
+// The C1 recentring profile of locate_points(): from v up to 4 steps along +d1 (side 0) or −d1
+// (side 1); visit(next) returns false to stop. Shared with localisation_vertices(), which must
+// reach every vertex the profile can read.
 template <class Visit>
 void walk_across(const TriMesh& mesh, const TensorFrames& frames, const Curvatures& curvature,
                  std::uint32_t v, int side, Visit&& visit) {
@@ -74,20 +78,65 @@ bool is_recentred(std::uint8_t bits, const TracingParams& params) {
   return params.recentre_gap_points && !(bits & kFeatureSharp) && (bits & kFeatureGap);
 }
 
-struct Representative {
-  Eigen::Vector3d position;
-  Eigen::Vector3d direction;  // unit, sign-free line direction
-  std::uint32_t vertex;       // nearest mesh vertex (projection hint)
-  bool c0;
-  bool corner;
-  LineKind kind;
-  std::uint8_t bits;   // OR of the feature bits gathered
-  bool joint = false;  // a copy of a sharp representative ending a C1 line (step 5b)
-};
-
 LineKind kind_of(std::uint8_t bits, std::int8_t convexity) {
   if (bits & kFeatureSign) return LineKind::inflection;
   return convexity < 0 ? LineKind::concave : LineKind::convex;
+}
+
+// Hashed grids of cubic cells: the key of the cell of p, and the entries of the 27 cells
+// around it (a radius of at least one cell).
+std::uint64_t cell_key(const Eigen::Vector3d& p, double size, long long dx = 0, long long dy = 0, long long dz = 0) {
+  const long long c[3] = {(long long)std::floor(p[0] / size) + dx, (long long)std::floor(p[1] / size) + dy,
+                          (long long)std::floor(p[2] / size) + dz};
+  return (std::uint64_t(c[0]) * 73856093ull) ^ (std::uint64_t(c[1]) * 19349663ull) ^
+         (std::uint64_t(c[2]) * 83492791ull);
+}
+
+template <class Cells, class Fn>
+void for_cells_around(const Cells& cells, const Eigen::Vector3d& p, double size, Fn&& fn) {
+  for (long long dx = -1; dx <= 1; ++dx)
+    for (long long dy = -1; dy <= 1; ++dy)
+      for (long long dz = -1; dz <= 1; ++dz) {
+        const auto it = cells.find(cell_key(p, size, dx, dy, dz));
+        if (it == cells.end()) continue;
+        for (const auto& e : it->second) fn(e);
+      }
+}
+
+// The link reaches of TracingParams, in length units. C1 representatives may link farther
+// (max_link_c1); the grid's cells are as wide as the longest link, so that for_near() covers it.
+struct LinkReach {
+  double c0 = 0.0, c1 = 0.0, cell = 0.0, cos_link = 1.0;
+  LinkReach(const TracingParams& params, double ebar)
+      : c0(params.max_link * ebar),
+        c1(std::max(params.max_link_c1 > 0.0 ? params.max_link_c1 : params.max_link, 0.0) * ebar),
+        cell(std::max(c0, c1)),
+        cos_link(std::cos(params.link_angle_deg * std::numbers::pi / 180.0)) {}
+};
+
+// The representatives in a grid of LinkReach::cell cells; for_near(p, fn) visits (at least)
+// every representative within one cell of p, in a fixed order (cells, then index).
+class RepresentativeGrid {
+ public:
+  RepresentativeGrid(const std::vector<Representative>& reps, double cell) : cell_(cell) {
+    for (std::uint32_t i = 0; i < reps.size(); ++i) cells_[cell_key(reps[i].position, cell_)].push_back(i);
+  }
+  template <class Fn>
+  void for_near(const Eigen::Vector3d& p, Fn&& fn) const {
+    for_cells_around(cells_, p, cell_, fn);
+  }
+
+ private:
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
+
+double polyline_length_of(const std::vector<Representative>& reps, const std::vector<std::uint32_t>& r) {
+  double l = 0.0;
+  for (std::size_t k = 0; k + 1 < r.size(); ++k) l += (reps[r[k + 1]].position - reps[r[k]].position).norm();
+  return l;
 }
 
 }  // namespace
@@ -144,33 +193,21 @@ std::vector<std::uint32_t> localisation_vertices(const TriMesh& mesh, const Tens
   return out;
 }
 
-TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
-                          const std::vector<Saliency>& saliency, const Curvatures& curvature,
-                          const DetectionResult& detection, const TracingParams& params,
-                          const Curvatures* localisation) {
-  if (params.centroid_ring < 1 || params.centroid_ring > 4)
-    throw InvalidInput("centroid ring must be in 1..4");
-  if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0))
-    throw InvalidInput("tracing lengths must be positive");
+std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFrames& frames,
+                                           const Curvatures& curvature, const Curvatures& fine,
+                                           const DetectionResult& detection, const TracingParams& params) {
   const std::size_t nv = mesh.n_vertices();
-  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
-  TracingResult result;
-
-  // 1. Point positions. C1 gap points are moved across their band to the half-plateau
-  //    crossing of |k1| (the centre of a blurred curvature step), others stay on their vertex.
-  const Curvatures& fine = localisation ? *localisation : curvature;
+  const double ebar = mean_edge_of(mesh);
   std::vector<Eigen::Vector3d> point_pos(nv);
-  std::vector<std::uint32_t> points;
-  for (std::size_t v = 0; v < nv; ++v)
-    if (detection.feature[v]) points.push_back(static_cast<std::uint32_t>(v));
-  for (std::uint32_t v : points) {
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!detection.feature[v]) continue;
     point_pos[v] = mesh.position(v);
     const std::uint8_t bits = detection.feature[v];
     if (!is_recentred(bits, params)) continue;
     // A 1-D profile across the band: up to 4 steps each way, stopping at invalid estimates.
     std::array<std::vector<std::uint32_t>, 2> side;
     for (int s = 0; s < 2; ++s)
-      walk_across(mesh, frames, curvature, v, s, [&](std::uint32_t nxt) {
+      walk_across(mesh, frames, curvature, static_cast<std::uint32_t>(v), s, [&](std::uint32_t nxt) {
         if (fine.near_sharp[nxt] || fine.degenerate[nxt]) return false;
         side[s].push_back(nxt);
         return true;
@@ -182,7 +219,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     };
     const int high = plateau(side[0]) >= plateau(side[1]) ? 0 : 1;
     std::vector<std::uint32_t> profile(side[1 - high].rbegin(), side[1 - high].rend());
-    profile.push_back(v);
+    profile.push_back(static_cast<std::uint32_t>(v));
     profile.insert(profile.end(), side[high].begin(), side[high].end());
     const double target = 0.5 * std::max(plateau(side[high]), std::abs(fine.k1[v]));
     for (std::size_t i = 1; i < profile.size(); ++i) {
@@ -196,21 +233,31 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       }
     }
   }
-  throw_if_cancelled();
+  return point_pos;
+}
 
-  // 2. Representative points: sharp points on CAD meshes are their own representatives (so C0
-  //    lines run on mesh edges); everything else is the projected centroid of the same-class
-  //    points in the centroid ring, covering those points.
+std::vector<Representative> make_representatives(const TriMesh& mesh, const TensorFrames& frames,
+                                                  const std::vector<Saliency>& saliency,
+                                                  const Curvatures& curvature,
+                                                  const DetectionResult& detection,
+                                                  const std::vector<Eigen::Vector3d>& point_pos,
+                                                  const TracingParams& params) {
+  const std::size_t nv = mesh.n_vertices();
+  const double ebar = mean_edge_of(mesh);
   std::vector<Representative> reps;
   std::vector<std::uint8_t> covered(nv, 0);
   RingScratch scratch;
   std::vector<std::uint32_t> ring, gathered;
-  for (std::uint32_t v : points) {
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (!detection.feature[v]) continue;
     const bool c0 = detection.feature[v] & kFeatureSharp;
     if (c0 && params.sharp_on_vertices) {
-      reps.push_back({mesh.position(v), vec(frames.e3, v), v, true,
-                      saliency[v] == Saliency::corner, kind_of(detection.feature[v], detection.convexity[v]),
-                      detection.feature[v]});
+      Representative r;
+      r.position = mesh.position(v), r.direction = vec(frames.e3, v), r.vertex = v, r.c0 = true;
+      r.corner = saliency[v] == Saliency::corner;
+      r.kind = kind_of(detection.feature[v], detection.convexity[v]);
+      r.bits = detection.feature[v];
+      reps.push_back(r);
       continue;
     }
     if (covered[v]) continue;
@@ -275,60 +322,43 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1] && !points_agree) field = spread;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
     const int kind = int(std::max_element(votes, votes + 3) - votes);
-    reps.push_back({q, solver.eigenvectors().col(2), near, c0, corner && c0,
-                    static_cast<LineKind>(kind), bits});
+    Representative r;
+    r.position = q, r.direction = solver.eigenvectors().col(2), r.vertex = near, r.c0 = c0;
+    r.corner = corner && c0;
+    r.kind = static_cast<LineKind>(kind);
+    r.bits = bits;
+    reps.push_back(r);
   }
-  result.n_representatives = reps.size();
-  throw_if_cancelled();
+  return reps;
+}
 
-  // 3. Link representatives along ±E3: each picks its best successor in a cone around each
-  //    direction; a link is kept when it is mutual. Corners are left for step 5.
-  const double max_link = params.max_link * ebar;
-  // C1 representatives may link farther (TracingParams::max_link_c1); the grid's cells are as
-  // wide as the longest link, so that for_near() covers it.
-  const double max_link_c1 = std::max(params.max_link_c1 > 0.0 ? params.max_link_c1 : params.max_link, 0.0) * ebar;
-  const double cell_size = std::max(max_link, max_link_c1);
-  const double cos_link = std::cos(params.link_angle_deg * std::numbers::pi / 180.0);
-  // Hashed grids of cubic cells: the key of the cell of p, and the entries of the 27 cells
-  // around it (a radius of at least one cell).
-  auto cell_key = [](const Eigen::Vector3d& p, double size, long long dx = 0, long long dy = 0, long long dz = 0) {
-    const long long c[3] = {(long long)std::floor(p[0] / size) + dx, (long long)std::floor(p[1] / size) + dy,
-                            (long long)std::floor(p[2] / size) + dz};
-    return (std::uint64_t(c[0]) * 73856093ull) ^ (std::uint64_t(c[1]) * 19349663ull) ^
-           (std::uint64_t(c[2]) * 83492791ull);
-  };
-  auto for_cells_around = [&](const auto& cells, const Eigen::Vector3d& p, double size, auto&& fn) {
-    for (long long dx = -1; dx <= 1; ++dx)
-      for (long long dy = -1; dy <= 1; ++dy)
-        for (long long dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find(cell_key(p, size, dx, dy, dz));
-          if (it == cells.end()) continue;
-          for (const auto& e : it->second) fn(e);
-        }
-  };
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
-  for (std::uint32_t i = 0; i < reps.size(); ++i) grid[cell_key(reps[i].position, cell_size)].push_back(i);
-  auto for_near = [&](const Eigen::Vector3d& p, auto&& fn) { for_cells_around(grid, p, cell_size, fn); };
+RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<Representative>& reps,
+                                         const TracingParams& params) {
+  const double ebar = mean_edge_of(mesh);
+  const LinkReach reach(params, ebar);
+  const RepresentativeGrid grid(reps, reach.cell);
+  RepresentativeLinks out;
+  std::vector<std::vector<std::uint32_t>>& links = out.links;
   std::vector<std::array<std::uint32_t, 2>> best(reps.size(), {kNone, kNone});
   for (std::uint32_t i = 0; i < reps.size(); ++i) {
     if (reps[i].corner) continue;
     std::array<double, 2> best_score = {std::numeric_limits<double>::infinity(),
                                         std::numeric_limits<double>::infinity()};
-    for_near(reps[i].position, [&](std::uint32_t j) {
+    grid.for_near(reps[i].position, [&](std::uint32_t j) {
       if (j == i || reps[j].corner || reps[j].c0 != reps[i].c0) return;
       const Eigen::Vector3d d = reps[j].position - reps[i].position;
       const double len = d.norm();
-      if (len <= 1e-12 * ebar || len > (reps[i].c0 ? max_link : max_link_c1)) return;
+      if (len <= 1e-12 * ebar || len > (reps[i].c0 ? reach.c0 : reach.c1)) return;
       const double c = reps[i].direction.dot(d) / len;
       if (std::abs(reps[i].direction.dot(reps[j].direction)) < 0.5) return;  // crossing lines
       const int s = c >= 0 ? 0 : 1;
-      if (std::abs(c) < cos_link) return;
+      if (std::abs(c) < reach.cos_link) return;
       const double score = len * (1.0 + 2.0 * (1.0 - std::abs(c)));
       if (score < best_score[s] || (score == best_score[s] && j < best[i][s]))
         best_score[s] = score, best[i][s] = j;
     });
   }
-  std::vector<std::vector<std::uint32_t>> links(reps.size());
+  links.assign(reps.size(), {});
   for (std::uint32_t i = 0; i < reps.size(); ++i)
     for (int s = 0; s < 2; ++s) {
       const std::uint32_t j = best[i][s];
@@ -343,13 +373,11 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   // where they are longer than the link reach (long thin CAD triangles: on crank.off half the
   // length of the 45° sharp edges lies in edges longer than 3.5 ē, because its many short edges
   // make ē small) and at junctions of several sharp edges, where E3 is their average.
-  std::vector<std::uint32_t> rep_of_vertex;
-  std::vector<std::array<std::uint32_t, 2>> edge_links;  // sharp mesh edges between C0 points
   if (params.sharp_on_vertices && params.sharp_edge_link_angle_deg > 0.0) {
     const double cos_sharp = std::cos(params.sharp_edge_link_angle_deg * std::numbers::pi / 180.0);
-    rep_of_vertex.assign(nv, kNone);
+    out.rep_of_vertex.assign(mesh.n_vertices(), kNone);
     for (std::uint32_t i = 0; i < reps.size(); ++i)
-      if (reps[i].c0) rep_of_vertex[reps[i].vertex] = i;
+      if (reps[i].c0) out.rep_of_vertex[reps[i].vertex] = i;
     auto face_normal = [&](std::uint32_t f) {
       const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0)), b = mesh.position(mesh.corner(f, 1)),
                             c = mesh.position(mesh.corner(f, 2));
@@ -359,16 +387,16 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       if (!reps[i].c0) continue;
       const std::uint32_t v = reps[i].vertex;
       for (std::uint32_t u : mesh.neighbours_of(v)) {
-        const std::uint32_t j = rep_of_vertex[u];
+        const std::uint32_t j = out.rep_of_vertex[u];
         if (j == kNone || j <= i) continue;
-        // Crease–corner edges are left to step 5, which ends a chain on the corner.
+        // Crease–corner edges are left to join_at_corners(), which ends a chain on the corner.
         if (reps[i].corner != reps[j].corner) continue;
         std::uint32_t shared[2];
         if (mesh.faces_of_edge(v, u, shared) != 2 ||
             face_normal(shared[0]).dot(face_normal(shared[1])) >= cos_sharp)
           continue;
-        edge_links.push_back({i, j});
-        if (reps[i].corner) continue;  // corners are joined in step 5
+        out.sharp_edges.push_back({i, j});
+        if (reps[i].corner) continue;  // corners are joined by join_at_corners()
         links[i].push_back(j);
         links[j].push_back(i);
       }
@@ -379,21 +407,15 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     std::sort(l.begin(), l.end());
     l.erase(std::unique(l.begin(), l.end()), l.end());
   }
+  return out;
+}
 
-  // 4. Chains: walk from the ends, then the remaining cycles (closed loops).
-  struct Chain {
-    std::vector<std::uint32_t> reps;
-    bool closed = false;
-  };
-  std::vector<Chain> chains;
+std::vector<RepresentativeChain> chain_representatives(const std::vector<Representative>& reps,
+                                                       const std::vector<std::vector<std::uint32_t>>& links) {
+  std::vector<RepresentativeChain> chains;
   std::vector<std::uint8_t> used(reps.size(), 0);
-  auto polyline_length_of = [&](const std::vector<std::uint32_t>& r) {
-    double l = 0.0;
-    for (std::size_t k = 0; k + 1 < r.size(); ++k) l += (reps[r[k + 1]].position - reps[r[k]].position).norm();
-    return l;
-  };
   auto walk = [&](std::uint32_t start) {
-    Chain ch;
+    RepresentativeChain ch;
     std::uint32_t prev = kNone, cur = start;
     while (cur != kNone && !used[cur]) {
       used[cur] = 1;
@@ -416,34 +438,43 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     if (!used[i] && !reps[i].corner && links[i].size() <= 1) chains.push_back(walk(i));
   for (std::uint32_t i = 0; i < reps.size(); ++i)
     if (!used[i] && !reps[i].corner) chains.push_back(walk(i));
+  return chains;
+}
 
-  const std::size_t n_reps_before_junctions = reps.size();
-  // A chain whose two ends face each other within twice the link reach is a loop with a link
-  // or a representative missing (a cone that missed its neighbour): close it.
-  for (Chain& ch : chains) {
+std::size_t close_gapped_loops(const std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               const TracingParams& params, double mean_edge_length) {
+  const LinkReach reach(params, mean_edge_length);
+  const RepresentativeGrid grid(reps, reach.cell);
+  std::size_t n_closed = 0;
+  for (RepresentativeChain& ch : chains) {
     if (ch.closed || ch.reps.size() < 4) continue;
     const Eigen::Vector3d a = reps[ch.reps.front()].position, b = reps[ch.reps.back()].position;
     const Eigen::Vector3d gap = b - a;
     const double len = gap.norm();
-    if (len > 2.0 * max_link || len <= 0.0 || polyline_length_of(ch.reps) < 4.0 * len) continue;
+    if (len > 2.0 * reach.c0 || len <= 0.0 || polyline_length_of(reps, ch.reps) < 4.0 * len) continue;
     const Eigen::Vector3d out_a = (a - reps[ch.reps[1]].position).normalized();
     const Eigen::Vector3d out_b = (b - reps[ch.reps[ch.reps.size() - 2]].position).normalized();
-    if (!(out_a.dot(gap / len) >= cos_link && out_b.dot(-gap / len) >= cos_link)) continue;
-    // Not across a corner: two sharp edges meeting there are joined by step 5.
+    if (!(out_a.dot(gap / len) >= reach.cos_link && out_b.dot(-gap / len) >= reach.cos_link)) continue;
+    // Not across a corner: two sharp edges meeting there are joined by join_at_corners().
     bool corner_near = false;
-    for_near(0.5 * (a + b), [&](std::uint32_t j) {
-      corner_near = corner_near || (reps[j].corner && (reps[j].position - 0.5 * (a + b)).norm() <= max_link);
+    grid.for_near(0.5 * (a + b), [&](std::uint32_t j) {
+      corner_near = corner_near || (reps[j].corner && (reps[j].position - 0.5 * (a + b)).norm() <= reach.c0);
     });
-    if (!corner_near) ch.closed = true;
+    if (!corner_near) ch.closed = true, ++n_closed;
   }
+  return n_closed;
+}
 
-  // 5. Corners: an open chain end that points at a corner within reach ends on it; a corner
-  //    reached by exactly two chains of one kind joins them into one line through it.
+void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& reps,
+                     const std::vector<std::uint32_t>& rep_of_vertex, std::vector<RepresentativeChain>& chains,
+                     const TracingParams& params) {
+  const LinkReach reach(params, mean_edge_of(mesh));
+  const RepresentativeGrid grid(reps, reach.cell);
   std::vector<std::vector<std::pair<std::uint32_t, int>>> at_corner(reps.size());
   std::vector<std::array<std::uint32_t, 2>> end_corner(chains.size(), {kNone, kNone});
   for (std::uint32_t c = 0; c < chains.size(); ++c) {
-    Chain& ch = chains[c];
-    if (ch.closed || !reps[ch.reps.front()].c0) continue;
+    RepresentativeChain& ch = chains[c];
+    if (ch.closed || ch.reps.empty() || !reps[ch.reps.front()].c0) continue;
     for (int e = 0; e < 2; ++e) {
       const std::uint32_t end = e == 0 ? ch.reps.front() : ch.reps.back();
       const std::uint32_t inner = ch.reps.size() > 1 ? (e == 0 ? ch.reps[1] : ch.reps[ch.reps.size() - 2]) : kNone;
@@ -451,17 +482,17 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                                                : reps[end].direction;
       if (out_dir.norm() > 0) out_dir.normalize();
       std::uint32_t best_corner = kNone;
-      double best_d = max_link;
-      auto consider = [&](std::uint32_t j, double reach) {
+      double best_d = reach.c0;
+      auto consider = [&](std::uint32_t j, double within) {
         if (!reps[j].corner) return;
         const Eigen::Vector3d d = reps[j].position - reps[end].position;
         const double len = d.norm();
-        if (len > reach) return;
+        if (len > within) return;
         if (len > 1e-12 && inner != kNone && out_dir.dot(d) / len < 0.5) return;
         best_d = len, best_corner = j;
       };
-      for_near(reps[end].position, [&](std::uint32_t j) { consider(j, best_d); });
-      // A corner at the far end of a long mesh edge (CAD path, as for the links above).
+      grid.for_near(reps[end].position, [&](std::uint32_t j) { consider(j, best_d); });
+      // A corner at the far end of a long mesh edge (CAD path, as for the sharp-edge links).
       if (best_corner == kNone && !rep_of_vertex.empty())
         for (std::uint32_t u : mesh.neighbours_of(reps[end].vertex))
           if (rep_of_vertex[u] != kNone && (best_corner == kNone ||
@@ -497,82 +528,91 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       chains[a].closed = true;
     }
   }
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < chains.size(); ++c)
+    if (!merged[c]) {
+      if (kept != c) chains[kept] = std::move(chains[c]);
+      ++kept;
+    }
+  chains.resize(kept);
+}
 
-  // 5b. Junctions: a C1 chain's open end that points at a sharp point within junction_reach
-  //     (inside a 30° cone, and across the sharp line by more than 30°) ends on it (a copy of
-  //     that representative with the chain's kind, so that the sharp line keeps its own).
-  if (params.junction_reach > 0.0) {
-    const double reach = params.junction_reach * ebar;
-    const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
-    const std::size_t n_chains = chains.size();
-    for (std::uint32_t c = 0; c < n_chains; ++c) {
-      if (merged[c] || chains[c].closed || chains[c].reps.size() < 2) continue;
-      if (reps[chains[c].reps.front()].c0) continue;
-      for (int e = 0; e < 2; ++e) {
-        const std::vector<std::uint32_t>& r = chains[c].reps;
-        const std::uint32_t end = e == 0 ? r.front() : r.back();
-        const std::uint32_t inner = e == 0 ? r[1] : r[r.size() - 2];
-        Eigen::Vector3d out_dir = reps[end].position - reps[inner].position;
-        if (out_dir.norm() <= 0.0) continue;
-        out_dir.normalize();
-        std::uint32_t best_sharp = kNone;
-        double best_d = reach;
-        // The grid's cells are cell_size wide, so for_near() covers at least that around its
-        // point: points spaced along the cone's axis cover the whole cone.
-        const int n_centres = 1 + static_cast<int>(std::ceil(reach / cell_size));
-        for (int k = 0; k <= n_centres; ++k) {
-          const Eigen::Vector3d centre = reps[end].position + (reach * k / n_centres) * out_dir;
-          for_near(centre, [&](std::uint32_t j) {
-            if (j >= n_reps_before_junctions || !reps[j].c0) return;
-            const Eigen::Vector3d d = reps[j].position - reps[end].position;
-            const double len = d.norm();
-            if (len <= 1e-12 * ebar || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
-            // Into the sharp line, not alongside it (a fillet boundary parallel to a sharp rim
-            // two edges away must not be bent onto it); a corner's E3 is undefined.
-            if (!reps[j].corner && std::abs(out_dir.dot(reps[j].direction)) > cos_cone) return;
-            best_d = len, best_sharp = j;
-          });
-        }
-        if (best_sharp == kNone) continue;
-        Representative joint = reps[best_sharp];
-        joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;
-        joint.joint = true;
-        reps.push_back(joint);
-        const auto idx = static_cast<std::uint32_t>(reps.size() - 1);
-        if (e == 0) chains[c].reps.insert(chains[c].reps.begin(), idx);
-        else chains[c].reps.push_back(idx);
-        ++result.n_junctions;
+std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               const TracingParams& params, double mean_edge_length) {
+  if (!(params.junction_reach > 0.0)) return 0;
+  const LinkReach links(params, mean_edge_length);
+  // Only the representatives before this step: a joint is a copy, never a target.
+  const RepresentativeGrid grid(reps, links.cell);
+  const std::size_t n_targets = reps.size();
+  const double reach = params.junction_reach * mean_edge_length;
+  const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
+  std::size_t n_extended = 0;
+  for (RepresentativeChain& ch : chains) {
+    if (ch.closed || ch.reps.size() < 2) continue;
+    if (reps[ch.reps.front()].c0) continue;
+    for (int e = 0; e < 2; ++e) {
+      const std::vector<std::uint32_t>& r = ch.reps;
+      const std::uint32_t end = e == 0 ? r.front() : r.back();
+      const std::uint32_t inner = e == 0 ? r[1] : r[r.size() - 2];
+      Eigen::Vector3d out_dir = reps[end].position - reps[inner].position;
+      if (out_dir.norm() <= 0.0) continue;
+      out_dir.normalize();
+      std::uint32_t best_sharp = kNone;
+      double best_d = reach;
+      // The grid's cells are links.cell wide, so for_near() covers at least that around its
+      // point: points spaced along the cone's axis cover the whole cone.
+      const int n_centres = 1 + static_cast<int>(std::ceil(reach / links.cell));
+      for (int k = 0; k <= n_centres; ++k) {
+        const Eigen::Vector3d centre = reps[end].position + (reach * k / n_centres) * out_dir;
+        grid.for_near(centre, [&](std::uint32_t j) {
+          if (j >= n_targets || !reps[j].c0) return;
+          const Eigen::Vector3d d = reps[j].position - reps[end].position;
+          const double len = d.norm();
+          if (len <= 1e-12 * mean_edge_length || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
+          // Into the sharp line, not alongside it (a fillet boundary parallel to a sharp rim
+          // two edges away must not be bent onto it); a corner's E3 is undefined.
+          if (!reps[j].corner && std::abs(out_dir.dot(reps[j].direction)) > cos_cone) return;
+          best_d = len, best_sharp = j;
+        });
       }
+      if (best_sharp == kNone) continue;
+      Representative joint = reps[best_sharp];
+      joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;
+      joint.joint = true;
+      reps.push_back(joint);
+      const auto idx = static_cast<std::uint32_t>(reps.size() - 1);
+      if (e == 0) ch.reps.insert(ch.reps.begin(), idx);
+      else ch.reps.push_back(idx);
+      ++n_extended;
     }
   }
+  return n_extended;
+}
 
-  // A sharp mesh edge that no chain runs along (between two corners, or between points that
-  // other chains used up: a junction of three sharp edges) is a line of its own.
-  auto pair_key = [](std::uint32_t a, std::uint32_t b) {
-    return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-  };
-  if (!edge_links.empty()) {
-    std::unordered_set<std::uint64_t> traversed;
-    for (std::uint32_t c = 0; c < chains.size(); ++c) {
-      if (merged[c]) continue;
-      const auto& r = chains[c].reps;
-      for (std::size_t k = 0; k + 1 < r.size(); ++k) traversed.insert(pair_key(r[k], r[k + 1]));
-      if (chains[c].closed && r.size() > 2) traversed.insert(pair_key(r.back(), r.front()));
-    }
-    for (const auto& [i, j] : edge_links) {
-      if (!traversed.insert(pair_key(i, j)).second) continue;
-      Chain ch;
-      ch.reps = {i, j};
-      chains.push_back(std::move(ch));
-      merged.push_back(0);
-    }
+std::size_t add_untraversed_sharp_edges(const std::vector<std::array<std::uint32_t, 2>>& sharp_edges,
+                                        std::vector<RepresentativeChain>& chains) {
+  if (sharp_edges.empty()) return 0;
+  std::unordered_set<std::uint64_t> traversed;
+  for (const RepresentativeChain& ch : chains) {
+    const auto& r = ch.reps;
+    for (std::size_t k = 0; k + 1 < r.size(); ++k) traversed.insert(pair_key(r[k], r[k + 1]));
+    if (ch.closed && r.size() > 2) traversed.insert(pair_key(r.back(), r.front()));
   }
+  std::size_t added = 0;
+  for (const auto& [i, j] : sharp_edges) {
+    if (!traversed.insert(pair_key(i, j)).second) continue;
+    RepresentativeChain ch;
+    ch.reps = {i, j};
+    chains.push_back(std::move(ch));
+    ++added;
+  }
+  return added;
+}
 
-  // 6. Kinds: smooth out short runs, then split where the kind changes.
-  std::vector<Chain> pieces;
-  for (std::uint32_t c = 0; c < chains.size(); ++c) {
-    if (merged[c]) continue;
-    Chain& ch = chains[c];
+std::vector<RepresentativeChain> split_by_kind(std::vector<Representative>& reps,
+                                               const std::vector<RepresentativeChain>& chains, int min_kind_run) {
+  std::vector<RepresentativeChain> pieces;
+  for (const RepresentativeChain& ch : chains) {
     const std::size_t n = ch.reps.size();
     std::vector<LineKind> kinds(n);
     for (std::size_t i = 0; i < n; ++i) kinds[i] = reps[ch.reps[i]].kind;
@@ -581,7 +621,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       while (i < n) {
         std::size_t j = i;
         while (j < n && kinds[j] == kinds[i]) ++j;
-        if (j - i < std::size_t(params.min_kind_run) && !(i == 0 && j == n)) {
+        if (j - i < std::size_t(min_kind_run) && !(i == 0 && j == n)) {
           const std::size_t left_len = i > 0 ? i : 0, right_len = n - j;
           const LineKind k = (i > 0 && (right_len == 0 || left_len >= right_len)) ? kinds[i - 1] : kinds[j < n ? j : i];
           for (std::size_t x = i; x < j; ++x) kinds[x] = k;
@@ -593,7 +633,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     bool split = false;
     for (std::size_t i = 1; i <= n; ++i)
       if (i == n || kinds[i] != kinds[start]) {
-        Chain piece;
+        RepresentativeChain piece;
         piece.reps.assign(ch.reps.begin() + long(start), ch.reps.begin() + long(i));
         if (i < n) split = true;
         piece.closed = ch.closed && !split && i == n && start == 0;
@@ -602,15 +642,18 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
         start = i;
       }
   }
+  return pieces;
+}
 
-  // 7. Polylines: the named steps of line_steps.h make one whole line per feature — holes
-  //    bridged by direction continuity, open ends connected to the lines they run into,
-  //    parallel duplicates cut out — before spurs are dropped and the lines smoothed.
+std::vector<LineChain> to_line_chains(const std::vector<Representative>& reps,
+                                      const std::vector<RepresentativeChain>& pieces,
+                                      const std::vector<std::array<std::uint32_t, 2>>& sharp_edges,
+                                      bool sharp_on_vertices) {
   std::unordered_set<std::uint64_t> sharp_edge_pairs;
-  for (const auto& [i, j] : edge_links) sharp_edge_pairs.insert(pair_key(i, j));
+  for (const auto& [i, j] : sharp_edges) sharp_edge_pairs.insert(pair_key(i, j));
   std::vector<LineChain> polylines;
   polylines.reserve(pieces.size());
-  for (Chain& ch : pieces) {
+  for (const RepresentativeChain& ch : pieces) {
     if (ch.reps.empty()) continue;
     LineChain pl;
     pl.closed = ch.closed;
@@ -632,31 +675,24 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       const Representative& l = reps[ch.reps.back()];
       pl.end_fixed = {f.corner || f.joint, l.corner || l.joint};
     }
-    pl.on_vertices = pl.c0 && params.sharp_on_vertices;
-    bool sharp_edges = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
-    for (std::size_t k = 0; sharp_edges && k + 1 < ch.reps.size(); ++k)
-      sharp_edges = sharp_edge_pairs.count(pair_key(ch.reps[k], ch.reps[k + 1])) != 0;
-    pl.sharp_edges_only = sharp_edges;
+    pl.on_vertices = pl.c0 && sharp_on_vertices;
+    bool sharp = ch.reps.size() >= 2 && !sharp_edge_pairs.empty();
+    for (std::size_t k = 0; sharp && k + 1 < ch.reps.size(); ++k)
+      sharp = sharp_edge_pairs.count(pair_key(ch.reps[k], ch.reps[k + 1])) != 0;
+    pl.sharp_edges_only = sharp;
     polylines.push_back(std::move(pl));
   }
-  if (params.bridge_gaps) result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge);
-  if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
-  if (params.duplicate_distance > 0.0)
-    result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance, 2.0, params.flank_distance);
+  return polylines;
+}
 
-  if (params.min_side_ratio > 0.0)
-    result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
-                                                          params.min_side_ratio, 0.02 / ebar);
-
-  // 8. Drop spurs; smooth, interpolate and project; emit. A short C0 piece made only of sharp
-  //    mesh edges (CAD path: its faces turn by more than φ, no noise) is set aside instead: it
-  //    is kept at the end where it meets the kept C0 lines and covers sharp edges none of them
-  //    does (a piece between two junctions of a gear tooth), dropped where it only doubles one
-  //    or stands alone.
+std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineChain>& polylines,
+                                    const TracingParams& params, std::size_t* n_spurs_dropped) {
+  const double ebar = mean_edge_of(mesh);
   LineSmoothingParams smoothing = params.smoothing;
   smoothing.spacing = params.resample_spacing;
-  std::vector<FeatureLine> short_sharp;
-  for (LineChain& pl : polylines) {
+  std::vector<FeatureLine> lines, short_sharp;
+  std::size_t spurs = 0;
+  for (const LineChain& pl : polylines) {
     FeatureLine line;
     line.closed = pl.closed;
     line.points = pl.points;
@@ -667,16 +703,16 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                                                      (pl.votes.begin() + 1)));
     if (!pl.closed && polyline_length(line) < params.min_length * ebar) {
       if (pl.sharp_edges_only) short_sharp.push_back(std::move(line));
-      else ++result.n_spurs_dropped;
+      else ++spurs;
       continue;
     }
     if (pl.points.size() < 2) {
-      ++result.n_spurs_dropped;
+      ++spurs;
       continue;
     }
     line.points = smooth_on_surface(mesh, pl, smoothing);
-    line.id = static_cast<int>(result.lines.size());
-    result.lines.push_back(std::move(line));
+    line.id = static_cast<int>(lines.size());
+    lines.push_back(std::move(line));
   }
   if (!short_sharp.empty()) {
     // Points of the C0 lines kept so far, every ē/2, in a grid of 1.5 ē cells.
@@ -692,7 +728,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     auto insert = [&](const FeatureLine& l) {
       add_samples(l, [&](const Eigen::Vector3d& p) { covered_by[cell_key(p, tau)].push_back(p); });
     };
-    for (const FeatureLine& l : result.lines)
+    for (const FeatureLine& l : lines)
       if (l.c0) insert(l);
     auto near_kept = [&](const Eigen::Vector3d& p) {
       bool near = false;
@@ -706,14 +742,60 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
       // bumpy mesh single edges turn by φ here and there, and such spurs stay dropped.
       const bool attached = near_kept(l.points.front()) || near_kept(l.points.back());
       if (2 * uncovered <= samples || !attached) {
-        ++result.n_spurs_dropped;
+        ++spurs;
         continue;
       }
       insert(l);
-      l.id = static_cast<int>(result.lines.size());
-      result.lines.push_back(std::move(l));
+      l.id = static_cast<int>(lines.size());
+      lines.push_back(std::move(l));
     }
   }
+  if (n_spurs_dropped) *n_spurs_dropped = spurs;
+  return lines;
+}
+
+TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
+                          const std::vector<Saliency>& saliency, const Curvatures& curvature,
+                          const DetectionResult& detection, const TracingParams& params,
+                          const Curvatures* localisation) {
+  if (params.centroid_ring < 1 || params.centroid_ring > 4)
+    throw InvalidInput("centroid ring must be in 1..4");
+  if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0))
+    throw InvalidInput("tracing lengths must be positive");
+  const double ebar = mean_edge_of(mesh);
+  TracingResult result;
+
+  // Representatives of the bands of points (§3.3), on the fine curvature where there is one.
+  const std::vector<Eigen::Vector3d> positions =
+      locate_points(mesh, frames, curvature, localisation ? *localisation : curvature, detection, params);
+  throw_if_cancelled();
+  std::vector<Representative> reps = make_representatives(mesh, frames, saliency, curvature, detection, positions, params);
+  result.n_representatives = reps.size();
+  throw_if_cancelled();
+
+  // Chains of representatives: linked along ±E3, closed where a link is missing, joined
+  // through corners, C1 ends on the sharp lines they run into, split where the kind changes.
+  const RepresentativeLinks links = link_representatives(mesh, reps, params);
+  std::vector<RepresentativeChain> chains = chain_representatives(reps, links.links);
+  close_gapped_loops(reps, chains, params, ebar);
+  join_at_corners(mesh, reps, links.rep_of_vertex, chains, params);
+  result.n_junctions = end_on_sharp_lines(reps, chains, params, ebar);
+  add_untraversed_sharp_edges(links.sharp_edges, chains);
+  const std::vector<RepresentativeChain> pieces = split_by_kind(reps, chains, params.min_kind_run);
+
+  // Whole lines (line_steps.h): holes bridged by direction continuity, open ends connected to
+  // the lines they run into, parallel duplicates cut out, featureless gap lines removed.
+  std::vector<LineChain> polylines = to_line_chains(reps, pieces, links.sharp_edges, params.sharp_on_vertices);
+  if (params.bridge_gaps) result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge);
+  if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
+  if (params.duplicate_distance > 0.0)
+    result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance, 2.0, params.flank_distance);
+  if (params.min_side_ratio > 0.0)
+    result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
+                                                          params.min_side_ratio, 0.02 / ebar);
+
+  // Spurs dropped; the rest smoothed, resampled and projected onto the surface.
+  result.lines = emit_lines(mesh, polylines, params, &result.n_spurs_dropped);
   return result;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "featurelines/dihedral.h"
 #include "featurelines/evaluate.h"
@@ -257,6 +258,343 @@ TEST(Tracing, ProjectionLandsOnTheSurface) {
     EXPECT_NEAR(p.norm(), 1.0, 3e-3);
     EXPECT_GT(p.normalized().dot(q.normalized()), 0.999);
   }
+}
+
+// ---- The steps of trace_lines() alone, on a flat grid where every answer is known exactly ----
+
+// A flat n × n grid of unit cells in z = 0 (ē ≈ 1.14 with the diagonals), vertex (i, j) = i + n·j.
+TriMesh flat_grid(int n) {
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) p.insert(p.end(), {double(i), double(j), 0.0});
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = i + n * j, b = a + 1, c = a + n, d = c + 1;
+      t.insert(t.end(), {a, b, d, a, d, c});
+    }
+  return build_mesh(p, t);
+}
+
+// Per-vertex inputs of a flat grid: normals +z, d1 = +x, d2 = +y, no feature anywhere.
+struct FlatInputs {
+  TensorFrames frames;
+  Curvatures curvature;
+  DetectionResult detection;
+  std::vector<Saliency> saliency;
+  explicit FlatInputs(std::size_t nv) {
+    auto fill = [&](std::vector<double>& a, double x, double y, double z) {
+      a.clear();
+      for (std::size_t v = 0; v < nv; ++v) a.insert(a.end(), {x, y, z});
+    };
+    fill(frames.e1, 0, 0, 1), fill(frames.e2, 1, 0, 0), fill(frames.e3, 0, 1, 0);
+    fill(curvature.d1, 1, 0, 0), fill(curvature.d2, 0, 1, 0);
+    curvature.k1.assign(nv, 0.0), curvature.k2.assign(nv, 0.0);
+    curvature.degenerate.assign(nv, 0), curvature.near_sharp.assign(nv, 0);
+    detection.feature.assign(nv, 0), detection.convexity.assign(nv, 1);
+    saliency.assign(nv, Saliency::surface);
+  }
+};
+
+// A representative at (x, y) with the given direction (on a 40-grid: hint the nearest vertex).
+Representative rep_at(double x, double y, Eigen::Vector3d dir, bool c0 = false, bool corner = false, int n = 40) {
+  Representative r;
+  r.position = {x, y, 0.0};
+  r.direction = dir.normalized();
+  r.vertex = static_cast<std::uint32_t>(std::lround(x) + n * std::lround(y));
+  r.c0 = c0, r.corner = corner;
+  r.bits = c0 ? kFeatureSharp : kFeatureGap;
+  return r;
+}
+const Eigen::Vector3d kX(1, 0, 0), kY(0, 1, 0);
+
+TEST(TracingSteps, GapPointsMoveToTheHalfPlateauOfTheCurvatureStep) {
+  // |k1| steps from 0 (x ≤ 4) to 1 (x ≥ 5): the gap point on x = 4 moves to x = 4.5, the
+  // middle of the step, along d1; without recentring it stays on its vertex.
+  const int n = 12;
+  const TriMesh m = flat_grid(n);
+  FlatInputs in(m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) in.curvature.k1[v] = m.position(v).x() >= 5 ? 1.0 : 0.0;
+  const std::uint32_t p = 4 + n * 6;
+  in.detection.feature[p] = kFeatureGap;
+  TracingParams params;
+  const auto moved = locate_points(m, in.frames, in.curvature, in.curvature, in.detection, params);
+  EXPECT_NEAR(moved[p].x(), 4.5, 1e-12);
+  EXPECT_NEAR(moved[p].y(), 6.0, 1e-12);
+  params.recentre_gap_points = false;
+  EXPECT_EQ(locate_points(m, in.frames, in.curvature, in.curvature, in.detection, params)[p], m.position(p));
+}
+
+TEST(TracingSteps, ABandTwoRowsWideGivesRepresentativesBetweenItsRows) {
+  // Gap points on the rows y = 5 and y = 6 along x: every representative lies between them,
+  // runs along x, and every point is covered once (far fewer representatives than points).
+  const int n = 20;
+  const TriMesh m = flat_grid(n);
+  FlatInputs in(m.n_vertices());
+  std::size_t points = 0;
+  for (int i = 2; i < 18; ++i)
+    for (int j : {5, 6}) in.detection.feature[i + n * j] = kFeatureGap, ++points;
+  // The band runs along x: k2's direction d2 along it, d1 across.
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) in.curvature.d1[3 * v + k] = kY[k], in.curvature.d2[3 * v + k] = kX[k];
+  TracingParams params;
+  params.recentre_gap_points = false;
+  const auto pos = locate_points(m, in.frames, in.curvature, in.curvature, in.detection, params);
+  const auto reps = make_representatives(m, in.frames, in.saliency, in.curvature, in.detection, pos, params);
+  ASSERT_GE(reps.size(), 3u);
+  EXPECT_LT(reps.size(), points / 2);
+  for (const Representative& r : reps) {
+    EXPECT_FALSE(r.c0);
+    EXPECT_EQ(r.kind, LineKind::convex);
+    EXPECT_GE(r.position.y(), 5.0 - 1e-9);
+    EXPECT_LE(r.position.y(), 6.0 + 1e-9);
+    EXPECT_GT(std::abs(r.direction.x()), 0.95);  // along the band
+  }
+}
+
+TEST(TracingSteps, LinksFollowTheDirectionAndSkipCrossingsAndFarPoints) {
+  // A row of C1 representatives 1 apart along x, one crossing representative at its middle
+  // (direction y) and one in line but 6 beyond the last (max_link 3.5 ē ≈ 4).
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  for (int i = 0; i < 6; ++i) reps.push_back(rep_at(5 + i, 10, kX));
+  reps.push_back(rep_at(7.5, 10.5, kY));  // 6
+  reps.push_back(rep_at(16, 10, kX));     // 7: too far from 5 (at x = 10)
+  const RepresentativeLinks l = link_representatives(m, reps, TracingParams{});
+  EXPECT_EQ(l.links[0], (std::vector<std::uint32_t>{1}));
+  for (int i = 1; i < 5; ++i) EXPECT_EQ(l.links[i], (std::vector<std::uint32_t>{std::uint32_t(i - 1), std::uint32_t(i + 1)}));
+  EXPECT_EQ(l.links[5], (std::vector<std::uint32_t>{4}));
+  EXPECT_TRUE(l.links[6].empty());
+  EXPECT_TRUE(l.links[7].empty());
+  EXPECT_TRUE(l.sharp_edges.empty());  // C1 only
+}
+
+TEST(TracingSteps, SharpMeshEdgesLinkTheirVerticesWhateverTheirDirection) {
+  // CAD path: two C0 representatives on the ends of one mesh edge are linked if its two faces
+  // turn by more than sharp_edge_link_angle_deg, here a fold of the grid along x = 5 by 90°.
+  const int n = 10;
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = std::min(i, 5), z = std::max(i - 5, 0);  // x ≤ 5 flat, then up the wall
+      p.insert(p.end(), {x, double(j), z});
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = i + n * j, b = a + 1, c = a + n, d = c + 1;
+      t.insert(t.end(), {a, b, d, a, d, c});
+    }
+  const TriMesh m = build_mesh(p, t);
+  std::vector<Representative> reps;
+  // Directions across the edge: the cone search cannot link them, only the mesh edge can.
+  for (int j : {3, 4}) {
+    Representative r = rep_at(5, j, kX, true, false, n);
+    reps.push_back(r);
+  }
+  TracingParams params;
+  const RepresentativeLinks with = link_representatives(m, reps, params);
+  ASSERT_EQ(with.sharp_edges.size(), 1u);
+  EXPECT_EQ(with.links[0], (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(with.rep_of_vertex[5 + n * 3], 0u);
+  params.sharp_edge_link_angle_deg = 0.0;
+  EXPECT_TRUE(link_representatives(m, reps, params).links[0].empty());
+  params.sharp_edge_link_angle_deg = 95.0;  // the fold turns by 90°: not sharp enough
+  EXPECT_TRUE(link_representatives(m, reps, params).sharp_edges.empty());
+}
+
+TEST(TracingSteps, ChainsWalkPathsFromTheirEndsAndCyclesAsClosedLoops) {
+  std::vector<Representative> reps(9, rep_at(1, 1, kX));
+  std::vector<std::vector<std::uint32_t>> links(9);
+  auto link = [&](std::uint32_t a, std::uint32_t b) { links[a].push_back(b), links[b].push_back(a); };
+  link(2, 0), link(0, 1);                       // path 2-0-1 (walked from end 1 or 2)
+  link(3, 4), link(4, 5), link(5, 6), link(6, 3);  // cycle
+  reps[8].corner = true;                        // corners start no chain
+  const auto chains = chain_representatives(reps, links);
+  ASSERT_EQ(chains.size(), 3u);
+  EXPECT_EQ(chains[0].reps, (std::vector<std::uint32_t>{1, 0, 2}));
+  EXPECT_FALSE(chains[0].closed);
+  EXPECT_EQ(chains[1].reps, (std::vector<std::uint32_t>{7}));  // alone: an end too
+  EXPECT_EQ(chains[2].reps, (std::vector<std::uint32_t>{3, 4, 5, 6}));  // cycles come last
+  EXPECT_TRUE(chains[2].closed);
+}
+
+// Representatives on a circle of radius r around (20, 20), every `step` radians, except the
+// last `missing` ones (a gap); direction along the circle. Returns the chain in order.
+RepresentativeChain circle_chain(std::vector<Representative>& reps, double r, int count, int missing) {
+  RepresentativeChain ch;
+  for (int k = 0; k < count - missing; ++k) {
+    const double a = 2 * std::numbers::pi * k / count;
+    ch.reps.push_back(static_cast<std::uint32_t>(reps.size()));
+    reps.push_back(rep_at(20 + r * std::cos(a), 20 + r * std::sin(a), Eigen::Vector3d(-std::sin(a), std::cos(a), 0)));
+  }
+  return ch;
+}
+
+TEST(TracingSteps, ALoopWithOneLinkMissingIsClosedUnlessACornerIsThere) {
+  const TriMesh m = flat_grid(40);
+  const double ebar = m.mean_edge_length;
+  std::vector<Representative> reps;
+  std::vector<RepresentativeChain> chains{circle_chain(reps, 8.0, 40, 4)};  // a gap of ~6 < 2·3.5 ē
+  std::vector<RepresentativeChain> copy = chains;
+  EXPECT_EQ(close_gapped_loops(reps, copy, TracingParams{}, ebar), 1u);
+  EXPECT_TRUE(copy[0].closed);
+  // A half circle's ends do not face each other.
+  std::vector<Representative> half;
+  std::vector<RepresentativeChain> open{circle_chain(half, 3.0, 12, 6)};
+  EXPECT_EQ(close_gapped_loops(half, open, TracingParams{}, ebar), 0u);
+  // A corner in the gap: the two ends are two sharp edges meeting there.
+  const double a = 2 * std::numbers::pi * 38 / 40;
+  reps.push_back(rep_at(20 + 8 * std::cos(a), 20 + 8 * std::sin(a), kX, true, true));
+  copy = chains;
+  EXPECT_EQ(close_gapped_loops(reps, copy, TracingParams{}, ebar), 0u);
+}
+
+TEST(TracingSteps, TwoSharpChainsMeetingAtACornerBecomeOneLineThroughIt) {
+  // An L of two C0 chains, each ending 1 short of the corner (10, 10); a third chain ending at
+  // another corner (30, 10) with a fourth and a fifth: three ends there, so the corner is added
+  // to each and none is joined.
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  std::vector<RepresentativeChain> chains;
+  auto sharp_chain = [&](Eigen::Vector2d from, Eigen::Vector2d to, int count) {
+    RepresentativeChain ch;
+    const Eigen::Vector2d d = (to - from).normalized();
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Vector2d q = from + (to - from) * (double(k) / (count - 1));
+      ch.reps.push_back(static_cast<std::uint32_t>(reps.size()));
+      reps.push_back(rep_at(q.x(), q.y(), Eigen::Vector3d(d.x(), d.y(), 0), true));
+    }
+    chains.push_back(ch);
+  };
+  sharp_chain({2, 10}, {9, 10}, 8);
+  sharp_chain({10, 11}, {10, 18}, 8);
+  sharp_chain({22, 10}, {29, 10}, 8);
+  sharp_chain({31, 10}, {38, 10}, 8);
+  sharp_chain({30, 11}, {30, 18}, 8);
+  const auto corner_a = static_cast<std::uint32_t>(reps.size());
+  reps.push_back(rep_at(10, 10, kX, true, true));
+  const auto corner_b = static_cast<std::uint32_t>(reps.size());
+  reps.push_back(rep_at(30, 10, kX, true, true));
+  join_at_corners(m, reps, {}, chains, TracingParams{});
+  ASSERT_EQ(chains.size(), 4u);
+  EXPECT_EQ(chains[0].reps.size(), 17u);  // 8 + the corner + 8
+  EXPECT_EQ(chains[0].reps[8], corner_a);
+  EXPECT_FALSE(chains[0].closed);
+  for (int c = 1; c < 4; ++c) {
+    EXPECT_EQ(chains[c].reps.size(), 9u) << c;
+    EXPECT_TRUE(chains[c].reps.front() == corner_b || chains[c].reps.back() == corner_b) << c;
+  }
+}
+
+TEST(TracingSteps, AC1EndRunningIntoASharpLineEndsOnACopyOfItsPoint) {
+  // A sharp line along y at x = 20; a C1 chain along x ending 3 short of it (within
+  // junction_reach 6 ē) ends on it; one running parallel to it, 3 beside, does not.
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  for (int j = 5; j < 35; ++j) reps.push_back(rep_at(20, j, kY, true));
+  std::vector<RepresentativeChain> chains(2);
+  for (int i = 8; i <= 17; ++i) {
+    chains[0].reps.push_back(static_cast<std::uint32_t>(reps.size()));
+    reps.push_back(rep_at(i, 12, kX));
+  }
+  for (int j = 20; j <= 30; ++j) {
+    chains[1].reps.push_back(static_cast<std::uint32_t>(reps.size()));
+    reps.push_back(rep_at(17, j, kY));
+  }
+  const std::size_t before = reps.size();
+  TracingParams params;
+  EXPECT_EQ(end_on_sharp_lines(reps, chains, params, m.mean_edge_length), 1u);
+  ASSERT_EQ(reps.size(), before + 1);
+  const Representative& joint = reps.back();
+  EXPECT_TRUE(joint.joint);
+  EXPECT_FALSE(joint.c0);
+  EXPECT_EQ(joint.position, Eigen::Vector3d(20, 12, 0));  // the sharp line's nearest point ahead
+  EXPECT_EQ(chains[0].reps.back(), before);
+  EXPECT_EQ(chains[1].reps.size(), 11u);
+  params.junction_reach = 2.0;  // 3 away: out of reach
+  chains[0].reps.pop_back();
+  reps.pop_back();
+  EXPECT_EQ(end_on_sharp_lines(reps, chains, params, m.mean_edge_length), 0u);
+}
+
+TEST(TracingSteps, SharpEdgesNoChainRunsAlongBecomeLinesOfTheirOwn) {
+  std::vector<RepresentativeChain> chains(1);
+  chains[0].reps = {0, 1, 2};
+  const std::vector<std::array<std::uint32_t, 2>> edges{{1, 0}, {2, 1}, {2, 3}, {0, 2}};
+  EXPECT_EQ(add_untraversed_sharp_edges(edges, chains), 2u);
+  ASSERT_EQ(chains.size(), 3u);
+  EXPECT_EQ(chains[1].reps, (std::vector<std::uint32_t>{2, 3}));
+  EXPECT_EQ(chains[2].reps, (std::vector<std::uint32_t>{0, 2}));
+  chains.resize(1);
+  chains[0].closed = true;  // the closing segment 2–0 is run along too
+  EXPECT_EQ(add_untraversed_sharp_edges(edges, chains), 1u);
+}
+
+TEST(TracingSteps, KindsFlickerNotAndChainsSplitWhereTheyChange) {
+  // convex ×4, one concave (a flicker, shorter than min_kind_run 3), convex ×3, inflection ×5.
+  std::vector<Representative> reps(13, rep_at(1, 1, kX));
+  for (int i : {4}) reps[i].kind = LineKind::concave;
+  for (int i = 8; i < 13; ++i) reps[i].kind = LineKind::inflection;
+  std::vector<RepresentativeChain> chains(1);
+  for (std::uint32_t i = 0; i < 13; ++i) chains[0].reps.push_back(i);
+  chains[0].closed = true;
+  const auto pieces = split_by_kind(reps, chains, 3);
+  ASSERT_EQ(pieces.size(), 2u);
+  EXPECT_EQ(pieces[0].reps.size(), 8u);
+  EXPECT_EQ(pieces[1].reps.size(), 5u);
+  EXPECT_FALSE(pieces[0].closed);  // a split loop is open
+  EXPECT_FALSE(pieces[1].closed);
+  EXPECT_EQ(reps[4].kind, LineKind::convex);
+  // One kind throughout: the loop stays one closed piece.
+  std::vector<Representative> same(13, rep_at(1, 1, kX));
+  const auto whole = split_by_kind(same, chains, 3);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_TRUE(whole[0].closed);
+}
+
+TEST(TracingSteps, LineChainsCarryVotesFixedEndsAndSharpEdges) {
+  std::vector<Representative> reps;
+  reps.push_back(rep_at(1, 1, kX, true, true));  // a corner
+  reps.push_back(rep_at(2, 1, kX, true));
+  reps.push_back(rep_at(3, 1, kX, true));
+  std::vector<RepresentativeChain> pieces(2);
+  pieces[0].reps = {0, 1, 2};
+  pieces[1].reps = {1, 2};
+  const auto lines = to_line_chains(reps, pieces, {{{0, 1}}, {{1, 2}}}, true);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_TRUE(lines[0].c0);
+  EXPECT_TRUE(lines[0].on_vertices);
+  EXPECT_TRUE(lines[0].sharp_edges_only);
+  EXPECT_EQ(lines[0].end_fixed, (std::array<bool, 2>{true, false}));
+  EXPECT_EQ(lines[0].votes, (std::array<std::size_t, 4>{3, 0, 0, 0}));
+  EXPECT_EQ(lines[0].points[2], Eigen::Vector3d(3, 1, 0));
+  EXPECT_EQ(lines[1].end_fixed, (std::array<bool, 2>{false, false}));
+  EXPECT_FALSE(to_line_chains(reps, pieces, {{{0, 1}}}, true)[0].sharp_edges_only);
+  EXPECT_FALSE(to_line_chains(reps, pieces, {}, false)[0].on_vertices);
+}
+
+TEST(TracingSteps, ShortOpenLinesAreSpursLongOnesAreEmittedOnTheSurface) {
+  const TriMesh m = flat_grid(40);
+  const double ebar = m.mean_edge_length;
+  auto line = [&](double length) {
+    LineChain c;
+    for (double x = 5; x <= 5 + length + 1e-9; x += 1.0) {
+      c.points.emplace_back(x, 10.0, 0.0);
+      c.hints.push_back(static_cast<std::uint32_t>(std::lround(x) + 40 * 10));
+    }
+    c.votes = {0, c.points.size(), 0, 0};
+    return c;
+  };
+  TracingParams params;  // min_length 4 ē ≈ 4.6
+  std::size_t spurs = 0;
+  const auto lines = emit_lines(m, {line(3.0), line(20.0)}, params, &spurs);
+  EXPECT_EQ(spurs, 1u);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].cause, LineCause::gap);
+  EXPECT_NEAR(polyline_length(lines[0]), 20.0, 1e-6);
+  for (const Eigen::Vector3d& p : lines[0].points) EXPECT_NEAR(p.z(), 0.0, 1e-12);
+  EXPECT_LT(ebar * params.min_length, 20.0);
 }
 
 }  // namespace

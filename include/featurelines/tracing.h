@@ -3,6 +3,9 @@
 //! \brief Line creation of the paper's §3.3: representative points, tracing along ±E3, chains
 //! split by kind, joined through corners, closed loops; then the whole-line steps of
 //! line_steps.h (bridges, junctions, duplicates, featureless lines), spur removal, smoothing.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "featurelines/detection.h"
@@ -84,6 +87,117 @@ struct TracingResult {
   std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
   std::size_t n_featureless_removed = 0;  //!< C1 gap lines whose two sides agree
 };
+
+// The steps of trace_lines(), in the order it calls them. Each takes plain data and is tested
+// alone (tests/tracing_test.cpp); they assume params that trace_lines() accepts.
+
+//! A representative point of §3.3: the projected centroid of a band's points (or, on the CAD
+//! path, a sharp vertex itself), with the line direction there.
+struct Representative {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  //!< unit, sign-free line direction
+  std::uint32_t vertex = 0;                             //!< nearest mesh vertex (projection hint)
+  bool c0 = false;
+  bool corner = false;  //!< a sharp corner (Saliency::corner): lines end or join there
+  LineKind kind = LineKind::convex;
+  std::uint8_t bits = 0;  //!< OR of the feature bits gathered
+  bool joint = false;     //!< a copy of a sharp representative ending a C1 line (end_on_sharp_lines)
+};
+
+//! A chain of representatives (indices into the representative vector), in order.
+struct RepresentativeChain {
+  std::vector<std::uint32_t> reps;
+  bool closed = false;
+};
+
+//! Step 1. Where each detected point lies: its vertex, except C1 gap points (with
+//! recentre_gap_points), which move across their band to where |k1| of \p fine reaches half
+//! its plateau (the centre of a blurred curvature step). \return #V positions (those of
+//! vertices without a feature bit are unset).
+std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFrames& frames,
+                                           const Curvatures& curvature, const Curvatures& fine,
+                                           const DetectionResult& detection, const TracingParams& params);
+
+//! Step 2. Representatives: sharp points on CAD meshes (sharp_on_vertices) are their own;
+//! every other point is covered by the projected centroid of the same-class, same-kind points
+//! of its centroid ring within max_gather, whose direction is the band's elongation or the
+//! points' own line directions.
+std::vector<Representative> make_representatives(const TriMesh& mesh, const TensorFrames& frames,
+                                                  const std::vector<Saliency>& saliency,
+                                                  const Curvatures& curvature,
+                                                  const DetectionResult& detection,
+                                                  const std::vector<Eigen::Vector3d>& point_positions,
+                                                  const TracingParams& params);
+
+struct RepresentativeLinks {
+  //! Per representative: the representatives linked to it (sorted, unique).
+  std::vector<std::vector<std::uint32_t>> links;
+  //! Sharp mesh edges between two C0 representatives (CAD path), also those at corners.
+  std::vector<std::array<std::uint32_t, 2>> sharp_edges;
+  //! Per vertex: the C0 representative on it, or kNoRepresentative (CAD path; empty otherwise).
+  std::vector<std::uint32_t> rep_of_vertex;
+};
+inline constexpr std::uint32_t kNoRepresentative = 0xffffffffu;
+
+//! Step 3. Links along ±direction: each representative (not a corner) picks its best successor
+//! of its class in a cone of link_angle_deg on each side, within max_link (max_link_c1 for C1);
+//! mutual picks are links. On the CAD path two C0 vertices joined by a sharp mesh edge are
+//! linked whatever the edge's length (corners excepted: join_at_corners()).
+RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<Representative>& reps,
+                                         const TracingParams& params);
+
+//! Step 4. Chains: walks the links from the ends (representatives with at most one link),
+//! then the remaining cycles (closed). Corners start no chain.
+std::vector<RepresentativeChain> chain_representatives(const std::vector<Representative>& reps,
+                                                       const std::vector<std::vector<std::uint32_t>>& links);
+
+//! Step 5. An open chain (≥ 4 representatives, at least 4× as long as its gap) whose two ends
+//! face each other (link cone) within 2·max_link is a loop with a link missing: closed, unless
+//! a corner lies within max_link of the gap's middle. \return the number of chains closed.
+std::size_t close_gapped_loops(const std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               const TracingParams& params, double mean_edge_length);
+
+//! Step 6. An open C0 chain end pointing at a corner (60° cone) within max_link (or across one
+//! sharp mesh edge, \p rep_of_vertex non-empty) ends on it; a corner reached by exactly two
+//! chains of one kind joins them into one line through it (closed if it comes round). Chains
+//! absorbed into another are removed, the order of the others kept.
+void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& reps,
+                     const std::vector<std::uint32_t>& rep_of_vertex, std::vector<RepresentativeChain>& chains,
+                     const TracingParams& params);
+
+//! Step 7. A C1 chain's open end that points at a C0 representative within junction_reach ē
+//! (30° cone, crossing the sharp line at more than 30°) ends on a copy of it (joint, with the
+//! chain's kind: the sharp line keeps its own). \return the number of ends extended.
+std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               const TracingParams& params, double mean_edge_length);
+
+//! Step 8. Every sharp mesh edge that no chain runs along (between two corners, or at a
+//! junction of three sharp edges whose points other chains used up) becomes a chain of its own.
+//! \return the number of chains added.
+std::size_t add_untraversed_sharp_edges(const std::vector<std::array<std::uint32_t, 2>>& sharp_edges,
+                                        std::vector<RepresentativeChain>& chains);
+
+//! Step 9. Kinds: runs of fewer than \p min_kind_run representatives take a neighbour's kind
+//! (two passes), then chains are split where the kind changes; the representatives' kinds are
+//! set to their piece's. \return the pieces.
+std::vector<RepresentativeChain> split_by_kind(std::vector<Representative>& reps,
+                                               const std::vector<RepresentativeChain>& chains, int min_kind_run);
+
+//! Step 10. The pieces as LineChain polylines for the steps of line_steps.h: points, hints,
+//! votes per condition, fixed ends (corners, joints), on_vertices (C0 with sharp_on_vertices)
+//! and sharp_edges_only (every segment one of \p sharp_edges).
+std::vector<LineChain> to_line_chains(const std::vector<Representative>& reps,
+                                      const std::vector<RepresentativeChain>& pieces,
+                                      const std::vector<std::array<std::uint32_t, 2>>& sharp_edges,
+                                      bool sharp_on_vertices);
+
+//! Step 12 (step 11 being the line steps of line_steps.h). Emits the lines: open ones shorter
+//! than min_length are spurs and dropped, the others smoothed, resampled and projected
+//! (smooth_on_surface()). A short piece made only of sharp mesh edges is kept if it meets the
+//! kept C0 lines at an end and covers sharp edges (at τ = 1.5 ē) none of them does.
+//! \param n_spurs_dropped receives the number dropped.
+std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineChain>& polylines,
+                                    const TracingParams& params, std::size_t* n_spurs_dropped);
 
 //! \brief Builds the feature lines from the detected points (DetectionResult::feature).
 //! C0 lines follow the crease vertices themselves (mesh edges, no interpolation); C1 lines are
