@@ -17,11 +17,13 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// One open chain end: its point and its outward unit tangent.
+// One open chain end: its point and its outward unit tangent. A hooked end (hooked_ends())
+// is the same end cut back by `cut` points to where it left its line.
 struct End {
   std::uint32_t chain;
   int side;  // 0 = front, 1 = back
   Eigen::Vector3d point, tangent;
+  std::size_t cut = 0;
 };
 
 // The outward tangent at one end: the principal direction of the points within `length` of
@@ -195,11 +197,80 @@ double chain_length(const LineChain& chain) {
   return l;
 }
 
+// Ends that turn off their line just before they stop: a line that ran on along the band onto
+// a blended corner patch (a rounded box's spherical corner, where the fillet boundaries' points
+// continue diagonally for a few edges). Its tangent over the last few ē is the hook's, so its
+// corner bridge is missed or goes through a wrong corner. For each open end whose points within
+// hook_length of it leave the straight line fitted to the tangent_length before them (by more
+// than ē at the end, turning by more than 25°), the end cut back to the last point on that
+// line, with that line's direction, is offered as well.
+std::vector<End> hooked_ends(const std::vector<LineChain>& chains, double hook_length, double tangent_length,
+                             double ebar) {
+  std::vector<End> out;
+  if (!(hook_length > 0.0)) return out;
+  const double cos_hook = std::cos(25.0 * kDeg);
+  for (std::uint32_t i = 0; i < chains.size(); ++i) {
+    const LineChain& c = chains[i];
+    if (c.closed || c.on_vertices) continue;
+    const std::size_t n = c.points.size();
+    for (int side = 0; side < 2; ++side) {
+      if (c.end_fixed[side]) continue;
+      auto at = [&](std::size_t k) -> const Eigen::Vector3d& { return side == 0 ? c.points[k] : c.points[n - 1 - k]; };
+      // Arclength from the end; the window: from hook_length on, tangent_length long and at
+      // least three points (representatives of an aligned mesh are ~2 ē apart).
+      std::vector<double> acc(n, 0.0);
+      for (std::size_t k = 1; k < n; ++k) acc[k] = acc[k - 1] + (at(k) - at(k - 1)).norm();
+      std::size_t w0 = 0;
+      while (w0 < n && acc[w0] < hook_length) ++w0;
+      std::size_t w1 = w0;
+      while (w1 < n && (acc[w1] <= hook_length + tangent_length || w1 - w0 < 3)) ++w1;
+      if (w0 == 0 || w1 - w0 < 3) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (std::size_t k = w0; k < w1; ++k) mean += at(k);
+      mean /= double(w1 - w0);
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (std::size_t k = w0; k < w1; ++k) cov.noalias() += (at(k) - mean) * (at(k) - mean).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      Eigen::Vector3d t = eig.eigenvectors().col(2);
+      if (t.dot(at(w0) - at(w1 - 1)) < 0.0) t = -t;
+      auto lateral = [&](const Eigen::Vector3d& p) {
+        const Eigen::Vector3d d = p - mean;
+        return (d - d.dot(t) * t).norm();
+      };
+      // The window itself must be straight (a line, not a turn).
+      bool straight = true;
+      for (std::size_t k = w0; k < w1 && straight; ++k) straight = lateral(at(k)) <= 0.5 * ebar;
+      if (!straight || lateral(at(0)) <= 1.0 * ebar) continue;
+      // The last point, walking out from the window, still on the line.
+      std::size_t k0 = w0;
+      while (k0 > 0 && lateral(at(k0 - 1)) <= 0.5 * ebar) --k0;
+      if (k0 == 0) continue;
+      const Eigen::Vector3d hook = at(0) - at(k0);
+      if (hook.norm() <= 0.0 || hook.normalized().dot(t) > cos_hook) continue;
+      out.push_back({i, side, at(k0), t, k0});
+    }
+  }
+  return out;
+}
+
 std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
                         const BridgeParams& params) {
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
-  const std::vector<End> ends = open_ends(chains, params.tangent_length * ebar);
+  std::vector<End> ends = open_ends(chains, params.tangent_length * ebar);
   if (ends.size() < 2) return 0;
+  // Slots: one per open end; a hooked variant shares its end's slot (each end bridged once).
+  const std::size_t n_slots = ends.size();
+  std::vector<std::uint32_t> slot(ends.size());
+  for (std::uint32_t i = 0; i < ends.size(); ++i) slot[i] = i;
+  {
+    std::vector<std::array<std::int64_t, 2>> slot_of(chains.size(), {-1, -1});
+    for (std::uint32_t i = 0; i < ends.size(); ++i) slot_of[ends[i].chain][ends[i].side] = i;
+    for (const End& h : hooked_ends(chains, params.hook_length * ebar, params.tangent_length * ebar, ebar)) {
+      if (slot_of[h.chain][h.side] < 0) continue;
+      ends.push_back(h);
+      slot.push_back(static_cast<std::uint32_t>(slot_of[h.chain][h.side]));
+    }
+  }
   const double reach_max = std::max(params.reach_c0, params.reach_c1) * ebar;
   const double cos_straight = std::cos(params.straight_angle_deg * kDeg);
   const double cos_turn = std::cos(params.max_turn_deg * kDeg);
@@ -227,7 +298,7 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
   for (std::uint32_t ia = 0; ia < ends.size(); ++ia) {
     const End& a = ends[ia];
     grid.for_near(a.point, [&](std::uint32_t ib) {
-      if (ib <= ia) return;
+      if (ib <= ia || slot[ib] == slot[ia]) return;
       const End& b = ends[ib];
       const LineChain& ca = chains[a.chain];
       const LineChain& cb = chains[b.chain];
@@ -276,9 +347,13 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       const Eigen::Vector3d pa = a.point + s * a.tangent, pb = b.point + t * b.tangent;
       if ((pa - pb).norm() > 0.5 * ebar + 0.2 * std::max(std::abs(s), std::abs(t))) return;
       // The corner is roughly as far from both ends (a fillet loop's rounded corner), not a
-      // line that passes by the other's end.
+      // line that passes by the other's end; but a hole of at most 2 ē each way is bridged
+      // whatever its shape (an end at or just past the corner, the other a representative's
+      // spacing short of it: the aligned rounded box's loops stayed open there). A slack of
+      // 2 ē instead of the 2 ē bound joined wrong corners on the noisy rounded box at
+      // resolution 24 (recall 0.99 → 0.69).
       const double sa = std::abs(s), ta = std::abs(t);
-      if (std::max(sa, ta) > 3.0 * std::min(sa, ta) + 1.0 * ebar) return;
+      if (std::max(sa, ta) > std::max(3.0 * std::min(sa, ta) + 1.0 * ebar, 2.0 * ebar)) return;
       const Eigen::Vector3d corner = 0.5 * (pa + pb);
       if (!on_surface(corner, hint_of(a), 0.5 * ebar + 0.1 * (sa + ta))) return;
       candidates.push_back({sa + ta, ia, ib, true, corner});
@@ -289,21 +364,34 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
     return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
   });
 
-  // Greedy matching, each end once; partner[end] = (other end, candidate).
-  std::vector<std::int64_t> partner(ends.size(), -1), via(ends.size(), -1);
+  // Greedy matching, each slot once; partner[slot] = the other end (variant) of its bridge,
+  // used[slot] = its own variant, via[slot] = the candidate.
+  std::vector<std::int64_t> partner(n_slots, -1), used(n_slots, -1), via(n_slots, -1);
   std::size_t n_bridges = 0;
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const Candidate& c = candidates[k];
-    if (partner[c.a] >= 0 || partner[c.b] >= 0) continue;
-    partner[c.a] = c.b, partner[c.b] = c.a;
-    via[c.a] = via[c.b] = static_cast<std::int64_t>(k);
+    if (partner[slot[c.a]] >= 0 || partner[slot[c.b]] >= 0) continue;
+    partner[slot[c.a]] = c.b, partner[slot[c.b]] = c.a;
+    used[slot[c.a]] = c.a, used[slot[c.b]] = c.b;
+    via[slot[c.a]] = via[slot[c.b]] = static_cast<std::int64_t>(k);
     ++n_bridges;
   }
   if (n_bridges == 0) return 0;
 
-  // End index of (chain, side), or -1.
+  // Slot of (chain, side), or -1.
   std::vector<std::array<std::int64_t, 2>> end_of(chains.size(), {-1, -1});
-  for (std::uint32_t i = 0; i < ends.size(); ++i) end_of[ends[i].chain][ends[i].side] = i;
+  for (std::uint32_t i = 0; i < n_slots; ++i) end_of[ends[i].chain][ends[i].side] = i;
+  // A hooked variant's points beyond the line are cut before the bridge (from the back of a
+  // chain that leaves through it, the front of one entered through it).
+  auto cut_back = [](LineChain& l, std::size_t k) {
+    k = std::min(k, l.points.size() > 2 ? l.points.size() - 2 : 0);
+    l.points.resize(l.points.size() - k), l.hints.resize(l.hints.size() - k);
+  };
+  auto cut_front = [](LineChain& l, std::size_t k) {
+    k = std::min(k, l.points.size() > 2 ? l.points.size() - 2 : 0);
+    l.points.erase(l.points.begin(), l.points.begin() + long(k));
+    l.hints.erase(l.hints.begin(), l.hints.begin() + long(k));
+  };
   // The corner point of a bridge around a corner, projected onto the surface; none for a
   // straight bridge.
   auto bridge_points = [&](const Candidate& c, const End& from) {
@@ -342,11 +430,13 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
     while (true) {
       const std::int64_t e = end_of[cur][exit_side];
       if (e < 0 || partner[e] < 0) break;
-      const End& from = ends[e];
+      const End& from = ends[used[e]];
       const End& to = ends[partner[e]];
       const Candidate& c = candidates[via[e]];
       if (to.chain == start && visited[to.chain]) {
         // Back at the start: a closed loop (the bridge points close it).
+        cut_back(merged, from.cut);
+        cut_front(merged, to.cut);
         trim_back(merged, c, from);
         trim_front(merged, c, to);
         for (const auto& p : bridge_points(c, from)) merged.points.push_back(p), merged.hints.push_back(merged.hints.back());
@@ -358,6 +448,8 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       if (visited[to.chain]) break;
       LineChain next = chains[to.chain];
       if (to.side == 1) reverse_chain(next);
+      cut_back(merged, from.cut);
+      cut_front(next, to.cut);
       trim_back(merged, c, from);
       trim_front(next, c, to);
       append_chain(merged, next, bridge_points(c, from), merged.hints.empty() ? 0 : merged.hints.back());

@@ -55,6 +55,10 @@ struct BridgeParams {
   //! spur length: shorter bits are noise on a blended corner patch, and their tangents are not
   //! measured).
   double corner_min_length = 4.0;
+  //! An end whose last points, within this arclength (ē), turn off the straight line before
+  //! them (a line run on onto a blended corner patch) is also offered cut back to where it left
+  //! that line, with the line's direction. 0 = off.
+  double hook_length = 4.0;
 };
 
 //! \brief Joins open chain ends across holes, by direction continuity, not distance alone:
