@@ -77,6 +77,34 @@ TEST(LineSteps, PiecesMeetingAtACornerGetTheCornerPoint) {
   EXPECT_LT(best, 1e-9);  // the corner of the two tangent rays, on the surface
 }
 
+TEST(LineSteps, AnEndHookedOntoACornerPatchIsCutBackToItsLine) {
+  // A horizontal piece reaching the corner (20, 20) that then runs on diagonally for 3 ē (onto
+  // a blended corner patch, as a rounded box's fillet boundaries do), and a vertical piece
+  // starting 1.5 ē above the corner. The hook turns the end's tangent by ~30°: without the
+  // hooked variant the corner bridge misses; with it the hook is cut and the corner kept.
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto pieces = [&] {
+    std::vector<Eigen::Vector2d> a = run({6, 20}, {20, 20});
+    for (const auto& q : run({20, 20}, {20 + 2.1 * e, 20 - 2.1 * e}, 0.75 * e)) a.push_back(q);
+    a.erase(a.begin() + 15);  // (20, 20) twice
+    return std::vector<LineChain>{chain(a), chain(run({20, 20 + 1.5 * e}, {20, 34}))};
+  };
+  std::vector<LineChain> c = pieces();
+  BridgeParams off;
+  off.hook_length = 0.0;
+  EXPECT_EQ(bridge_gaps(m, c, e, off), 0u);
+  c = pieces();
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  double corner = 1e9;
+  for (const auto& p : c[0].points) {
+    corner = std::min(corner, (p - Eigen::Vector3d(20, 20, 0)).norm());
+    EXPECT_GE(p.y(), 20.0 - 0.5 * e);  // the hook is gone
+  }
+  EXPECT_LT(corner, 0.5 * e);
+}
+
 TEST(LineSteps, ARectangleWithOpenCornersBecomesOneClosedLoop) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;
