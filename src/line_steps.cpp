@@ -349,11 +349,14 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       // The corner is roughly as far from both ends (a fillet loop's rounded corner), not a
       // line that passes by the other's end; but a hole of at most 2 ē each way is bridged
       // whatever its shape (an end at or just past the corner, the other a representative's
-      // spacing short of it: the aligned rounded box's loops stayed open there). A slack of
-      // 2 ē instead of the 2 ē bound joined wrong corners on the noisy rounded box at
+      // spacing short of it: the aligned rounded box's loops stayed open there). Adding 2 ē of
+      // slack to the ratio rule instead joined wrong corners on the noisy rounded box at
       // resolution 24 (recall 0.99 → 0.69).
+      // C1 only: on the CAD path the rule re-routed one sharp line of crank.off at a junction
+      // into three pieces (375 → 377 lines) for no gain.
       const double sa = std::abs(s), ta = std::abs(t);
-      if (std::max(sa, ta) > std::max(3.0 * std::min(sa, ta) + 1.0 * ebar, 2.0 * ebar)) return;
+      const double small_hole = ca.c0 ? 0.0 : 2.0 * ebar;
+      if (std::max(sa, ta) > std::max(3.0 * std::min(sa, ta) + 1.0 * ebar, small_hole)) return;
       const Eigen::Vector3d corner = 0.5 * (pa + pb);
       if (!on_surface(corner, hint_of(a), 0.5 * ebar + 0.1 * (sa + ta))) return;
       candidates.push_back({sa + ta, ia, ib, true, corner});
