@@ -202,13 +202,15 @@ double chain_length(const LineChain& chain) {
 // continue diagonally for a few edges). Its tangent over the last few ē is the hook's, so its
 // corner bridge is missed or goes through a wrong corner. For each open end whose points within
 // hook_length of it leave the straight line fitted to the tangent_length before them (by more
-// than ē at the end, turning by more than 25°), the end cut back to the last point on that
-// line, with that line's direction, is offered as well.
+// than ¾ ē at the end, turning by more than 10°), the end cut back to the last point on that
+// line, with that line's direction, is offered as well. On the noisy rounded box the line runs
+// on ~3 ē past the corner and drifts ~1 ē off its line onto the sphere (≈ 11°): with 1 ē and
+// 25° integrity was 0.88 / worst 0.47 (5 seeds), with ¾ ē and 10° 0.95 / 0.68.
 std::vector<End> hooked_ends(const std::vector<LineChain>& chains, double hook_length, double tangent_length,
                              double ebar) {
   std::vector<End> out;
   if (!(hook_length > 0.0)) return out;
-  const double cos_hook = std::cos(25.0 * kDeg);
+  const double cos_hook = std::cos(10.0 * kDeg);
   for (std::uint32_t i = 0; i < chains.size(); ++i) {
     const LineChain& c = chains[i];
     if (c.closed || c.on_vertices) continue;
@@ -240,7 +242,7 @@ std::vector<End> hooked_ends(const std::vector<LineChain>& chains, double hook_l
       // The window itself must be straight (a line, not a turn).
       bool straight = true;
       for (std::size_t k = w0; k < w1 && straight; ++k) straight = lateral(at(k)) <= 0.5 * ebar;
-      if (!straight || lateral(at(0)) <= 1.0 * ebar) continue;
+      if (!straight || lateral(at(0)) <= 0.75 * ebar) continue;
       // The last point, walking out from the window, still on the line.
       std::size_t k0 = w0;
       while (k0 > 0 && lateral(at(k0 - 1)) <= 0.5 * ebar) --k0;

@@ -97,8 +97,8 @@ INSTANTIATE_TEST_SUITE_P(
         IntegrityTarget{"rounded-box", "aligned", 0.99, 0.95, 1.1, 0.97, 1.02},
         // Not yet at the targets: floors below today's values (integrity / worst / lines per
         // curve / length ratio measured), so that a regression shows.
-        IntegrityTarget{"rounded-box", "noisy", 0.80, 0.62, 1.7, 0.95, 1.07},        // 0.84 / 0.68 / 1.50 / 1.03
-        IntegrityTarget{"inflection", "noisy", 0.75, 0.30, 1.5, 0.85, 1.07}),        // 0.81 / 0.34 / 1.33 / 0.89
+        IntegrityTarget{"rounded-box", "noisy", 0.85, 0.62, 1.5, 0.95, 1.07},        // 0.89 / 0.68 / 1.33 / 1.02
+        IntegrityTarget{"inflection", "noisy", 0.75, 0.30, 1.5, 0.85, 1.07}),        // 0.82 / 0.34 / 1.33 / 0.90
     [](const auto& info) {
       std::string name = std::string(info.param.part) + "_" + info.param.mode;
       for (char& c : name)
