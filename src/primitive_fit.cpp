@@ -8,7 +8,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numbers>
 
@@ -24,83 +23,176 @@ using Eigen::VectorXd;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Signed distance of x to the surface with parameter vector q (the layouts below).
-using Residual = std::function<double(const VectorXd& q, const Vector3d& x)>;
+// The surfaces as models for the fits: the signed distance of x to the surface with parameter
+// vector q (the layouts below), and the same with its gradient with respect to q (analytic:
+// one pass over the points per Levenberg–Marquardt step instead of K + 1 finite-difference
+// passes). Axes enter unnormalised (the residual divides by |a|), so no constraint is needed.
+using Grad = Eigen::Matrix<double, 8, 1>;
 
-double plane_residual(const VectorXd& q, const Vector3d& x) {
-  const Vector3d n = q.head<3>();
-  return (n.dot(x) - q[3]) / std::max(n.norm(), 1e-300);
+// Unit vector of the part of v perpendicular to unit a, its length and v·a.
+struct AxisFrame {
+  double h, rho;
+  Vector3d e;  // zero where rho = 0 (the point is on the axis)
+};
+inline AxisFrame axis_frame(const Vector3d& v, const Vector3d& a) {
+  AxisFrame f;
+  f.h = v.dot(a);
+  const Vector3d w = v - f.h * a;
+  f.rho = w.norm();
+  f.e = f.rho > 0 ? Vector3d(w / f.rho) : Vector3d::Zero();
+  return f;
 }
-double sphere_residual(const VectorXd& q, const Vector3d& x) {
-  return (x - q.head<3>()).norm() - q[3];
-}
-double cylinder_residual(const VectorXd& q, const Vector3d& x) {
-  const Vector3d a = q.segment<3>(3);
-  return (x - q.head<3>()).cross(a).norm() / std::max(a.norm(), 1e-300) - q[6];
-}
-double cone_residual(const VectorXd& q, const Vector3d& x) {
-  const Vector3d a = q.segment<3>(3) / std::max(q.segment<3>(3).norm(), 1e-300);
-  const Vector3d v = x - q.head<3>();
-  const double h = v.dot(a);
-  const double rho = (v - h * a).norm();
-  return rho * std::cos(q[6]) - h * std::sin(q[6]);
-}
-double torus_residual(const VectorXd& q, const Vector3d& x) {
-  const Vector3d a = q.segment<3>(3) / std::max(q.segment<3>(3).norm(), 1e-300);
-  const Vector3d v = x - q.head<3>();
-  const double h = v.dot(a);
-  const double rho = (v - h * a).norm();
-  const double d = rho - q[6];
-  return std::sqrt(d * d + h * h) - q[7];  // not std::hypot: this is the fits' inner loop
-}
+
+// Each model is built once per parameter vector (normalised axis, cos/sin of the cone angle
+// hoisted out of the per-point loop); r(x) is the residual, rg(x, g) also its gradient.
+struct PlaneModel {
+  static constexpr int K = 4;  // normal (3), offset: n·x = d
+  Vector3d n;
+  double m, d;
+  explicit PlaneModel(const VectorXd& q) : n(q.head<3>()), m(std::max(n.norm(), 1e-300)), d(q[3]) {}
+  double r(const Vector3d& x) const { return (n.dot(x) - d) / m; }
+  double rg(const Vector3d& x, Grad& g) const {
+    const double res = (n.dot(x) - d) / m;
+    g.head<3>() = (x - res * n / m) / m;
+    g[3] = -1.0 / m;
+    return res;
+  }
+};
+
+struct SphereModel {
+  static constexpr int K = 4;  // centre (3), radius
+  Vector3d c;
+  double radius;
+  explicit SphereModel(const VectorXd& q) : c(q.head<3>()), radius(q[3]) {}
+  double r(const Vector3d& x) const { return (x - c).norm() - radius; }
+  double rg(const Vector3d& x, Grad& g) const {
+    const Vector3d v = x - c;
+    const double d = v.norm();
+    g.head<3>() = d > 0 ? Vector3d(-v / d) : Vector3d::Zero();
+    g[3] = -1.0;
+    return d - radius;
+  }
+};
+
+// The models with an axis: point p, unit axis a from the unnormalised a·m.
+struct AxisModel {
+  Vector3d p, a;
+  double m;
+  explicit AxisModel(const VectorXd& q)
+      : p(q.head<3>()), a(q.segment<3>(3)), m(std::max(a.norm(), 1e-300)) {
+    a /= m;
+  }
+};
+
+struct CylinderModel : AxisModel {
+  static constexpr int K = 7;  // axis point (3), axis (3), radius
+  double radius;
+  explicit CylinderModel(const VectorXd& q) : AxisModel(q), radius(q[6]) {}
+  double r(const Vector3d& x) const { return (x - p).cross(a).norm() - radius; }
+  double rg(const Vector3d& x, Grad& g) const {
+    const AxisFrame f = axis_frame(x - p, a);
+    g.head<3>() = -f.e;
+    g.segment<3>(3) = -f.h / m * f.e;
+    g[6] = -1.0;
+    return f.rho - radius;
+  }
+};
+
+struct ConeModel : AxisModel {
+  static constexpr int K = 7;  // apex (3), axis (3), half angle
+  double c, s;
+  explicit ConeModel(const VectorXd& q) : AxisModel(q), c(std::cos(q[6])), s(std::sin(q[6])) {}
+  double r(const Vector3d& x) const {
+    const Vector3d v = x - p;
+    const double h = v.dot(a);
+    return (v - h * a).norm() * c - h * s;
+  }
+  double rg(const Vector3d& x, Grad& g) const {
+    const AxisFrame f = axis_frame(x - p, a);
+    g.head<3>() = -(c * f.e - s * a);
+    g.segment<3>(3) = -(f.h * c + f.rho * s) / m * f.e;
+    g[6] = -f.rho * s - f.h * c;
+    return f.rho * c - f.h * s;
+  }
+};
+
+struct TorusModel : AxisModel {
+  static constexpr int K = 8;  // centre (3), axis (3), major radius, minor radius
+  double major, minor;
+  explicit TorusModel(const VectorXd& q) : AxisModel(q), major(q[6]), minor(q[7]) {}
+  double r(const Vector3d& x) const {
+    const Vector3d v = x - p;
+    const double h = v.dot(a);
+    const double d = (v - h * a).norm() - major;
+    return std::sqrt(d * d + h * h) - minor;  // not std::hypot: this is the fits' inner loop
+  }
+  double rg(const Vector3d& x, Grad& g) const {
+    const AxisFrame f = axis_frame(x - p, a);
+    const double d = f.rho - major, s = std::sqrt(d * d + f.h * f.h);
+    if (s > 0) {
+      g.head<3>() = -(d * f.e + f.h * a) / s;
+      g.segment<3>(3) = f.h * major / (s * m) * f.e;
+      g[6] = -d / s;
+    } else {
+      g.head<7>().setZero();
+    }
+    g[7] = -1.0;
+    return s - minor;
+  }
+};
 
 struct Work {
   std::vector<Vector3d> x, n;  // centred, scaled points; normals
   std::vector<double> w;       // normalised weights (sum 1)
 };
 
-double weighted_rms(const Work& s, const Residual& f, const VectorXd& q) {
+template <typename M>
+double weighted_rms(const Work& s, const VectorXd& q) {
+  const M model(q);
   double sum = 0;
   for (std::size_t i = 0; i < s.x.size(); ++i) {
-    const double r = f(q, s.x[i]);
+    const double r = model.r(s.x[i]);
     sum += s.w[i] * r * r;
   }
   return std::sqrt(sum);
 }
 
-// Levenberg–Marquardt with forward-difference Jacobian on weights w (fixed during the call).
-void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Residual& f,
-                         VectorXd& q, int iterations) {
+// Levenberg–Marquardt with the analytic Jacobian on weights w (fixed during the call); the
+// normal equations are accumulated point by point (K ≤ 8), no n × K matrix is formed.
+template <typename M>
+void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& q, int iterations) {
+  constexpr int K = M::K;
+  using MatK = Eigen::Matrix<double, K, K>;
+  using VecK = Eigen::Matrix<double, K, 1>;
   const std::size_t n = s.x.size();
-  const int k = static_cast<int>(q.size());
   auto cost_of = [&](const VectorXd& p) {
+    const M model(p);
     double c = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double r = f(p, s.x[i]);
+      if (w[i] == 0) continue;
+      const double r = model.r(s.x[i]);
       c += w[i] * r * r;
     }
     return c;
   };
   double cost = cost_of(q), lambda = 1e-3;
-  VectorXd r(n);
-  Eigen::MatrixXd J(n, k);
+  Grad gi = Grad::Zero();
   for (int it = 0; it < iterations; ++it) {
-    for (std::size_t i = 0; i < n; ++i) r[i] = f(q, s.x[i]);
-    for (int j = 0; j < k; ++j) {
-      VectorXd p = q;
-      const double h = 1e-7 * std::max(1.0, std::abs(q[j]));
-      p[j] += h;
-      for (std::size_t i = 0; i < n; ++i) J(i, j) = (f(p, s.x[i]) - r[i]) / h;
+    MatK A = MatK::Zero();
+    VecK g = VecK::Zero();
+    const M model(q);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (w[i] == 0) continue;
+      const double r = model.rg(s.x[i], gi);
+      const VecK j = gi.template head<K>();
+      A.noalias() += (w[i] * j) * j.transpose();  // fixed size: inlined, unlike rankUpdate
+      g += (w[i] * r) * j;
     }
-    const Eigen::Map<const VectorXd> wv(w.data(), static_cast<Eigen::Index>(n));
-    const Eigen::MatrixXd JtW = J.transpose() * wv.asDiagonal();
-    const Eigen::MatrixXd A = JtW * J;
-    const VectorXd g = JtW * r;
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {
-      Eigen::MatrixXd B = A;
-      for (int j = 0; j < k; ++j) B(j, j) += lambda * A(j, j) + 1e-12;
-      const VectorXd d = B.ldlt().solve(-g);
+      MatK B = A;
+      for (int j = 0; j < K; ++j) B(j, j) += lambda * A(j, j) + 1e-12;
+      const VecK d = B.ldlt().solve(-g);
       if (!d.allFinite()) {
         lambda *= 10;
         continue;
@@ -124,14 +216,14 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, const Resi
 // Reweighted refinement: rounds of LM, each with weights from the last residuals: Huber first
 // (convex, safe from a rough start), then Tukey's biweight, which drops points far off the
 // surface entirely (another face's points left in a region).
-void robust_refine(const Work& s, const Residual& f, VectorXd& q, const FitParams& params,
-                   double unit) {
-  std::vector<double> w = s.w;
+template <typename M>
+void robust_refine(const Work& s, VectorXd& q, const FitParams& params, double unit) {
+  std::vector<double> w = s.w, a(s.x.size()), sorted;
   for (int round = 0; round < 5; ++round) {
-    levenberg_marquardt(s, w, f, q, params.iterations);
-    std::vector<double> a(s.x.size());
-    for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(f(q, s.x[i]));
-    std::vector<double> sorted = a;
+    levenberg_marquardt<M>(s, w, q, params.iterations);
+    const M model(q);
+    for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(model.r(s.x[i]));
+    sorted = a;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double sigma = std::max(1.4826 * sorted[sorted.size() / 2], 1e-3 * unit);
     if (round < 2) {
@@ -413,23 +505,31 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
   double scale = 1;
   const Work s = prepare(pts, std::max(params.max_points, 50), centre, scale);
   VectorXd q;
-  Residual f;
   bool ok = false;
   switch (type) {
-    case PrimitiveType::plane: ok = start_plane(s, q), f = plane_residual; break;
-    case PrimitiveType::sphere: ok = start_sphere(s, q), f = sphere_residual; break;
-    case PrimitiveType::cylinder: ok = start_cylinder(s, q), f = cylinder_residual; break;
-    case PrimitiveType::cone: ok = start_cone(s, q), f = cone_residual; break;
-    case PrimitiveType::torus: ok = start_torus(s, q), f = torus_residual; break;
+    case PrimitiveType::plane: ok = start_plane(s, q); break;
+    case PrimitiveType::sphere: ok = start_sphere(s, q); break;
+    case PrimitiveType::cylinder: ok = start_cylinder(s, q); break;
+    case PrimitiveType::cone: ok = start_cone(s, q); break;
+    case PrimitiveType::torus: ok = start_torus(s, q); break;
     case PrimitiveType::freeform: break;
   }
   if (!ok) {
     rms = kInf;
     return Primitive{};
   }
-  // Planes are exact from PCA for unweighted data; the refinement only matters with outliers.
-  robust_refine(s, f, q, params, unit / scale);
-  rms = scale * weighted_rms(s, f, q);
+  const double u = unit / scale;
+  switch (type) {
+    case PrimitiveType::plane: robust_refine<PlaneModel>(s, q, params, u), rms = weighted_rms<PlaneModel>(s, q); break;
+    case PrimitiveType::sphere: robust_refine<SphereModel>(s, q, params, u), rms = weighted_rms<SphereModel>(s, q); break;
+    case PrimitiveType::cylinder:
+      robust_refine<CylinderModel>(s, q, params, u), rms = weighted_rms<CylinderModel>(s, q);
+      break;
+    case PrimitiveType::cone: robust_refine<ConeModel>(s, q, params, u), rms = weighted_rms<ConeModel>(s, q); break;
+    case PrimitiveType::torus: robust_refine<TorusModel>(s, q, params, u), rms = weighted_rms<TorusModel>(s, q); break;
+    case PrimitiveType::freeform: break;
+  }
+  rms *= scale;
   if (!std::isfinite(rms) || !q.allFinite()) {
     rms = kInf;
     return Primitive{};
@@ -440,25 +540,43 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
 }
 
 PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params) {
+  // Types in order of complexity; the first within complexity_factor × best + slack wins.
+  // The loop stops as soon as the winner is certain whatever the types not yet fitted give:
+  // a type whose RMS is within the slack alone is within the bound for any best ≥ 0, and a
+  // simpler type that already misses the bound for the best so far misses it for any lower
+  // best. Clean planes then cost one fit instead of five (same choice, same numbers).
+  const PrimitiveType order[5] = {PrimitiveType::plane, PrimitiveType::sphere,
+                                  PrimitiveType::cylinder, PrimitiveType::cone,
+                                  PrimitiveType::torus};
   PrimitiveFit out;
+  out.rms_per_type.fill(std::numeric_limits<double>::quiet_NaN());
+  const double slack = params.complexity_slack * unit;
   double best = kInf;
-  for (int t = 0; t < 5; ++t) {
-    const auto type = static_cast<PrimitiveType>(t);
-    out.per_type[t] = fit_primitive_type(pts, type, unit, out.rms_per_type[t], params);
+  int fitted = 0;
+  for (; fitted < 5; ++fitted) {
+    const int t = static_cast<int>(order[fitted]);
+    out.per_type[t] = fit_primitive_type(pts, order[fitted], unit, out.rms_per_type[t], params);
     best = std::min(best, out.rms_per_type[t]);
+    if (!(out.rms_per_type[t] <= slack) || !(out.rms_per_type[t] <= params.freeform_rms * unit)) continue;
+    bool simpler_out = true;
+    for (int k = 0; k < fitted; ++k)
+      simpler_out = simpler_out &&
+                    !(out.rms_per_type[static_cast<int>(order[k])] <= params.complexity_factor * best + slack);
+    if (simpler_out) {
+      ++fitted;
+      break;
+    }
   }
   out.rms = best;
   if (!(best <= params.freeform_rms * unit)) {
     out.primitive = Primitive{};
     return out;
   }
-  const PrimitiveType order[5] = {PrimitiveType::plane, PrimitiveType::sphere,
-                                  PrimitiveType::cylinder, PrimitiveType::cone,
-                                  PrimitiveType::torus};
-  for (PrimitiveType t : order) {
-    const double r = out.rms_per_type[static_cast<int>(t)];
-    if (r <= params.complexity_factor * best + params.complexity_slack * unit) {
-      out.primitive = out.per_type[static_cast<int>(t)];
+  for (int k = 0; k < fitted; ++k) {
+    const int t = static_cast<int>(order[k]);
+    const double r = out.rms_per_type[t];
+    if (r <= params.complexity_factor * best + slack) {
+      out.primitive = out.per_type[t];
       out.rms = r;
       break;
     }

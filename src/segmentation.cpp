@@ -10,6 +10,7 @@
 #include "featurelines/segmentation.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -52,7 +53,10 @@ std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
 }
 
 // Line samples bucketed in a uniform grid; read-only once built, so parallel queries are safe.
-// Key collisions (coordinates beyond 2^20 cells) only add candidates, never lose one.
+// Key collisions (coordinates beyond 2^20 cells) only add candidates, never lose one. The
+// cells live in one open-addressing table (flat arrays, linear probing, at most half full):
+// the band test asks it ~8 times per face, mostly for empty cells, which std::unordered_map
+// answered several times slower (profile: 10 % of a 1.4M-face extract --segment).
 class SampleGrid {
  public:
   SampleGrid(std::vector<Sample> samples, double cell) : cell_(cell) {
@@ -62,13 +66,57 @@ class SampleGrid {
       keyed[i] = {cell_key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
     }
     std::sort(keyed.begin(), keyed.end());
+    std::size_t n_cells = 0;
+    for (std::size_t i = 0; i < keyed.size(); ++i) n_cells += i == 0 || keyed[i].first != keyed[i - 1].first;
+    std::size_t cap = 16;
+    while (cap < 2 * n_cells) cap *= 2;
+    mask_ = cap - 1;
+    keys_.assign(cap, kEmpty);
+    ranges_.assign(cap, {0, 0});
     samples_.reserve(samples.size());
     for (std::size_t i = 0; i < keyed.size(); ++i) {
-      if (i == 0 || keyed[i].first != keyed[i - 1].first)
-        ranges_[keyed[i].first] = {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
-      ranges_[keyed[i].first].second = static_cast<std::uint32_t>(i + 1);
+      if (i == 0 || keyed[i].first != keyed[i - 1].first) {
+        std::size_t slot = hash(keyed[i].first);
+        while (keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
+        keys_[slot] = keyed[i].first;
+        ranges_[slot] = {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
+        last_ = slot;
+      }
+      ranges_[last_].second = static_cast<std::uint32_t>(i + 1);
       samples_.push_back(samples[keyed[i].second]);
     }
+    // The coarse occupancy bits: a dense grid over the samples' box, at most 2^24 cells.
+    if (samples_.empty()) return;
+    box_lo_ = box_hi_ = samples_[0].p;
+    for (const Sample& q : samples_) box_lo_ = box_lo_.cwiseMin(q.p), box_hi_ = box_hi_.cwiseMax(q.p);
+    const Vector3d ext = (box_hi_ - box_lo_).cwiseMax(Vector3d::Constant(cell_));
+    coarse_ = std::max(2 * cell_, std::cbrt(ext.prod() / double(1 << 24)));
+    for (int k = 0; k < 3; ++k) dims_[k] = static_cast<std::int64_t>(ext[k] / coarse_) + 1;
+    while (dims_[0] * dims_[1] * dims_[2] > (std::int64_t(1) << 25)) {  // thin boxes: round-off
+      coarse_ *= 1.25;
+      for (int k = 0; k < 3; ++k) dims_[k] = static_cast<std::int64_t>(ext[k] / coarse_) + 1;
+    }
+    bits_.assign(static_cast<std::size_t>((dims_[0] * dims_[1] * dims_[2] + 63) / 64), 0);
+    for (const Sample& q : samples_) {
+      const auto c = coarse_coords(q.p);
+      const std::size_t i = static_cast<std::size_t>((c[0] * dims_[1] + c[1]) * dims_[2] + c[2]);
+      bits_[i / 64] |= std::uint64_t(1) << (i % 64);
+    }
+  }
+  // False when no sample can lie in the box [lo, hi] (a few bit tests; most faces are far from
+  // every line, and the hash lookups of visit() are what the band test spent its time on).
+  bool maybe_any(const Vector3d& lo, const Vector3d& hi) const {
+    if (samples_.empty()) return false;
+    for (int k = 0; k < 3; ++k)
+      if (hi[k] < box_lo_[k] || lo[k] > box_hi_[k]) return false;
+    const auto a = coarse_coords(lo), b = coarse_coords(hi);
+    for (std::int64_t x = a[0]; x <= b[0]; ++x)
+      for (std::int64_t y = a[1]; y <= b[1]; ++y)
+        for (std::int64_t z = a[2]; z <= b[2]; ++z) {
+          const std::size_t i = static_cast<std::size_t>((x * dims_[1] + y) * dims_[2] + z);
+          if (bits_[i / 64] >> (i % 64) & 1) return true;
+        }
+    return false;
   }
   std::array<std::int64_t, 3> coords(const Vector3d& p) const {
     return {static_cast<std::int64_t>(std::floor(p.x() / cell_)),
@@ -79,22 +127,42 @@ class SampleGrid {
   // false to stop early.
   template <typename F>
   void visit(const Vector3d& lo, const Vector3d& hi, F&& f) const {
+    if (samples_.empty()) return;
     const auto a = coords(lo), b = coords(hi);
     for (std::int64_t x = a[0]; x <= b[0]; ++x)
       for (std::int64_t y = a[1]; y <= b[1]; ++y)
         for (std::int64_t z = a[2]; z <= b[2]; ++z) {
-          const auto it = ranges_.find(cell_key(x, y, z));
-          if (it == ranges_.end()) continue;
-          for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
+          const std::uint64_t key = cell_key(x, y, z);
+          std::size_t slot = hash(key);
+          while (keys_[slot] != key && keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
+          if (keys_[slot] == kEmpty) continue;
+          for (std::uint32_t i = ranges_[slot].first; i < ranges_[slot].second; ++i)
             if (!f(samples_[i])) return;
         }
   }
   bool empty() const { return samples_.empty(); }
 
  private:
+  std::array<std::int64_t, 3> coarse_coords(const Vector3d& p) const {
+    std::array<std::int64_t, 3> c;
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((p[k] - box_lo_[k]) / coarse_)), 0,
+                                      dims_[k] - 1);
+    return c;
+  }
+  Vector3d box_lo_ = Vector3d::Zero(), box_hi_ = Vector3d::Zero();
+  double coarse_ = 1.0;
+  std::array<std::int64_t, 3> dims_{1, 1, 1};
+  std::vector<std::uint64_t> bits_;
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);  // no cell_key has all 64 bits set
+  std::size_t hash(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_;
+  }
   double cell_;
+  std::size_t mask_ = 0, last_ = 0;
   std::vector<Sample> samples_;
-  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> ranges_;
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges_;
 };
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection §5.1.5).
@@ -294,10 +362,22 @@ Vector3d face_centroid(const TriMesh& mesh, std::size_t f) {
 // primitive growing, after Schnabel et al.'s largest-consensus-first: from a few seeds, fit a
 // small patch, grow it over faces that lie on the patch's primitive (distance and normal),
 // refit once, keep the largest, repeat. Faces left over join the adjacent part they fit best.
+// Visited flags of one thread's region grows: a stamp per face, a new stamp per grow (no
+// clearing between grows).
+struct GrowStamps {
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t next = 0;
+};
+using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
+
 std::vector<std::vector<std::uint32_t>> split_by_primitives(
     const TriMesh& mesh, const FaceGeometry& geo, const std::vector<std::int32_t>& adj,
-    const std::vector<std::uint32_t>& faces, double ebar, double noise,
-    const SegmentationParams& params, std::vector<std::int32_t>& scratch) {
+    const std::vector<std::uint32_t>& faces, const std::vector<std::int32_t>& owner, double ebar,
+    double noise, const SegmentationParams& params, std::vector<std::int32_t>& scratch,
+    ThreadStamps& stamps) {
+  // Regions are split in parallel on one scratch array: this call reads and writes scratch only
+  // on its own faces (owner[f] == own), so no two calls touch the same entry.
+  const std::int32_t own = owner[faces.front()];
   // Clean patches only: half the growth tolerance on clean data, above the noise otherwise.
   const double patch_rms_max = std::max(0.5 * params.split_tolerance * ebar, 1.5 * noise);
   // scratch[f]: −1 outside the region, −2 unclaimed, ≥ 0 the part it went to.
@@ -307,57 +387,82 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
   std::vector<std::vector<std::uint32_t>> parts;
   std::vector<std::uint32_t> remaining = faces;
+  // BFS over unclaimed faces (scratch is only read here: the seeds of one round grow in
+  // parallel, each thread flagging its visits in its own stamps).
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
-                  std::vector<std::uint32_t>& out, std::int32_t mark) {
-    // BFS over unclaimed faces; `mark` (≤ −3) flags visited faces of this grow only.
+                  std::vector<std::uint32_t>& out) {
+    GrowStamps& st = stamps.local();
+    if (st.stamp.size() != scratch.size()) st.stamp.assign(scratch.size(), 0), st.next = 0;
+    const std::uint32_t mark = ++st.next;
     out.clear();
     std::vector<std::uint32_t> queue{seed};
-    scratch[seed] = mark;
+    st.stamp[seed] = mark;
     for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
       const std::uint32_t f = queue[i];
       out.push_back(f);
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || scratch[g] != -2) continue;
+        if (g < 0 || owner[g] != own || scratch[g] != -2 || st.stamp[g] == mark) continue;
         if (prim.type != PrimitiveType::freeform) {
           if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
           const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
           if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
         }
-        scratch[g] = mark;
+        st.stamp[g] = mark;
         queue.push_back(static_cast<std::uint32_t>(g));
       }
     }
-    for (auto f : queue) scratch[f] = -2;  // unmark (claiming happens outside)
   };
-  std::int32_t mark = -3;
   for (int iter = 0; iter < params.split_max_parts && !remaining.empty(); ++iter) {
     double area_left = 0;
     for (auto f : remaining) area_left += geo.areas[f];
     if (area_left < min_area) break;
-    std::vector<std::uint32_t> best, patch, grown;
-    double best_area = 0;
     const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
-    for (std::size_t si = 0; si < n_seeds; ++si) {
-      const std::uint32_t seed = remaining[(si * remaining.size()) / n_seeds + remaining.size() / (2 * n_seeds)];
-      grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch, mark--);
-      if (patch.size() < 8) continue;
+    // Seeds go in waves of two, grown in parallel within a wave. A seed that lies in a part
+    // an earlier wave grew is skipped: it would grow that surface again (the greedy loop's
+    // cost was ~3 full-region grows per seed). The largest part is kept (the first on ties);
+    // waves have a fixed size, so the parts do not depend on the thread count.
+    constexpr std::size_t kWave = 2;
+    std::vector<std::vector<std::uint32_t>> grown(n_seeds);
+    std::vector<double> grown_area(n_seeds, 0.0);
+    std::vector<std::vector<std::uint32_t>> sorted_grown(n_seeds);
+    std::vector<std::uint32_t> seeds(n_seeds);
+    for (std::size_t si = 0; si < n_seeds; ++si)
+      seeds[si] = remaining[(si * remaining.size()) / n_seeds + remaining.size() / (2 * n_seeds)];
+    auto in_earlier_part = [&](std::size_t si) {
+      for (std::size_t sj = 0; sj < si - si % kWave; ++sj)
+        if (std::binary_search(sorted_grown[sj].begin(), sorted_grown[sj].end(), seeds[si])) return true;
+      return false;
+    };
+    for (std::size_t w0 = 0; w0 < n_seeds; w0 += kWave)
+    tbb::parallel_for(w0, std::min(n_seeds, w0 + kWave), [&](std::size_t si) {
+      if (in_earlier_part(si)) return;
+      const std::uint32_t seed = seeds[si];
+      std::vector<std::uint32_t> patch;
+      grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch);
+      if (patch.size() < 8) return;
       PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
       // A patch straddling two surfaces (a cylinder and its corner sphere) fits some third
       // type loosely; such a start would grow across both, so only clean patches start parts.
-      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max)
-        continue;
+      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) return;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
-      grow(seed, fit.primitive, tol, faces.size(), grown, mark--);
+      grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       // Refit on what grew (a patch is too small for an accurate radius), then grow again.
-      fit = fit_primitive(region_points(mesh, geo, grown, max_pts), ebar, params.fit);
-      if (fit.primitive.type == PrimitiveType::freeform) continue;
+      fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit);
+      if (fit.primitive.type == PrimitiveType::freeform) {
+        grown[si].clear();
+        return;
+      }
       tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
-      grow(seed, fit.primitive, tol, faces.size(), grown, mark--);
-      double a = 0;
-      for (auto f : grown) a += geo.areas[f];
-      if (a > best_area) best_area = a, best = grown;
-    }
+      grow(seed, fit.primitive, tol, faces.size(), grown[si]);
+      for (auto f : grown[si]) grown_area[si] += geo.areas[f];
+      sorted_grown[si] = grown[si];  // for in_earlier_part; the part keeps its BFS order
+      std::sort(sorted_grown[si].begin(), sorted_grown[si].end());
+    });
+    std::vector<std::uint32_t> best;
+    double best_area = 0;
+    for (std::size_t si = 0; si < n_seeds; ++si)
+      if (grown_area[si] > best_area) best_area = grown_area[si], best = std::move(grown[si]);
     if (best_area < min_area) break;
     const auto id = static_cast<std::int32_t>(parts.size());
     for (auto f : best) scratch[f] = id;
@@ -378,7 +483,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     const std::uint32_t f = frontier[i];
     for (int k = 0; k < 3; ++k) {
       const std::int32_t g = adj[3 * f + k];
-      if (g >= 0 && scratch[g] == -2) {
+      if (g >= 0 && owner[g] == own && scratch[g] == -2) {
         scratch[g] = scratch[f];
         parts[scratch[f]].push_back(static_cast<std::uint32_t>(g));
         frontier.push_back(static_cast<std::uint32_t>(g));
@@ -428,6 +533,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const double w = params.band_width * ebar;
   SegmentationResult out;
   const FaceGeometry geo = face_geometry(mesh);
+  ThreadStamps stamps;  // visited flags of the region grows in split_by_primitives, per thread
 
   // 1. Line samples (+ gap closing) in a grid of cell ≈ ē.
   std::vector<double> lengths;
@@ -447,6 +553,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
                        c = vpos(mesh, mesh.corner(f, 2));
         const Vector3d lo = a.cwiseMin(b).cwiseMin(c) - Vector3d::Constant(w);
         const Vector3d hi = a.cwiseMax(b).cwiseMax(c) + Vector3d::Constant(w);
+        if (!grid.maybe_any(lo, hi)) continue;  // band[f] stays 0
         bool hit = false;
         grid.visit(lo, hi, [&](const Sample& s) {
           hit = (closest_on_triangle(s.p, a, b, c) - s.p).squaredNorm() <= w * w;
@@ -514,21 +621,26 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   // The noise level: the area-weighted median RMS of the cores that fit a primitive.
   double noise = 0;
   {
-    std::vector<std::pair<double, double>> rms_area;
-    double total = 0;
-    for (std::size_t c = 0; c < comps.size(); ++c) {
-      if (comps[c].empty() || core[c].type == PrimitiveType::freeform) continue;
-      double a = 0;
-      for (auto f : comps[c]) a += geo.areas[f];
-      double rms = 0;
-      const Primitive& p = core[c];
-      for (auto f : comps[c]) {
-        const double d = face_cost(mesh, f, p, ebar) * ebar;
+    // A core's RMS from at most 20000 of its faces (a deterministic stride): a noise level
+    // needs no more, and the full sum was 6 % of extract --segment on 1.4M faces.
+    std::vector<std::pair<double, double>> per_comp(comps.size(), {0.0, 0.0});  // (rms, area)
+    tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+      if (comps[c].empty() || core[c].type == PrimitiveType::freeform) return;
+      double area = 0, a = 0, rms = 0;
+      for (auto f : comps[c]) area += geo.areas[f];
+      const std::size_t stride = std::max<std::size_t>(1, comps[c].size() / 20000);
+      for (std::size_t i = 0; i < comps[c].size(); i += stride) {
+        const std::uint32_t f = comps[c][i];
+        const double d = face_cost(mesh, f, core[c], ebar) * ebar;
+        a += geo.areas[f];
         rms += geo.areas[f] * d * d;
       }
-      rms_area.emplace_back(std::sqrt(rms / std::max(a, 1e-300)), a);
-      total += a;
-    }
+      per_comp[c] = {std::sqrt(rms / std::max(a, 1e-300)), area};
+    });
+    std::vector<std::pair<double, double>> rms_area;
+    double total = 0;
+    for (const auto& ra : per_comp)
+      if (ra.second > 0) rms_area.push_back(ra), total += ra.second;
     std::sort(rms_area.begin(), rms_area.end());
     double acc = 0;
     for (const auto& [rms, a] : rms_area)
@@ -540,23 +652,30 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   if (params.split_freeform) {
     std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = comps.size();
+    // Components are split in parallel (each touches only its own faces; the parts are
+    // appended in component order afterwards, so ids do not depend on the thread count).
+    std::vector<std::vector<std::vector<std::uint32_t>>> split(n0);
+    tbb::parallel_for(std::size_t(0), n0, [&](std::size_t c) {
+      if (comps[c].empty() || core[c].type != PrimitiveType::freeform) return;
+      split[c] = split_by_primitives(mesh, geo, adj, comps[c], label, ebar, noise, params, scratch, stamps);
+    });
+    std::vector<std::uint8_t> refit(n0, 0);
     for (std::size_t c = 0; c < n0; ++c) {
-      if (comps[c].empty() || core[c].type != PrimitiveType::freeform) continue;
-      auto parts = split_by_primitives(mesh, geo, adj, comps[c], ebar, noise, params, scratch);
-      if (parts.size() < 2) continue;
+      if (split[c].size() < 2) continue;
       ++out.n_regions_split;
-      comps[c] = std::move(parts[0]);
-      for (std::size_t k = 1; k < parts.size(); ++k) comps.push_back(std::move(parts[k]));
+      refit[c] = 1;
+      comps[c] = std::move(split[c][0]);
+      for (std::size_t k = 1; k < split[c].size(); ++k) comps.push_back(std::move(split[c][k]));
     }
+    refit.resize(comps.size(), 1);
     core.resize(comps.size());
     for (std::size_t c = 0; c < comps.size(); ++c)
       for (auto f : comps[c]) label[f] = static_cast<std::int32_t>(c);
-    tbb::parallel_for(n0, comps.size(), [&](std::size_t c) {
-      core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
-    });
-    for (std::size_t c = 0; c < n0; ++c)
-      if (!comps[c].empty() && core[c].type == PrimitiveType::freeform)
+    // Only what changed is fitted again (a freeform core that did not split stays freeform).
+    tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+      if (refit[c])
         core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+    });
   }
 
   // 6. Band and sliver faces join an adjacent region, the best-fitting (face, region) pair
@@ -624,32 +743,42 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   });
 
   // 7b. Regions no primitive fits are split by primitive growing; the parts get ids after all
-  // existing regions (deterministic: regions in id order, parts in extraction order).
+  // existing regions (deterministic: regions in id order, parts in extraction order). Regions
+  // are split in parallel; only changed regions are fitted again.
+  auto refill = [&](const std::vector<std::uint8_t>& changed) {
+    for (std::size_t r = 0; r < members.size(); ++r)
+      for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
+    std::vector<Region> old = std::move(out.regions);
+    out.regions.assign(members.size(), Region{});
+    tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
+      Region& reg = out.regions[r];
+      reg.id = static_cast<int>(r);
+      reg.n_faces = members[r].size();
+      for (auto f : members[r]) reg.area += geo.areas[f];
+      reg.fit = changed[r] < 2
+                    ? fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit)
+                    : old[r].fit;
+    });
+  };
   if (params.split_freeform) {
     std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = out.regions.size();
-    std::vector<std::vector<std::uint32_t>> extra;
+    std::vector<std::vector<std::vector<std::uint32_t>>> split(n0);
+    tbb::parallel_for(std::size_t(0), n0, [&](std::size_t r) {
+      if (out.regions[r].fit.primitive.type != PrimitiveType::freeform) return;
+      split[r] = split_by_primitives(mesh, geo, adj, members[r], out.face_region, ebar, noise, params, scratch, stamps);
+    });
+    // changed: 0 = new part, 1 = split, 2 = unchanged (keeps its fit; see refill).
+    std::vector<std::uint8_t> changed(n0, 2);
     for (std::size_t r = 0; r < n0; ++r) {
-      if (out.regions[r].fit.primitive.type != PrimitiveType::freeform) continue;
-      auto parts = split_by_primitives(mesh, geo, adj, members[r], ebar, noise, params, scratch);
-      if (parts.size() < 2) continue;
+      if (split[r].size() < 2) continue;
       ++out.n_regions_split;
-      members[r] = std::move(parts[0]);
-      for (std::size_t k = 1; k < parts.size(); ++k) extra.push_back(std::move(parts[k]));
+      changed[r] = 1;
+      members[r] = std::move(split[r][0]);
+      for (std::size_t k = 1; k < split[r].size(); ++k) members.push_back(std::move(split[r][k]));
     }
-    for (auto& e : extra) members.push_back(std::move(e));
-    if (members.size() > n0 || out.n_regions_split > 0) {
-      for (std::size_t r = 0; r < members.size(); ++r)
-        for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
-      out.regions.assign(members.size(), Region{});
-      tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
-        Region& reg = out.regions[r];
-        reg.id = static_cast<int>(r);
-        reg.n_faces = members[r].size();
-        for (auto f : members[r]) reg.area += geo.areas[f];
-        reg.fit = fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit);
-      });
-    }
+    changed.resize(members.size(), 0);
+    if (members.size() > n0) refill(changed);
   }
 
   // 7c. Neighbouring regions that are one surface (a spurious line across a face, a split that
@@ -679,9 +808,16 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       if (t == PrimitiveType::freeform || fb.primitive.type != t) continue;
       std::vector<std::uint32_t> both = members[a];
       both.insert(both.end(), members[b].begin(), members[b].end());
-      const PrimitiveFit fu = fit_primitive(region_points(mesh, geo, both, max_pts), ebar, params.fit);
       const double allowed = params.fit.complexity_factor * std::max(fa.rms, fb.rms) +
                              params.fit.complexity_slack * ebar;
+      // Most pairs fail: fitting type t alone rejects them exactly as the full model choice
+      // would (the union's RMS as t is what the choice reports when it picks t), at one fit
+      // instead of up to five; only candidates that pass get the full choice.
+      const PointSet union_points = region_points(mesh, geo, both, max_pts);
+      double rms_t = kInf;
+      fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
+      if (!(rms_t <= allowed)) continue;
+      const PrimitiveFit fu = fit_primitive(union_points, ebar, params.fit);
       if (fu.primitive.type != t || !(fu.rms <= allowed)) continue;
       const int lo = std::min(a, b), hi = std::max(a, b);
       parent[hi] = lo;
@@ -692,23 +828,22 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       ++out.n_regions_merged;
     }
     if (merged) {
-      std::vector<std::vector<std::uint32_t>> kept;
-      for (auto& m : members)
-        if (!m.empty()) kept.push_back(std::move(m));
-      std::sort(kept.begin(), kept.end(), [](const auto& x, const auto& y) {
-        return *std::min_element(x.begin(), x.end()) < *std::min_element(y.begin(), y.end());
-      });
-      members = std::move(kept);
+      // Survivors in order of their first face, each with its fit (a merged region's is the
+      // union's fit made above, on the same face list).
+      std::vector<std::pair<std::uint32_t, std::size_t>> kept;  // (first face, old index)
       for (std::size_t r = 0; r < members.size(); ++r)
-        for (auto f : members[r]) out.face_region[f] = static_cast<std::int32_t>(r);
-      out.regions.assign(members.size(), Region{});
-      tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
-        Region& reg = out.regions[r];
-        reg.id = static_cast<int>(r);
-        reg.n_faces = members[r].size();
-        for (auto f : members[r]) reg.area += geo.areas[f];
-        reg.fit = fit_primitive(region_points(mesh, geo, members[r], max_pts), ebar, params.fit);
-      });
+        if (!members[r].empty())
+          kept.emplace_back(*std::min_element(members[r].begin(), members[r].end()), r);
+      std::sort(kept.begin(), kept.end());
+      std::vector<std::vector<std::uint32_t>> sorted_members;
+      std::vector<Region> regions(kept.size());
+      for (std::size_t r = 0; r < kept.size(); ++r) {
+        sorted_members.push_back(std::move(members[kept[r].second]));
+        regions[r].fit = std::move(out.regions[kept[r].second].fit);
+      }
+      members = std::move(sorted_members);
+      out.regions = std::move(regions);
+      refill(std::vector<std::uint8_t>(members.size(), 2));
     }
   }
 

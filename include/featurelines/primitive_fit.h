@@ -5,9 +5,9 @@
 //!
 //! Every fit starts from a closed-form estimate that needs no initial guess (PCA for planes,
 //! the algebraic sphere, the normal-cone axis for cylinders and cones, the Plücker axis of
-//! revolution for tori), then refines the geometric distance by Levenberg–Marquardt with
-//! Huber weights (iteratively reweighted), so that a few points of a neighbouring face do not
-//! bend the result.
+//! revolution for tori), then refines the geometric distance by Levenberg–Marquardt (analytic
+//! Jacobians) with Huber, then Tukey weights (iteratively reweighted), so that a few points of
+//! a neighbouring face do not bend the result.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -42,9 +42,10 @@ struct PrimitiveFit {
   Primitive primitive;          //!< the chosen type (freeform when nothing fits)
   double rms = 0.0;             //!< weighted RMS distance of the points to it, model units
   //! RMS of every type's best fit, indexed by PrimitiveType (plane..torus); +inf when the
-  //! closed-form start failed (e.g. a cone whose normals show no opening angle).
+  //! closed-form start failed (e.g. a cone whose normals show no opening angle); NaN when the
+  //! type was not fitted because a simpler one had already won for certain (fit_primitive).
   std::array<double, 5> rms_per_type{};
-  std::array<Primitive, 5> per_type{};  //!< every type's fit
+  std::array<Primitive, 5> per_type{};  //!< every fitted type's fit
 };
 
 //! Input of a fit: points (model units), unit normals (outward, for the starts) and weights
@@ -60,9 +61,11 @@ struct PointSet {
 Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
                              const FitParams& params = {});
 
-//! \brief Fits every type and keeps the simplest within tolerance of the best (order plane,
-//! sphere, cylinder, cone, torus), or freeform when even the best RMS exceeds
-//! params.freeform_rms·unit. \throw InvalidInput on an empty set or unit ≤ 0.
+//! \brief Fits the types in the order plane, sphere, cylinder, cone, torus and keeps the
+//! simplest within tolerance of the best, or freeform when even the best RMS exceeds
+//! params.freeform_rms·unit. Stops early once the choice cannot change: a type within
+//! complexity_slack alone, all simpler ones already out (the same choice and numbers as
+//! fitting all five; clean planes cost one fit). \throw InvalidInput on an empty set or unit ≤ 0.
 PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {});
 
 }  // namespace fl
