@@ -13,7 +13,7 @@ namespace {
 
 // Flags as they are typed; converted to render::RenderOptions by run_render().
 struct RenderParams {
-  std::string input, lines, output;
+  std::string input, lines, regions, output;
   std::string size = "1024x768";
   std::string view = "iso";
   std::string colors = "kind";
@@ -52,7 +52,10 @@ void run_render(const RenderParams& p, const CLI::App& cmd) {
   o.supersample = p.supersample;
 
   const render::SceneFiles files = render::load_scene_files(
-      p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines));
+      p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines),
+      p.regions.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.regions));
+  if (!files.face_rgb.empty() && o.field != render::Field::none)
+    throw InvalidInput("--regions and --field cannot be combined (both colour the surface)");
   if (o.points && files.feature.empty())
     throw InvalidInput(p.input + ": --points needs the per-vertex 'feature' property (a vertices.ply)");
   const render::RenderScene scene = render::scene_of(files);
@@ -72,6 +75,9 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("input", params->input, "Mesh: STEM.vertices.ply, or any .ply/.obj/.off/.stl")
       ->required();
   cmd->add_option("--lines", params->lines, "Lines file STEM.lines.json (or a truth file) to draw");
+  cmd->add_option("--regions", params->regions,
+                  "Regions file STEM.regions.json (extract --segment): a colour per region, "
+                  "fillets in oranges, chamfers in violets");
   cmd->add_option("-o,--output", params->output, "Output PNG")->required();
   cmd->add_option("--size", params->size, "Picture size WxH in pixels (16..8192)")
       ->capture_default_str();

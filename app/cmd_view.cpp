@@ -16,7 +16,7 @@ namespace fl::app {
 namespace {
 
 struct ViewParams {
-  std::string input, lines, output, three, title, up = "z";
+  std::string input, lines, regions, output, three, title, up = "z";
   bool quiet = false;
 };
 
@@ -34,7 +34,8 @@ void run_view(const ViewParams& p) {
       p.three.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.three), exe_dir());
   o.up = p.up[0];
   const render::SceneFiles files = render::load_scene_files(
-      p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines));
+      p.input, p.lines.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.lines),
+      p.regions.empty() ? std::nullopt : std::optional<std::filesystem::path>(p.regions));
   o.title = p.title.empty() ? files.name : p.title;
   const render::RenderScene scene = render::scene_of(files);
   try {
@@ -57,6 +58,8 @@ void add_view_command(CLI::App& app) {
   cmd->add_option("input", params->input, "Mesh: STEM.vertices.ply, or any .ply/.obj/.off/.stl")
       ->required();
   cmd->add_option("--lines", params->lines, "Lines file STEM.lines.json (or a truth file)");
+  cmd->add_option("--regions", params->regions,
+                  "Regions file STEM.regions.json (extract --segment): surface colours per region");
   cmd->add_option("-o,--output", params->output, "Output HTML file")->required();
   cmd->add_option("--up", params->up, "Up axis of the model")
       ->check(CLI::IsMember({"x", "y", "z"}))

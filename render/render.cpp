@@ -211,8 +211,8 @@ GLuint program(const std::string& vs, const std::string& fs,
 std::string mesh_fragment_shader() {
   std::string s =
       "#version 120\n"
-      "varying vec3 epos; varying float vt;\n"
-      "uniform int use_field; uniform vec3 base;\n"
+      "varying vec3 epos; varying float vt; varying vec3 vcol;\n"
+      "uniform int use_field; uniform int use_colour; uniform vec3 base;\n"
       "vec3 cmap(float t) {\n"
       "  float u = (clamp(t, -1.0, 1.0) + 1.0) * 2.0;\n";
   char buf[256];
@@ -229,7 +229,7 @@ std::string mesh_fragment_shader() {
       "void main() {\n"
       "  vec3 n = normalize(cross(dFdx(epos), dFdy(epos)));\n"
       "  float l = abs(n.z);\n"  // headlight: the eye looks along -z
-      "  vec3 c = use_field == 1 ? cmap(vt) : base;\n"
+      "  vec3 c = use_colour == 1 ? vcol : use_field == 1 ? cmap(vt) : base;\n"
       "  float shade = 0.30 + 0.62 * l + 0.08 * pow(l, 24.0);\n"
       "  gl_FragColor = vec4(min(c * shade, vec3(1.0)), 1.0);\n"
       "}\n";
@@ -238,10 +238,11 @@ std::string mesh_fragment_shader() {
 
 const char* kMeshVertexShader =
     "#version 120\n"
-    "attribute vec3 pos; attribute float t;\n"
+    "attribute vec3 pos; attribute float t; attribute vec3 col;\n"
     "uniform mat4 mvp; uniform mat4 mv;\n"
-    "varying vec3 epos; varying float vt;\n"
-    "void main() { epos = (mv * vec4(pos, 1.0)).xyz; vt = t; gl_Position = mvp * vec4(pos, 1.0); }\n";
+    "varying vec3 epos; varying float vt; varying vec3 vcol;\n"
+    "void main() { epos = (mv * vec4(pos, 1.0)).xyz; vt = t; vcol = col;\n"
+    "  gl_Position = mvp * vec4(pos, 1.0); }\n";
 
 const char* kFlatVertexShader =
     "#version 120\n"
@@ -328,15 +329,16 @@ GLuint upload(GLenum target, const Values& values, GLenum usage) {
 }
 
 struct GpuMesh {
-  GLuint vbo_pos = 0, vbo_t = 0, ibo = 0;
+  GLuint vbo_pos = 0, vbo_t = 0, vbo_col = 0, ibo = 0;
   GLsizei n_indices = 0;
   bool has_field = false;
+  bool has_colour = false;  // per-face colours: the buffers hold three unshared corners per face
   Vec3 origin;  // the vertex buffer holds positions − origin (float precision)
 };
 
 struct Programs {
   GLuint mesh = 0, flat = 0;
-  GLint mvp = -1, mv = -1, use_field = -1, base = -1;
+  GLint mvp = -1, mv = -1, use_field = -1, use_colour = -1, base = -1;
 };
 
 // Line bias towards the eye, in NDC depth units (the depth slab is ~1.1× the model's depth):
@@ -375,6 +377,7 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
   glUniformMatrix4fv(pr.mv, 1, GL_FALSE, mv);
   const bool field = gm.has_field && opt.field != Field::none;
   glUniform1i(pr.use_field, field ? 1 : 0);
+  glUniform1i(pr.use_colour, gm.has_colour ? 1 : 0);
   const float g = static_cast<float>(palette::surface_grey);
   glUniform3f(pr.base, g, g, g);
   glEnable(GL_POLYGON_OFFSET_FILL);
@@ -390,10 +393,19 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
     glDisableVertexAttribArray(1);
     glVertexAttrib1f(1, 0.0f);
   }
+  if (gm.has_colour) {
+    glBindBuffer(GL_ARRAY_BUFFER, gm.vbo_col);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+  } else {
+    glDisableVertexAttribArray(2);
+    glVertexAttrib3f(2, 0.0f, 0.0f, 0.0f);
+  }
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gm.ibo);
   glDrawElements(GL_TRIANGLES, gm.n_indices, GL_UNSIGNED_INT, nullptr);
   glDisable(GL_POLYGON_OFFSET_FILL);
   glDisableVertexAttribArray(1);
+  glDisableVertexAttribArray(2);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
 
   // Overlays: each line as a dark outline then its colour (drawn nearer), dots likewise.
@@ -604,6 +616,11 @@ void check_scene(const RenderScene& s, const RenderOptions& o) {
     throw InvalidInput("render: a curvature field needs per-vertex k1 (and k2)");
   if ((o.field == Field::mean || o.field == Field::gaussian) && s.k2.empty())
     throw InvalidInput("render: mean / gaussian fields need per-vertex k2");
+  if (!s.face_rgb.empty() && s.face_rgb.size() != s.triangles.size())
+    throw InvalidInput("render: face colours have " + std::to_string(s.face_rgb.size() / 3) +
+                       " entries for " + std::to_string(s.triangles.size() / 3) + " faces");
+  if (!s.face_rgb.empty() && o.field != Field::none)
+    throw InvalidInput("render: region colours and a curvature field cannot be shown together");
 }
 
 // libpng reports errors by longjmp: keep the setjmp frame free of locals modified after it.
@@ -631,11 +648,12 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
   OsmesaContext context(W, H);
 
   Programs pr;
-  pr.mesh = program(kMeshVertexShader, mesh_fragment_shader(), {"pos", "t"});
+  pr.mesh = program(kMeshVertexShader, mesh_fragment_shader(), {"pos", "t", "col"});
   pr.flat = program(kFlatVertexShader, kFlatFragmentShader, {"pos", "col"});
   pr.mvp = glGetUniformLocation(pr.mesh, "mvp");
   pr.mv = glGetUniformLocation(pr.mesh, "mv");
   pr.use_field = glGetUniformLocation(pr.mesh, "use_field");
+  pr.use_colour = glGetUniformLocation(pr.mesh, "use_colour");
   pr.base = glGetUniformLocation(pr.mesh, "base");
 
   // Upload once: float positions relative to the bounding-box centre, 32-bit indices.
@@ -655,8 +673,29 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
       pos[3 * v + 1] = static_cast<float>(scene.positions[3 * v + 1] - gm.origin.y);
       pos[3 * v + 2] = static_cast<float>(scene.positions[3 * v + 2] - gm.origin.z);
     }
-    gm.vbo_pos = upload(GL_ARRAY_BUFFER, pos, GL_STATIC_DRAW);
-    gm.ibo = upload(GL_ELEMENT_ARRAY_BUFFER, scene.triangles, GL_STATIC_DRAW);
+    if (scene.face_rgb.empty()) {
+      gm.vbo_pos = upload(GL_ARRAY_BUFFER, pos, GL_STATIC_DRAW);
+      gm.ibo = upload(GL_ELEMENT_ARRAY_BUFFER, scene.triangles, GL_STATIC_DRAW);
+    } else {
+      // A colour per face cannot live on shared vertices: every face gets its own three
+      // corners, all of the face's colour (flat shading needs no shared normals anyway).
+      const std::size_t nc = scene.triangles.size();
+      std::vector<float> corner_pos(3 * nc);
+      std::vector<std::uint8_t> corner_rgb(3 * nc);
+      std::vector<std::uint32_t> order(nc);
+      for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t v = scene.triangles[c], f = c / 3;
+        for (int k = 0; k < 3; ++k) {
+          corner_pos[3 * c + k] = pos[3 * v + k];
+          corner_rgb[3 * c + k] = scene.face_rgb[3 * f + k];
+        }
+        order[c] = static_cast<std::uint32_t>(c);
+      }
+      gm.vbo_pos = upload(GL_ARRAY_BUFFER, corner_pos, GL_STATIC_DRAW);
+      gm.vbo_col = upload(GL_ARRAY_BUFFER, corner_rgb, GL_STATIC_DRAW);
+      gm.ibo = upload(GL_ELEMENT_ARRAY_BUFFER, order, GL_STATIC_DRAW);
+      gm.has_colour = true;
+    }
     gm.n_indices = static_cast<GLsizei>(scene.triangles.size());
   }
   double range = 0;
@@ -731,6 +770,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
   glDeleteBuffers(1, &gm.vbo_pos);
   glDeleteBuffers(1, &gm.ibo);
   if (gm.vbo_t) glDeleteBuffers(1, &gm.vbo_t);
+  if (gm.vbo_col) glDeleteBuffers(1, &gm.vbo_col);
 
   if (opt.sheet) {
     const int w2 = img.width / 2, h2 = img.height / 2;

@@ -29,6 +29,9 @@ struct RenderScene {
   std::span<const std::int8_t> convexity;    //!< #V or empty: +1 convex, −1 concave, 0 flat
   std::span<const std::uint8_t> saliency;    //!< #V or empty: 0 surface, 1 crease, 2 corner (viewer)
   std::span<const FeatureLine> lines;        //!< polylines on the surface
+  //! 3·#F or empty: an RGB colour per face (segmentation regions, region_colour()); replaces
+  //! the grey surface. Not together with a curvature field.
+  std::span<const std::uint8_t> face_rgb;
 };
 
 //! Curvature colour map on the surface.

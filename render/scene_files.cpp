@@ -7,11 +7,13 @@
 
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
+#include "featurelines/segmentation.h"
 
 namespace fl::render {
 
 SceneFiles load_scene_files(const std::filesystem::path& mesh,
-                            const std::optional<std::filesystem::path>& lines) {
+                            const std::optional<std::filesystem::path>& lines,
+                            const std::optional<std::filesystem::path>& regions) {
   MeshData data = read_mesh(mesh, {.keep_vertex_properties = true});
   SceneFiles s;
   s.name = mesh.filename().string();
@@ -36,6 +38,18 @@ SceneFiles load_scene_files(const std::filesystem::path& mesh,
     }
   }
   if (lines) s.lines = read_lines_json(*lines);
+  if (regions) {
+    const RegionsFile r = read_regions_json(*regions);
+    const std::size_t nf = s.triangles.size() / 3;
+    if (r.face_region.size() != nf)
+      throw InvalidInput(regions->string() + ": " + std::to_string(r.face_region.size()) +
+                         " face regions for the " + std::to_string(nf) + " faces of " + s.name);
+    s.face_rgb.resize(3 * nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const auto c = region_colour(r.regions[r.face_region[f]]);
+      for (int k = 0; k < 3; ++k) s.face_rgb[3 * f + k] = c[k];
+    }
+  }
   return s;
 }
 

@@ -22,13 +22,18 @@ struct SceneFiles {
   std::vector<std::uint8_t> feature, saliency;
   std::vector<std::int8_t> convexity;
   std::vector<FeatureLine> lines;
+  //! 3·#F RGB per face from a regions file (region_colour(): a hue per region, fillets in
+  //! oranges, chamfers in violets); empty without one.
+  std::vector<std::uint8_t> face_rgb;
 };
 
-//! \brief Reads the mesh (with its vertex properties) and the lines file if given.
+//! \brief Reads the mesh (with its vertex properties), the lines file and the regions file
+//! (STEM.regions.json of `extract --segment`) if given.
 //! \throw InvalidInput / IoError from the readers, prefixed with nothing more: their messages
-//! already name the file.
+//! already name the file; InvalidInput when the regions file is for another face count.
 SceneFiles load_scene_files(const std::filesystem::path& mesh,
-                            const std::optional<std::filesystem::path>& lines);
+                            const std::optional<std::filesystem::path>& lines,
+                            const std::optional<std::filesystem::path>& regions = std::nullopt);
 
 //! Non-owning views of everything in \p files, as render_png and write_viewer_html take them.
 inline RenderScene scene_of(const SceneFiles& files) {
@@ -41,6 +46,7 @@ inline RenderScene scene_of(const SceneFiles& files) {
   scene.convexity = files.convexity;
   scene.saliency = files.saliency;
   scene.lines = files.lines;
+  scene.face_rgb = files.face_rgb;
   return scene;
 }
 

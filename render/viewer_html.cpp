@@ -217,6 +217,9 @@ std::string viewer_html(const render::RenderScene& s, const ViewerOptions& o) {
   check(s.feature.size(), "feature");
   check(s.convexity.size(), "convexity");
   check(s.saliency.size(), "saliency");
+  if (!s.face_rgb.empty() && s.face_rgb.size() != s.triangles.size())
+    throw InvalidInput("view: face colours have " + std::to_string(s.face_rgb.size() / 3) +
+                       " entries for " + std::to_string(s.triangles.size() / 3) + " faces");
 
   // Positions relative to the bounding-box centre (float precision in the page).
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -263,6 +266,7 @@ std::string viewer_html(const render::RenderScene& s, const ViewerOptions& o) {
   if (!s.feature.empty()) buffer("feature", base64(s.feature.data(), s.feature.size()));
   if (!s.convexity.empty()) buffer("convexity", base64(s.convexity.data(), s.convexity.size()));
   if (!s.saliency.empty()) buffer("saliency", base64(s.saliency.data(), s.saliency.size()));
+  if (!s.face_rgb.empty()) buffer("face_rgb", base64(s.face_rgb.data(), s.face_rgb.size()));
   buffer("line_points", base64_of(lp));
   buffer("line_offsets", base64_of(loff));
   buffer("line_kind", base64_of(lkind));

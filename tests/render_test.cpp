@@ -14,6 +14,8 @@
 #include "featurelines/generate.h"
 #include "featurelines/io.h"
 #include "featurelines/lines.h"
+#include "featurelines/mesh.h"
+#include "featurelines/segmentation.h"
 #include "render.h"
 
 namespace fl::render {
@@ -252,6 +254,93 @@ TEST(Render, PartTruthLinesShowEveryKind) {
   }
 }
 
+// Hue in degrees [0, 360) and chroma (max − min) of a pixel.
+std::pair<double, int> hue_chroma(Rgb p) {
+  const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]}), c = mx - mn;
+  if (c == 0) return {0.0, 0};
+  double h = mx == p[0] ? std::fmod((p[1] - p[2]) / double(c), 6.0)
+             : mx == p[1] ? (p[2] - p[0]) / double(c) + 2
+                          : (p[0] - p[1]) / double(c) + 4;
+  h *= 60;
+  return {h < 0 ? h + 360 : h, c};
+}
+
+// Face colours from a segmentation: the region colours of segmentation.h, per face.
+std::vector<std::uint8_t> region_rgb(const GeneratedMesh& g) {
+  const TriMesh mesh = build_mesh(g.positions, g.triangles);
+  const SegmentationResult seg = segment_regions(mesh, g.truth);
+  std::vector<std::uint8_t> rgb(3 * mesh.n_faces());
+  for (std::size_t f = 0; f < mesh.n_faces(); ++f) {
+    const auto c = region_colour(seg.regions[seg.face_region[f]]);
+    for (int k = 0; k < 3; ++k) rgb[3 * f + k] = c[k];
+  }
+  return rgb;
+}
+
+// The cube's six faces are six regions: the iso view shows three faces in three clearly
+// different hues and no grey surface; the flat shading keeps each face one colour.
+TEST(Render, RegionColoursGiveEachFaceItsHue) {
+  const GeneratedMesh cube = generate_cube(1.0, 6);
+  const std::vector<std::uint8_t> rgb = region_rgb(cube);
+  RenderScene s = scene_of(cube, {});
+  s.face_rgb = rgb;
+  const Image img = render_image(s, small());
+  std::array<int, 12> buckets{};  // 30° hue buckets of clearly coloured pixels
+  int coloured = 0, grey = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const Rgb p = img.at(x, y);
+      if (p == palette::background) continue;
+      const auto [h, c] = hue_chroma(p);
+      if (c > 40) ++coloured, ++buckets[static_cast<int>(h / 30) % 12];
+      else ++grey;
+    }
+  int hues = 0;
+  for (int n : buckets) hues += n > 1000;
+  EXPECT_GE(hues, 3) << "three visible faces, three hues";
+  EXPECT_GT(coloured, 10000);
+  EXPECT_LT(grey, coloured / 50);  // edge anti-aliasing only
+  // Without face colours the same view is grey.
+  s.face_rgb = {};
+  const Image plain = render_image(s, small());
+  int plain_coloured = 0;
+  for (int y = 0; y < plain.height; ++y)
+    for (int x = 0; x < plain.width; ++x) plain_coloured += hue_chroma(plain.at(x, y)).second > 40;
+  EXPECT_EQ(plain_coloured, 0);
+}
+
+// Fillets are drawn in their family of oranges (hue 20–45°), the faces they blend in hues
+// from yellow-green to blue (60–260°): the rounded box's edge rounds are orange, its walls not.
+TEST(Render, RegionColoursShowFilletsInOranges) {
+  const GeneratedMesh box = generate_part("rounded-box");
+  RenderScene s = scene_of(box, {});
+  const std::vector<std::uint8_t> rgb = region_rgb(box);
+  s.face_rgb = rgb;
+  const Image img = render_image(s, small());
+  int orange = 0, other = 0, neither = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const auto [h, c] = hue_chroma(img.at(x, y));
+      if (c <= 40) continue;
+      if (h >= 15 && h <= 50) ++orange;
+      else if (h >= 55 && h <= 265) ++other;
+      else ++neither;
+    }
+  EXPECT_GT(orange, 5000);  // the visible edge rounds (12 fillets)
+  EXPECT_GT(other, 5000);   // walls and corner spheres
+  EXPECT_LT(neither, (orange + other) / 100);  // the two families share no hue
+  // Region colours and a curvature field both colour the surface: refused.
+  RenderOptions o = small();
+  std::vector<double> k(box.n_vertices(), 0.0);
+  s.k1 = k;
+  o.field = Field::k1;
+  EXPECT_THROW(render_image(s, o), InvalidInput);
+  s.k1 = {};
+  const std::vector<std::uint8_t> short_rgb(rgb.begin(), rgb.end() - 3);
+  s.face_rgb = short_rgb;
+  EXPECT_THROW(render_image(s, small()), InvalidInput);
+}
+
 TEST(Render, RejectsBadInput) {
   const GeneratedMesh cube = generate_cube(1.0, 2);
   RenderScene s = scene_of(cube, {});
@@ -318,6 +407,34 @@ TEST(RenderCli, RendersAMeshWithLines) {
   // The viewer reports a missing three.js in one line.
   EXPECT_EQ(run("view " + (dir / "cube.ply").string() + " --three /nonexistent -o " + (dir / "v.html").string(), &err), 1);
   EXPECT_NE(err.find("three.js"), std::string::npos) << err;
+  std::filesystem::remove_all(dir);
+}
+
+// extract --segment writes STEM.regions.json; render --regions colours the surface by it, and a
+// regions file of another mesh is one line, exit 1, no picture.
+TEST(RenderCli, RegionsFileColoursTheSurface) {
+  const auto dir = std::filesystem::temp_directory_path() / "fl_render_cli_regions";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const GeneratedMesh cube = generate_cube(1.0, 8);
+  write_mesh(dir / "cube.ply", cube.positions, cube.triangles);
+  const GeneratedMesh small_cube = generate_cube(1.0, 3);
+  write_mesh(dir / "small.ply", small_cube.positions, small_cube.triangles);
+  std::string err;
+  ASSERT_EQ(run("extract " + (dir / "cube.ply").string() + " -o " + dir.string() + " --segment -q", &err), 0) << err;
+  ASSERT_EQ(run("render " + (dir / "cube.vertices.ply").string() + " --regions " + (dir / "cube.regions.json").string() +
+                    " --no-lines --size 200x150 -o " + (dir / "regions.png").string(),
+                &err),
+            0)
+      << err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "regions.png"));
+  EXPECT_EQ(run("render " + (dir / "small.ply").string() + " --regions " + (dir / "cube.regions.json").string() +
+                    " -o " + (dir / "bad.png").string(),
+                &err),
+            1);
+  EXPECT_NE(err.find("face regions"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.png"));
   std::filesystem::remove_all(dir);
 }
 #endif

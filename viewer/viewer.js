@@ -34,6 +34,7 @@ const k2 = decode('k2', Float32Array);
 const feature = decode('feature', Uint8Array);
 const convexity = decode('convexity', Int8Array);
 const saliency = decode('saliency', Uint8Array);
+const faceRgb = decode('face_rgb', Uint8Array);  // 3 per face (regions), sRGB
 const linePoints = decode('line_points', Float32Array);
 const lineOffsets = decode('line_offsets', Uint32Array);
 const lineKind = decode('line_kind', Uint8Array);
@@ -125,8 +126,43 @@ function robustRange(values) {
   return r > 0 ? r : (mag[mag.length - 1] > 0 ? mag[mag.length - 1] : 1);
 }
 const fmt = (x) => Number(x.toPrecision(3)).toString();
+// Region colours are per face: shared vertices cannot carry them, so the mesh switches to a
+// non-indexed copy (three corners per face, built on first use).
+let regionGeometry = null;
+function regionsGeometry() {
+  if (regionGeometry) return regionGeometry;
+  const nF = indices.length / 3;
+  const pos = new Float32Array(9 * nF), col = new Float32Array(9 * nF);
+  const cache = new Map(), c = new THREE.Color();
+  for (let f = 0; f < nF; ++f) {
+    const key = (faceRgb[3 * f] << 16) | (faceRgb[3 * f + 1] << 8) | faceRgb[3 * f + 2];
+    let lin = cache.get(key);
+    if (!lin) {
+      c.setRGB(faceRgb[3 * f] / 255, faceRgb[3 * f + 1] / 255, faceRgb[3 * f + 2] / 255, THREE.SRGBColorSpace);
+      lin = [c.r, c.g, c.b];
+      cache.set(key, lin);
+    }
+    for (let k = 0; k < 3; ++k) {
+      const v = indices[3 * f + k], o = 9 * f + 3 * k;
+      pos[o] = positions[3 * v]; pos[o + 1] = positions[3 * v + 1]; pos[o + 2] = positions[3 * v + 2];
+      col[o] = lin[0]; col[o + 1] = lin[1]; col[o + 2] = lin[2];
+    }
+  }
+  regionGeometry = new THREE.BufferGeometry();
+  regionGeometry.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  regionGeometry.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  regionGeometry.computeBoundingSphere();
+  return regionGeometry;
+}
 function setField(name) {
   const legend = document.getElementById('legend');
+  if (name === 'regions' && faceRgb) {
+    mesh.geometry = regionsGeometry();
+    legend.style.display = 'none';
+    render();
+    return;
+  }
+  mesh.geometry = geometry;
   if (name === 'none' || !k1 || (name !== 'k1' && !k2)) {
     const g = linear(SRGB.surface);
     for (let v = 0; v < nV; ++v) { colors[3 * v] = g.r; colors[3 * v + 1] = g.g; colors[3 * v + 2] = g.b; }
@@ -226,7 +262,14 @@ if (feature) {
 } else {
   document.getElementById('show-points').disabled = true;
 }
-if (!k1) document.getElementById('field').disabled = true;
+{
+  const select = document.getElementById('field');
+  for (const option of select.options) {
+    if (option.value === 'regions') option.disabled = !faceRgb;
+    else if (option.value !== 'none') option.disabled = !k1 || (option.value !== 'k1' && !k2);
+  }
+  if (!k1 && !faceRgb) select.disabled = true;
+}
 
 // --- picking ---------------------------------------------------------------------------------
 const raycaster = new THREE.Raycaster();
@@ -255,8 +298,10 @@ function pickAt(clientX, clientY) {
   raycaster.setFromCamera(ndc, camera);
   const hit = raycaster.intersectObject(mesh, false)[0];
   if (!hit) return -1;
+  // On the region copy the hit's corners are corner numbers: map them back to vertices.
+  const vertexOf = mesh.geometry === geometry ? (i) => i : (i) => indices[i];
   let best = -1, bestD = Infinity;
-  for (const v of [hit.face.a, hit.face.b, hit.face.c]) {
+  for (const v of [vertexOf(hit.face.a), vertexOf(hit.face.b), vertexOf(hit.face.c)]) {
     const d = hit.point.distanceToSquared(new THREE.Vector3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
     if (d < bestD) { bestD = d; best = v; }
   }
@@ -300,7 +345,8 @@ window.addEventListener('keydown', (e) => { if (e.key === 'h') { homeView(); con
 
 buildLines();
 colorLines('kind');
-setField('none');
+setField(faceRgb ? 'regions' : 'none');
+if (faceRgb) document.getElementById('field').value = 'regions';
 updateVisibility();
 performance.mark('fl-built');
 renderer.render(scene, camera);
@@ -315,6 +361,8 @@ window.flViewer = {
   loadMs,
   nVertices: nV,
   nFaces: indices.length / 3,
+  hasRegions: !!faceRgb,
+  setSurface: (name) => { document.getElementById('field').value = name; setField(name); },
   lineGroups: lineGroups.map((g) => ({ kind: KIND_NAMES[g.kind], c0: !!g.c0, segments: g.nSegments })),
   // Screen (CSS pixel) position of a model point given in the input's coordinates.
   screenOf(x, y, z) {

@@ -234,6 +234,48 @@ try {
   });
   await page.close();
 
+  await test('view --regions colours the surface by region, a colour per face', async () => {
+    // Six regions, one per cube face (the writeInput faces come in blocks of 2·8² triangles).
+    const nF = 6 * 2 * 8 * 8;
+    const faceRegion = Array.from({ length: nF }, (_, f) => Math.floor(f / 128));
+    const regions = Array.from({ length: 6 }, (_, id) => ({ id, type: 'plane', params: { normal: [0, 0, 1], point: [0, 0, 0] }, rms: 0, area: 4, faces: 128,
+      neighbours: [], fillet: id === 5 ? { radius: 0.1, between: [0, 1] } : null, chamfer: null }));
+    fs.writeFileSync(path.join(workdir, 'cube.regions.json'), JSON.stringify({ format: 'featurelines.regions/1', regions, face_region: faceRegion }));
+    const rhtml = path.join(workdir, 'regions.html');
+    const r = runCli(['view', path.join(workdir, 'cube.vertices.ply'), '--regions', path.join(workdir, 'cube.regions.json'),
+      '--three', path.join(nodeModules, 'three'), '-o', rhtml]);
+    assert(r.code === 0, `exit ${r.code}: ${r.stderr}`);
+    const o = await openPage(rhtml);
+    assert(await o.page.evaluate(() => window.flViewer.hasRegions), 'no regions in the page');
+    for (const id of ['#show-convex', '#show-concave', '#show-inflection']) await o.page.uncheck(id);
+    await o.page.evaluate(() => window.flViewer.frameDone());
+    // Saturated surface pixels: many with region colours (the page opens on them), none on grey.
+    const saturated = () => o.page.evaluate(async () => {
+      const src = document.querySelector('#view canvas');
+      const img = new Image(); img.src = src.toDataURL('image/png'); await img.decode();
+      const c = document.createElement('canvas'); c.width = img.width; c.height = img.height;
+      const g = c.getContext('2d'); g.drawImage(img, 0, 0);
+      const d = g.getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) n += Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 60;
+      return n;
+    });
+    const coloured = await saturated();
+    await o.page.evaluate(() => window.flViewer.setSurface('none'));
+    await o.page.evaluate(() => window.flViewer.frameDone());
+    const grey = await saturated();
+    assert(coloured > 5000, `region colours: ${coloured} saturated pixels`);
+    assert(grey < 50, `grey surface but ${grey} saturated pixels`);
+    assert(o.errors.length === 0, o.errors.join(' | '));
+    await o.page.close();
+    // A regions file of another mesh: one line, exit 1.
+    writeInput('small', 4);
+    const bad = runCli(['view', path.join(workdir, 'small.vertices.ply'), '--regions', path.join(workdir, 'cube.regions.json'),
+      '--three', path.join(nodeModules, 'three'), '-o', path.join(workdir, 'bad.html')]);
+    assert(bad.code === 1 && bad.stderr.trim().split('\n').length === 1 && bad.stderr.includes('face regions'),
+      `mismatched regions: exit ${bad.code}, stderr ${bad.stderr}`);
+  });
+
   if (args['bench-faces']) {
     await test(`load time of a ${args['bench-faces']}-face mesh`, async () => {
       const nF = writeBig('big', Number(args['bench-faces']));
