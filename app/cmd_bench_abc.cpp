@@ -1,10 +1,15 @@
 // `featurelines bench abc DIR`: every ABC model pair of a folder (*_trimesh_*.obj with its
 // *_features_*.yml) scored against its truth (abc_truth.h), by the tensor method (CAD path,
-// default parameters) and by the dihedral baseline, in one table with medians.
+// default parameters) and by the dihedral baseline, in one table with medians. With --segment:
+// the segmentation (extract --segment) scored against the YAML's surfaces instead
+// (evaluate_regions.h: purity, completeness, type accuracy, radius errors).
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +21,7 @@
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 #include "featurelines/evaluate.h"
+#include "featurelines/evaluate_regions.h"
 #include "featurelines/pipeline.h"
 
 namespace fl::app {
@@ -28,6 +34,7 @@ struct BenchAbcOptions {
   double dihedral_angle = 30.0;
   double tau = 1.5;
   bool json = false;
+  bool segment = false;
 };
 
 // The pairs of a folder: "<id>_<hash>_trimesh_<k>.obj" with "<id>_<hash>_features_<k>.yml",
@@ -82,8 +89,96 @@ Scores score(const std::vector<FeatureLine>& lines, const AbcTruthResult& truth,
   return s;
 }
 
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw IoError(p.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// --segment: every model segmented with the default parameters and scored on the faces of its
+// analytic surfaces (planes, cylinders, cones, spheres, tori; the ABC targets).
+void run_bench_abc_segment(const BenchAbcOptions& o, const std::vector<std::pair<fs::path, fs::path>>& pairs) {
+  auto fmt = [](double x, const char* f = "%.3f") {
+    if (std::isnan(x)) return std::string("–");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, f, x);
+    return std::string(buf);
+  };
+  if (!o.json)
+    std::printf("| model | faces | analytic surfaces / area | regions | purity | completeness | type acc. "
+                "| radius err. median / worst | fillets on cyl./tori, radius err. median | extract / segment s |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n");
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<double> pu, co, ty, re, fe;
+  std::size_t failed = 0;
+  for (const auto& [obj, yml] : pairs) {
+    throw_if_cancelled();
+    const std::string model = obj.filename().string().substr(0, 8);
+    try {
+      const AbcModel m = load_abc_model(obj, yml);
+      const std::size_t nf = m.mesh.n_faces();
+      const AbcTruthFaces truth = abc_truth_faces(read_file(yml), nf, yml.string());
+      ExtractParams params;
+      params.segment = true;
+      const auto t0 = std::chrono::steady_clock::now();
+      const ExtractResult r = extract(m.mesh, params);
+      const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      double seg_ms = 0;
+      for (const auto& [stage, ms] : r.timings_ms)
+        if (stage == "segment") seg_ms = ms;
+      std::vector<double> weight = face_geometry(m.mesh).areas;
+      double analytic_area = 0, area = 0;
+      for (std::size_t f = 0; f < nf; ++f) {
+        area += weight[f];
+        weight[f] *= truth.analytic[f];
+        analytic_area += weight[f];
+      }
+      std::size_t n_analytic = 0;
+      for (const TruthFace& tf : truth.faces) n_analytic += tf.surface.type != PrimitiveType::freeform;
+      if (!(analytic_area > 0)) throw InvalidInput("no face lies on an analytic surface");
+      const RegionEvaluation e =
+          evaluate_regions(truth.face_truth, truth.faces, to_regions_file(r.segmentation), weight);
+      pu.push_back(e.purity), co.push_back(e.completeness), ty.push_back(e.type_accuracy);
+      re.push_back(e.radius_error_median), fe.push_back(e.fillet_radius_error_median);
+      auto j = [](double x) { return std::isnan(x) ? nlohmann::json() : nlohmann::json(x); };
+      rows.push_back({{"model", obj.filename().string()}, {"faces", nf}, {"analytic_surfaces", n_analytic},
+                      {"analytic_area_share", analytic_area / area}, {"regions", e.n_regions},
+                      {"purity", j(e.purity)}, {"completeness", j(e.completeness)},
+                      {"type_accuracy", j(e.type_accuracy)},
+                      {"radius_error", {{"median", j(e.radius_error_median)}, {"max", j(e.radius_error_max)}}},
+                      {"fillets", {{"found", e.n_fillets_found}, {"radius_error_median", j(e.fillet_radius_error_median)}}},
+                      {"extract_s", total_s}, {"segment_s", seg_ms / 1000}});
+      if (!o.json)
+        std::printf("| %s | %zu | %zu / %.0f %% | %zu | %s | %s | %s | %s / %s %% | %zu, %s %% | %.2f / %.2f |\n",
+                    model.c_str(), nf, n_analytic, 100 * analytic_area / area, e.n_regions, fmt(e.purity).c_str(),
+                    fmt(e.completeness).c_str(), fmt(e.type_accuracy).c_str(),
+                    fmt(100 * e.radius_error_median, "%.2f").c_str(), fmt(100 * e.radius_error_max, "%.1f").c_str(),
+                    e.n_fillets_found, fmt(100 * e.fillet_radius_error_median, "%.2f").c_str(), total_s, seg_ms / 1000);
+      std::fflush(stdout);
+    } catch (const InvalidInput& e) {
+      ++failed;
+      rows.push_back({{"model", obj.filename().string()}, {"error", e.what()}});
+      if (!o.json) std::printf("| %s | failed: %s |\n", model.c_str(), e.what());
+    }
+  }
+  if (o.json) {
+    nlohmann::json doc = {{"format", "featurelines.bench.abc_segment/1"}, {"rows", rows}, {"failed", failed}};
+    std::printf("%s\n", doc.dump(1).c_str());
+    return;
+  }
+  std::printf("| **median** (%zu models, %zu failed) | | | | %s | %s | %s | %s %% | %s %% | |\n", pairs.size() - failed,
+              failed, fmt(median_of(pu)).c_str(), fmt(median_of(co)).c_str(), fmt(median_of(ty)).c_str(),
+              fmt(100 * median_of(re), "%.2f").c_str(), fmt(100 * median_of(fe), "%.2f").c_str());
+}
+
 void run_bench_abc(const BenchAbcOptions& o) {
   const auto pairs = abc_pairs(o.dir);
+  if (o.segment) {
+    run_bench_abc_segment(o, pairs);
+    return;
+  }
   auto fmt = [](double x) {
     if (std::isnan(x)) return std::string("–");
     char buf[32];
@@ -161,6 +256,9 @@ void add_bench_abc_command(CLI::App& bench) {
       ->check(CLI::Range(1.0, 179.0));
   cmd->add_option("--tau", o->tau, "Match distance in mean edge lengths [default 1.5]")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", o->json, "Print JSON instead of the table");
+  cmd->add_flag("--segment", o->segment,
+                "Score the segmentation (extract --segment) against the YAML surfaces instead: purity, "
+                "completeness, type accuracy, radius errors over the analytic surfaces");
   cmd->callback([o] { run_bench_abc(*o); });
 }
 

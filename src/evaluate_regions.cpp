@@ -3,6 +3,8 @@
 // completeness by truth face, so the two are exactly dual.
 #include "featurelines/evaluate_regions.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -126,6 +128,69 @@ RegionEvaluation evaluate_regions(const std::vector<std::int32_t>& truth_face_re
   median_max(radius_errors, e.radius_error_median, e.radius_error_max);
   median_max(fillet_errors, e.fillet_radius_error_median, e.fillet_radius_error_max);
   return e;
+}
+
+AbcTruthFaces abc_truth_faces(std::string_view yaml_text, std::size_t n_faces, const std::string& name) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(name + ": not valid YAML: " + e.what());
+  }
+  if (!doc.IsMap() || !doc["surfaces"] || !doc["surfaces"].IsSequence())
+    throw InvalidInput(name + ": not an ABC feature file (no 'surfaces')");
+  AbcTruthFaces out;
+  const auto n_surf = static_cast<std::int32_t>(doc["surfaces"].size());
+  out.face_truth.assign(n_faces, n_surf);
+  out.analytic.assign(n_faces, 0.0);
+  try {
+    auto vec3 = [&](const YAML::Node& n, const char* key) {
+      const YAML::Node v = n[key];
+      if (!v || !v.IsSequence() || v.size() != 3)
+        throw InvalidInput(name + ": surface without a 3-vector '" + key + "'");
+      return Eigen::Vector3d(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
+    };
+    for (std::int32_t id = 0; id < n_surf; ++id) {
+      const YAML::Node s = doc["surfaces"][static_cast<std::size_t>(id)];
+      TruthFace tf;
+      tf.id = id;
+      const std::string t = s["type"] ? s["type"].as<std::string>() : "";
+      Primitive& p = tf.surface;
+      if (t == "Plane") {
+        p.type = PrimitiveType::plane, p.point = vec3(s, "location"), p.axis = vec3(s, "z_axis").normalized();
+      } else if (t == "Cylinder") {
+        p.type = PrimitiveType::cylinder, p.point = vec3(s, "location"), p.axis = vec3(s, "z_axis").normalized();
+        p.radius = s["radius"].as<double>();
+      } else if (t == "Cone") {
+        // Only the type and the half angle are scored (evaluate_regions compares no apex).
+        p.type = PrimitiveType::cone, p.point = vec3(s, "location"), p.axis = vec3(s, "z_axis").normalized();
+        p.half_angle_deg = std::abs(s["angle"].as<double>()) * 180.0 / 3.14159265358979323846;
+      } else if (t == "Sphere") {
+        p.type = PrimitiveType::sphere, p.point = vec3(s, "location"), p.radius = s["radius"].as<double>();
+      } else if (t == "Torus") {
+        p.type = PrimitiveType::torus, p.point = vec3(s, "location"), p.axis = vec3(s, "z_axis").normalized();
+        p.radius = s["max_radius"].as<double>(), p.minor_radius = s["min_radius"].as<double>();
+      }
+      if (p.type == PrimitiveType::cylinder || p.type == PrimitiveType::torus) {
+        tf.fillet = true;
+        tf.fillet_radius = blend_radius(p);
+      }
+      if (s["face_indices"])
+        for (const YAML::Node& f : s["face_indices"]) {
+          const auto fi = f.as<long long>();
+          if (fi < 0 || static_cast<std::size_t>(fi) >= n_faces) continue;
+          out.face_truth[static_cast<std::size_t>(fi)] = id;
+          out.analytic[static_cast<std::size_t>(fi)] = p.type == PrimitiveType::freeform ? 0.0 : 1.0;
+        }
+      out.faces.push_back(tf);
+    }
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(name + ": unexpected ABC surface content: " + e.what());
+  }
+  TruthFace none;
+  none.id = n_surf;
+  out.faces.push_back(none);
+  return out;
 }
 
 namespace {

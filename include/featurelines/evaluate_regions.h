@@ -5,6 +5,7 @@
 //! --regions`). Every share is area-weighted.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "featurelines/primitive.h"
@@ -50,6 +51,23 @@ struct RegionEvaluation {
 RegionEvaluation evaluate_regions(const std::vector<std::int32_t>& truth_face_region,
                                   const std::vector<TruthFace>& truth_faces,
                                   const RegionsFile& regions, const std::vector<double>& face_area);
+
+//! Truth faces of an ABC model (Koch et al. 2019) from its features_*.yml: one truth face per
+//! YAML surface (id = its position), the type and parameters of planes, cylinders, cones,
+//! spheres and tori (BSpline, Revolution, Extrusion, Other → freeform), its face_indices.
+//! ABC does not mark fillets: every cylinder and torus is marked a fillet candidate
+//! (fillet_radius = r, resp. the minor r), so that regions reported as fillets are scored
+//! against the radius of the surface they lie on.
+struct AbcTruthFaces {
+  std::vector<std::int32_t> face_truth;  //!< #F, the truth face id (faces in no surface: the
+                                         //!< extra freeform face id = number of surfaces)
+  std::vector<TruthFace> faces;          //!< the surfaces, then that extra face
+  //! #F weights: 1 on faces of analytic surfaces, 0 elsewhere (the issue scores purity and
+  //! completeness over planes, cylinders, cones, spheres and tori); multiply by the areas.
+  std::vector<double> analytic;
+};
+//! \throw InvalidInput on malformed YAML or a file without 'surfaces'.
+AbcTruthFaces abc_truth_faces(std::string_view yaml_text, std::size_t n_faces, const std::string& name);
 
 //! The result as JSON ("featurelines.region_evaluation/1"; NaN as null).
 std::string region_evaluation_json(const RegionEvaluation& e);
