@@ -87,7 +87,7 @@ def _overrides(params: dict[str, Any]) -> list[tuple[str, float]]:
     return out
 
 
-def extract(mesh, faces=None, *, mode: str = "cad", **params) -> Result:
+def extract(mesh, faces=None, *, mode: str = "cad", segment: bool = False, **params) -> Result:
     """Runs the method on a mesh and returns a Result.
 
     ``mesh`` is an (n, 3) float array of positions with ``faces`` an (m, 3) integer array; or an
@@ -96,14 +96,17 @@ def extract(mesh, faces=None, *, mode: str = "cad", **params) -> Result:
     timings aside). ``mode`` is "cad" (clean tessellations, the default) or "noisy" (the
     paper's noisy-scan path, ``--noisy``). Each keyword sets one parameter by its lines.json
     name, e.g. ``crease_angle_deg=30``, ``ring=2``, ``min_length=6`` (see parameters()).
+    ``segment=True`` also segments the mesh into regions bounded by the lines, with a primitive,
+    fillets and chamfers per region (``--segment``): Result.regions, as in STEM.regions.json;
+    the segmentation parameters (segment_band_width, split_*, fit_*, ...) are keywords too.
 
     Raises ValueError for bad input or a parameter out of range, OSError if a file cannot be
     read, KeyboardInterrupt on Ctrl-C, TypeError for an unknown keyword."""
     overrides = _overrides(params)
     if faces is None and isinstance(mesh, (str, os.PathLike)):
-        return _core.extract_path(os.fspath(mesh), mode, overrides)
+        return _core.extract_path(os.fspath(mesh), mode, overrides, bool(segment))
     V, F = _mesh_arrays(mesh, faces)
-    return _core.extract_arrays(V, F, mode, overrides)
+    return _core.extract_arrays(V, F, mode, overrides, bool(segment))
 
 
 def evaluate(truth, lines, *, mean_edge_length: float | None = None, tau: float = 1.5) -> dict:

@@ -157,9 +157,11 @@ std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r) {
 }
 
 std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::array& faces,
-                                       const std::string& mode, const ParameterOverrides& overrides) {
+                                       const std::string& mode, const ParameterOverrides& overrides,
+                                       bool segment) {
   auto r = std::make_unique<Result>();
   r->params = make_params(mode, overrides);
+  r->params.segment = segment;
   std::vector<double> positions = positions_of(vertices);
   std::vector<std::uint32_t> triangles = triangles_of(faces, positions.size() / 3);
   r->info.input = "<array>";
@@ -174,9 +176,10 @@ std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::arra
 
 // What `featurelines extract PATH` does before writing, so that Result.write() gives its files.
 std::unique_ptr<Result> extract_path(const std::string& path, const std::string& mode,
-                                     const ParameterOverrides& overrides) {
+                                     const ParameterOverrides& overrides, bool segment) {
   auto r = std::make_unique<Result>();
   r->params = make_params(mode, overrides);
+  r->params.segment = segment;
   r->info.input = path;
   return run_released([&] {
     auto t0 = std::chrono::steady_clock::now();
@@ -318,6 +321,22 @@ PYBIND11_MODULE(_core, m) {
             return d;
           },
           "Wall time of each stage in milliseconds, in run order")
+      .def_property_readonly(
+          "regions",
+          [](const Result& r) -> py::object {
+            if (!r.params.segment) return py::none();
+            // The regions.json document (docs/formats.md), face_region as an (m,) int32 array.
+            const SegmentationResult& seg = r.result.segmentation;
+            py::dict d = py::module_::import("json").attr("loads")(
+                regions_json_string(seg, r.mesh, r.params.segmentation, r.info.input));
+            std::vector<std::int32_t> fr = seg.face_region;
+            const auto nf = static_cast<py::ssize_t>(fr.size());
+            d["face_region"] = owning(std::move(fr), {nf});
+            return std::move(d);
+          },
+          "With extract(..., segment=True): the regions as in STEM.regions.json (dict: 'regions' "
+          "list with type, params, rms, area, faces, neighbours, fillet, chamfer; 'face_region' "
+          "(m,) int32 array); None otherwise")
       .def_property_readonly("params", [](const Result& r) { return params_dict(r.params); },
                              "Every parameter of the run (lines.json's \"parameters\")")
       .def_property_readonly("warnings", [](const Result& r) { return r.info.warnings; })
@@ -338,25 +357,30 @@ PYBIND11_MODULE(_core, m) {
           "write",
           [](const Result& r, const std::filesystem::path& outdir, const std::string& stem,
              const std::string& colors, bool ascii) {
-            if (colors != "kinds" && colors != "c0c1")
-              throw InvalidInput("colors must be 'kinds' or 'c0c1', got '" + colors + "'");
+            if (colors != "kinds" && colors != "c0c1" && colors != "regions")
+              throw InvalidInput("colors must be 'kinds', 'c0c1' or 'regions', got '" + colors + "'");
+            if (colors == "regions" && !r.params.segment)
+              throw InvalidInput("colors='regions' needs extract(..., segment=True)");
             OutputOptions o;
-            o.colours = colors == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+            o.colours = colors == "c0c1"      ? ColourScheme::c0c1
+                        : colors == "regions" ? ColourScheme::regions
+                                              : ColourScheme::kinds;
             o.ascii = ascii;
             RunInfo info = r.info;  // write_outputs() adds the write timing to its copy
             run_released([&] { write_outputs(outdir, stem, r.mesh, r.result, r.params, info, o); });
           },
           py::arg("outdir"), py::arg("stem"), py::arg("colors") = "kinds", py::arg("ascii") = false,
-          "Writes OUTDIR/STEM.vertices.ply, STEM.lines.obj and STEM.lines.json exactly as "
-          "`featurelines extract` does (each atomic).")
+          "Writes OUTDIR/STEM.vertices.ply, STEM.lines.obj and STEM.lines.json (and "
+          "STEM.regions.json when segmented) exactly as `featurelines extract` does (each atomic).")
       .def("__repr__", [](const Result& r) {
         return "<featurelines.Result " + std::to_string(r.mesh.n_vertices()) + " vertices, " +
                std::to_string(r.result.tracing.lines.size()) + " lines>";
       });
 
   m.def("extract_arrays", &extract_arrays, py::arg("vertices"), py::arg("faces"), py::arg("mode"),
-        py::arg("overrides"));
-  m.def("extract_path", &extract_path, py::arg("path"), py::arg("mode"), py::arg("overrides"));
+        py::arg("overrides"), py::arg("segment") = false);
+  m.def("extract_path", &extract_path, py::arg("path"), py::arg("mode"), py::arg("overrides"),
+        py::arg("segment") = false);
   m.def("read_mesh", &read_mesh_arrays, py::arg("path"));
   m.def("write_mesh", [](const std::string& path, const py::array& vertices, const py::array& faces) {
     std::vector<double> p = positions_of(vertices);

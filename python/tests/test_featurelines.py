@@ -256,3 +256,28 @@ def test_every_parameter_is_documented():
     doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "formats.md").read_text()
     for p in fl.parameters():
         assert f"`{p['name']}" in doc and f"`{p['flag']}`" in doc, p["name"]
+
+
+def test_segment_returns_the_regions_of_the_revolved_part(tmp_path):
+    # The flanged ring (aligned): nine truth faces, two fillets (r 0.2 and 0.25, docs/generator.md).
+    V, F, _, _ = fl.generate("revolved")
+    r = fl.extract(V, F, segment=True)
+    reg = r.regions
+    assert reg["format"] == "featurelines.regions/1"
+    assert reg["face_region"].shape == (len(F),) and reg["face_region"].dtype == np.int32
+    assert len(reg["regions"]) == 9
+    assert int(reg["face_region"].max()) == 8
+    fillets = sorted(round(x["fillet"]["radius"], 3) for x in reg["regions"] if x["fillet"])
+    assert fillets == [0.2, 0.25]
+    assert {x["type"] for x in reg["regions"]} >= {"plane", "cylinder", "torus"}
+    assert fl.extract(V, F).regions is None
+    # A segmentation parameter is a keyword (and checked like the CLI flag).
+    assert fl.extract(V, F, segment=True, segment_band_width=0.5).params["segment_band_width"] == 0.5
+    with pytest.raises(ValueError, match="segment_band_width"):
+        fl.extract(V, F, segment=True, segment_band_width=0)
+    # write() adds STEM.regions.json, and colours by region on request.
+    r.write(tmp_path, "ring", colors="regions")
+    on_disk = json.loads((tmp_path / "ring.regions.json").read_text())
+    assert on_disk["face_region"] == reg["face_region"].tolist()
+    with pytest.raises(ValueError, match="segment=True"):
+        fl.extract(V, F).write(tmp_path, "plain", colors="regions")
