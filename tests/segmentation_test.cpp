@@ -9,6 +9,7 @@
 #include <set>
 #include <nlohmann/json.hpp>
 #include <cstdlib>
+#include <string>
 
 #include "featurelines/errors.h"
 #include "featurelines/evaluate_regions.h"
@@ -106,6 +107,79 @@ TEST(Segmentation, RevolvedFromTruthLinesFindsFacesAndFillets) {
   std::size_t fillets = 0;
   for (const auto& reg : seg.regions) fillets += reg.fillet.has_value();
   EXPECT_EQ(fillets, 2u);  // no other region is mistaken for one
+}
+
+// A prism along y whose square profile (2 × 2) has one corner cut by a 45° chamfer of leg c:
+// five planar strips (open ends), the C0 lines along its five profile corners. Aligned grid
+// of spacing h, so every line runs on mesh edges.
+struct ChamferPrism {
+  fl::TriMesh mesh;
+  std::vector<fl::FeatureLine> lines;
+};
+ChamferPrism chamfer_prism(double c, double h = 0.05, double length = 3.0) {
+  const std::vector<Eigen::Vector2d> corners{{-1, -1}, {1, -1}, {1, 1 - c}, {1 - c, 1}, {-1, 1}};
+  std::vector<Eigen::Vector2d> ring;
+  std::vector<std::size_t> corner_at;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector2d a = corners[i], b = corners[(i + 1) % corners.size()];
+    const int n = std::max(2, static_cast<int>(std::lround((b - a).norm() / h)));
+    corner_at.push_back(ring.size());
+    for (int k = 0; k < n; ++k) ring.push_back(a + (b - a) * (double(k) / n));
+  }
+  const auto m = static_cast<int>(std::lround(length / h));
+  const std::size_t N = ring.size();
+  std::vector<double> pos;
+  std::vector<std::uint32_t> tri;
+  for (int j = 0; j <= m; ++j)
+    for (const auto& q : ring) pos.insert(pos.end(), {q.x(), length * j / m, q.y()});
+  for (int j = 0; j < m; ++j)
+    for (std::size_t k = 0; k < N; ++k) {
+      const auto a = static_cast<std::uint32_t>(j * N + k), b = static_cast<std::uint32_t>(j * N + (k + 1) % N);
+      const auto c2 = static_cast<std::uint32_t>(b + N), d = static_cast<std::uint32_t>(a + N);
+      tri.insert(tri.end(), {a, b, c2, a, c2, d});
+    }
+  ChamferPrism out;
+  out.mesh = fl::build_mesh(pos, tri);
+  for (std::size_t i = 0; i < corner_at.size(); ++i) {
+    fl::FeatureLine l;
+    l.id = static_cast<int>(i);
+    l.c0 = true;
+    for (int j = 0; j <= m; ++j) l.points.emplace_back(ring[corner_at[i]].x(), length * j / m, ring[corner_at[i]].y());
+    out.lines.push_back(l);
+  }
+  return out;
+}
+
+// The chamfer is reported with its width (c·√2) and the two faces it joins; no other strip
+// is one. With a turn range that excludes 45° it is a plain plane.
+TEST(Segmentation, ChamferBetweenTwoSharpLinesHasItsWidth) {
+  for (const double c : {0.3, 0.2}) {
+    const ChamferPrism prism = chamfer_prism(c);
+    const fl::SegmentationResult seg = fl::segment_regions(prism.mesh, prism.lines);
+    ASSERT_EQ(seg.regions.size(), 5u) << c;
+    const fl::Region* chamfer = nullptr;
+    for (const auto& r : seg.regions) {
+      EXPECT_EQ(r.fit.primitive.type, PrimitiveType::plane);
+      EXPECT_FALSE(r.fillet);
+      if (r.chamfer) {
+        EXPECT_EQ(chamfer, nullptr) << "a second chamfer";
+        chamfer = &r;
+      }
+    }
+    ASSERT_NE(chamfer, nullptr) << c;
+    EXPECT_NEAR(chamfer->chamfer->width, c * std::sqrt(2.0), 0.01 * c * std::sqrt(2.0)) << c;
+    // The chamfer's normal is (1, 0, 1)/√2; it joins the side x = 1 and the top z = 1.
+    EXPECT_NEAR(std::abs(chamfer->fit.primitive.axis.dot(Eigen::Vector3d(1, 0, 1).normalized())), 1.0, 1e-9);
+    std::set<std::string> joined;
+    for (const int b : chamfer->chamfer->between) {
+      const Eigen::Vector3d n = seg.regions[b].fit.primitive.axis;
+      joined.insert(std::abs(n.x()) > 0.99 ? "side" : std::abs(n.z()) > 0.99 ? "top" : "other");
+    }
+    EXPECT_EQ(joined, (std::set<std::string>{"side", "top"})) << c;
+    fl::SegmentationParams steep;
+    steep.chamfer_turn_deg = {50.0, 75.0};
+    for (const auto& r : fl::segment_regions(prism.mesh, prism.lines, steep).regions) EXPECT_FALSE(r.chamfer);
+  }
 }
 
 TEST(Segmentation, WithoutLinesEachComponentIsOneRegion) {
@@ -237,6 +311,36 @@ TEST(EvaluateRegions, IdentityAndSwappedHalves) {
   EXPECT_DOUBLE_EQ(e.type_accuracy, 0.5);
   rf.face_region = {0, 0, 0};
   EXPECT_THROW(fl::evaluate_regions(tr, truth, rf, area), fl::InvalidInput);
+}
+
+}  // namespace
+
+namespace {
+
+// The ABC surfaces reader: types and radii from the YAML, face_indices to truth ids, faces in
+// no surface to the extra freeform face, and analytic weights 1 only on analytic surfaces.
+TEST(EvaluateRegions, AbcTruthFacesFromYaml) {
+  const std::string yaml = R"(curves: []
+surfaces:
+- {type: Plane, location: [0, 0, 0], z_axis: [0, 0, 2], face_indices: [0, 1]}
+- {type: Cylinder, location: [0, 0, 0], z_axis: [0, 1, 0], radius: 1.5, face_indices: [2]}
+- {type: Torus, location: [0, 0, 0], z_axis: [0, 0, 1], max_radius: 3, min_radius: 0.5, face_indices: [3]}
+- {type: BSpline, face_indices: [4, 99]}
+)";
+  const fl::AbcTruthFaces t = fl::abc_truth_faces(yaml, 6, "x.yml");
+  ASSERT_EQ(t.faces.size(), 5u);  // four surfaces + "no surface"
+  EXPECT_EQ(t.face_truth, (std::vector<std::int32_t>{0, 0, 1, 2, 3, 4}));
+  EXPECT_EQ(t.analytic, (std::vector<double>{1, 1, 1, 1, 0, 0}));
+  EXPECT_EQ(t.faces[0].surface.type, PrimitiveType::plane);
+  EXPECT_NEAR(t.faces[0].surface.axis.z(), 1.0, 1e-12);  // normalised
+  EXPECT_EQ(t.faces[1].surface.type, PrimitiveType::cylinder);
+  EXPECT_DOUBLE_EQ(t.faces[1].surface.radius, 1.5);
+  EXPECT_TRUE(t.faces[1].fillet);  // every cylinder and torus is a fillet candidate
+  EXPECT_DOUBLE_EQ(t.faces[2].fillet_radius, 0.5);
+  EXPECT_EQ(t.faces[3].surface.type, PrimitiveType::freeform);
+  EXPECT_FALSE(t.faces[0].fillet || t.faces[3].fillet);
+  EXPECT_THROW(fl::abc_truth_faces("curves: []\n", 6, "x.yml"), fl::InvalidInput);
+  EXPECT_THROW(fl::abc_truth_faces("surfaces: [\n", 6, "x.yml"), fl::InvalidInput);
 }
 
 }  // namespace
