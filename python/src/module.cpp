@@ -332,7 +332,7 @@ PYBIND11_MODULE(_core, m) {
             std::vector<std::int32_t> fr = seg.face_region;
             const auto nf = static_cast<py::ssize_t>(fr.size());
             d["face_region"] = owning(std::move(fr), {nf});
-            return std::move(d);
+            return d;
           },
           "With extract(..., segment=True): the regions as in STEM.regions.json (dict: 'regions' "
           "list with type, params, rms, area, faces, neighbours, fillet, chamfer; 'face_region' "
