@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -11,6 +13,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "featurelines/abc_truth.h"
 #include "featurelines/errors.h"
 #include "featurelines/evaluate_regions.h"
 #include "featurelines/generate.h"
@@ -379,6 +382,51 @@ surfaces:
   EXPECT_FALSE(t.faces[0].fillet || t.faces[3].fillet);
   EXPECT_THROW(fl::abc_truth_faces("curves: []\n", 6, "x.yml"), fl::InvalidInput);
   EXPECT_THROW(fl::abc_truth_faces("surfaces: [\n", 6, "x.yml"), fl::InvalidInput);
+}
+
+}  // namespace
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The issue's ABC targets, as `bench abc --segment` measures them (docs/accuracy.md): medians
+// over the 22 models of area-weighted purity ≥ 0.95, completeness ≥ 0.9 and type accuracy ≥ 0.9
+// over the analytic surfaces, median fillet radius error ≤ 2 %.
+TEST(Segmentation, IssueTargetsOnAbcModels) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(FL_SHARED_DATA_DIR) / "abc";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " not found: ABC segmentation test skipped";
+  std::vector<double> purity, completeness, types, fillet_errors;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind("_trimesh_");
+    if (at == std::string::npos) continue;
+    const fs::path yml = dir / (name.substr(0, at) + "_features_" + name.substr(at + 9, name.size() - at - 13) + ".yml");
+    const fl::AbcModel m = fl::load_abc_model(entry.path(), yml);
+    std::ifstream in(yml);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const fl::AbcTruthFaces truth = fl::abc_truth_faces(text, m.mesh.n_faces(), yml.string());
+    fl::ExtractParams params;
+    params.segment = true;
+    const fl::ExtractResult r = fl::extract(m.mesh, params);
+    std::vector<double> weight = fl::face_geometry(m.mesh).areas;
+    for (std::size_t f = 0; f < weight.size(); ++f) weight[f] *= truth.analytic[f];
+    const fl::RegionEvaluation e =
+        fl::evaluate_regions(truth.face_truth, truth.faces, fl::to_regions_file(r.segmentation), weight);
+    purity.push_back(e.purity), completeness.push_back(e.completeness), types.push_back(e.type_accuracy);
+    if (std::isfinite(e.fillet_radius_error_median)) fillet_errors.push_back(e.fillet_radius_error_median);
+  }
+  ASSERT_EQ(purity.size(), 22u);
+  EXPECT_GE(median(purity), 0.95);
+  EXPECT_GE(median(completeness), 0.9);
+  EXPECT_GE(median(types), 0.9);
+  ASSERT_FALSE(fillet_errors.empty());
+  EXPECT_LE(median(fillet_errors), 0.02);
 }
 
 }  // namespace
