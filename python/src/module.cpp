@@ -153,10 +153,11 @@ py::dict params_dict(const ExtractParams& params) {
 
 // --mode resolved on the mesh (auto estimates the noise), as `featurelines extract` does.
 std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r, const std::string& mode,
-                                    const ParameterOverrides& overrides) {
+                                    const ParameterOverrides& overrides, bool segment) {
   ModeChoice choice;
   const auto t0 = std::chrono::steady_clock::now();
   r->params = resolve_params(mode, r->mesh, overrides, &choice);
+  r->params.segment = segment;
   if (mode == "auto") r->info.extra_timings_ms.emplace_back("noise_estimate", ms_since(t0));
   r->info.mode = run_info_mode(choice);
   r->result = extract(r->mesh, r->params);
@@ -164,7 +165,8 @@ std::unique_ptr<Result> run_extract(std::unique_ptr<Result> r, const std::string
 }
 
 std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::array& faces,
-                                       const std::string& mode, const ParameterOverrides& overrides) {
+                                       const std::string& mode, const ParameterOverrides& overrides,
+                                       bool segment) {
   auto r = std::make_unique<Result>();
   make_params(mode, overrides);  // a bad mode, name or value fails before any work
   std::vector<double> positions = positions_of(vertices);
@@ -175,13 +177,13 @@ std::unique_ptr<Result> extract_arrays(const py::array& vertices, const py::arra
     r->mesh = build_mesh(std::move(positions), std::move(triangles));
     r->info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
     r->info.warnings = mesh_warnings(r->mesh.report);
-    return run_extract(std::move(r), mode, overrides);
+    return run_extract(std::move(r), mode, overrides, segment);
   });
 }
 
 // What `featurelines extract PATH` does before writing, so that Result.write() gives its files.
 std::unique_ptr<Result> extract_path(const std::string& path, const std::string& mode,
-                                     const ParameterOverrides& overrides) {
+                                     const ParameterOverrides& overrides, bool segment) {
   auto r = std::make_unique<Result>();
   make_params(mode, overrides);  // a bad mode, name or value fails before any work
   r->info.input = path;
@@ -195,7 +197,7 @@ std::unique_ptr<Result> extract_path(const std::string& path, const std::string&
     r->mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
     r->info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
     for (auto& w : mesh_warnings(r->mesh.report)) r->info.warnings.push_back(std::move(w));
-    return run_extract(std::move(r), mode, overrides);
+    return run_extract(std::move(r), mode, overrides, segment);
   });
 }
 
@@ -325,6 +327,22 @@ PYBIND11_MODULE(_core, m) {
             return d;
           },
           "Wall time of each stage in milliseconds, in run order")
+      .def_property_readonly(
+          "regions",
+          [](const Result& r) -> py::object {
+            if (!r.params.segment) return py::none();
+            // The regions.json document (docs/formats.md), face_region as an (m,) int32 array.
+            const SegmentationResult& seg = r.result.segmentation;
+            py::dict d = py::module_::import("json").attr("loads")(
+                regions_json_string(seg, r.mesh, r.params.segmentation, r.info.input));
+            std::vector<std::int32_t> fr = seg.face_region;
+            const auto nf = static_cast<py::ssize_t>(fr.size());
+            d["face_region"] = owning(std::move(fr), {nf});
+            return d;
+          },
+          "With extract(..., segment=True): the regions as in STEM.regions.json (dict: 'regions' "
+          "list with type, params, rms, area, faces, neighbours, fillet, chamfer; 'face_region' "
+          "(m,) int32 array); None otherwise")
       .def_property_readonly("params", [](const Result& r) { return params_dict(r.params); },
                              "Every parameter of the run (lines.json's \"parameters\")")
       .def_property_readonly(
@@ -359,25 +377,30 @@ PYBIND11_MODULE(_core, m) {
           "write",
           [](const Result& r, const std::filesystem::path& outdir, const std::string& stem,
              const std::string& colors, bool ascii) {
-            if (colors != "kinds" && colors != "c0c1")
-              throw InvalidInput("colors must be 'kinds' or 'c0c1', got '" + colors + "'");
+            if (colors != "kinds" && colors != "c0c1" && colors != "regions")
+              throw InvalidInput("colors must be 'kinds', 'c0c1' or 'regions', got '" + colors + "'");
+            if (colors == "regions" && !r.params.segment)
+              throw InvalidInput("colors='regions' needs extract(..., segment=True)");
             OutputOptions o;
-            o.colours = colors == "c0c1" ? ColourScheme::c0c1 : ColourScheme::kinds;
+            o.colours = colors == "c0c1"      ? ColourScheme::c0c1
+                        : colors == "regions" ? ColourScheme::regions
+                                              : ColourScheme::kinds;
             o.ascii = ascii;
             RunInfo info = r.info;  // write_outputs() adds the write timing to its copy
             run_released([&] { write_outputs(outdir, stem, r.mesh, r.result, r.params, info, o); });
           },
           py::arg("outdir"), py::arg("stem"), py::arg("colors") = "kinds", py::arg("ascii") = false,
-          "Writes OUTDIR/STEM.vertices.ply, STEM.lines.obj and STEM.lines.json exactly as "
-          "`featurelines extract` does (each atomic).")
+          "Writes OUTDIR/STEM.vertices.ply, STEM.lines.obj and STEM.lines.json (and "
+          "STEM.regions.json when segmented) exactly as `featurelines extract` does (each atomic).")
       .def("__repr__", [](const Result& r) {
         return "<featurelines.Result " + std::to_string(r.mesh.n_vertices()) + " vertices, " +
                std::to_string(r.result.tracing.lines.size()) + " lines>";
       });
 
   m.def("extract_arrays", &extract_arrays, py::arg("vertices"), py::arg("faces"), py::arg("mode"),
-        py::arg("overrides"));
-  m.def("extract_path", &extract_path, py::arg("path"), py::arg("mode"), py::arg("overrides"));
+        py::arg("overrides"), py::arg("segment") = false);
+  m.def("extract_path", &extract_path, py::arg("path"), py::arg("mode"), py::arg("overrides"),
+        py::arg("segment") = false);
   m.def("read_mesh", &read_mesh_arrays, py::arg("path"));
   m.def("write_mesh", [](const std::string& path, const py::array& vertices, const py::array& faces) {
     std::vector<double> p = positions_of(vertices);
