@@ -19,6 +19,8 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -209,6 +211,7 @@ struct SpeedOneOptions {
   std::string input;
   std::string outdir;
   bool noisy = false;
+  bool no_reorder = false;  // ExtractParams::reorder = false: the stages read the file's order
   int runs = 3;
   int threads = 0;
 };
@@ -256,7 +259,8 @@ void run_speed_one(const SpeedOneOptions& o) {
   if (o.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   std::size_t(o.threads));
-  const ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
+  ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
+  params.reorder = !o.no_reorder;
   std::map<std::string, std::vector<double>> samples;
   std::uint64_t hash = 0;
   std::vector<std::string> order;
@@ -296,6 +300,8 @@ struct SpeedOptions {
   bool json = false;
   bool no_threads = false;
   bool no_read = false;
+  bool no_orders = false;  // skip the vertex-order rows (subdivided fandisk, shuffled sample)
+  std::string data_dir = "../shared/data";
 };
 
 std::string self_exe() {
@@ -312,10 +318,11 @@ std::string shell_quote(const std::string& s) {
 }
 
 json run_child(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
-               int runs, int threads) {
+               int runs, int threads, bool reorder = true) {
   std::string cmd = shell_quote(exe) + " bench speed-one --input " + shell_quote(input.string()) +
                     " --outdir " + shell_quote(outdir.string()) + " --runs " + std::to_string(runs);
   if (noisy) cmd += " --noisy";
+  if (!reorder) cmd += " --no-reorder";
   if (threads > 0) cmd += " --threads " + std::to_string(threads);
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) throw IoError("cannot start " + exe);
@@ -332,12 +339,12 @@ json run_child(const std::string& exe, const fs::path& input, const fs::path& ou
 // is cheaper than any real invocation. Stage times are medians over the children, CPU time the
 // mean, peak memory the largest.
 json run_children(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
-                  int runs, int threads) {
+                  int runs, int threads, bool reorder = true) {
   json first;
   std::map<std::string, std::vector<double>> samples;
   double cpu_ms = 0.0, peak_mb = 0.0;
   for (int i = 0; i < runs; ++i) {
-    json r = run_child(exe, input, outdir, noisy, 1, threads);
+    json r = run_child(exe, input, outdir, noisy, 1, threads, reorder);
     for (const auto& [name, ms] : r["median_ms"].items()) samples[name].push_back(ms.get<double>());
     cpu_ms += r["cpu_ms_per_run"].get<double>();
     peak_mb = std::max(peak_mb, r["peak_rss_mb"].get<double>());
@@ -351,7 +358,64 @@ json run_children(const std::string& exe, const fs::path& input, const fs::path&
   first["cpu_ms_per_run"] = cpu_ms / runs;
   first["peak_rss_mb"] = peak_mb;
   first["runs"] = runs;
+  first["reorder"] = reorder;
   return first;
+}
+
+// The same mesh with its vertices renumbered by a random permutation and its faces listed in a
+// random order (each face keeps its corners' cyclic order): the worst case of a vertex order.
+void shuffle_order(std::vector<double>& positions, std::vector<std::uint32_t>& triangles, std::uint64_t seed) {
+  const std::size_t nv = positions.size() / 3, nf = triangles.size() / 3;
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint32_t> to(nv);
+  std::iota(to.begin(), to.end(), 0u);
+  std::shuffle(to.begin(), to.end(), rng);
+  std::vector<double> p(positions.size());
+  for (std::size_t v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k) p[3 * std::size_t(to[v]) + k] = positions[3 * v + k];
+  positions = std::move(p);
+  std::vector<std::uint32_t> faces(nf);
+  std::iota(faces.begin(), faces.end(), 0u);
+  std::shuffle(faces.begin(), faces.end(), rng);
+  std::vector<std::uint32_t> t(triangles.size());
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) t[3 * std::size_t(faces[f]) + k] = to[triangles[3 * f + k]];
+  triangles = std::move(t);
+}
+
+// Reorder on and off alternated run by run (so that machine noise hits both alike), each in its
+// own process; per-pair ratios off/on, their median.
+std::pair<json, json> run_reorder_pair(const std::string& exe, const fs::path& input, const fs::path& outdir,
+                                       bool noisy, int runs, std::vector<double>& ratios) {
+  json on, off;
+  std::map<std::string, std::vector<double>> s_on, s_off;
+  double cpu_on = 0.0, cpu_off = 0.0, peak_on = 0.0, peak_off = 0.0;
+  for (int i = 0; i < runs; ++i) {
+    const json a = run_child(exe, input, outdir, noisy, 1, 0, true);
+    const json b = run_child(exe, input, outdir, noisy, 1, 0, false);
+    for (const auto& [name, ms] : a["median_ms"].items()) s_on[name].push_back(ms.get<double>());
+    for (const auto& [name, ms] : b["median_ms"].items()) s_off[name].push_back(ms.get<double>());
+    cpu_on += a["cpu_ms_per_run"].get<double>(), cpu_off += b["cpu_ms_per_run"].get<double>();
+    peak_on = std::max(peak_on, a["peak_rss_mb"].get<double>());
+    peak_off = std::max(peak_off, b["peak_rss_mb"].get<double>());
+    ratios.push_back(b["median_ms"]["total"].get<double>() / a["median_ms"]["total"].get<double>());
+    if (i == 0) on = a, off = b;
+    else if (a["output_hash"] != on["output_hash"] || b["output_hash"] != off["output_hash"])
+      throw std::runtime_error("bench speed: outputs differ between runs");
+  }
+  auto finish = [&](json& r, const std::map<std::string, std::vector<double>>& samples, double cpu, double peak,
+                    bool reorder) {
+    json medians = json::object();
+    for (const auto& [name, v] : samples) medians[name] = median(v);
+    r["median_ms"] = medians;
+    r["cpu_ms_per_run"] = cpu / runs;
+    r["peak_rss_mb"] = peak;
+    r["runs"] = runs;
+    r["reorder"] = reorder;
+  };
+  finish(on, s_on, cpu_on, peak_on, true);
+  finish(off, s_off, cpu_off, peak_off, false);
+  return {on, off};
 }
 
 double time_read(const fs::path& file, int runs) {
@@ -441,10 +505,67 @@ void run_speed(const SpeedOptions& o) {
     }
   }
 
+  // Vertex orders (issue 11): the same stages on meshes whose numbering is not the generator's
+  // grid order, each with the reorder stage on and off, alternated.
+  json orders = json::array();
+  if (!o.no_orders) {
+    struct OrderMesh {
+      std::string model;
+      std::vector<double> positions;
+      std::vector<std::uint32_t> triangles;
+    };
+    auto order_meshes = [&](bool noisy) {
+      std::vector<OrderMesh> out;
+      GeneratedMesh g = bench::speed_mesh(largest, noisy);
+      const std::string name = bench::speed_part_name() + "-" + std::to_string(largest);
+      out.push_back({name, g.positions, g.triangles});
+      shuffle_order(g.positions, g.triangles, 1);
+      out.push_back({name + "-shuffled", std::move(g.positions), std::move(g.triangles)});
+      const fs::path fandisk = fs::path(o.data_dir) / "fandisk.obj";
+      if (fs::exists(fandisk)) {
+        MeshData d = read_mesh(fandisk);
+        // Midpoint subdivision appends each level's edge midpoints after the older vertices,
+        // so a face's corners come from different levels: the order a subdivision tool leaves.
+        for (int level = 0; level < 4; ++level) bench::subdivide_midpoint(d.positions, d.triangles);
+        out.push_back({"fandisk-sub4", std::move(d.positions), std::move(d.triangles)});
+      } else if (!noisy) {
+        std::fprintf(stderr, "bench speed: %s not found: subdivided-fandisk rows skipped\n", fandisk.string().c_str());
+      }
+      return out;
+    };
+    for (bool noisy : {false, true}) {
+      for (OrderMesh& m : order_meshes(noisy)) {
+        const fs::path ply = tmp / "order.ply";
+        write_mesh(ply, m.positions, m.triangles);
+        const std::size_t nf = m.triangles.size() / 3, nv = m.positions.size() / 3;
+        m = OrderMesh{m.model, {}, {}};
+        std::vector<double> ratios;
+        auto [on, off] = run_reorder_pair(exe, ply, tmp / "out", noisy, o.runs, ratios);
+        for (json* r : {&on, &off}) {
+          (*r)["model"] = m.model;
+          (*r)["faces"] = nf;
+          (*r)["vertices"] = nv;
+          (*r)["smoothing"] = noisy;
+        }
+        json pair = {{"model", m.model}, {"faces", nf}, {"smoothing", noisy}, {"reorder_on", on},
+                     {"reorder_off", off}, {"off_over_on", median(ratios)}};
+        if (!o.json)
+          std::fprintf(stderr, "  measured %s %zu faces %s: reorder on %.0f ms, off %.0f ms\n", m.model.c_str(), nf,
+                       noisy ? "noisy" : "clean", on["median_ms"]["total"].get<double>(),
+                       off["median_ms"]["total"].get<double>());
+        orders.push_back(pair);
+        rows.push_back(on);
+        rows.push_back(off);
+        fs::remove(ply);
+      }
+    }
+  }
+
   if (o.json) {
     json doc;
     doc["format"] = "featurelines.bench.speed/1";
     doc["rows"] = rows;
+    doc["orders"] = orders;
     doc["extra"] = extra;
     std::cout << doc.dump(2) << '\n';
     return;
@@ -463,12 +584,12 @@ void run_speed(const SpeedOptions& o) {
     }
   }
   stages.insert(stages.end(), kFixedLast.begin(), kFixedLast.end());
-  std::printf("%-16s %9s %5s", "model", "faces", "smth");
+  std::printf("%-24s %9s %5s %5s", "model", "faces", "smth", "reord");
   for (const auto& s : stages) std::printf(" %9.9s", s.c_str());
   std::printf(" %9s %9s %7s %4s\n", "ns/face", "cpu ms", "peakMB", "thr");
   for (const json& r : rows) {
-    std::printf("%-16s %9zu %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
-                r["smoothing"].get<bool>() ? "yes" : "no");
+    std::printf("%-24s %9zu %5s %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
+                r["smoothing"].get<bool>() ? "yes" : "no", r.value("reorder", true) ? "yes" : "no");
     const json& m = r["median_ms"];
     for (const auto& s : stages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
     std::printf(" %9.0f %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
@@ -480,6 +601,28 @@ void run_speed(const SpeedOptions& o) {
                 extra["threads_faces"].get<std::size_t>(), extra["threads_1_total_ms"].get<double>(),
                 extra["threads_2_total_ms"].get<double>(), extra["speedup_2_over_1"].get<double>(),
                 extra["identical_outputs"].get<bool>() ? "yes" : "NO");
+  if (!orders.empty()) {
+    // Ratios from the same run: off/on per alternated pair (median), and each mesh against the
+    // generated sample in grid order with the same setting.
+    std::printf("\nvertex orders (reorder on/off alternated, %d pairs; total ms, read to write):\n", o.runs);
+    std::printf("%-24s %5s %10s %10s %8s %12s %12s\n", "model", "smth", "on", "off", "off/on", "on/grid on",
+                "off/grid off");
+    for (const json& p : orders) {
+      const json* grid = nullptr;  // the first row of each path is the sample in grid order
+      for (const json& q : orders)
+        if (q["smoothing"] == p["smoothing"]) {
+          grid = &q;
+          break;
+        }
+      const double on = p["reorder_on"]["median_ms"]["total"].get<double>();
+      const double off = p["reorder_off"]["median_ms"]["total"].get<double>();
+      const double gon = (*grid)["reorder_on"]["median_ms"]["total"].get<double>();
+      const double goff = (*grid)["reorder_off"]["median_ms"]["total"].get<double>();
+      std::printf("%-24s %5s %10.0f %10.0f %8.2f %12.2f %12.2f\n", p["model"].get<std::string>().c_str(),
+                  p["smoothing"].get<bool>() ? "yes" : "no", on, off, p["off_over_on"].get<double>(), on / gon,
+                  off / goff);
+    }
+  }
   if (extra.contains("read"))
     for (const json& r : extra["read"])
       std::printf("read %zu faces (noisy): binary PLY %.1f ms, binary STL %.1f ms\n",
@@ -658,6 +801,11 @@ void add_bench_command(CLI::App& app) {
   speed->add_flag("--json", so->json, "Print JSON instead of the table");
   speed->add_flag("--no-threads", so->no_threads, "Skip the 1- vs 2-thread comparison");
   speed->add_flag("--no-read", so->no_read, "Skip the PLY/STL read timing");
+  speed->add_flag("--no-orders", so->no_orders,
+                  "Skip the vertex-order rows: the largest sample shuffled and fandisk subdivided 4 times, "
+                  "each with the reorder stage on and off");
+  speed->add_option("--data-dir", so->data_dir,
+                    "Directory holding fandisk.obj for the subdivided-fandisk rows [default ../shared/data]");
   speed->callback([so] { run_speed(*so); });
 
   auto lo = std::make_shared<LinesOptions>();
@@ -685,6 +833,7 @@ void add_bench_command(CLI::App& app) {
   sone->add_option("--input", one->input)->required();
   sone->add_option("--outdir", one->outdir)->required();
   sone->add_flag("--noisy", one->noisy);
+  sone->add_flag("--no-reorder", one->no_reorder);
   sone->add_option("--runs", one->runs)->check(CLI::Range(1, 100));
   sone->add_option("--threads", one->threads)->check(CLI::Range(1, 1024));
   sone->callback([one] { run_speed_one(*one); });

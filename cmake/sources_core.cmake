@@ -10,6 +10,7 @@ list(APPEND FL_CORE_SOURCES
   src/tracing.cpp
   src/line_steps.cpp
   src/pipeline.cpp
+  src/reorder.cpp
   src/parameters.cpp
   src/dihedral.cpp
   src/shallow_creases.cpp
@@ -22,6 +23,7 @@ list(APPEND FL_APP_SOURCES
 )
 list(APPEND FL_TEST_SOURCES
   tests/mesh_test.cpp
+  tests/reorder_test.cpp
   tests/normal_tensor_test.cpp
   tests/saliency_test.cpp
   tests/tensor_smoothing_test.cpp

@@ -12,6 +12,7 @@
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 #include "featurelines/parameters.h"
+#include "featurelines/reorder.h"
 
 namespace fl {
 namespace {
@@ -68,8 +69,10 @@ void ExtractParams::set_ring(int ring) {
   detection.ring = ring;
 }
 
-ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
-  validate_params(params);  // every range of parameters.h, before any work
+namespace {
+
+// The stages, on the mesh as numbered.
+ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   ExtractResult r;
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
@@ -211,6 +214,28 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
     r.segmentation = timer.run("segment", [&] {
       return segment_regions(mesh, r.tracing.lines, params.segmentation);
     });
+  return r;
+}
+
+}  // namespace
+
+ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
+  validate_params(params);  // every range of parameters.h, before any work
+  if (!params.reorder) return extract_stages(mesh, params, progress);
+  // Reorder in, restore out: every stage sees only the renumbered mesh (reorder.h).
+  std::vector<std::pair<std::string, double>> timings;
+  StageTimer timer(timings, progress);
+  MeshOrder order;
+  TriMesh local;
+  timer.run("reorder", [&] {
+    order = locality_order(mesh);
+    local = reordered_mesh(mesh, order);
+  });
+  ExtractResult r = extract_stages(local, params, progress);
+  local = TriMesh{};
+  timer.run("restore_order", [&] { restore_input_order(r, order); });
+  r.timings_ms.insert(r.timings_ms.begin(), timings.front());
+  r.timings_ms.push_back(timings.back());
   return r;
 }
 

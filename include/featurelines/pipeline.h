@@ -63,6 +63,12 @@ struct ExtractParams {
   //! chamfers (`--segment`; segmentation.h). Off by default: it is a use of the lines.
   bool segment = false;
   SegmentationParams segmentation;
+  //! Run the stages on the mesh renumbered in a locality order (locality_order(), reorder.h)
+  //! and return every result in the input's order. The results are those of the input
+  //! renumbered that way, so they do not depend on the input's vertex or face numbering (a
+  //! shuffled copy gives the same results, shuffled); they differ from a run without it only by
+  //! rounding and tie order. false: the stages read the input as numbered (tests, benchmarks).
+  bool reorder = true;
 
   //! The paper's settings for noisy scans: tensor smoothing (10 iterations, 2-ring), 2-ring
   //! curvature and neighbour search, sharp lines averaged over their band.
@@ -71,7 +77,7 @@ struct ExtractParams {
   void set_ring(int ring);
 };
 
-//! Everything extract() computed, per vertex in input order.
+//! Everything extract() computed, per vertex (and per face) in input order.
 struct ExtractResult {
   TensorFrames frames;
   std::vector<Saliency> saliency;
