@@ -230,6 +230,9 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   timer.run("reorder", [&] {
     order = locality_order(mesh);
     local = reordered_mesh(mesh, order);
+    order.vertex_old = {};  // restoring needs only input → new; freed for the stages to reuse
+    order.face_old = {};
+    if (!params.segment) order.face_new = {};
   });
   ExtractResult r = extract_stages(local, params, progress);
   local = TriMesh{};

@@ -102,33 +102,50 @@ MeshOrder locality_order(const TriMesh& mesh) {
   keys = {};
 
   // Faces by their corners' new indices, rotated so that the smallest comes first (the face's
-  // cyclic order is kept, so two orientations of one triangle differ). build_mesh() leaves no
-  // two faces on the same vertex set, so the key alone is already a total order; the input
-  // index only guards against a mesh built some other way.
-  struct FaceKey {
-    std::array<std::uint32_t, 3> c;
-    std::uint32_t f;
+  // cyclic order is kept, so two orientations of one triangle differ): bucketed by that smallest
+  // corner, whose faces are among its own vertex_faces, then sorted inside the bucket. Each
+  // bucket is filled by its vertex alone, so the result does not depend on scheduling.
+  // build_mesh() leaves no two faces on the same vertex set, so (second, third corner) orders a
+  // bucket; the input index only guards against a mesh built some other way.
+  auto rotated = [&](std::uint32_t f) {
+    const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
+    const std::uint32_t c0 = order.vertex_new[t[0]], c1 = order.vertex_new[t[1]], c2 = order.vertex_new[t[2]];
+    if (c0 < c1 && c0 < c2) return std::array<std::uint32_t, 3>{c0, c1, c2};
+    if (c1 < c2) return std::array<std::uint32_t, 3>{c1, c2, c0};
+    return std::array<std::uint32_t, 3>{c2, c0, c1};
   };
-  std::vector<FaceKey> fkeys(nf);
+  std::vector<std::uint32_t> smallest(nf);  // each face's smallest new corner, looked up once
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 1 << 14), [&](const auto& range) {
-    for (std::size_t f = range.begin(); f != range.end(); ++f) {
-      std::array<std::uint32_t, 3> c{order.vertex_new[mesh.triangles[3 * f]],
-                                     order.vertex_new[mesh.triangles[3 * f + 1]],
-                                     order.vertex_new[mesh.triangles[3 * f + 2]]};
-      const int first = c[0] <= c[1] && c[0] <= c[2] ? 0 : c[1] <= c[2] ? 1 : 2;
-      fkeys[f] = {{c[first], c[(first + 1) % 3], c[(first + 2) % 3]}, static_cast<std::uint32_t>(f)};
+    for (std::size_t f = range.begin(); f != range.end(); ++f)
+      smallest[f] = std::min({order.vertex_new[mesh.triangles[3 * f]], order.vertex_new[mesh.triangles[3 * f + 1]],
+                              order.vertex_new[mesh.triangles[3 * f + 2]]});
+  });
+  std::vector<std::uint32_t> bucket(nv + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 12), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      std::uint32_t n = 0;
+      for (std::uint32_t f : mesh.faces_of(order.vertex_old[v])) n += smallest[f] == v;
+      bucket[v + 1] = n;
     }
   });
-  tbb::parallel_sort(fkeys.begin(), fkeys.end(), [](const FaceKey& a, const FaceKey& b) {
-    if (a.c != b.c) return a.c < b.c;
-    return a.f < b.f;
-  });
+  std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
   order.face_old.resize(nf);
   order.face_new.resize(nf);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 1 << 14), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      order.face_old[i] = fkeys[i].f;
-      order.face_new[fkeys[i].f] = static_cast<std::uint32_t>(i);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 12), [&](const auto& range) {
+    // (second corner, third corner, input face), packed in 64 + 32 bits for a cheap compare.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> local;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      local.clear();
+      for (std::uint32_t f : mesh.faces_of(order.vertex_old[v])) {
+        if (smallest[f] != v) continue;
+        const auto c = rotated(f);
+        local.push_back({std::uint64_t(c[1]) << 32 | c[2], f});
+      }
+      std::sort(local.begin(), local.end());
+      for (std::size_t i = 0; i < local.size(); ++i) {
+        order.face_old[bucket[v] + i] = local[i].second;
+        order.face_new[local[i].second] = static_cast<std::uint32_t>(bucket[v] + i);
+      }
     }
   });
   return order;
@@ -157,30 +174,44 @@ TriMesh reordered_mesh(const TriMesh& mesh, const MeshOrder& order) {
     }
   });
 
-  // Both CSR arrays keep their per-vertex sizes: a vertex has the same faces and neighbours in
-  // any numbering. Each list is mapped and sorted by new index, as build_mesh() leaves it.
-  auto permute_csr = [&](const std::vector<std::uint32_t>& offsets, const std::vector<std::uint32_t>& items,
-                         const std::vector<std::uint32_t>& map, std::vector<std::uint32_t>& out_offsets,
-                         std::vector<std::uint32_t>& out_items) {
-    detail::resize_huge(out_offsets, nv + 1);
-    out_offsets[0] = 0;
-    for (std::size_t v = 0; v < nv; ++v) {
+  // vertex -> faces by a counting sort over the new triangles, as build_mesh() builds it (faces
+  // in increasing index per vertex). The new triangles are local, so this serial pass is cheap;
+  // mapping the old lists would gather through face_new at random.
+  detail::assign_huge(out.vf_offsets, nv + 1, 0u);
+  for (std::uint32_t v : out.triangles) ++out.vf_offsets[v + 1];
+  std::partial_sum(out.vf_offsets.begin(), out.vf_offsets.end(), out.vf_offsets.begin());
+  detail::resize_huge(out.vertex_faces, out.triangles.size());
+  {
+    std::vector<std::uint32_t> cursor(out.vf_offsets.begin(), out.vf_offsets.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int i = 0; i < 3; ++i) out.vertex_faces[cursor[out.triangles[3 * f + i]]++] = static_cast<std::uint32_t>(f);
+  }
+  // vertex -> vertices: a vertex keeps its number of neighbours; each 1-ring is collected from
+  // its new faces and sorted by new index, as build_mesh() leaves it.
+  std::vector<std::uint32_t> degree(nv);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 14), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
       const std::size_t o = order.vertex_old[v];
-      out_offsets[v + 1] = out_offsets[v] + (offsets[o + 1] - offsets[o]);
+      degree[v] = mesh.vv_offsets[o + 1] - mesh.vv_offsets[o];
     }
-    detail::resize_huge(out_items, items.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 12), [&](const auto& range) {
-      for (std::size_t v = range.begin(); v != range.end(); ++v) {
-        const std::size_t o = order.vertex_old[v];
-        std::uint32_t* dst = out_items.data() + out_offsets[v];
-        const std::size_t n = offsets[o + 1] - offsets[o];
-        for (std::size_t i = 0; i < n; ++i) dst[i] = map[items[offsets[o] + i]];
-        std::sort(dst, dst + n);
-      }
-    });
-  };
-  permute_csr(mesh.vf_offsets, mesh.vertex_faces, order.face_new, out.vf_offsets, out.vertex_faces);
-  permute_csr(mesh.vv_offsets, mesh.vertex_vertices, order.vertex_new, out.vv_offsets, out.vertex_vertices);
+  });
+  detail::resize_huge(out.vv_offsets, nv + 1);
+  out.vv_offsets[0] = 0;
+  for (std::size_t v = 0; v < nv; ++v) out.vv_offsets[v + 1] = out.vv_offsets[v] + degree[v];
+  detail::resize_huge(out.vertex_vertices, mesh.vertex_vertices.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 12), [&](const auto& range) {
+    std::vector<std::uint32_t> local;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      local.clear();
+      for (std::uint32_t f : out.faces_of(v))
+        for (int i = 0; i < 3; ++i)
+          if (out.triangles[3 * std::size_t(f) + i] != v) local.push_back(out.triangles[3 * std::size_t(f) + i]);
+      std::sort(local.begin(), local.end());
+      local.erase(std::unique(local.begin(), local.end()), local.end());
+      if (local.size() != degree[v]) throw std::logic_error("reordered_mesh: adjacency does not fit the mesh");
+      std::copy(local.begin(), local.end(), out.vertex_vertices.begin() + out.vv_offsets[v]);
+    }
+  });
 
   // ē as build_mesh() sums it: per vertex over its edges to higher indices, then over the
   // vertices in index order (the new order, so that the value is the reordered mesh's own).
@@ -214,19 +245,31 @@ TriMesh reordered_mesh(const TriMesh& mesh, const MeshOrder& order) {
   return out;
 }
 
+namespace {
+
+// In place through a scratch copy that the caller reuses: a fresh output array per field would
+// be a fresh mapping whose first touch costs more than the gather itself (docs/performance.md,
+// "First touch of memory"); the scratch is touched once and the fields' own pages are reused.
 template <class T>
-void restore_vertex_order(std::vector<T>& values, const MeshOrder& order, std::size_t stride) {
+void restore_through(std::vector<T>& values, std::vector<T>& scratch, const MeshOrder& order, std::size_t stride) {
   const std::size_t nv = order.vertex_new.size();
   if (values.empty()) return;
   if (values.size() != stride * nv) throw std::logic_error("restore_vertex_order: size does not fit the mesh");
-  std::vector<T> in(std::move(values));
-  values.resize(in.size());
+  scratch.assign(values.begin(), values.end());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 14), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       const std::size_t n = order.vertex_new[v];
-      for (std::size_t k = 0; k < stride; ++k) values[stride * v + k] = in[stride * n + k];
+      for (std::size_t k = 0; k < stride; ++k) values[stride * v + k] = scratch[stride * n + k];
     }
   });
+}
+
+}  // namespace
+
+template <class T>
+void restore_vertex_order(std::vector<T>& values, const MeshOrder& order, std::size_t stride) {
+  std::vector<T> scratch;
+  restore_through(values, scratch, order, stride);
 }
 
 template void restore_vertex_order(std::vector<double>&, const MeshOrder&, std::size_t);
@@ -272,20 +315,21 @@ void restore_face_order(SegmentationResult& seg, const MeshOrder& order) {
 }
 
 void restore_input_order(ExtractResult& r, const MeshOrder& order) {
-  restore_vertex_order(r.frames.sigma, order, 3);
-  restore_vertex_order(r.frames.e1, order, 3);
-  restore_vertex_order(r.frames.e2, order, 3);
-  restore_vertex_order(r.frames.e3, order, 3);
-  restore_vertex_order(r.saliency, order);
-  restore_vertex_order(r.curvature.k1, order);
-  restore_vertex_order(r.curvature.k2, order);
-  restore_vertex_order(r.curvature.d1, order, 3);
-  restore_vertex_order(r.curvature.d2, order, 3);
-  restore_vertex_order(r.curvature.degenerate, order);
-  restore_vertex_order(r.curvature.near_sharp, order);
-  restore_vertex_order(r.detection.feature, order);
-  restore_vertex_order(r.detection.convexity, order);
-  restore_vertex_order(r.detection.line_direction, order, 3);
+  std::vector<double> d;
+  for (std::vector<double>* a : {&r.frames.sigma, &r.frames.e1, &r.frames.e2, &r.frames.e3, &r.curvature.d1,
+                                 &r.curvature.d2, &r.detection.line_direction})
+    restore_through(*a, d, order, 3);
+  restore_through(r.curvature.k1, d, order, 1);
+  restore_through(r.curvature.k2, d, order, 1);
+  d = {};
+  std::vector<std::uint8_t> b;
+  restore_through(r.curvature.degenerate, b, order, 1);
+  restore_through(r.curvature.near_sharp, b, order, 1);
+  restore_through(r.detection.feature, b, order, 1);
+  std::vector<Saliency> sal;
+  restore_through(r.saliency, sal, order, 1);
+  std::vector<std::int8_t> c;
+  restore_through(r.detection.convexity, c, order, 1);
   restore_face_order(r.segmentation, order);
 }
 

@@ -19,7 +19,8 @@ namespace fl {
 struct SegmentationResult;
 struct ExtractResult;
 
-//! A permutation of the vertices and of the faces, both ways.
+//! A permutation of the vertices and of the faces, both ways. The restore functions read only
+//! vertex_new and face_new (extract() frees the other two once the mesh is rebuilt).
 struct MeshOrder {
   std::vector<std::uint32_t> vertex_old;  //!< #V: new index → input index
   std::vector<std::uint32_t> vertex_new;  //!< #V: input index → new index
