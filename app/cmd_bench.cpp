@@ -32,6 +32,7 @@
 #include "featurelines/io.h"
 #include "featurelines/mesh.h"
 #include "featurelines/pipeline.h"
+#include "featurelines/reorder.h"
 
 namespace fl::app {
 namespace {
@@ -211,7 +212,7 @@ struct SpeedOneOptions {
   std::string input;
   std::string outdir;
   bool noisy = false;
-  bool no_reorder = false;  // ExtractParams::reorder = false: the stages read the file's order
+  std::string reorder = "auto";  // ExtractParams::reorder: off, auto or on
   int runs = 3;
   int threads = 0;
 };
@@ -260,7 +261,9 @@ void run_speed_one(const SpeedOneOptions& o) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   std::size_t(o.threads));
   ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
-  params.reorder = !o.no_reorder;
+  params.reorder = o.reorder == "on"    ? ExtractParams::Reorder::on
+                   : o.reorder == "off" ? ExtractParams::Reorder::off
+                                        : ExtractParams::Reorder::automatic;
   std::map<std::string, std::vector<double>> samples;
   std::uint64_t hash = 0;
   std::vector<std::string> order;
@@ -318,11 +321,11 @@ std::string shell_quote(const std::string& s) {
 }
 
 json run_child(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
-               int runs, int threads, bool reorder = true) {
+               int runs, int threads, const std::string& reorder = "auto") {
   std::string cmd = shell_quote(exe) + " bench speed-one --input " + shell_quote(input.string()) +
                     " --outdir " + shell_quote(outdir.string()) + " --runs " + std::to_string(runs);
   if (noisy) cmd += " --noisy";
-  if (!reorder) cmd += " --no-reorder";
+  cmd += " --reorder " + reorder;
   if (threads > 0) cmd += " --threads " + std::to_string(threads);
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) throw IoError("cannot start " + exe);
@@ -339,7 +342,7 @@ json run_child(const std::string& exe, const fs::path& input, const fs::path& ou
 // is cheaper than any real invocation. Stage times are medians over the children, CPU time the
 // mean, peak memory the largest.
 json run_children(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
-                  int runs, int threads, bool reorder = true) {
+                  int runs, int threads, const std::string& reorder = "auto") {
   json first;
   std::map<std::string, std::vector<double>> samples;
   double cpu_ms = 0.0, peak_mb = 0.0;
@@ -391,8 +394,8 @@ std::pair<json, json> run_reorder_pair(const std::string& exe, const fs::path& i
   std::map<std::string, std::vector<double>> s_on, s_off;
   double cpu_on = 0.0, cpu_off = 0.0, peak_on = 0.0, peak_off = 0.0;
   for (int i = 0; i < runs; ++i) {
-    const json a = run_child(exe, input, outdir, noisy, 1, 0, true);
-    const json b = run_child(exe, input, outdir, noisy, 1, 0, false);
+    const json a = run_child(exe, input, outdir, noisy, 1, 0, "on");
+    const json b = run_child(exe, input, outdir, noisy, 1, 0, "off");
     for (const auto& [name, ms] : a["median_ms"].items()) s_on[name].push_back(ms.get<double>());
     for (const auto& [name, ms] : b["median_ms"].items()) s_off[name].push_back(ms.get<double>());
     cpu_on += a["cpu_ms_per_run"].get<double>(), cpu_off += b["cpu_ms_per_run"].get<double>();
@@ -404,7 +407,7 @@ std::pair<json, json> run_reorder_pair(const std::string& exe, const fs::path& i
       throw std::runtime_error("bench speed: outputs differ between runs");
   }
   auto finish = [&](json& r, const std::map<std::string, std::vector<double>>& samples, double cpu, double peak,
-                    bool reorder) {
+                    const char* reorder) {
     json medians = json::object();
     for (const auto& [name, v] : samples) medians[name] = median(v);
     r["median_ms"] = medians;
@@ -413,8 +416,8 @@ std::pair<json, json> run_reorder_pair(const std::string& exe, const fs::path& i
     r["runs"] = runs;
     r["reorder"] = reorder;
   };
-  finish(on, s_on, cpu_on, peak_on, true);
-  finish(off, s_off, cpu_off, peak_off, false);
+  finish(on, s_on, cpu_on, peak_on, "on");
+  finish(off, s_off, cpu_off, peak_off, "off");
   return {on, off};
 }
 
@@ -538,6 +541,7 @@ void run_speed(const SpeedOptions& o) {
         const fs::path ply = tmp / "order.ply";
         write_mesh(ply, m.positions, m.triangles);
         const std::size_t nf = m.triangles.size() / 3, nv = m.positions.size() / 3;
+        const double far = far_edge_fraction(m.triangles, nv);
         m = OrderMesh{m.model, {}, {}};
         std::vector<double> ratios;
         auto [on, off] = run_reorder_pair(exe, ply, tmp / "out", noisy, o.runs, ratios);
@@ -548,7 +552,8 @@ void run_speed(const SpeedOptions& o) {
           (*r)["smoothing"] = noisy;
         }
         json pair = {{"model", m.model}, {"faces", nf}, {"smoothing", noisy}, {"reorder_on", on},
-                     {"reorder_off", off}, {"off_over_on", median(ratios)}};
+                     {"reorder_off", off}, {"off_over_on", median(ratios)}, {"far_edge_fraction", far},
+                     {"auto_reorders", far > kReorderFarFraction}};
         if (!o.json)
           std::fprintf(stderr, "  measured %s %zu faces %s: reorder on %.0f ms, off %.0f ms\n", m.model.c_str(), nf,
                        noisy ? "noisy" : "clean", on["median_ms"]["total"].get<double>(),
@@ -589,7 +594,7 @@ void run_speed(const SpeedOptions& o) {
   std::printf(" %9s %9s %7s %4s\n", "ns/face", "cpu ms", "peakMB", "thr");
   for (const json& r : rows) {
     std::printf("%-24s %9zu %5s %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
-                r["smoothing"].get<bool>() ? "yes" : "no", r.value("reorder", true) ? "yes" : "no");
+                r["smoothing"].get<bool>() ? "yes" : "no", r.value("reorder", std::string("auto")).c_str());
     const json& m = r["median_ms"];
     for (const auto& s : stages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
     std::printf(" %9.0f %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
@@ -605,8 +610,8 @@ void run_speed(const SpeedOptions& o) {
     // Ratios from the same run: off/on per alternated pair (median), and each mesh against the
     // generated sample in grid order with the same setting.
     std::printf("\nvertex orders (reorder on/off alternated, %d pairs; total ms, read to write):\n", o.runs);
-    std::printf("%-24s %5s %10s %10s %8s %12s %12s\n", "model", "smth", "on", "off", "off/on", "on/grid on",
-                "off/grid off");
+    std::printf("%-24s %5s %10s %10s %8s %12s %12s %9s %5s\n", "model", "smth", "on", "off", "off/on", "on/grid on",
+                "off/grid off", "far edges", "auto");
     for (const json& p : orders) {
       const json* grid = nullptr;  // the first row of each path is the sample in grid order
       for (const json& q : orders)
@@ -618,9 +623,9 @@ void run_speed(const SpeedOptions& o) {
       const double off = p["reorder_off"]["median_ms"]["total"].get<double>();
       const double gon = (*grid)["reorder_on"]["median_ms"]["total"].get<double>();
       const double goff = (*grid)["reorder_off"]["median_ms"]["total"].get<double>();
-      std::printf("%-24s %5s %10.0f %10.0f %8.2f %12.2f %12.2f\n", p["model"].get<std::string>().c_str(),
+      std::printf("%-24s %5s %10.0f %10.0f %8.2f %12.2f %12.2f %9.3f %5s\n", p["model"].get<std::string>().c_str(),
                   p["smoothing"].get<bool>() ? "yes" : "no", on, off, p["off_over_on"].get<double>(), on / gon,
-                  off / goff);
+                  off / goff, p["far_edge_fraction"].get<double>(), p["auto_reorders"].get<bool>() ? "on" : "off");
     }
   }
   if (extra.contains("read"))
@@ -833,7 +838,7 @@ void add_bench_command(CLI::App& app) {
   sone->add_option("--input", one->input)->required();
   sone->add_option("--outdir", one->outdir)->required();
   sone->add_flag("--noisy", one->noisy);
-  sone->add_flag("--no-reorder", one->no_reorder);
+  sone->add_option("--reorder", one->reorder)->check(CLI::IsMember({"off", "auto", "on"}));
   sone->add_option("--runs", one->runs)->check(CLI::Range(1, 100));
   sone->add_option("--threads", one->threads)->check(CLI::Range(1, 1024));
   sone->callback([one] { run_speed_one(*one); });

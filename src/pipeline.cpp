@@ -221,7 +221,9 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params, c
 
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   validate_params(params);  // every range of parameters.h, before any work
-  if (!params.reorder) return extract_stages(mesh, params, progress);
+  if (params.reorder == ExtractParams::Reorder::off ||
+      (params.reorder == ExtractParams::Reorder::automatic && !needs_reorder(mesh)))
+    return extract_stages(mesh, params, progress);
   // Reorder in, restore out: every stage sees only the renumbered mesh (reorder.h).
   std::vector<std::pair<std::string, double>> timings;
   StageTimer timer(timings, progress);

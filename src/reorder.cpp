@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -43,6 +44,28 @@ struct Box {
 };
 
 }  // namespace
+
+double far_edge_fraction(const std::vector<std::uint32_t>& triangles, std::size_t n_vertices,
+                         std::uint32_t window) {
+  const std::size_t nf = triangles.size() / 3;
+  if (nf == 0 || n_vertices <= window) return 0.0;
+  const std::size_t far = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nf, 1 << 16), std::size_t(0),
+      [&](const auto& range, std::size_t n) {
+        for (std::size_t f = range.begin(); f != range.end(); ++f)
+          for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = triangles[3 * f + k], b = triangles[3 * f + (k + 1) % 3];
+            n += (a > b ? a - b : b - a) > window;
+          }
+        return n;
+      },
+      std::plus<>());
+  return double(far) / double(3 * nf);
+}
+
+bool needs_reorder(const TriMesh& mesh) {
+  return far_edge_fraction(mesh.triangles, mesh.n_vertices()) > kReorderFarFraction;
+}
 
 MeshOrder locality_order(const TriMesh& mesh) {
   const std::size_t nv = mesh.n_vertices(), nf = mesh.n_faces();

@@ -185,6 +185,7 @@ TEST(Reorder, ShuffledVerticesGiveThePermutedResultCadAndNoisy) {
     const GeneratedMesh g = part("rounded-box", noisy ? 0.1 : 0.0);
     const Shuffled s = shuffle(g, 7, false);
     fl::ExtractParams p = noisy ? fl::ExtractParams::noisy() : fl::ExtractParams{};
+    p.reorder = fl::ExtractParams::Reorder::on;  // these small meshes need no reorder on their own
     const TriMesh ma = fl::test::mesh_of(g), mb = fl::test::mesh_of(s.g);
     const fl::ExtractResult a = fl::extract(ma, p), b = fl::extract(mb, p);
     ASSERT_GT(a.tracing.lines.size(), 4u);
@@ -196,6 +197,7 @@ TEST(Reorder, ShuffledFacesGiveTheSameRegionsRenumberedByFirstFace) {
   const GeneratedMesh g = part("cube", 0.0);
   fl::ExtractParams p;
   p.segment = true;
+  p.reorder = fl::ExtractParams::Reorder::on;
   const TriMesh ma = fl::test::mesh_of(g);
   const fl::ExtractResult a = fl::extract(ma, p);
   {
@@ -252,7 +254,8 @@ TEST(Reorder, OneAndTwoThreadsGiveTheSameOrderAndResult) {
   const GeneratedMesh g = shuffle(part("revolved", 0.1, 48.0), 13, true).g;
   const TriMesh mesh = fl::test::mesh_of(g);
   ASSERT_GT(mesh.n_vertices(), 40000u);
-  const fl::ExtractParams p = fl::ExtractParams::noisy();
+  fl::ExtractParams p = fl::ExtractParams::noisy();
+  p.reorder = fl::ExtractParams::Reorder::on;
   MeshOrder o1, o2;
   fl::ExtractResult r1, r2;
   {
@@ -276,19 +279,40 @@ TEST(Reorder, OneAndTwoThreadsGiveTheSameOrderAndResult) {
 TEST(Reorder, ExtractRecordsTheReorderStagesAndCanBeTurnedOff) {
   const TriMesh mesh = fl::test::mesh_of(part("cube", 0.0));
   fl::ExtractParams p;
+  p.reorder = fl::ExtractParams::Reorder::on;
   const fl::ExtractResult on = fl::extract(mesh, p);
   ASSERT_GE(on.timings_ms.size(), 3u);
   EXPECT_EQ(on.timings_ms.front().first, "reorder");
   EXPECT_EQ(on.timings_ms.back().first, "restore_order");
-  p.reorder = false;
-  const fl::ExtractResult off = fl::extract(mesh, p);
-  for (const auto& [name, ms] : off.timings_ms) EXPECT_NE(name, "reorder");
-  // The cube's 12 sharp edges either way (the two runs differ only by rounding and tie order).
-  std::size_t c0_on = 0, c0_off = 0;
-  for (const auto& l : on.tracing.lines) c0_on += l.c0;
-  for (const auto& l : off.tracing.lines) c0_off += l.c0;
-  EXPECT_EQ(c0_on, c0_off);
-  EXPECT_EQ(on.n_corner, off.n_corner);
+  for (const auto mode : {fl::ExtractParams::Reorder::off, fl::ExtractParams::Reorder::automatic}) {
+    p.reorder = mode;  // automatic: 12K faces fit in one window, nothing to reorder
+    const fl::ExtractResult off = fl::extract(mesh, p);
+    for (const auto& [name, ms] : off.timings_ms) EXPECT_NE(name, "reorder");
+    // The cube's 12 sharp edges either way (the runs differ only by rounding and tie order).
+    std::size_t c0_on = 0, c0_off = 0;
+    for (const auto& l : on.tracing.lines) c0_on += l.c0;
+    for (const auto& l : off.tracing.lines) c0_off += l.c0;
+    EXPECT_EQ(c0_on, c0_off);
+    EXPECT_EQ(on.n_corner, off.n_corner);
+  }
+}
+
+TEST(Reorder, FarEdgesTellAScrambledOrderFromALocalOne) {
+  const GeneratedMesh g = part("revolved", 0.0, 32.0);
+  const TriMesh plain = fl::test::mesh_of(g);
+  const TriMesh shuffled = fl::test::mesh_of(shuffle(g, 21, true).g);
+  const TriMesh ordered = fl::reordered_mesh(shuffled, fl::locality_order(shuffled));
+  const std::size_t nv = plain.n_vertices();
+  const auto window = static_cast<std::uint32_t>(nv / 64);
+  // A random numbering: an edge's ends are within nv/64 of each other with probability ≈ 2/64.
+  EXPECT_GT(fl::far_edge_fraction(shuffled.triangles, nv, window), 0.9);
+  EXPECT_LT(fl::far_edge_fraction(ordered.triangles, nv, window), 0.1);
+  // Exact counts on a hand-made case: one face (0, 1, 10) with window 5: edges 1–10 and 10–0
+  // are far.
+  EXPECT_DOUBLE_EQ(fl::far_edge_fraction({0, 1, 10}, 11, 5), 2.0 / 3.0);
+  EXPECT_EQ(fl::far_edge_fraction({0, 1, 10}, 11, 20), 0.0);  // fewer vertices than the window
+  // The default window is larger than these meshes: automatic leaves them alone.
+  EXPECT_FALSE(fl::needs_reorder(shuffled));
 }
 
 }  // namespace

@@ -67,8 +67,11 @@ struct ExtractParams {
   //! and return every result in the input's order. The results are those of the input
   //! renumbered that way, so they do not depend on the input's vertex or face numbering (a
   //! shuffled copy gives the same results, shuffled); they differ from a run without it only by
-  //! rounding and tie order. false: the stages read the input as numbered (tests, benchmarks).
-  bool reorder = true;
+  //! rounding and tie order. automatic: only when the input's numbering is scrambled
+  //! (needs_reorder(): more than half of the edges span over 2^16 indices), where it pays
+  //! 1.5–2.6× at 3.3M faces; on semi-local orders it costs about what it saves.
+  enum class Reorder : std::uint8_t { off, automatic, on };
+  Reorder reorder = Reorder::automatic;
 
   //! The paper's settings for noisy scans: tensor smoothing (10 iterations, 2-ring), 2-ring
   //! curvature and neighbour search, sharp lines averaged over their band.

@@ -16,6 +16,12 @@
 
 namespace fl {
 
+//! A window of 2^16 vertices holds their positions (1.5 MB) and tensors (3 MB) in the caches of
+//! the machines we measure on: edges within it are cheap to follow, edges beyond it miss.
+inline constexpr std::uint32_t kReorderWindow = 1u << 16;
+//! needs_reorder() reorders above this fraction of far edges.
+inline constexpr double kReorderFarFraction = 0.5;
+
 struct SegmentationResult;
 struct ExtractResult;
 
@@ -27,6 +33,21 @@ struct MeshOrder {
   std::vector<std::uint32_t> face_old;    //!< #F: new index → input index
   std::vector<std::uint32_t> face_new;    //!< #F: input index → new index
 };
+
+//! \brief The fraction of the faces' edges (u, v) whose ends are more than \p window indices
+//! apart: how scattered a face's corners are in memory. About 1/3 for a grid order subdivided
+//! once (each midpoint's edges to the older vertices), 0.35–0.45 for fandisk subdivided four
+//! times, → 1 for a random numbering; 0 when the mesh has fewer than \p window vertices.
+//! Parallel, exact integer counts (no dependence on the thread count).
+double far_edge_fraction(const std::vector<std::uint32_t>& triangles, std::size_t n_vertices,
+                         std::uint32_t window = kReorderWindow);
+
+//! \brief ExtractParams::reorder's automatic rule: reorder when more than kReorderFarFraction of
+//! the edges are far (far_edge_fraction()). Measured (docs/performance.md, "Vertex orders"):
+//! the reorder costs about as much as it saves on semi-local orders (fandisk subdivided four
+//! times: 0.93× / 1.02× on the CAD / noisy path; a grid order: 0.5–0.8×) and pays on scrambled
+//! ones (a shuffled 3.3M sample: 1.5× / 2.6×).
+bool needs_reorder(const TriMesh& mesh);
 
 //! \brief The locality order: vertices by the Morton (Z-order) code of their position,
 //! quantised to 2^21 cells per axis of the bounding cube, ties broken by the position itself,
