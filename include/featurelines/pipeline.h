@@ -68,7 +68,7 @@ struct ExtractParams {
   //! renumbered that way, so they do not depend on the input's vertex or face numbering (a
   //! shuffled copy gives the same results, shuffled); they differ from a run without it only by
   //! rounding and tie order. automatic: only when the input's numbering is scrambled
-  //! (needs_reorder(): more than half of the edges span over 2^16 indices), where it pays
+  //! (needs_reorder(): more than 70 % of the edges span over 2^16 indices), where it pays
   //! 1.5–2.6× at 3.3M faces; on semi-local orders it costs about what it saves.
   enum class Reorder : std::uint8_t { off, automatic, on };
   Reorder reorder = Reorder::automatic;

@@ -19,8 +19,9 @@ namespace fl {
 //! A window of 2^16 vertices holds their positions (1.5 MB) and tensors (3 MB) in the caches of
 //! the machines we measure on: edges within it are cheap to follow, edges beyond it miss.
 inline constexpr std::uint32_t kReorderWindow = 1u << 16;
-//! needs_reorder() reorders above this fraction of far edges.
-inline constexpr double kReorderFarFraction = 0.5;
+//! needs_reorder() reorders above this fraction of far edges: between the semi-local orders
+//! where reordering was measured neutral (≤ 0.50) and a random numbering (0.96), where it pays.
+inline constexpr double kReorderFarFraction = 0.7;
 
 struct SegmentationResult;
 struct ExtractResult;
@@ -36,8 +37,8 @@ struct MeshOrder {
 
 //! \brief The fraction of the faces' edges (u, v) whose ends are more than \p window indices
 //! apart: how scattered a face's corners are in memory. About 1/3 for a grid order subdivided
-//! once (each midpoint's edges to the older vertices), 0.35–0.45 for fandisk subdivided four
-//! times, → 1 for a random numbering; 0 when the mesh has fewer than \p window vertices.
+//! once (each midpoint's edges to the older vertices), 0.50 for fandisk subdivided four times,
+//! → 1 for a random numbering; 0 when the mesh has fewer than \p window vertices.
 //! Parallel, exact integer counts (no dependence on the thread count).
 double far_edge_fraction(const std::vector<std::uint32_t>& triangles, std::size_t n_vertices,
                          std::uint32_t window = kReorderWindow);
