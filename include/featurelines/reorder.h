@@ -20,7 +20,7 @@ namespace fl {
 //! the machines we measure on: edges within it are cheap to follow, edges beyond it miss.
 inline constexpr std::uint32_t kReorderWindow = 1u << 16;
 //! needs_reorder() reorders above this fraction of far edges: between the semi-local orders
-//! where reordering was measured neutral (≤ 0.50) and a random numbering (0.96), where it pays.
+//! where reordering was measured neutral (≤ 0.50) and a random numbering (0.92), where it pays.
 inline constexpr double kReorderFarFraction = 0.7;
 
 struct SegmentationResult;
@@ -36,9 +36,10 @@ struct MeshOrder {
 };
 
 //! \brief The fraction of the faces' edges (u, v) whose ends are more than \p window indices
-//! apart: how scattered a face's corners are in memory. About 1/3 for a grid order subdivided
-//! once (each midpoint's edges to the older vertices), 0.50 for fandisk subdivided four times,
-//! → 1 for a random numbering; 0 when the mesh has fewer than \p window vertices.
+//! apart: how scattered a face's corners are in memory. At 3.3M faces: 0.0004 for the generated
+//! sample's grid order, 0.50 for fandisk subdivided four times (each level's midpoints come
+//! after the older vertices), 0.92 for a random numbering (1 − 2·window/#V); 0 when the mesh
+//! has no more than \p window vertices.
 //! Parallel, exact integer counts (no dependence on the thread count).
 double far_edge_fraction(const std::vector<std::uint32_t>& triangles, std::size_t n_vertices,
                          std::uint32_t window = kReorderWindow);
@@ -47,7 +48,7 @@ double far_edge_fraction(const std::vector<std::uint32_t>& triangles, std::size_
 //! the edges are far (far_edge_fraction()). Measured (docs/performance.md, "Vertex orders"):
 //! the reorder costs about as much as it saves on semi-local orders (fandisk subdivided four
 //! times: 0.93× / 1.02× on the CAD / noisy path; a grid order: 0.5–0.8×) and pays on scrambled
-//! ones (a shuffled 3.3M sample: 1.5× / 2.6×).
+//! ones (a shuffled 3.3M sample: 1.5× / 2.6×). Thresholds: kReorderWindow, kReorderFarFraction.
 bool needs_reorder(const TriMesh& mesh);
 
 //! \brief The locality order: vertices by the Morton (Z-order) code of their position,
