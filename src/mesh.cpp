@@ -208,7 +208,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   std::vector<std::uint8_t> nonmanifold_vertex(nv, 0);
   std::vector<double> edge_length_sum(nv, 0.0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
-    std::vector<std::uint32_t> local, fan_parent;
+    std::vector<std::uint32_t> local, fan_parent, count, first;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       local.clear();
       const auto faces = mesh.faces_of(v);
@@ -221,23 +221,30 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
 
       // Edge (v,u): the faces around v that also contain u. One face = boundary edge, three or
       // more = non-manifold edge. Faces sharing an edge at v belong to one fan (union-find).
+      // One pass over the faces (each holds u at most once: degenerate faces are gone), faces
+      // in increasing j per u, so counts, first faces and the fans are those of a scan over
+      // the faces for every u, at a third of the work.
       fan_parent.resize(faces.size());
       std::iota(fan_parent.begin(), fan_parent.end(), 0u);
-      const Eigen::Vector3d pv = mesh.position(v);
-      for (std::uint32_t u : local) {
-        std::uint32_t count = 0, first = 0;
-        for (std::uint32_t j = 0; j < faces.size(); ++j) {
-          const std::uint32_t* t = &mesh.triangles[3 * std::size_t(faces[j])];
-          if (t[0] == u || t[1] == u || t[2] == u) {
-            if (count == 0) first = j;
-            else fan_parent[find_root(fan_parent, j)] = find_root(fan_parent, first);
-            ++count;
-          }
+      count.assign(local.size(), 0);
+      first.resize(local.size());
+      for (std::uint32_t j = 0; j < faces.size(); ++j) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(faces[j])];
+        for (int i = 0; i < 3; ++i) {
+          if (t[i] == v) continue;
+          const std::size_t k = std::size_t(std::lower_bound(local.begin(), local.end(), t[i]) - local.begin());
+          if (count[k] == 0) first[k] = j;
+          else fan_parent[find_root(fan_parent, j)] = find_root(fan_parent, first[k]);
+          ++count[k];
         }
-        if (count == 1) mesh.is_boundary[v] = 1;
+      }
+      const Eigen::Vector3d pv = mesh.position(v);
+      for (std::size_t k = 0; k < local.size(); ++k) {
+        const std::uint32_t u = local[k];
+        if (count[k] == 1) mesh.is_boundary[v] = 1;
         if (u > v) {
-          if (count == 1) ++boundary_edges[v];
-          if (count >= 3) ++nonmanifold_edges[v];
+          if (count[k] == 1) ++boundary_edges[v];
+          if (count[k] >= 3) ++nonmanifold_edges[v];
           edge_length_sum[v] += (mesh.position(u) - pv).norm();
         }
       }
