@@ -14,6 +14,7 @@
 #include "featurelines/dihedral.h"
 #include "featurelines/errors.h"
 #include "featurelines/parameters.h"
+#include "featurelines/reorder.h"
 
 namespace fl {
 namespace {
@@ -75,6 +76,32 @@ namespace {
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
 
+// The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
+// reorder in, restore out, so that every stage sees only the renumbered mesh.
+ExtractResult extract_ordered(const TriMesh& mesh, const ExtractParams& params,
+                              const ProgressFn& progress, ExtractResult r) {
+  if (params.reorder == ExtractParams::Reorder::off ||
+      (params.reorder == ExtractParams::Reorder::automatic && !needs_reorder(mesh)))
+    return extract_stages(mesh, params, progress, std::move(r));
+  std::vector<std::pair<std::string, double>> timings;
+  StageTimer timer(timings, progress);
+  MeshOrder order;
+  TriMesh local;
+  timer.run("reorder", [&] {
+    order = locality_order(mesh);
+    local = reordered_mesh(mesh, order);
+    order.vertex_old = {};  // restoring needs only input → new; freed for the stages to reuse
+    order.face_old = {};
+    if (!params.segment) order.face_new = {};
+  });
+  r.timings_ms.push_back(timings.front());
+  r = extract_stages(local, params, progress, std::move(r));
+  local = TriMesh{};
+  timer.run("restore_order", [&] { restore_input_order(r, order); });
+  r.timings_ms.push_back(timings.back());
+  return r;
+}
+
 }  // namespace
 
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
@@ -85,12 +112,12 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   if (params.outliers.distance > 0.0)
     outliers = StageTimer(r.timings_ms, progress).run("outliers", [&] { return find_outliers(mesh, params.outliers); });
   r.n_outliers = outliers.vertices.size();
-  if (outliers.vertices.empty()) return extract_stages(mesh, params, progress, std::move(r));
+  if (outliers.vertices.empty()) return extract_ordered(mesh, params, progress, std::move(r));
   TriMesh repaired = mesh;  // the same connectivity; only the outliers move
   for (std::size_t i = 0; i < outliers.vertices.size(); ++i)
     for (int k = 0; k < 3; ++k)
       repaired.positions[3 * std::size_t(outliers.vertices[i]) + k] = outliers.repaired[3 * i + k];
-  return extract_stages(repaired, params, progress, std::move(r));
+  return extract_ordered(repaired, params, progress, std::move(r));
 }
 
 namespace {
