@@ -282,7 +282,9 @@ TEST(Reorder, ExtractRecordsTheReorderStagesAndCanBeTurnedOff) {
   p.reorder = fl::ExtractParams::Reorder::on;
   const fl::ExtractResult on = fl::extract(mesh, p);
   ASSERT_GE(on.timings_ms.size(), 3u);
-  EXPECT_EQ(on.timings_ms.front().first, "reorder");
+  // The outlier test runs first, on the input as numbered; then the reorder.
+  EXPECT_EQ(on.timings_ms[0].first, "outliers");
+  EXPECT_EQ(on.timings_ms[1].first, "reorder");
   EXPECT_EQ(on.timings_ms.back().first, "restore_order");
   for (const auto mode : {fl::ExtractParams::Reorder::off, fl::ExtractParams::Reorder::automatic}) {
     p.reorder = mode;  // automatic: 12K faces fit in one window, nothing to reorder
