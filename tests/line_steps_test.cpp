@@ -3,6 +3,7 @@
 // crossings kept, sharp ends extended onto the line they run into, smoothing that stays on the
 // surface, and the side test of a gap line.
 #include "featurelines/line_steps.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -12,18 +13,7 @@ namespace fl {
 namespace {
 
 // A flat n × n grid of unit cells in z = 0 (ē ≈ 1.14 with the diagonals), vertex (i, j) = i + n·j.
-TriMesh grid(int n) {
-  std::vector<double> p;
-  std::vector<std::uint32_t> t;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) p.insert(p.end(), {double(i), double(j), 0.0});
-  for (int j = 0; j + 1 < n; ++j)
-    for (int i = 0; i + 1 < n; ++i) {
-      const std::uint32_t a = i + n * j, b = a + 1, c = a + n, d = c + 1;
-      t.insert(t.end(), {a, b, d, a, d, c});
-    }
-  return build_mesh(p, t);
-}
+TriMesh grid(int n) { return fl::test::flat_grid(n); }
 
 // A C1 gap chain through the given points (hints: the nearest grid vertex of a 40-grid).
 LineChain chain(const std::vector<Eigen::Vector2d>& pts, bool c0 = false, int n = 40) {

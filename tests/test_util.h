@@ -41,4 +41,18 @@ inline Eigen::Matrix3d some_rotation() {
       .toRotationMatrix();
 }
 
+// A flat n × n grid of unit cells in z = 0 (ē ≈ 1.14 with the diagonals), vertex (i, j) = i + n·j.
+inline TriMesh flat_grid(int n) {
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) p.insert(p.end(), {double(i), double(j), 0.0});
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = std::uint32_t(i + n * j), b = a + 1, c = a + std::uint32_t(n), d = c + 1;
+      t.insert(t.end(), {a, b, d, a, d, c});
+    }
+  return build_mesh(p, t);
+}
+
 }  // namespace fl::test

@@ -263,19 +263,7 @@ TEST(Tracing, ProjectionLandsOnTheSurface) {
 
 // ---- The steps of trace_lines() alone, on a flat grid where every answer is known exactly ----
 
-// A flat n × n grid of unit cells in z = 0 (ē ≈ 1.14 with the diagonals), vertex (i, j) = i + n·j.
-TriMesh flat_grid(int n) {
-  std::vector<double> p;
-  std::vector<std::uint32_t> t;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) p.insert(p.end(), {double(i), double(j), 0.0});
-  for (int j = 0; j + 1 < n; ++j)
-    for (int i = 0; i + 1 < n; ++i) {
-      const std::uint32_t a = i + n * j, b = a + 1, c = a + n, d = c + 1;
-      t.insert(t.end(), {a, b, d, a, d, c});
-    }
-  return build_mesh(p, t);
-}
+using fl::test::flat_grid;  // a flat n × n grid of unit cells in z = 0 (test_util.h)
 
 // Per-vertex inputs of a flat grid: normals +z, d1 = +x, d2 = +y, no feature anywhere.
 struct FlatInputs {
