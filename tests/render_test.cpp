@@ -2,6 +2,7 @@
 // corners, shaded grey in the middle, each line colour where lines are, none where they are
 // not), plus the CLI's `render` and `view` commands end to end.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -375,12 +376,17 @@ TEST(Render, WritesAPng) {
 
 #ifdef FL_CLI_PATH
 int run(const std::string& args, std::string* err = nullptr) {
-  const auto log = std::filesystem::temp_directory_path() / "fl_render_cli.err";
+  // One log per test and process: ctest runs these tests in parallel.
+  const auto log = std::filesystem::temp_directory_path() /
+                   ("fl_render_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                    "_" + std::to_string(::getpid()) + ".err");
   const int rc = std::system((std::string(FL_CLI_PATH) + " " + args + " 2>" + log.string()).c_str());
   if (err) {
     std::ifstream in(log);
     err->assign(std::istreambuf_iterator<char>(in), {});
   }
+  std::error_code ec;
+  std::filesystem::remove(log, ec);
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
