@@ -52,8 +52,8 @@ struct NoiseEstimate {
 };
 
 //! \brief Estimates the noise of \p mesh (see the file comment). Deterministic, parallel.
-//! Vertices on open boundaries, isolated ones and those with fewer than 8 ring members are
-//! skipped; a mesh with no usable vertex gets sigma = level = 0.
+//! Vertices on open boundaries, isolated ones and those whose closed 2-ring has fewer than 10
+//! points (or more than 4096) are skipped; a mesh with no usable vertex gets sigma = level = 0.
 NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& params = {});
 
 }  // namespace fl
