@@ -23,6 +23,12 @@ using T = ParameterType;
 
 // Order = precedence (parameters.h) and the order of lines.json's "parameters".
 const ParameterInfo kParameters[] = {
+    {"reorder", "", T::integer, 0, 2, false, false,
+     "Locality reorder of the mesh inside extract(): 0 off, 1 automatic (only when the vertex "
+     "numbering is scrambled), 2 always; outputs keep the input's order",
+     false, true, "",
+     [](const ExtractParams& p) -> double { return static_cast<double>(p.reorder); },
+     [](ExtractParams& p, double v) { p.reorder = static_cast<ExtractParams::Reorder>(static_cast<int>(v)); }},
     {"outlier_distance", "", T::real, 0, 1000, false, false,
      "Vertices farther than this (mean edge lengths) off their neighbours' surface are "
      "impulsive-noise outliers, moved back before any stage (0 = off)",
