@@ -462,6 +462,19 @@ void flip_orientation(GeneratedMesh& mesh) {
   mesh.exact_volume = -mesh.exact_volume;
 }
 
+namespace {
+
+// Moves vertex v by len along the unit vector of height z ∈ [−1, 1] and azimuth phi (uniform z
+// and phi give a direction uniform on the sphere, by Archimedes).
+void displace(GeneratedMesh& mesh, std::size_t v, double z, double phi, double len) {
+  const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+  mesh.positions[3 * v] += len * s * std::cos(phi);
+  mesh.positions[3 * v + 1] += len * s * std::sin(phi);
+  mesh.positions[3 * v + 2] += len * z;
+}
+
+}  // namespace
+
 void add_noise(GeneratedMesh& mesh, double fraction, std::uint64_t seed) {
   require(fraction >= 0 && std::isfinite(fraction), "noise: fraction must be >= 0");
   if (fraction == 0.0) return;
@@ -472,10 +485,7 @@ void add_noise(GeneratedMesh& mesh, double fraction, std::uint64_t seed) {
     const double z = 2.0 * detail::unit_double(rng) - 1.0;
     const double phi = 2.0 * kPi * detail::unit_double(rng);
     const double len = max_len * detail::unit_double(rng);
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    mesh.positions[3 * v] += len * s * std::cos(phi);
-    mesh.positions[3 * v + 1] += len * s * std::sin(phi);
-    mesh.positions[3 * v + 2] += len * z;
+    displace(mesh, v, z, phi, len);
   }
 }
 
@@ -497,10 +507,7 @@ void add_outliers(GeneratedMesh& mesh, double share, double distance, std::uint6
     const std::size_t v = order[i];
     const double z = 2.0 * detail::unit_double(rng) - 1.0;
     const double phi = 2.0 * kPi * detail::unit_double(rng);
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    mesh.positions[3 * v] += len * s * std::cos(phi);
-    mesh.positions[3 * v + 1] += len * s * std::sin(phi);
-    mesh.positions[3 * v + 2] += len * z;
+    displace(mesh, v, z, phi, len);
   }
 }
 

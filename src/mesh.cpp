@@ -374,9 +374,7 @@ FaceGeometry face_geometry(const TriMesh& mesh) {
   detail::resize_huge(g.areas, nf);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
     for (std::size_t f = range.begin(); f != range.end(); ++f) {
-      const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
-      const Eigen::Vector3d n = (mesh.position(mesh.corner(f, 1)) - a)
-                                    .cross(mesh.position(mesh.corner(f, 2)) - a);
+      const Eigen::Vector3d n = mesh.face_cross(f);
       const double len = n.norm();
       g.areas[f] = 0.5 * len;
       const Eigen::Vector3d unit = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();

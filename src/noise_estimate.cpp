@@ -30,11 +30,6 @@ constexpr double kExact = 1e-3;
 // to rounding; noise of 0.01 ē already turns them by ~0.5°. 1e-3 rad = 0.057°.
 constexpr double kCoplanar = 1e-3;
 
-Eigen::Vector3d face_normal(const TriMesh& mesh, std::uint32_t f) {
-  const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
-  return (mesh.position(mesh.corner(f, 1)) - a).cross(mesh.position(mesh.corner(f, 2)) - a);
-}
-
 Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& ring) {
   Sample s;
   if (mesh.is_isolated(v) || mesh.is_boundary[v]) return s;
@@ -46,7 +41,7 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
     ring.push_back(u);
     std::uint32_t two[2];
     if (mesh.faces_of_edge(v, u, two) == 2) {
-      const Eigen::Vector3d n0 = face_normal(mesh, two[0]), n1 = face_normal(mesh, two[1]);
+      const Eigen::Vector3d n0 = mesh.face_cross(two[0]), n1 = mesh.face_cross(two[1]);
       const double denom = n0.norm() * n1.norm();
       if (denom > 0.0) {
         ++s.interior_edges;

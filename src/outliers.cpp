@@ -17,16 +17,11 @@ bool has_vertex(const TriMesh& mesh, std::uint32_t f, std::uint32_t v) {
   return mesh.corner(f, 0) == v || mesh.corner(f, 1) == v || mesh.corner(f, 2) == v;
 }
 
-Eigen::Vector3d area_normal(const TriMesh& mesh, std::uint32_t f) {
-  const Eigen::Vector3d a = mesh.position(mesh.corner(f, 0));
-  return (mesh.position(mesh.corner(f, 1)) - a).cross(mesh.position(mesh.corner(f, 2)) - a);
-}
-
 // u's unit normal from its faces that do not contain v (zero when it has none or they cancel).
 Eigen::Vector3d normal_without(const TriMesh& mesh, std::uint32_t u, std::uint32_t v) {
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   for (std::uint32_t f : mesh.faces_of(u))
-    if (!has_vertex(mesh, f, v)) n += area_normal(mesh, f);
+    if (!has_vertex(mesh, f, v)) n += mesh.face_cross(f);
   const double len = n.norm();
   return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
 }

@@ -2,6 +2,7 @@
 //! \file mesh.h
 //! \brief The compact indexed triangle mesh with CSR adjacency that every stage reads.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -46,6 +47,11 @@ struct TriMesh {
     return {vertex_vertices.data() + vv_offsets[v], vertex_vertices.data() + vv_offsets[v + 1]};
   }
   std::uint32_t corner(std::size_t f, int i) const { return triangles[3 * f + i]; }
+  //! (b − a) × (c − a) of face f: its normal times twice its area (zero for a degenerate face).
+  Eigen::Vector3d face_cross(std::size_t f) const {
+    const Eigen::Vector3d a = position(corner(f, 0));
+    return (position(corner(f, 1)) - a).cross(position(corner(f, 2)) - a);
+  }
   bool is_isolated(std::size_t v) const { return vf_offsets[v] == vf_offsets[v + 1]; }
   //! The number of faces on the edge (v, u) (2 on a manifold edge); the first two go to shared.
   std::uint32_t faces_of_edge(std::uint32_t v, std::uint32_t u, std::uint32_t shared[2]) const {
