@@ -98,11 +98,58 @@ double ring_scale(const TriMesh& mesh, std::uint32_t v, std::vector<double>& len
   return *mid;
 }
 
+// Where an outlier goes: the centroid of its other neighbours, or, where they span a crease, the
+// midpoint of two opposite neighbours along it. On a plane the centroid is exactly on it; on a
+// curved surface inside it by the sagitta (< 0.1 ē where the curvature is below 0.2/ē); on a
+// sharp rim the centroid lies inside the solid by ~⅓ ē, a dent that branches the crease into a
+// spur. Each candidate is scored by its median distance to the neighbours' planes (the test that
+// found the outlier): the rim's midpoint lies on both sides' planes. A small pull towards the
+// centroid (0.1 per ē) keeps the centroid wherever it fits as well. Tried and measured worse:
+// lifting the centroid onto the neighbours' tangent planes (next to a crease they tilt: up to
+// 0.3 ē off a flat face), and the least-squares point of the neighbours' face planes where they
+// turn by 45° (on the revolved part 7 spurious spurs instead of 2).
+Eigen::Vector3d repaired_position(const TriMesh& mesh, std::uint32_t v, const std::vector<std::uint8_t>& flag) {
+  std::vector<Eigen::Vector3d> pts, normals;
+  for (std::uint32_t u : mesh.neighbours_of(v))
+    if (!flag[u]) {
+      pts.push_back(mesh.position(u));
+      normals.push_back(normal_without(mesh, u, v));
+    }
+  if (pts.empty()) return mesh.position(v);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& q : pts) c += q;
+  c /= double(pts.size());
+  std::vector<double> d;
+  auto score = [&](const Eigen::Vector3d& x) {
+    d.clear();
+    for (std::size_t k = 0; k < pts.size(); ++k)
+      if (normals[k].squaredNorm() > 0.0) d.push_back(std::abs((x - pts[k]).dot(normals[k])));
+    if (d.empty()) return 0.0;
+    auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
+    std::nth_element(d.begin(), mid, d.end());
+    return *mid + 0.1 * (x - c).norm();
+  };
+  Eigen::Vector3d best = c;
+  double best_score = score(c);
+  for (std::size_t a = 0; a < pts.size(); ++a)
+    for (std::size_t b = a + 1; b < pts.size(); ++b) {
+      const Eigen::Vector3d da = pts[a] - c, db = pts[b] - c;
+      // Opposite across the ring: at least 120° apart seen from its centre.
+      if (da.dot(db) > -0.5 * da.norm() * db.norm()) continue;
+      const Eigen::Vector3d m = 0.5 * (pts[a] + pts[b]);
+      const double s = score(m);
+      if (s < best_score) best_score = s, best = m;
+    }
+  return best;
+}
+
 }  // namespace
 
-OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
+namespace {
+
+// One pass: the outliers of \p mesh as it stands and where they go.
+OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params) {
   OutlierResult out;
-  if (!(params.distance > 0.0)) return out;
   const std::size_t nv = mesh.n_vertices();
   std::vector<std::uint8_t> flag(nv, 0);
   auto usable = [&](std::size_t v) { return !mesh.is_isolated(v) && !mesh.is_boundary[v]; };
@@ -122,18 +169,43 @@ OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
   out.repaired.resize(3 * out.vertices.size());
   tbb::parallel_for(std::size_t(0), out.vertices.size(), [&](std::size_t i) {
     const std::uint32_t v = out.vertices[i];
-    // The centroid of the other neighbours: on a plane exactly on it, on a curved surface
-    // inside it by the sagitta (< 0.1 ē where the curvature is below 0.2/ē). Tried and
-    // measured worse: lifting it onto the neighbours' tangent planes (next to a crease they
-    // tilt: up to 0.3 ē off a flat face), and the least-squares point of the neighbours' face
-    // planes where they turn by 45° (on the revolved part 7 spurious spurs instead of 2).
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (std::uint32_t u : mesh.neighbours_of(v))
-      if (!flag[u]) c += mesh.position(u), ++n;
-    const Eigen::Vector3d p = n > 0 ? Eigen::Vector3d(c / n) : mesh.position(v);
+    const Eigen::Vector3d p = repaired_position(mesh, v, flag);
     for (int k = 0; k < 3; ++k) out.repaired[3 * i + k] = p[k];
   });
+  return out;
+}
+
+}  // namespace
+
+OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
+  if (!(params.distance > 0.0)) return {};
+  OutlierResult first = find_pass(mesh, params);
+  if (first.vertices.empty()) return first;
+  // Two outliers side by side hide each other: each one's neighbour planes and centroid include
+  // the other (at 1 % of the vertices displaced, 2–3 pairs per part). Repeat on the repaired
+  // mesh until a pass finds nothing new, at most 3 passes.
+  TriMesh work = mesh;
+  std::vector<std::uint8_t> moved(mesh.n_vertices(), 0);
+  auto apply = [&](const OutlierResult& pass) {
+    for (std::size_t i = 0; i < pass.vertices.size(); ++i) {
+      moved[pass.vertices[i]] = 1;
+      for (int k = 0; k < 3; ++k) work.positions[3 * std::size_t(pass.vertices[i]) + k] = pass.repaired[3 * i + k];
+    }
+  };
+  apply(first);
+  for (int pass = 1; pass < 3; ++pass) {
+    const OutlierResult more = find_pass(work, params);
+    bool anything_new = false;
+    for (std::uint32_t v : more.vertices) anything_new |= !moved[v];
+    apply(more);
+    if (!anything_new) break;
+  }
+  OutlierResult out;
+  for (std::size_t v = 0; v < moved.size(); ++v)
+    if (moved[v]) {
+      out.vertices.push_back(std::uint32_t(v));
+      for (int k = 0; k < 3; ++k) out.repaired.push_back(work.positions[3 * v + k]);
+    }
   return out;
 }
 

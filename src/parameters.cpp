@@ -77,6 +77,10 @@ const ParameterInfo kParameters[] = {
      "Noisy path: surface vertices beside a crease turning by this fraction of phi extend it "
      "(0 = off)",
      false, true, "", FL_FIELD(crease_hysteresis_fraction)},
+    {"demote_continuous_turns", "", T::boolean, 0, 1, false, false,
+     "Noisy path: a raw crease whose smoothed normals turn on steadily over rings 1-3 (a fillet, "
+     "not a jump) is surface",
+     false, true, "", FL_FIELD(demote_continuous_turns)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},

@@ -193,12 +193,18 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     if (params.crease_confirm_fraction > 0.0)
       r.n_creases_denoised = timer.run("confirm_creases", [&] {
         return confirm_creases(mesh, r.frames.e1, r.saliency,
-                               params.crease_confirm_fraction * params.saliency.crease_angle_deg);
+                               params.crease_confirm_fraction * params.saliency.crease_angle_deg,
+                               params.demote_continuous_turns ? params.saliency.crease_angle_deg : 0.0);
       });
     if (!weak_crease.empty())
       timer.run("extend_creases", [&] {
         extend_creases(mesh, r.frames.e1, weak_crease, r.saliency,
-                       params.crease_confirm_fraction * params.saliency.crease_angle_deg, 2);
+                       params.crease_confirm_fraction * params.saliency.crease_angle_deg, 2,
+                       params.demote_continuous_turns ? params.saliency.crease_angle_deg : 0.0);
+      });
+    if (params.demote_continuous_turns && params.crease_confirm_fraction > 0.0)
+      timer.run("turning_pieces", [&] {
+        return demote_turning_pieces(mesh, r.frames.e1, r.saliency, params.saliency.crease_angle_deg);
       });
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });

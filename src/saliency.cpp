@@ -74,11 +74,63 @@ double spread_cosine(const TriMesh& mesh, const std::vector<double>& normals, st
     for (std::size_t j = i + 1; j < ns.size(); ++j) min_cos = std::min(min_cos, ns[i].dot(ns[j]));
   return min_cos;
 }
+// ring_spreads() with reusable scratch.
+std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double>& normals,
+                                   std::uint32_t v, RingScratch& scratch,
+                                   std::vector<std::uint32_t>& ring, std::vector<Eigen::Vector3d>& ns) {
+  k_ring(mesh, v, 2, scratch, ring);
+  const std::size_t n1 = mesh.neighbours_of(v).size(), n2 = ring.size();
+  k_ring(mesh, v, 3, scratch, ring);  // the 2-ring's members first, in the same order
+  ns.assign(1, Eigen::Vector3d(&normals[3 * v]));
+  for (std::uint32_t u : ring) ns.emplace_back(&normals[3 * u]);
+  std::array<double, 3> out{};
+  const std::size_t ends[3] = {n1 + 1, n2 + 1, ring.size() + 1};
+  double min_cos = 1.0;
+  int k = 0;
+  for (std::size_t i = 1; i < ns.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) min_cos = std::min(min_cos, ns[i].dot(ns[j]));
+    while (k < 3 && i + 1 == ends[k])
+      out[k++] = std::acos(std::clamp(min_cos, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  }
+  for (; k < 3; ++k) out[k] = std::acos(std::clamp(min_cos, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  return out;
+}
+
+// The continuous-turn test's ring-3 growth (s3 / s2). A steady turn grows 1.5×, a jump 1×; but
+// the smoothing blurs a crease of ≈ φ into a ramp ±2 rings wide whose ring-3 spread still grows
+// ≈ 1.25× (the revolved part's 45° rim at 0.1 ē: spreads 24°, 40°, 50°). A vertex alone is
+// demoted above the blurred crease's growth; a connected piece of creases, once hysteresis has
+// joined a real crease's pieces, when more than two thirds of its members pass the midpoint
+// 1.25 (docs/method.md, "Strong noise": measured).
+constexpr double kClearTurnGrowth = 4.0 / 3.0;
+constexpr double kLooseTurnGrowth = 1.25;
+constexpr double kTurnPieceFraction = 2.0 / 3.0;
+// Per-thread scratch of the continuous-turn test.
+struct TurnScratch {
+  RingScratch rings;
+  std::vector<std::uint32_t> ring;
+  std::vector<Eigen::Vector3d> ns;
+  bool test(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v, double max_deg) {
+    return continuous_turn(ring_spreads(mesh, normals, v, rings, ring, ns), max_deg);
+  }
+};
 }  // namespace
+
+std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double>& normals,
+                                   std::uint32_t v) {
+  if (normals.size() != 3 * mesh.n_vertices() || v >= mesh.n_vertices())
+    throw InvalidInput("ring_spreads: arrays do not match the mesh");
+  TurnScratch t;
+  return ring_spreads(mesh, normals, v, t.rings, t.ring, t.ns);
+}
+
+bool continuous_turn(const std::array<double, 3>& s, double max_deg) {
+  return s[0] < max_deg && s[1] > 1.5 * s[0] && s[2] > kClearTurnGrowth * s[1];
+}
 
 std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& normals,
                            const std::vector<std::uint8_t>& candidate, std::vector<Saliency>& saliency,
-                           double min_spread_deg, int iterations) {
+                           double min_spread_deg, int iterations, double turn_max_deg) {
   const std::size_t nv = mesh.n_vertices();
   if (normals.size() != 3 * nv || candidate.size() != nv || saliency.size() != nv)
     throw InvalidInput("extend_creases: arrays do not match the mesh");
@@ -86,9 +138,11 @@ std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& norma
   std::vector<std::uint8_t> eligible(nv, 0), grow(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::vector<Eigen::Vector3d> ns;
+    TurnScratch turn;
     for (std::size_t v = range.begin(); v != range.end(); ++v)
       eligible[v] = candidate[v] && saliency[v] == Saliency::surface &&
-                    spread_cosine(mesh, normals, static_cast<std::uint32_t>(v), ns) <= max_cos;
+                    spread_cosine(mesh, normals, static_cast<std::uint32_t>(v), ns) <= max_cos &&
+                    !(turn_max_deg > 0.0 && turn.test(mesh, normals, static_cast<std::uint32_t>(v), turn_max_deg));
   });
   std::size_t added = 0;
   for (int it = 0; it < iterations; ++it) {
@@ -113,7 +167,8 @@ std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& norma
 }
 
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
-                            std::vector<Saliency>& saliency, double min_spread_deg) {
+                            std::vector<Saliency>& saliency, double min_spread_deg,
+                            double turn_max_deg) {
   if (normals.size() != 3 * mesh.n_vertices() || saliency.size() != mesh.n_vertices())
     throw InvalidInput("confirm_creases: arrays do not match the mesh");
   if (!(min_spread_deg > 0.0)) return 0;
@@ -130,10 +185,23 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
   });
   // Demote where the spread is small, unless a neighbour is a clear crease: near a corner the
   // smoothing blends three faces and the normals of a real crease's last vertices converge.
+  // A crease whose spread is a steady turn (a fillet) is demoted too, unless a neighbour spreads
+  // by turn_max_deg: a real crease's end, where the smoothing bends its normals towards a corner.
+  const double turn_cos = std::cos(turn_max_deg * std::numbers::pi / 180.0);
   std::vector<std::uint8_t> demote(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    TurnScratch turn;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      if (saliency[v] == Saliency::surface || spread_cos[v] <= max_cos) continue;
+      if (saliency[v] == Saliency::surface) continue;
+      if (spread_cos[v] <= max_cos) {
+        if (!(turn_max_deg > 0.0) || spread_cos[v] <= turn_cos) continue;
+        bool beside_jump = false;
+        for (std::uint32_t u : mesh.neighbours_of(static_cast<std::uint32_t>(v)))
+          beside_jump |= saliency[u] != Saliency::surface && spread_cos[u] <= turn_cos;
+        if (beside_jump) continue;
+        demote[v] = turn.test(mesh, normals, static_cast<std::uint32_t>(v), turn_max_deg);
+        continue;
+      }
       bool beside_clear_crease = false;
       for (std::uint32_t u : mesh.neighbours_of(static_cast<std::uint32_t>(v)))
         beside_clear_crease |= spread_cos[u] <= strong_cos;
@@ -144,6 +212,47 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
   for (std::size_t v = 0; v < demote.size(); ++v)
     if (demote[v]) saliency[v] = Saliency::surface, ++n;
   return n;
+}
+
+std::size_t demote_turning_pieces(const TriMesh& mesh, const std::vector<double>& normals,
+                                  std::vector<Saliency>& saliency, double max_deg) {
+  const std::size_t nv = mesh.n_vertices();
+  if (normals.size() != 3 * nv || saliency.size() != nv)
+    throw InvalidInput("demote_turning_pieces: arrays do not match the mesh");
+  std::vector<std::uint8_t> loose(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    TurnScratch turn;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (saliency[v] == Saliency::surface) continue;
+      const std::array<double, 3> s = ring_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn.rings, turn.ring, turn.ns);
+      loose[v] = s[0] < max_deg && s[1] > 1.5 * s[0] && s[2] > kLooseTurnGrowth * s[1];
+    }
+  });
+  // Connected pieces in index order of their first member: the result does not depend on
+  // the thread count.
+  std::vector<std::uint8_t> seen(nv, 0);
+  std::vector<std::uint32_t> stack, members;
+  std::size_t demoted = 0;
+  for (std::size_t s0 = 0; s0 < nv; ++s0) {
+    if (saliency[s0] == Saliency::surface || seen[s0]) continue;
+    members.clear();
+    stack.assign(1, std::uint32_t(s0));
+    seen[s0] = 1;
+    std::size_t n_loose = 0;
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      members.push_back(v);
+      n_loose += loose[v];
+      for (std::uint32_t u : mesh.neighbours_of(v))
+        if (!seen[u] && saliency[u] != Saliency::surface) seen[u] = 1, stack.push_back(u);
+    }
+    if (double(n_loose) > kTurnPieceFraction * double(members.size())) {
+      for (std::uint32_t v : members) saliency[v] = Saliency::surface;
+      demoted += members.size();
+    }
+  }
+  return demoted;
 }
 
 }  // namespace fl

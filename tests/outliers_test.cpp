@@ -115,5 +115,50 @@ TEST(Outliers, ImpulsiveNoiseAddsNoLineLongerThan4MeanEdges) {
     }
 }
 
+TEST(Outliers, OutliersSideBySideAreFoundOnTheSecondPass) {
+  // Two neighbouring outliers corrupt each other's neighbour planes and centroid: on this cube
+  // (aligned, seed 3; outliers seed 6) the first pass finds 59 of the 61, each missed one beside
+  // a found one; once that is repaired, the next pass sees the other.
+  GeneratedMesh clean = part("cube", Tessellation::aligned, 3);
+  GeneratedMesh g = clean;
+  add_outliers(g, 0.01, 3.0, 6);
+  const std::set<std::uint32_t> truth = moved(clean, g);
+  const TriMesh m = build_mesh(g.positions, g.triangles);
+  std::size_t pairs = 0;
+  for (std::uint32_t v : truth)
+    for (std::uint32_t u : m.neighbours_of(v)) pairs += u > v && truth.count(u);
+  ASSERT_GE(pairs, 1u);  // the case this guards
+  const OutlierResult r = find_outliers(m);
+  const std::set<std::uint32_t> found(r.vertices.begin(), r.vertices.end());
+  EXPECT_EQ(found, truth);
+  // Every repaired vertex is back within an edge of where it was.
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    const Eigen::Vector3d p(&r.repaired[3 * i]), c(&clean.positions[3 * std::size_t(r.vertices[i])]);
+    EXPECT_LT((p - c).norm(), clean.mean_edge_length) << r.vertices[i];
+  }
+}
+
+TEST(Outliers, ARimOutlierGoesBackOnTheRim) {
+  // An outlier on a sharp edge: its neighbours' centroid lies inside the solid (the dent then
+  // branches the crease into a spur); the midpoint of its two neighbours along the edge lies on
+  // both faces' planes and is chosen.
+  const GeneratedMesh clean = generate_cube(2.0, 8);
+  const TriMesh cm = build_mesh(clean.positions, clean.triangles);
+  std::uint32_t v = 0;  // a vertex in the middle of the edge y = z = 1
+  double best = 1e300;
+  for (std::size_t w = 0; w < cm.n_vertices(); ++w) {
+    const Eigen::Vector3d p = cm.position(w);
+    const double d = std::abs(p.x()) + std::abs(p.y() - 1.0) + std::abs(p.z() - 1.0);
+    if (d < best) best = d, v = std::uint32_t(w);
+  }
+  ASSERT_LT(best, 0.2);
+  GeneratedMesh g = clean;
+  g.positions[3 * v + 1] += 0.6, g.positions[3 * v + 2] += 0.9;  // 4 ē outwards and off both faces
+  const OutlierResult r = find_outliers(build_mesh(g.positions, g.triangles));
+  ASSERT_EQ(r.vertices, std::vector<std::uint32_t>{v});
+  const Eigen::Vector3d p(&r.repaired[0]), c = cm.position(v);
+  EXPECT_LT((p - c).norm(), 1e-9);
+}
+
 }  // namespace
 }  // namespace fl

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "featurelines/errors.h"
+#include "featurelines/evaluate.h"
 #include "featurelines/generate.h"
 #include "featurelines/pipeline.h"
 #include "test_util.h"
@@ -178,6 +179,55 @@ TEST(Saliency, WeakCreasesStayAboveTheNoise) {
     if (noise < 0.2) {
       EXPECT_LT(double(n_weak), 0.05 * double(n_surface)) << noise;
     }
+  }
+}
+
+TEST(Saliency, RingSpreadsTellASteadyTurnFromAJump) {
+  // One flat grid, two normal fields across x: a steady turn (a cylinder of radius 5 ē, the
+  // rounded box's fillets) and a 30° jump at x = 0 (a shallow crease). Their 1-ring spreads
+  // are alike; only the growth with the ring differs.
+  const GeneratedMesh g = generate_plane(20, 20.0);
+  const TriMesh m = test::mesh_of(g);
+  const double h = m.mean_edge_length, deg = std::numbers::pi / 180.0;
+  std::vector<double> turn(3 * m.n_vertices()), jump(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double x = m.position(v).x();
+    const double a = x / (5.0 * h), b = x < -1e-9 ? -15.0 * deg : (x > 1e-9 ? 15.0 * deg : 0.0);
+    turn[3 * v] = std::sin(a), turn[3 * v + 2] = std::cos(a);
+    jump[3 * v] = std::sin(b), jump[3 * v + 2] = std::cos(b);
+  }
+  // The centre vertex (the grid is 21 × 21 and centred).
+  std::uint32_t c = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (m.position(v).norm() < m.position(c).norm()) c = std::uint32_t(v);
+  const std::array<double, 3> st = ring_spreads(m, turn, c), sj = ring_spreads(m, jump, c);
+  // The grid's rings reach 1, 2, 3 cells along x: spreads 2, 4, 6 cells of 1/5 rad.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(st[k], 2.0 * (k + 1) / (5.0 * h) / deg, 0.5) << k;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(sj[k], 30.0, 1e-9) << k;
+  EXPECT_TRUE(continuous_turn(st, 45.0));
+  EXPECT_FALSE(continuous_turn(sj, 45.0));
+  EXPECT_FALSE(continuous_turn(st, 20.0));  // a 1-ring turning by the angle given is a crease
+  EXPECT_THROW(ring_spreads(m, std::vector<double>(3), c), InvalidInput);
+}
+
+TEST(Saliency, ContinuousTurnsKeepTheFilletsOfStrongNoise) {
+  // At 0.3 ē the raw tensor marks a third of the rounded box's fillet vertices crease, and their
+  // denoised 1-rings spread by ~20°, so confirm_creases() keeps them and the C1 boundaries
+  // vanish (recall 0.01–0.11 on these seeds). The continuous-turn test demotes them; the
+  // real creases of the cube stay (DenoisedNormalsRemoveTheCreasesOfStrongNoise, Hysteresis...).
+  for (std::uint64_t seed : {1, 2}) {
+    const GeneratedMesh g = test::noisy_part("rounded-box", 0.3, seed);
+    const TriMesh m = test::mesh_of(g);
+    ExtractParams p = ExtractParams::noisy();
+    p.demote_continuous_turns = false;
+    const ExtractResult before = extract(m, p);
+    p.demote_continuous_turns = true;
+    const ExtractResult after = extract(m, p);
+    const double r0 = evaluate_lines(g.truth, before.tracing.lines, g.mean_edge_length).recall;
+    const double r1 = evaluate_lines(g.truth, after.tracing.lines, g.mean_edge_length).recall;
+    EXPECT_LT(r0, 0.2) << seed;  // the failure this guards against
+    EXPECT_GT(r1, 0.55) << seed;
+    EXPECT_LT(after.n_crease, before.n_crease / 2) << seed;
   }
 }
 

@@ -68,6 +68,12 @@ struct ExtractParams {
   //! above the noise) — and its denoised 1-ring spreads by crease_confirm_fraction·φ, as every
   //! confirmed crease must (0 = off).
   double crease_hysteresis_fraction = 0.75;
+  //! Noisy path: a raw crease whose denoised normals turn on at a steady rate over rings 1–3
+  //! (a fillet or a tight bend, not a jump) is surface, as is a hysteresis candidate of that
+  //! kind (continuous_turn(); docs/method.md, "Strong noise"). At 0.3 ē of noise Eq. (2) on the
+  //! raw tensor marks a fillet of radius 5 ē crease at one vertex in three, and its denoised
+  //! 1-ring spreads by ~20° like a shallow crease; only the growth with the ring tells them apart.
+  bool demote_continuous_turns = true;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;

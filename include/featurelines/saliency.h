@@ -2,6 +2,7 @@
 //! \file saliency.h
 //! \brief Feature-saliency classification of the paper's Eq. (2) with ε from Eq. (3).
 #include <cstdint>
+#include <array>
 #include <vector>
 
 #include "featurelines/mesh.h"
@@ -33,8 +34,24 @@ std::vector<Saliency> classify_saliency(const TensorFrames& frames, const Salien
 //! normals stay ≈ the crease angle apart) while it flattens the noise. Returns how many
 //! vertices were demoted. Parallel; the result does not depend on the thread count.
 //! \param normals #V×3 smoothed normals (E1 after Eq. 5).
+//! \param turn_max_deg > 0: also demote a crease whose spread is below this angle and grows
+//! like a continuous turn (continuous_turn()), unless a 1-ring neighbour spreads by at least it.
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
-                            std::vector<Saliency>& saliency, double min_spread_deg);
+                            std::vector<Saliency>& saliency, double min_spread_deg,
+                            double turn_max_deg = 0.0);
+
+//! The spreads (largest angle between any two, degrees) of the denoised normals of v with its
+//! 1-, 2- and 3-ring.
+std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double>& normals,
+                                   std::uint32_t v);
+
+//! \brief Whether ring spreads (ring_spreads()) grow like a steady turn of the normal rather than
+//! a jump. Across a crease the spread is the crease angle from the 1-ring on (ratios 1 : 1 : 1);
+//! across a fillet or bend it grows with the ring's radius (1 : 2 : 3). The test takes the
+//! midpoint for the 2-ring, s2 > 1.5·s1, and above a blurred crease's growth for the 3-ring,
+//! s3 > 4/3·s2 (the smoothing spreads a crease of ≈ φ over ±2 rings), for s1 below \p max_deg
+//! (a turn of φ inside one ring is a crease by Eq. (2)'s own angle, whatever follows).
+bool continuous_turn(const std::array<double, 3>& spreads, double max_deg);
 
 //! The turning angle at which Eq. (2) would call vertex v a crease rather than surface: the φ
 //! with ε(φ)(σ2 − σ3) = σ1 − σ2, i.e. 2·atan((1 + (σ1−σ2)/(σ2−σ3))^(-1/2)); 0 for a flat fan.
@@ -56,9 +73,20 @@ std::vector<std::uint8_t> weak_creases(const TensorFrames& raw, const std::vecto
 //! every crease), and a 1-ring neighbour is a crease or corner; repeated \p iterations times,
 //! so a crease's gaps along its line fill but it does not grow into the smooth surface beside
 //! it (whose fans lie on one side). Returns how many vertices were added. Parallel, Jacobi
-//! (the result does not depend on the thread count).
+//! (the result does not depend on the thread count). \p turn_max_deg > 0: a candidate whose
+//! spreads grow like a continuous turn (continuous_turn()) is not eligible.
 std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& normals,
                            const std::vector<std::uint8_t>& candidate, std::vector<Saliency>& saliency,
-                           double min_spread_deg, int iterations);
+                           double min_spread_deg, int iterations, double turn_max_deg = 0.0);
+
+//! \brief Noisy path, after confirm_creases() and extend_creases(): the false creases noise leaves
+//! on a fillet are scattered pieces along it, most of whose members still grow like a turn under
+//! a looser test (s2 > 1.5·s1 and s3 > 1.25·s2, s1 below \p max_deg; ring_spreads()), while the
+//! members of a real crease, joined into one piece by the hysteresis, mostly do not (3–15 %;
+//! a crease of ≈ φ blurred by the smoothing about half). Every connected piece of creases and
+//! corners of which more than two thirds pass becomes surface. Returns how many vertices were
+//! demoted. Deterministic.
+std::size_t demote_turning_pieces(const TriMesh& mesh, const std::vector<double>& normals,
+                                  std::vector<Saliency>& saliency, double max_deg);
 
 }  // namespace fl
