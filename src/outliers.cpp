@@ -147,12 +147,16 @@ Eigen::Vector3d repaired_position(const TriMesh& mesh, std::uint32_t v, const st
 
 namespace {
 
-// One pass: the outliers of \p mesh as it stands and where they go.
-OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params) {
+// One pass: the outliers of \p mesh as it stands and where they go; only the vertices marked in
+// \p candidates are tested when it is given.
+OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
+                        const std::vector<std::uint8_t>* candidates = nullptr) {
   OutlierResult out;
   const std::size_t nv = mesh.n_vertices();
   std::vector<std::uint8_t> flag(nv, 0);
-  auto usable = [&](std::size_t v) { return !mesh.is_isolated(v) && !mesh.is_boundary[v]; };
+  auto usable = [&](std::size_t v) {
+    return !mesh.is_isolated(v) && !mesh.is_boundary[v] && (!candidates || (*candidates)[v]);
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::vector<double> distances, lengths;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
@@ -193,11 +197,25 @@ OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
     }
   };
   apply(first);
+  // Only what the last pass moved and its 2-ring can change their answer (a test reads the
+  // neighbours' faces, which reach the 2-ring).
+  std::vector<std::uint8_t> near(mesh.n_vertices(), 0);
+  const OutlierResult* last = &first;
+  OutlierResult more;
   for (int pass = 1; pass < 3; ++pass) {
-    const OutlierResult more = find_pass(work, params);
+    std::fill(near.begin(), near.end(), std::uint8_t(0));
+    for (std::uint32_t v : last->vertices) {
+      near[v] = 1;
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        near[u] = 1;
+        for (std::uint32_t w : mesh.neighbours_of(u)) near[w] = 1;
+      }
+    }
+    more = find_pass(work, params, &near);
     bool anything_new = false;
     for (std::uint32_t v : more.vertices) anything_new |= !moved[v];
     apply(more);
+    last = &more;
     if (!anything_new) break;
   }
   OutlierResult out;
