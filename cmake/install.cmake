@@ -65,3 +65,21 @@ if(FL_BUILD_TESTS)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/install_test.cmake)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL ON)
 endif()
+
+# The wheel test (tests/install/wheel_test.cmake): what `pip install .` makes scikit-build-core
+# do with pyproject.toml (a fresh configure with its SKBUILD_* cache and defines, build.targets,
+# install.components into a wheel root), then the staged wheel imported by the module's
+# interpreter in an empty environment and compared with the CLI. It compiles the library a
+# second time; FL_WHEEL_TEST_FLAGS replaces the build type's flags there (default -O0: see
+# docs/python.md for the measured cost; empty = the Release flags a pip build uses).
+if(FL_BUILD_TESTS AND TARGET featurelines_python)
+  set(FL_WHEEL_TEST_FLAGS "-O0 -DNDEBUG" CACHE STRING
+    "CMAKE_CXX_FLAGS_<BUILD_TYPE> of the wheel test's own build (empty: the build type's)")
+  cmake_host_system_information(RESULT _fl_cores QUERY NUMBER_OF_LOGICAL_CORES)
+  add_test(NAME install_wheel
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/wheel_test
+            -DPYTHON=${FL_PYTHON_FOR_TESTS} -DCLI=$<TARGET_FILE:featurelines> -DCXX=${CMAKE_CXX_COMPILER}
+            -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DJOBS=${_fl_cores} "-DFLAGS_RELEASE=${FL_WHEEL_TEST_FLAGS}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/wheel_test.cmake)
+  set_tests_properties(install_wheel PROPERTIES TIMEOUT 1800 RUN_SERIAL ON)
+endif()

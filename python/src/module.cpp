@@ -262,8 +262,10 @@ PYBIND11_MODULE(_core, m) {
       });
 
   py::class_<Result>(m, "Result", "What extract() computed, per vertex in input order.")
-      .def_property_readonly("n_vertices", [](const Result& r) { return r.mesh.n_vertices(); })
-      .def_property_readonly("n_faces", [](const Result& r) { return r.mesh.n_faces(); })
+      .def_property_readonly("n_vertices", [](const Result& r) { return r.mesh.n_vertices(); },
+                             "Number of vertices (the rows of the per-vertex arrays)")
+      .def_property_readonly("n_faces", [](const Result& r) { return r.mesh.n_faces(); },
+                             "Number of triangles after cleaning")
       .def_property_readonly("mean_edge_length", [](const Result& r) { return r.mesh.mean_edge_length; },
                              "Mean edge length, the unit of the length parameters")
       .def_property_readonly(
@@ -359,7 +361,8 @@ PYBIND11_MODULE(_core, m) {
           },
           "What mode chose (lines.json's \"mode\"): requested, path, noise_estimate, "
           "smoothing_iterations, ring")
-      .def_property_readonly("warnings", [](const Result& r) { return r.info.warnings; })
+      .def_property_readonly("warnings", [](const Result& r) { return r.info.warnings; },
+                             "The reader's and the mesh checks' warnings, as in lines.json")
       .def_property_readonly(
           "counts",
           [](const Result& r) {
@@ -406,7 +409,7 @@ PYBIND11_MODULE(_core, m) {
     std::vector<double> p = positions_of(vertices);
     std::vector<std::uint32_t> t = triangles_of(faces, p.size() / 3);
     run_released([&] { write_mesh(path, p, t); });
-  });
+  }, py::arg("path"), py::arg("vertices"), py::arg("faces"));
   m.def("parameters", [] {
     py::list out;
     for (const ParameterInfo& p : parameters()) {
@@ -445,7 +448,7 @@ PYBIND11_MODULE(_core, m) {
     EvaluateParams p;
     p.tau = tau;
     return evaluation_json(run_released([&] { return evaluate_lines(t, l, e, p); }));
-  });
+  }, py::arg("truth"), py::arg("lines"), py::arg("mean_edge_length"), py::arg("tau"));
   m.def("generate", [](const std::string& shape, double resolution, const std::string& tess,
                        double noise, std::uint64_t seed, bool inside_out, const std::string& truth) {
     GeneratedMesh g = run_released([&] {
@@ -473,6 +476,7 @@ PYBIND11_MODULE(_core, m) {
     for (const FeatureLine& l : g.truth) curves.append(py::cast(l));
     return py::make_tuple(owning(std::move(g.positions), {nv, 3}), owning(std::move(g.triangles), {nf, 3}),
                           curves, g.mean_edge_length);
-  });
+  }, py::arg("shape"), py::arg("resolution"), py::arg("tess"), py::arg("noise"), py::arg("seed"),
+     py::arg("inside_out"), py::arg("truth"));
   m.attr("__version__") = FL_VERSION;
 }

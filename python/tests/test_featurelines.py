@@ -194,6 +194,20 @@ def test_files_identical_to_the_cli_on_fandisk(cli, shared_data, tmp_path, name,
     same_files(tmp_path / "cli", tmp_path / "py", mesh.stem)
     cli_json = json.loads((tmp_path / "cli" / (mesh.stem + ".lines.json")).read_text())
     assert len(r.lines) == len(cli_json["lines"]) > 0
+    # From numpy arrays (the target): the same .vertices.ply and .lines.obj byte for
+    # byte, and lines.json the same but for "input" and the reader's own warnings.
+    V, F = fl.read_mesh(mesh)
+    fl.extract(np.array(V), np.array(F, dtype=np.int64), mode="noisy" if args else "auto").write(
+        tmp_path / "np", mesh.stem)
+    for suffix in (".vertices.ply", ".lines.obj"):
+        assert (tmp_path / "np" / (mesh.stem + suffix)).read_bytes() == \
+            (tmp_path / "cli" / (mesh.stem + suffix)).read_bytes(), suffix
+    np_json = json.loads((tmp_path / "np" / (mesh.stem + ".lines.json")).read_text())
+    assert np_json.pop("input") == "<array>" and cli_json.pop("input") == str(mesh)
+    np_json.pop("timings_ms"), cli_json.pop("timings_ms")
+    # The mesh's warnings are in both; the file reader's (e.g. OBJ comments) only with a path.
+    assert set(np_json.pop("warnings")) <= set(cli_json.pop("warnings"))
+    assert np_json == cli_json
 
 
 def test_evaluate_matches_the_cli(cli, tmp_path):
@@ -257,11 +271,11 @@ def test_no_memory_growth_over_many_calls():
         r = fl.extract(V, F)
         r.lines, r.k1
     start = rss_kb()
-    for _ in range(500):
+    for _ in range(1000):
         r = fl.extract(V, F)
         r.lines, r.k1
     grown = rss_kb() - start
-    assert grown < 4096, f"RSS grew by {grown} KiB over 500 calls"
+    assert grown < 4096, f"RSS grew by {grown} KiB over 1000 calls"
 
 
 def test_every_parameter_is_documented():

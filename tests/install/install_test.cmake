@@ -3,7 +3,8 @@
 #  2. compiles and runs the same program with the flags of pkg-config's featurelines.pc,
 #  3. runs the installed `featurelines view` from an unrelated directory with no node_modules
 #     and checks that it embedded the three.js installed under <prefix>/share/featurelines,
-#  4. imports the installed Python module with the interpreter it was built for (if built).
+#  4. imports the installed Python module with the interpreter it was built for (if built), and
+#     checks that under the default prefix /usr/local it is on that interpreter's own path.
 # Variables: BUILD_DIR SOURCE_DIR WORK_DIR CXX PYTHON (may be empty).
 cmake_minimum_required(VERSION 3.25)
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -82,5 +83,24 @@ if(PYTHON AND EXISTS ${BUILD_DIR}/python/featurelines/__init__.py)
   get_filename_component(site ${pkg} DIRECTORY)
   set(ENV{PYTHONPATH} ${site})
   run(${PYTHON} -c "import featurelines as fl, sys; V, F, c, e = fl.generate('cube'); r = fl.extract(V, F); assert len(r.lines) == 12, r; assert fl.__file__.startswith(sys.argv[1]), fl.__file__; print('python ok')" ${site})
+  unset(ENV{PYTHONPATH})
+  # scripts/quickstart.sh installs under the default prefix and then `python3 -c "import
+  # featurelines"` must work in a fresh shell: the package directory under /usr/local must be on
+  # the interpreter's own path, with an empty environment.
+  file(STRINGS ${BUILD_DIR}/CMakeCache.txt cached REGEX "^(FL_PYTHON_INSTALL_DIR|CMAKE_INSTALL_PREFIX):")
+  foreach(line ${cached})
+    string(REGEX REPLACE "^([A-Z_]+):[A-Z]+=(.*)$" "\\1;\\2" kv "${line}")
+    list(GET kv 0 k)
+    list(GET kv 1 v)
+    set(cache_${k} "${v}")
+  endforeach()
+  file(RELATIVE_PATH rel ${prefix} ${site})
+  if(NOT rel STREQUAL cache_FL_PYTHON_INSTALL_DIR)
+    message(FATAL_ERROR "installed under ${rel}, FL_PYTHON_INSTALL_DIR is ${cache_FL_PYTHON_INSTALL_DIR}")
+  endif()
+  if(cache_CMAKE_INSTALL_PREFIX STREQUAL "/usr/local")
+    run(/usr/bin/env -i ${PYTHON} -c "import sys; d = sys.argv[1]; assert d in sys.path, (d, sys.path)"
+        /usr/local/${rel})
+  endif()
 endif()
 file(REMOVE_RECURSE ${WORK_DIR})
