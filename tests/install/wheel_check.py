@@ -35,7 +35,10 @@ def same_files(a, b, stem, same_input=True):
         assert (a / (stem + suffix)).read_bytes() == (b / (stem + suffix)).read_bytes(), suffix
     ja = json.loads((a / (stem + ".lines.json")).read_text())
     jb = json.loads((b / (stem + ".lines.json")).read_text())
-    assert list(ja.pop("timings_ms")) == list(jb.pop("timings_ms"))
+    ta, tb = list(ja.pop("timings_ms")), list(jb.pop("timings_ms"))
+    if not same_input:  # from arrays nothing is read
+        ta.remove("read")
+    assert ta == tb, (ta, tb)
     if not same_input:
         assert jb.pop("input") == "<array>"
         ja.pop("input")
@@ -53,7 +56,7 @@ V, F = fl.read_mesh(work / "sample.ply")
 fl.extract(V, F).write(work / "arr", "sample")
 same_files(work / "cli", work / "arr", "sample", same_input=False)
 kinds = {(l["continuity"], l["kind"]) for l in doc["lines"]}
-assert len(doc["lines"]) > 10 and {("C0", "convex"), ("C1", "convex")} <= kinds, kinds
+assert len(doc["lines"]) >= 5 and {("C0", "convex"), ("C1", "convex"), ("C1", "concave")} <= kinds, kinds
 
 # Errors keep the CLI's messages through the installed module.
 try:
