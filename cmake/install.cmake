@@ -70,8 +70,11 @@ endif()
 # do with pyproject.toml (a fresh configure with its SKBUILD_* cache and defines, build.targets,
 # install.components into a wheel root), then the staged wheel imported by the module's
 # interpreter in an empty environment and compared with the CLI. It compiles the library a
-# second time; FL_WHEEL_TEST_FLAGS replaces the build type's flags there (default -O0: see
-# docs/python.md for the measured cost; empty = the Release flags a pip build uses).
+# second time (no ccache in CI), so FL_WHEEL_TEST_FLAGS replaces the build type's flags there:
+# -O0 compiles about a quarter faster than -O3 (measured on five of the heaviest sources: 41 s
+# against 54 s of CPU) and the check's two small extractions still take seconds; the outputs are
+# compared byte for byte with the optimised CLI's all the same. Empty: the Release flags a pip
+# build uses. Measured cost: docs/python.md.
 if(FL_BUILD_TESTS AND TARGET featurelines_python)
   set(FL_WHEEL_TEST_FLAGS "-O0 -DNDEBUG" CACHE STRING
     "CMAKE_CXX_FLAGS_<BUILD_TYPE> of the wheel test's own build (empty: the build type's)")

@@ -227,7 +227,7 @@ def test_evaluate_matches_the_cli(cli, tmp_path):
 
 
 def test_ctrl_c_interrupts_a_long_extract():
-    V, F, _, _ = fl.generate("sample", resolution=60)  # ~170K faces, noisy path: seconds
+    V, F, _, _ = fl.generate("sample", resolution=60)  # ~500K faces, noisy path: seconds
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
