@@ -7,7 +7,8 @@
 Batch (the issue's targets): the meshes of DATA_DIR, those of DATA_DIR/abc and a truncated OFF
 file, each run as one `featurelines extract` process (summed) and as one `featurelines batch`
 with --jobs 1 and --jobs 2, in the default mode (auto) unless --mode is given; the three runs are
-interleaved, rotating their order, REPS times, and the medians printed. Per-mesh overhead of
+interleaved (with --dask also extract_many on a LocalCluster of 2 worker processes), rotating
+their order, REPS times, and the medians printed. Per-mesh overhead of
 batch: `wall_ms - timings_ms.total` of its report. With --python: the module's per-call
 overhead (wall time of extract(V, F) over the C++ stages it reports) on ~120K-face parts, and the
 resident size over 1,000 calls on a small mesh. Prints timings only; it asserts nothing but
@@ -60,14 +61,28 @@ def batch_section(args):
         tmp = pathlib.Path(t)
         inputs, corrupt = inputs_of(pathlib.Path(args.data), tmp)
         walls = {"singles": [], "j1": [], "j2": []}
+        client = None
+        if args.dask:  # a LocalCluster of 2 processes x 1 thread, started before the timings
+            import distributed
+            from featurelines.dask import extract_many
+            cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                               dashboard_address=None)
+            client = distributed.Client(cluster)
+            walls["dask"] = []
         per_single = {x: [] for x in inputs}
         overhead = {}  # input -> [wall_ms - total] over the runs of --jobs 1
         faces, paths, batch_ms, read_share = {}, {}, {}, {}
         for rep in range(args.reps):
-            order = ["singles", "j1", "j2"]
-            order = order[rep % 3:] + order[:rep % 3]
+            order = list(walls)
+            order = order[rep % len(order):] + order[:rep % len(order)]
             for what in order:
                 out = tmp / f"{what}-{rep}"
+                if what == "dask":
+                    t = time.perf_counter()
+                    records = extract_many(inputs, str(out), client=client, mode=args.mode)
+                    walls["dask"].append(time.perf_counter() - t)
+                    assert [r["input"] for r in records if r["status"] != "ok"] == [corrupt]
+                    continue
                 if what == "singles":
                     total, per = singles(args.cli, inputs, out, args.mode)
                     walls["singles"].append(total)
@@ -99,6 +114,10 @@ def batch_section(args):
         print(f"  batch --jobs 1              {med['j1']:7.2f} s")
         print(f"  batch --jobs 2              {med['j2']:7.2f} s   target <= 1.2 x sum / 2 = "
               f"{1.2 * med['singles'] / 2:.2f} s")
+        if "dask" in med:
+            print(f"  extract_many, LocalCluster 2 x 1 {med['dask']:7.2f} s (cluster start-up excluded)")
+            client.close()
+            cluster.close()
         paths_count = {}
         for p in paths.values():
             paths_count[p] = paths_count.get(p, 0) + 1
@@ -172,6 +191,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--mode", default="auto")
     ap.add_argument("--python", action="store_true", help="the module's costs instead of batch")
+    ap.add_argument("--dask", action="store_true",
+                    help="with the batch runs, featurelines.dask.extract_many on a LocalCluster")
     ap.add_argument("--resolution", type=float, default=40, help="of the generated sample part")
     args = ap.parse_args()
     if args.python:
