@@ -753,6 +753,7 @@ void run_lines(const LinesOptions& o) {
 struct PairsOptions {
   std::string data_dir = "../shared/data";
   double tau = 2.0;
+  std::string mode = "both";  // forced, auto or both
   bool json = false;
 };
 
@@ -774,9 +775,13 @@ void run_pairs(const PairsOptions& o) {
   auto to_json = [](double x) { return std::isnan(x) ? json() : json(x); };
   json rows = json::array();
   if (!o.json)
-    std::printf("| clean (truth) | noisy (--noisy) | lines clean | lines noisy | noisy/clean | recall | precision "
+    std::printf("| clean (truth) | noisy | mode | paths (clean, noisy) | lines clean | lines noisy | noisy/clean | recall | precision "
                 "| integrity | worst integrity | lines/curve | matched/curves | unmatched | length ratio | p50 dist | p95 dist |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> modes;
+  if (o.mode != "auto") modes.push_back("forced");
+  if (o.mode != "forced") modes.push_back("auto");
+  for (const std::string& mode : modes)
   for (const auto& [clean, noisy] : bench::public_pairs()) {
     throw_if_cancelled();
     if (!fs::exists(dir / clean) || !fs::exists(dir / noisy)) {
@@ -784,17 +789,18 @@ void run_pairs(const PairsOptions& o) {
                    o.data_dir.c_str());
       continue;
     }
-    const bench::PairRow r = bench::pair_accuracy(dir / clean, dir / noisy, o.tau);
+    const bench::PairRow r = bench::pair_accuracy(dir / clean, dir / noisy, o.tau, mode);
     const EvaluationResult& e = r.e;
     const double ratio = r.clean_lines ? double(r.noisy_lines) / double(r.clean_lines) : std::nan("");
     if (o.json) {
-      rows.push_back({{"clean", r.clean}, {"noisy", r.noisy}, {"tau", o.tau}, {"clean_lines", r.clean_lines},
+      rows.push_back({{"clean", r.clean}, {"noisy", r.noisy}, {"mode", r.mode}, {"clean_path", r.clean_path},
+                      {"noisy_path", r.noisy_path}, {"tau", o.tau}, {"clean_lines", r.clean_lines},
                       {"noisy_lines", r.noisy_lines}, {"lines_ratio", to_json(ratio)},
                       {"evaluation", json::parse(evaluation_json(e))}});
       continue;
     }
-    std::printf("| %s | %s | %zu | %zu | %s | %s | %s | %s | %s | %s | %s | %zu | %s | %s | %s |\n", r.clean.c_str(),
-                r.noisy.c_str(), r.clean_lines, r.noisy_lines, fmt(ratio).c_str(), fmt(e.recall).c_str(),
+    std::printf("| %s | %s | %s | %s, %s | %zu | %zu | %s | %s | %s | %s | %s | %s | %s | %zu | %s | %s | %s |\n",
+                r.clean.c_str(), r.noisy.c_str(), r.mode.c_str(), r.clean_path.c_str(), r.noisy_path.c_str(), r.clean_lines, r.noisy_lines, fmt(ratio).c_str(), fmt(e.recall).c_str(),
                 fmt(e.precision).c_str(), fmt(e.integrity).c_str(), fmt(e.integrity_worst).c_str(),
                 fmt(e.matched_lines_mean).c_str(), fmt(e.lines_per_curve).c_str(), e.unmatched_lines,
                 fmt(e.length_ratio).c_str(), fmt(e.p50_distance).c_str(), fmt(e.p95_distance).c_str());
@@ -936,10 +942,14 @@ void add_bench_command(CLI::App& app) {
 
   auto po = std::make_shared<PairsOptions>();
   CLI::App* pairs = bench->add_subcommand(
-      "pairs", "Public noisy/clean mesh pairs: the noisy mesh's lines (--noisy) scored against the clean mesh's lines.");
+      "pairs", "Public noisy/clean mesh pairs: the noisy mesh's lines scored against the clean mesh's lines.");
   pairs->add_option("data_dir", po->data_dir, "Directory of the public meshes [default ../shared/data]");
   pairs->add_option("--tau", po->tau, "Match distance in mean edge lengths of the clean mesh [default 2]")
       ->check(CLI::PositiveNumber);
+  pairs->add_option("--mode", po->mode,
+                    "forced: clean file --mode cad, noisy file --noisy; auto: both with no flags (--mode auto); "
+                    "both [default]")
+      ->check(CLI::IsMember({"forced", "auto", "both"}));
   pairs->add_flag("--json", po->json, "Print JSON instead of the table");
   pairs->callback([po] { run_pairs(*po); });
 

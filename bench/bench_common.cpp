@@ -166,23 +166,33 @@ LineAccuracyRow line_accuracy(const LineAccuracyCase& c) {
 
 }  // namespace fl::bench
 
+#include "featurelines/auto_mode.h"
 #include "featurelines/io.h"
+#include "featurelines/parameters.h"
 
 namespace fl::bench {
 
-PairRow pair_accuracy(const std::filesystem::path& clean, const std::filesystem::path& noisy, double tau) {
-  auto lines_of = [](const std::filesystem::path& file, const ExtractParams& params, double* edge) {
+PairRow pair_accuracy(const std::filesystem::path& clean, const std::filesystem::path& noisy, double tau,
+                      const std::string& mode) {
+  if (mode != "forced" && mode != "auto") throw InvalidInput("bench pairs: mode must be forced or auto, got " + mode);
+  // forced_path: the path of the "forced" mode ("cad" for the clean file, "noisy" for the other).
+  auto lines_of = [&](const std::filesystem::path& file, const std::string& forced_path, double* edge,
+                      std::string* path) {
     MeshData data = read_mesh(file);
     const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
     if (edge) *edge = mesh.mean_edge_length;
+    ModeChoice choice;
+    const ExtractParams params = resolve_params(mode == "auto" ? "auto" : forced_path, mesh, {}, &choice);
+    *path = choice.path;
     return extract(mesh, params).tracing.lines;
   };
-  double e = 0.0;
-  const std::vector<FeatureLine> truth = lines_of(clean, ExtractParams{}, &e);
-  const std::vector<FeatureLine> lines = lines_of(noisy, ExtractParams::noisy(), nullptr);
   PairRow row;
+  double e = 0.0;
+  const std::vector<FeatureLine> truth = lines_of(clean, "cad", &e, &row.clean_path);
+  const std::vector<FeatureLine> lines = lines_of(noisy, "noisy", nullptr, &row.noisy_path);
   row.clean = clean.filename().string();
   row.noisy = noisy.filename().string();
+  row.mode = mode;
   row.clean_lines = truth.size();
   row.noisy_lines = lines.size();
   EvaluateParams p;

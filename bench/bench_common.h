@@ -81,17 +81,20 @@ struct LineAccuracyRow {
 };
 LineAccuracyRow line_accuracy(const LineAccuracyCase& c);
 
-//! One public noisy/clean pair of ../shared/data (`bench pairs`, docs/accuracy.md): both meshes
-//! extracted as the CLI does by default (the noisy one with --noisy), and the noisy mesh's lines
-//! scored with the clean mesh's lines as truth, at τ = \p tau ē of the clean mesh.
+//! One public noisy/clean pair of ../shared/data (`bench pairs`, docs/accuracy.md): the noisy
+//! mesh's lines scored with the clean mesh's lines as truth, at τ = \p tau ē of the clean mesh.
+//! \p mode "forced": the clean mesh on the CAD path, the noisy one on the noisy path (the paths
+//! each is meant for); "auto": both with no flags (--mode auto), what a user gets.
 struct PairRow {
   std::string clean, noisy;  //!< file names
+  std::string mode;          //!< "forced" or "auto"
+  std::string clean_path, noisy_path;  //!< "cad" or "noisy": the path each ran
   std::size_t clean_lines = 0, noisy_lines = 0;
   EvaluationResult e;
 };
-//! \throw InvalidInput / IoError when a mesh cannot be read.
+//! \throw InvalidInput / IoError when a mesh cannot be read, or for another mode.
 PairRow pair_accuracy(const std::filesystem::path& clean, const std::filesystem::path& noisy,
-                      double tau = 2.0);
+                      double tau = 2.0, const std::string& mode = "forced");
 //! The pairs of issue 10 (clean file, noisy file): fandisk with noise 0.1 and 0.3, the sharp
 //! sphere with noise 0.3.
 const std::vector<std::pair<std::string, std::string>>& public_pairs();

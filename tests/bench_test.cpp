@@ -66,8 +66,14 @@ TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
   // The floors are below the levels measured before the issue-10 rebuild of line creation
   // (docs/accuracy.md: recall 0.71-0.82, precision 0.92-0.94, integrity 0.33-0.67); the issue's
   // targets (recall and precision >= 0.85-0.9, at most 1.5x the lines) are above them.
+  for (const std::string mode : {"forced", "auto"})
   for (const auto& [clean, noisy] : bench::public_pairs()) {
-    const bench::PairRow r = bench::pair_accuracy(data / clean, data / noisy);
+    const bench::PairRow r = bench::pair_accuracy(data / clean, data / noisy, 2.0, mode);
+    EXPECT_EQ(r.mode, mode);
+    // Forced: each file on the path meant for it. Auto: every noisy file measures noisy (its
+    // estimate is 0.3-1.2 ē, docs/accuracy.md); the clean fandisk has CAD structure.
+    EXPECT_EQ(r.noisy_path, "noisy") << noisy;
+    if (mode == "forced" || clean == "fandisk.obj") EXPECT_EQ(r.clean_path, "cad") << clean;
     EXPECT_EQ(r.e.tau, 2.0);
     EXPECT_EQ(r.e.n_lines, r.noisy_lines) << noisy;
     EXPECT_EQ(r.e.n_curves, r.clean_lines) << noisy;  // every clean line is a truth curve
@@ -79,6 +85,7 @@ TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
     // its truth line than of the old fragments (0.33 → 0.24 at noise 0.3).
     EXPECT_GE(r.e.integrity, 0.2) << noisy;
   }
+  EXPECT_THROW(bench::pair_accuracy(data / "fandisk.obj", data / "fandisk_noisy0.1.off", 2.0, "cad"), InvalidInput);
 }
 
 }  // namespace
