@@ -16,6 +16,11 @@ namespace fl {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+// The largest hole (ē) bridge_gaps() joins between two C1 ends whatever their tangents: the
+// small corner hole of its corner rule.
+constexpr double kSnapHole = 2.0;
+// ... and between two ends that look at each other (the representatives' link reach).
+constexpr double kSnapReach = 3.5;
 
 // One open chain end: its point and its outward unit tangent. A hooked end (hooked_ends())
 // is the same end cut back by `cut` points to where it left its line.
@@ -284,6 +289,9 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
     Eigen::Vector3d corner_point = Eigen::Vector3d::Zero();  // where the two tangent rays meet
   };
   std::vector<Candidate> candidates;
+  // Snaps: two C1 ends at most kSnapHole apart that no straight or corner bridge joins (see
+  // below), matched after those.
+  std::vector<Candidate> snaps;
   PointGrid grid(reach_max);
   for (std::uint32_t i = 0; i < ends.size(); ++i) grid.insert(ends[i].point, i);
   std::vector<double> lengths(chains.size());
@@ -320,6 +328,29 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       const Eigen::Vector3d u = gap / d;
       const double ca_cos = a.tangent.dot(u), cb_cos = -b.tangent.dot(u);
       const double facing = -a.tangent.dot(b.tangent);
+      // A hole of at most kSnapHole between two C1 ends is a hole whatever the ends' tangents
+      // say: at a fillet loop's blended corner the last points hook, overshoot or stop beside
+      // the other line's end, and the tangents over 3 ē are the hook's (noisy rounded box: the
+      // loops stayed in 2-5 pieces with ends 0.4-2 ē apart). Only where neither end turns back
+      // from the other (a one-point chain has no tangent to turn), one of the two is a line (≥
+      // corner_min_length: two spurs snapped together made a 3.8 ē line on fandisk) and the
+      // chord is on the surface.
+      // Up to kSnapReach, between two measured lines (≥ corner_min_length) whose ends both
+      // look towards each other (within 72°) and whose angles to the chord add up to their turn
+      // (within 25°: the two tangents and the chord make a corner, not two parallel lines side by
+      // side): a corner whose rays miss each other because one line drifted off its plane onto
+      // the blend (beyond the corner rule's 0.5 ē + 20 % tolerance).
+      const bool snap_near = d <= kSnapHole * ebar && (ca.points.size() < 2 || ca_cos > -0.5) &&
+                             (cb.points.size() < 2 || cb_cos > -0.5) &&
+                             std::max(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
+      auto angle = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)); };
+      const bool snap_far =
+          d <= kSnapReach * ebar && ca_cos >= 0.3 && cb_cos >= 0.3 && facing >= cos_turn &&
+          std::abs(angle(ca_cos) + angle(cb_cos) - angle(facing)) <= 25.0 * kDeg &&
+          std::min(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
+      if (!ca.c0 && a.chain != b.chain && (snap_near || snap_far) &&
+          on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar))
+        snaps.push_back({d, ia, ib, false, Eigen::Vector3d::Zero()});
       // Straight: each end looks at the other, and the other lies close to its tangent line.
       if (ca_cos >= cos_straight && cb_cos >= cos_straight && facing >= cos_straight) {
         const double lateral_a = (gap - gap.dot(a.tangent) * a.tangent).norm();
@@ -357,7 +388,7 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       // C1 only: on the CAD path the rule re-routed one sharp line of crank.off at a junction
       // into three pieces (375 → 377 lines) for no gain.
       const double sa = std::abs(s), ta = std::abs(t);
-      const double small_hole = ca.c0 ? 0.0 : 2.0 * ebar;
+      const double small_hole = ca.c0 ? 0.0 : kSnapHole * ebar;
       if (std::max(sa, ta) > std::max(3.0 * std::min(sa, ta) + 1.0 * ebar, small_hole)) return;
       const Eigen::Vector3d corner = 0.5 * (pa + pb);
       if (!on_surface(corner, hint_of(a), 0.5 * ebar + 0.1 * (sa + ta))) return;
@@ -379,6 +410,41 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
     partner[slot[c.a]] = c.b, partner[slot[c.b]] = c.a;
     used[slot[c.a]] = c.a, used[slot[c.b]] = c.b;
     via[slot[c.a]] = via[slot[c.b]] = static_cast<std::int64_t>(k);
+    ++n_bridges;
+  }
+  // Then the snaps, nearest first, between ends still free. Not between the two ends of one
+  // chain: a loop closes by a bridge above (its ends face each other).
+  std::sort(snaps.begin(), snaps.end(), [](const Candidate& x, const Candidate& y) {
+    if (x.score != y.score) return x.score < y.score;
+    return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  });
+  // Chains joined so far (union-find with the joined length): a snap that would close a loop
+  // needs one of at least 4 × corner_min_length — two bits of a blended corner patch snapped
+  // end to end made loops of 2-4 ē, which are not features (they survive as closed lines).
+  std::vector<std::uint32_t> root(chains.size());
+  for (std::uint32_t c = 0; c < chains.size(); ++c) root[c] = c;
+  std::vector<double> joined(lengths);
+  auto find = [&](std::uint32_t c) {
+    while (root[c] != c) c = root[c] = root[root[c]];
+    return c;
+  };
+  auto unite = [&](std::uint32_t x, std::uint32_t y, double extra) {
+    x = find(x), y = find(y);
+    if (x == y) return;
+    root[y] = x, joined[x] += joined[y] + extra;
+  };
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (partner[slot[candidates[k].a]] == candidates[k].b)
+      unite(ends[candidates[k].a].chain, ends[candidates[k].b].chain, 0.0);
+  for (const Candidate& c : snaps) {
+    if (partner[slot[c.a]] >= 0 || partner[slot[c.b]] >= 0) continue;
+    const std::uint32_t ra = find(ends[c.a].chain), rb = find(ends[c.b].chain);
+    if (ra == rb && joined[ra] + c.score < 4.0 * params.corner_min_length * ebar) continue;
+    unite(ra, rb, c.score);
+    candidates.push_back(c);
+    partner[slot[c.a]] = c.b, partner[slot[c.b]] = c.a;
+    used[slot[c.a]] = c.a, used[slot[c.b]] = c.b;
+    via[slot[c.a]] = via[slot[c.b]] = static_cast<std::int64_t>(candidates.size() - 1);
     ++n_bridges;
   }
   if (n_bridges == 0) return 0;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace fl {
 namespace {
@@ -93,6 +94,39 @@ TEST(LineSteps, AnEndHookedOntoACornerPatchIsCutBackToItsLine) {
     EXPECT_GE(p.y(), 20.0 - 0.5 * e);  // the hook is gone
   }
   EXPECT_LT(corner, 0.5 * e);
+}
+
+TEST(LineSteps, ASmallHoleAtACornerIsBridgedWhateverTheTurn) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // A turns by 110° into B (beyond the corner rule's 100°) across a hole of under 1 ē: a
+  // fillet loop's blended corner where noise bent the last points.
+  const Eigen::Vector2d s(15.6, 20.9), dir(std::cos(110.0 * std::numbers::pi / 180.0),
+                                           std::sin(110.0 * std::numbers::pi / 180.0));
+  std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run(s, s + 10.0 * dir))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(chain_length(c[0]), 10.0 + 10.0 + std::hypot(0.6, 0.9), 1e-9);  // the chord, no point added
+  // The same turn across 2.5 ē is not a small hole, and beyond 2 ē a join must not turn by
+  // more than 100°: two pieces.
+  const Eigen::Vector2d far = Eigen::Vector2d(15, 20) + 2.5 * e * Eigen::Vector2d(0.555, 0.832).normalized();
+  c = {chain(run({5, 20}, {15, 20})), chain(run(far, far + 10.0 * dir))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 0u);
+  EXPECT_EQ(c.size(), 2u);
+}
+
+TEST(LineSteps, AWideCornerHoleIsBridgedWhenBothEndsLookAtEachOther) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // A corner 3 ē across, A's last points bent 20° towards B: both ends look at each other and
+  // their angles to the chord add up to the turn. One line.
+  std::vector<Eigen::Vector2d> a = run({5, 20}, {14, 20});
+  a.push_back({14.0 + std::cos(0.35), 20.0 + std::sin(0.35)});
+  a.push_back({14.0 + 2.0 * std::cos(0.35), 20.0 + 2.0 * std::sin(0.35)});
+  const Eigen::Vector2d b0 = a.back() + 3.0 * e * Eigen::Vector2d(std::cos(0.9), std::sin(0.9));
+  std::vector<LineChain> c = {chain(a), chain(run(b0, {b0.x(), b0.y() + 10.0}))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  EXPECT_EQ(c.size(), 1u);
 }
 
 TEST(LineSteps, ARectangleWithOpenCornersBecomesOneClosedLoop) {
