@@ -21,6 +21,9 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kSnapHole = 2.0;
 // ... and between two ends that look at each other (the representatives' link reach).
 constexpr double kSnapReach = 3.5;
+// ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
+// the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
+constexpr double kSnapCosTurn = -0.5;
 
 // One open chain end: its point and its outward unit tangent. A hooked end (hooked_ends())
 // is the same end cut back by `cut` points to where it left its line.
@@ -345,7 +348,7 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
                              std::max(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
       auto angle = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)); };
       const bool snap_far =
-          d <= kSnapReach * ebar && ca_cos >= 0.3 && cb_cos >= 0.3 && facing >= cos_turn &&
+          d <= kSnapReach * ebar && ca_cos >= 0.3 && cb_cos >= 0.3 && facing >= kSnapCosTurn &&
           std::abs(angle(ca_cos) + angle(cb_cos) - angle(facing)) <= 25.0 * kDeg &&
           std::min(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
       if (!ca.c0 && a.chain != b.chain && (snap_near || snap_far) &&
