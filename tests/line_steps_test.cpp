@@ -107,12 +107,20 @@ TEST(LineSteps, ASmallHoleAtACornerIsBridgedWhateverTheTurn) {
   EXPECT_EQ(bridge_gaps(m, c, e), 1u);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_NEAR(chain_length(c[0]), 10.0 + 10.0 + std::hypot(0.6, 0.9), 1e-9);  // the chord, no point added
-  // The same turn across 2.5 ē is not a small hole, and beyond 2 ē a join must not turn by
-  // more than 100°: two pieces.
-  const Eigen::Vector2d far = Eigen::Vector2d(15, 20) + 2.5 * e * Eigen::Vector2d(0.555, 0.832).normalized();
-  c = {chain(run({5, 20}, {15, 20})), chain(run(far, far + 10.0 * dir))};
+  // A turn of 130° across 2.5 ē (each end 65° off the chord) is not a small hole, and beyond
+  // 2 ē a join turns by at most 120°: two pieces.
+  const Eigen::Vector2d dir130(std::cos(130.0 * std::numbers::pi / 180.0), std::sin(130.0 * std::numbers::pi / 180.0));
+  const Eigen::Vector2d u65(std::cos(65.0 * std::numbers::pi / 180.0), std::sin(65.0 * std::numbers::pi / 180.0));
+  const Eigen::Vector2d far = Eigen::Vector2d(15, 20) + 2.5 * e * u65;
+  c = {chain(run({5, 20}, {15, 20})), chain(run(far, far + 10.0 * dir130))};
   EXPECT_EQ(bridge_gaps(m, c, e), 0u);
   EXPECT_EQ(c.size(), 2u);
+  // The same at 110° (each end 55° off the chord) is a corner whose ends look at each other.
+  const Eigen::Vector2d u55(std::cos(55.0 * std::numbers::pi / 180.0), std::sin(55.0 * std::numbers::pi / 180.0));
+  const Eigen::Vector2d far110 = Eigen::Vector2d(15, 20) + 2.5 * e * u55;
+  c = {chain(run({5, 20}, {15, 20})), chain(run(far110, far110 + 10.0 * dir))};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  EXPECT_EQ(c.size(), 1u);
 }
 
 TEST(LineSteps, AWideCornerHoleIsBridgedWhenBothEndsLookAtEachOther) {
