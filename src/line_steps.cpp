@@ -24,6 +24,8 @@ constexpr double kSnapReach = 3.5;
 // ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
 // the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
 constexpr double kSnapCosTurn = -0.5;
+// Overlap variants of an end reach back this far along its chain (ē).
+constexpr double kOverlap = 2.5;
 
 // One open chain end: its point and its outward unit tangent. A hooked end (hooked_ends())
 // is the same end cut back by `cut` points to where it left its line.
@@ -32,6 +34,7 @@ struct End {
   int side;  // 0 = front, 1 = back
   Eigen::Vector3d point, tangent;
   std::size_t cut = 0;
+  bool overlap = false;  // an overlap variant (bridge_gaps()): offered to the snaps only
 };
 
 // The outward tangent at one end: the principal direction of the points within `length` of
@@ -280,6 +283,30 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
       ends.push_back(h);
       slot.push_back(static_cast<std::uint32_t>(slot_of[h.chain][h.side]));
     }
+    // Overlap variants: every open C1 end of a chain ≥ corner_min_length, cut back point by
+    // point over up to kOverlap of arclength (the end as if it had stopped there). A loop's
+    // end that ran past its other end, or past the end of the next piece, snaps from where
+    // it was level with it instead of turning back (noisy rounded box: loops whose two ends
+    // lay 1.5-2.3 ē apart, one pointing away from the other).
+    for (std::uint32_t i = 0; i < n_slots; ++i) {
+      const End e = ends[i];
+      const LineChain& c = chains[e.chain];
+      if (c.c0 || chain_length(c) < params.corner_min_length * ebar) continue;
+      LineChain trimmed = c;
+      double run = 0.0;
+      for (std::size_t k = 1; trimmed.points.size() > 3; ++k) {
+        const Eigen::Vector3d gone = e.side == 0 ? trimmed.points.front() : trimmed.points.back();
+        if (e.side == 0) trimmed.points.erase(trimmed.points.begin());
+        else trimmed.points.pop_back();
+        const Eigen::Vector3d now = e.side == 0 ? trimmed.points.front() : trimmed.points.back();
+        run += (gone - now).norm();
+        if (run > kOverlap * ebar) break;
+        End v{e.chain, e.side, now, end_tangent(trimmed, e.side, params.tangent_length * ebar), k, true};
+        if (v.tangent.squaredNorm() == 0.0) continue;
+        ends.push_back(v);
+        slot.push_back(i);
+      }
+    }
   }
   const double reach_max = std::max(params.reach_c0, params.reach_c1) * ebar;
   const double cos_straight = std::cos(params.straight_angle_deg * kDeg);
@@ -325,6 +352,7 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
         if (ca.points.size() < 4 || lengths[a.chain] < 4.0 * d) return;
       }
       if (d <= 1e-9 * ebar) {
+        if (a.overlap || b.overlap) return;
         candidates.push_back({0.0, ia, ib, false, Eigen::Vector3d::Zero()});
         return;
       }
@@ -351,9 +379,13 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
           d <= kSnapReach * ebar && ca_cos >= 0.3 && cb_cos >= 0.3 && facing >= kSnapCosTurn &&
           std::abs(angle(ca_cos) + angle(cb_cos) - angle(facing)) <= 25.0 * kDeg &&
           std::min(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
-      if (!ca.c0 && a.chain != b.chain && (snap_near || snap_far) &&
+      // One chain's two ends (a loop): only through an overlap variant (the ends that merely
+      // face each other are closed by the bridges below).
+      const bool self_ok = a.chain != b.chain || a.overlap || b.overlap;
+      if (!ca.c0 && self_ok && (snap_near || (snap_far && !a.overlap && !b.overlap)) &&
           on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar))
         snaps.push_back({d, ia, ib, false, Eigen::Vector3d::Zero()});
+      if (a.overlap || b.overlap) return;
       // Straight: each end looks at the other, and the other lies close to its tangent line.
       if (ca_cos >= cos_straight && cb_cos >= cos_straight && facing >= cos_straight) {
         const double lateral_a = (gap - gap.dot(a.tangent) * a.tangent).norm();

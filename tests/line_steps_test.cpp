@@ -137,6 +137,23 @@ TEST(LineSteps, AWideCornerHoleIsBridgedWhenBothEndsLookAtEachOther) {
   EXPECT_EQ(c.size(), 1u);
 }
 
+TEST(LineSteps, ALoopWhoseEndRanPastItsStartIsClosedWhereTheyMeet) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // A 20 × 15 rectangle traced from (10, 10) round to (10, 8): the last side ran 2 past the
+  // start, so the end points away from it and no bridge closes the loop. The end cut back to
+  // (10, 11), level with the start, snaps to it: one closed loop of the rectangle's perimeter.
+  std::vector<Eigen::Vector2d> pts = run({10, 10}, {30, 10});
+  for (const auto& side : {run({30, 11}, {30, 25}), run({29, 25}, {10, 25}), run({10, 24}, {10, 8})})
+    pts.insert(pts.end(), side.begin(), side.end());
+  std::vector<LineChain> c = {chain(pts)};
+  EXPECT_EQ(bridge_gaps(m, c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_TRUE(c[0].closed);
+  EXPECT_NEAR(chain_length(c[0]), 70.0, 1e-9);
+  for (const Eigen::Vector3d& p : c[0].points) EXPECT_GE(p.y(), 10.0 - 1e-12);  // the overshoot is cut
+}
+
 TEST(LineSteps, ARectangleWithOpenCornersBecomesOneClosedLoop) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;
