@@ -68,7 +68,12 @@ struct BridgeParams {
 //! first (shortest, straightest), each end once; a chain whose two ends join is closed.
 //! A bridge around a corner gets the corner point (where the rays meet; the boundary of a flat
 //! face between blends is a polygon). Every bridge must run on the surface (its midpoint or
-//! corner point within ½ ē plus a share of its length of the mesh). \return the number of bridges.
+//! corner point within ½ ē plus a share of its length of the mesh). Then C1 ends still free are
+//! snapped by a chord, nearest first: within 2 ē unless an end turns back from the other (also
+//! from the end cut back over up to 2.5 ē of its chain, which closes a loop whose end ran past
+//! its start), or within 3.5 ē where both ends look at each other and their angles to the chord
+//! add up to their turn (≤ 120°); no snap closes a loop under 16 ē (docs/method.md, §3.3 step 7).
+//! \return the number of bridges.
 std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
                         const BridgeParams& params = {});
 
