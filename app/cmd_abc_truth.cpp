@@ -43,6 +43,9 @@ void add_abc_truth_command(CLI::App& app) {
   cmd->add_option("--tangent-angle", o->params.tangent_angle_deg,
                   "Below this the sides are tangent and judged by curvature; between: optional [degrees, default 3]")
       ->check(CLI::Range(0.0, 179.0));
+  cmd->add_flag("--one-facet-blends-required{false}", o->params.one_facet_blends_optional,
+                "Keep a fillet boundary required C1 where the mesh has no vertex inside the fillet (one facet "
+                "across: a chamfer on the mesh); by default such curves are optional (docs/generator.md)");
   cmd->callback([o] {
     if (o->params.tangent_angle_deg > o->params.sharp_angle_deg)
       throw CLI::ValidationError("--tangent-angle", "must not exceed --sharp-angle");

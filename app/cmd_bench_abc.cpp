@@ -22,6 +22,7 @@
 #include "featurelines/errors.h"
 #include "featurelines/evaluate.h"
 #include "featurelines/evaluate_regions.h"
+#include "featurelines/parameters.h"
 #include "featurelines/pipeline.h"
 
 namespace fl::app {
@@ -35,6 +36,18 @@ struct BenchAbcOptions {
   double tau = 1.5;
   bool json = false;
   bool segment = false;
+  AbcTruthParams truth;           // --one-facet-blends-required: the old truth rule
+  std::vector<std::string> set;   // --set NAME=VALUE: parameters() overrides for the tensor method
+  ExtractParams params() const {  // the CAD path with the overrides (a bad one throws first)
+    ParameterOverrides overrides;
+    for (const std::string& kv : set) {
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) throw InvalidInput("--set " + kv + ": expected NAME=VALUE");
+      const ParameterInfo& p = parameter(kv.substr(0, eq));
+      overrides.emplace_back(p.name, parse_value(p, kv.substr(eq + 1)));
+    }
+    return make_params("cad", overrides);
+  }
 };
 
 // The pairs of a folder: "<id>_<hash>_trimesh_<k>.obj" with "<id>_<hash>_features_<k>.yml",
@@ -120,7 +133,7 @@ void run_bench_abc_segment(const BenchAbcOptions& o, const std::vector<std::pair
       const AbcModel m = load_abc_model(obj, yml);
       const std::size_t nf = m.mesh.n_faces();
       const AbcTruthFaces truth = abc_truth_faces(read_file(yml), nf, yml.string());
-      ExtractParams params;
+      ExtractParams params = o.params();
       params.segment = true;
       const auto t0 = std::chrono::steady_clock::now();
       const ExtractResult r = extract(m.mesh, params);
@@ -174,6 +187,7 @@ void run_bench_abc_segment(const BenchAbcOptions& o, const std::vector<std::pair
 }
 
 void run_bench_abc(const BenchAbcOptions& o) {
+  const ExtractParams params = o.params();
   const auto pairs = abc_pairs(o.dir);
   if (o.segment) {
     run_bench_abc_segment(o, pairs);
@@ -196,12 +210,12 @@ void run_bench_abc(const BenchAbcOptions& o) {
     throw_if_cancelled();
     const std::string model = obj.filename().string().substr(0, 8);
     try {
-      const AbcModel m = load_abc_model(obj, yml);
+      const AbcModel m = load_abc_model(obj, yml, o.truth);
       const double ebar = m.mesh.mean_edge_length;
       double len[3] = {0, 0, 0};
       for (const AbcCurve& c : m.truth.curves)
         len[c.optional ? 2 : (c.line.c0 ? 0 : 1)] += polyline_length(c.line) / ebar;
-      const ExtractResult r = extract(m.mesh);
+      const ExtractResult r = extract(m.mesh, params);
       const Scores ours = score(r.tracing.lines, m.truth, ebar, o.tau);
       const Scores base = score(dihedral_lines(m.mesh, {o.dihedral_angle}), m.truth, ebar, o.tau);
       ts.push_back(ours.sharp), tc.push_back(ours.c1), tp.push_back(ours.precision);
@@ -256,6 +270,14 @@ void add_bench_abc_command(CLI::App& bench) {
       ->check(CLI::Range(1.0, 179.0));
   cmd->add_option("--tau", o->tau, "Match distance in mean edge lengths [default 1.5]")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", o->json, "Print JSON instead of the table");
+  cmd->add_option("--set", o->set,
+                  "NAME=VALUE: a method parameter of the tensor method (any of extract's, by its "
+                  "snake_case name, e.g. shallow_crease_angle_deg=15); repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_flag("--one-facet-blends-required{false}", o->truth.one_facet_blends_optional,
+                "Truth: keep fillet boundaries required C1 where the mesh has no vertex inside the fillet (the old "
+                "rule; docs/generator.md)");
   cmd->add_flag("--segment", o->segment,
                 "Score the segmentation (extract --segment) against the YAML surfaces instead: purity, "
                 "completeness, type accuracy, radius errors over the analytic surfaces");

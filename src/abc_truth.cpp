@@ -205,6 +205,17 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
           if (fi >= 0 && std::size_t(fi) < nf) face_surface[std::size_t(fi)] = id;
         }
     }
+    // Vertices on a surface's border (their faces belong to two or more surfaces): a blend's
+    // face whose third vertex is one reaches across the blend.
+    std::vector<std::uint32_t> vertex_surface(nv, kNoSurface);
+    std::vector<std::uint8_t> on_border(nv, 0);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = triangles[3 * f + k];
+        if (v >= nv) continue;
+        if (vertex_surface[v] == kNoSurface) vertex_surface[v] = face_surface[f];
+        else if (vertex_surface[v] != face_surface[f]) on_border[v] = 1;
+      }
     // The curves' edges and the faces on them (one pass over the faces).
     struct Chain {
       std::vector<std::uint32_t> v;
@@ -278,6 +289,7 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
       std::size_t seam = 0, boundary = 0, missing = 0;
       std::array<std::size_t, 6> votes{};
       std::size_t convex = 0, concave = 0;
+      std::size_t gap_edges = 0, across_edges = 0;  // gap verdicts / of them, one facet across
       for (std::size_t k = 0; k < n_edges; ++k) {
         const std::uint32_t a = ch.v[k], b = ch.v[(k + 1) % ch.v.size()];
         const auto& slot = edge_faces.at(edge_key(a, b));
@@ -300,6 +312,7 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
           continue;
         }
         // At both ends of the edge: the angle between the sides' normals, and the verdict.
+        bool gap_here = false, curved_a = false;
         for (const std::uint32_t v : {a, b}) {
           const Eigen::Vector3d na = normal_at(fa, v), nb = normal_at(fb, v);
           const double angle = std::acos(std::clamp(na.dot(nb), -1.0, 1.0)) / kDeg;
@@ -348,11 +361,20 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
           }
           ++votes[std::size_t(verdict)];
           if (verdict == Verdict::gap) {
+            gap_here = true, curved_a = std::abs(sA.k1) >= std::abs(sB.k1);
             // The kind of a fillet boundary is the curved side's.
             const Side& curved = std::abs(sA.k1) >= std::abs(sB.k1) ? sA : sB;
             (curved.k1 > 0 ? convex : concave) += 2;
           } else if (verdict == Verdict::orthogonal) {
             (sA.k1 + sB.k1 > 0 ? convex : concave) += 2;
+          }
+        }
+        if (gap_here) {
+          ++gap_edges;
+          const std::uint32_t f = curved_a ? fa : fb;
+          for (int j = 0; j < 3; ++j) {
+            const std::uint32_t c = triangles[3 * f + j];
+            if (c != a && c != b && c < nv && on_border[c]) ++across_edges;
           }
         }
       }
@@ -383,6 +405,10 @@ AbcTruthResult abc_truth(const std::vector<double>& positions, const std::vector
         const auto v = static_cast<Verdict>(best);
         if (v == Verdict::unknown || v == Verdict::none) {
           out.optional = true, out.reason = v == Verdict::unknown ? "free-form side" : "no feature";
+        } else if (v == Verdict::gap && params.one_facet_blends_optional && 2 * across_edges > gap_edges) {
+          // No mesh vertex inside the blend along most of the curve: the mesh is a chamfer here.
+          out.optional = true, out.reason = "blend one facet across";
+          out.line.cause = LineCause::gap;
         } else {
           out.line.cause = v == Verdict::gap ? LineCause::gap : v == Verdict::sign ? LineCause::sign : LineCause::orthogonal;
         }

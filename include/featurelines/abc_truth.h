@@ -33,6 +33,12 @@ struct AbcTruthParams {
   double orthogonal_angle_deg = 45.0;
   //! C2 needs both sides clearly anisotropic, |k2| ≤ anisotropy·|k1| (the detector's default).
   double anisotropy = 0.7;
+  //! A C1 gap curve where, at most of its edges, the curved side's face reaches across the
+  //! blend (its third vertex lies on the blend's other boundary: no mesh vertex inside the
+  //! blend) is optional ("blend one facet across"): the mesh there is a strip of flat faces
+  //! between two creases, a chamfer, and no vertex carries the blend's curvature
+  //! (docs/generator.md). False = the old rule (such curves required C1).
+  bool one_facet_blends_optional = true;
 };
 
 //! One truth curve and what it was judged from.
