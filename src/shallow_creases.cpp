@@ -20,6 +20,9 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+// Flat sides (flat_sides()): around one end of the edge at least, every face's normal lies within
+// this fraction of the edge's angle of f0's or f1's normal.
+constexpr double kSideSpreadFraction = 0.5;
 
 struct Edge {
   std::uint32_t a = kNone, b = kNone, f0 = kNone, f1 = kNone;
@@ -115,13 +118,41 @@ class Band {
     return n;
   }
 
-  bool is_shallow_crease(std::uint32_t a, std::uint32_t b) const {
+  // 0: not in the angle range (or not manifold); 1: a shallow crease; 2: a facet of a round
+  // (in a run of round_run turns or more); 3: in range, no round, but sides not flat.
+  // \p convex receives the turn's sense.
+  int classify(std::uint32_t a, std::uint32_t b, bool* convex) const {
     const Edge e = edge(a, b);
-    if (e.f0 == kNone || e.angle < p_.min_angle_deg || e.angle > p_.max_angle_deg) return false;
+    if (e.f0 == kNone || e.angle < p_.min_angle_deg || e.angle > p_.max_angle_deg) return 0;
+    *convex = e.convex;
     const int limit = p_.round_run - 1;
     const int r0 = run(e, e.f0, limit);
     const int r1 = r0 >= limit ? 0 : run(e, e.f1, limit - r0);
-    return 1 + r0 + r1 < p_.round_run;
+    if (1 + r0 + r1 >= p_.round_run) return 2;
+    return flat_sides(e) ? 1 : 3;
+  }
+
+  // A crease has flat sides: around one of its ends at least, every face is within
+  // side_spread_fraction of the edge's angle of the side it is nearer to (f0's or f1's plane).
+  // On a bumpy or scanned surface the faces beside an edge that happens to turn by 15° turn
+  // every way by as much (the rocker arm), and on a fillet the faces around its vertices turn
+  // step by step. One end suffices: where a chamfer or draft ends at a corner, the corner's
+  // ring holds the other planes too.
+  bool flat_sides(const Edge& e) const {
+    const Eigen::Vector3d n0 = normal(e.f0), n1 = normal(e.f1);
+    const double cos_limit = std::cos(kSideSpreadFraction * e.angle * kDeg);
+    for (const std::uint32_t v : {e.a, e.b}) {
+      bool flat = true;
+      for (const std::uint32_t g : mesh_.faces_of(v)) {
+        const Eigen::Vector3d ng = normal(g);
+        if (std::max(ng.dot(n0), ng.dot(n1)) < cos_limit) {
+          flat = false;
+          break;
+        }
+      }
+      if (flat) return true;
+    }
+    return false;
   }
 
  private:
@@ -140,10 +171,15 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   if (!(params.min_angle_deg > 0.0) || params.min_angle_deg > params.max_angle_deg) return out;
   const Band band(mesh, faces, params);
   const double cos_sharp = std::cos(params.max_angle_deg * kDeg);
-  // Per vertex: its shallow-crease edges (neighbour ids), and whether a sharp edge (> max
-  // angle) ends there. Parallel over vertices, each writing only its own slot; an edge is
-  // judged from both ends, identically.
-  std::vector<std::vector<std::uint32_t>> weak(nv);
+  // Per vertex: its edges in the angle range with their class (classify()), and whether a
+  // sharp edge (> max angle) ends there. Parallel over vertices, each writing only its own
+  // slot; an edge is judged from both ends, identically.
+  struct Candidate {
+    std::uint32_t u;
+    std::uint8_t cls;
+    bool convex;
+  };
+  std::vector<std::vector<Candidate>> at(nv);
   std::vector<std::uint8_t> sharp_end(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
@@ -153,10 +189,61 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
         if (mesh.faces_of_edge(v, u, shared) == 2 &&
             band.normal(shared[0]).dot(band.normal(shared[1])) < cos_sharp)
           sharp_end[v] = 1;
-        if (band.is_shallow_crease(std::min(u, v), std::max(u, v))) weak[v].push_back(u);
+        bool convex = false;
+        const int cls = band.classify(std::min(u, v), std::max(u, v), &convex);
+        if (cls == 1 || cls == 2) at[v].push_back({u, std::uint8_t(cls), convex});
       }
     }
   });
+  // One line, one verdict: the in-range edges that continue each other (sharing a vertex,
+  // within parallel_angle_deg, the same sense) form a line; where a fifth or more of a line's
+  // edges are facets of a round, its crease-like edges are the round's too. A fillet
+  // tessellated one facet across here and three facets there (ABC 00000026: a fillet of
+  // radius 0.6 ē whose strip alternates every 15–20 edges) is one round; a chamfer or a draft
+  // has no round facet along it. Sequential union-find over the edges in vertex order
+  // (deterministic).
+  std::vector<std::uint32_t> parent;
+  std::vector<std::vector<std::uint32_t>> edge_id(nv);  // per vertex, per at[] entry
+  for (std::uint32_t v = 0; v < nv; ++v) edge_id[v].assign(at[v].size(), kNone);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    for (std::size_t i = 0; i < at[v].size(); ++i) {
+      const std::uint32_t u = at[v][i].u;
+      if (u < v) continue;
+      const auto id = static_cast<std::uint32_t>(parent.size());
+      parent.push_back(id);
+      edge_id[v][i] = id;
+      for (std::size_t j = 0; j < at[u].size(); ++j)
+        if (at[u][j].u == v) edge_id[u][j] = id;
+    }
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const double cos_parallel = std::cos(params.parallel_angle_deg * kDeg);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    for (std::size_t i = 0; i < at[v].size(); ++i)
+      for (std::size_t j = i + 1; j < at[v].size(); ++j) {
+        if (at[v][i].convex != at[v][j].convex) continue;
+        const Eigen::Vector3d di = (mesh.position(at[v][i].u) - mesh.position(v)).normalized();
+        const Eigen::Vector3d dj = (mesh.position(at[v][j].u) - mesh.position(v)).normalized();
+        if (std::abs(di.dot(dj)) < cos_parallel) continue;
+        const std::uint32_t a = find(edge_id[v][i]), b = find(edge_id[v][j]);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+  std::vector<std::uint32_t> n_round(parent.size(), 0), n_all(parent.size(), 0);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    for (std::size_t i = 0; i < at[v].size(); ++i)
+      if (at[v][i].u > v) {
+        const std::uint32_t r = find(edge_id[v][i]);
+        ++n_all[r];
+        n_round[r] += at[v][i].cls == 2;
+      }
+  std::vector<std::vector<std::uint32_t>> weak(nv);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    for (std::size_t i = 0; i < at[v].size(); ++i) {
+      const std::uint32_t r = find(edge_id[v][i]);
+      if (at[v][i].cls == 1 && 5 * n_round[r] < n_all[r]) weak[v].push_back(at[v][i].u);
+    }
   // Hysteresis along the line: an edge is kept only where each of its ends continues the line
   // (another shallow-crease edge or a sharp edge there) or is an open boundary. A chamfer or
   // draft is a chain of such edges ending at corners; an edge of a jittered fillet tessellation
