@@ -139,18 +139,22 @@ Model capped_cylinder(int n, int rows) {
 
 // A plane strip z = 0, x in [-2, 0], continued tangentially at x = 0 by a quarter cylinder of
 // radius 1 around the axis y at (0, ·, -side) (side = 1: bends down, convex; -1: bends up,
-// concave), n strips along y. Surfaces 0 = plane, 1 = cylinder; one curve: x = 0.
-Model plane_and_cylinder(double side, int n) {
+// concave), n strips along y. Surfaces 0 = plane, 1 = cylinder; one curve: x = 0. The arc
+// has \p cols_arc facets across; with \p wall, a plane x = 1 (surface 2) continues it for two
+// more units (4 facets).
+Model plane_and_cylinder(double side, int n, int cols_arc = 12, bool wall = false) {
   Model m;
   const double pi = std::numbers::pi;
-  const int cols_plane = 8, cols_arc = 12;
+  const int cols_plane = 8, cols_wall = wall ? 4 : 0;
   std::vector<std::vector<std::uint32_t>> col;
-  for (int c = 0; c <= cols_plane + cols_arc; ++c) {
+  for (int c = 0; c <= cols_plane + cols_arc + cols_wall; ++c) {
     col.emplace_back();
     for (int j = 0; j <= n; ++j) {
       double x, z;
       if (c <= cols_plane) {
         x = -2.0 + 2.0 * c / cols_plane, z = 0;
+      } else if (c > cols_plane + cols_arc) {
+        x = 1.0, z = side * (-1.0 - 2.0 * (c - cols_plane - cols_arc) / cols_wall);
       } else {
         const double t = 0.5 * pi * (c - cols_plane) / cols_arc;
         x = std::sin(t), z = side * (std::cos(t) - 1);
@@ -164,6 +168,7 @@ Model plane_and_cylinder(double side, int n) {
   // it bends down, towards it when it bends up.
   auto exact_normal = [&](const Eigen::Vector3d& p, int surface) -> Eigen::Vector3d {
     if (surface == 0) return Eigen::Vector3d::UnitZ();
+    if (surface == 2) return Eigen::Vector3d(side, 0, 0);
     return (side * (p - Eigen::Vector3d(0, p.y(), -side))).normalized();
   };
   auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, int surface) {
@@ -176,13 +181,16 @@ Model plane_and_cylinder(double side, int n) {
       m.normals.insert(m.normals.end(), {nrm.x(), nrm.y(), nrm.z()});
     }
   };
-  for (int c = 0; c < cols_plane + cols_arc; ++c)
+  m.face_sets.resize(3);
+  for (int c = 0; c < cols_plane + cols_arc + cols_wall; ++c)
     for (int j = 0; j < n; ++j) {
-      const int surface = c < cols_plane ? 0 : 1;
+      const int surface = c < cols_plane ? 0 : c < cols_plane + cols_arc ? 1 : 2;
       tri(col[c][j], col[c + 1][j], col[c + 1][j + 1], surface);
       tri(col[c][j], col[c + 1][j + 1], col[c][j + 1], surface);
     }
   m.surfaces = {"type: Plane", "type: Cylinder, location: [0, 0, " + std::to_string(-side) + "], z_axis: [0, 1, 0], radius: 1.0"};
+  if (wall) m.surfaces.push_back("type: Plane");
+  else m.face_sets.pop_back();
   m.curves_yaml = curve("Line", col[cols_plane]);
   return m;
 }
@@ -238,6 +246,31 @@ TEST(AbcTruth, TangentPlaneCylinderBoundaryIsACurvatureGap) {
     EXPECT_EQ(c.line.cause, LineCause::gap);
     EXPECT_EQ(c.line.kind, side > 0 ? LineKind::convex : LineKind::concave) << side;
     EXPECT_EQ(r.n_c1, 1u);
+  }
+}
+
+TEST(AbcTruth, FilletOneFacetAcrossIsOptionalAndTwoFacetsAreRequired) {
+  // A quarter-cylinder fillet between the plane and a wall: in one facet across, the mesh is a
+  // 45°/45° chamfer there (no vertex inside the fillet) and the boundary is optional; in two
+  // facets the middle row carries the fillet and the boundary is a required C1 gap.
+  for (const double side : {1.0, -1.0}) {
+    const AbcTruthResult one = judge(plane_and_cylinder(side, 10, 1, true));
+    ASSERT_EQ(one.curves.size(), 1u);
+    EXPECT_TRUE(one.curves[0].optional) << side;
+    EXPECT_EQ(one.curves[0].reason, "blend one facet across");
+    EXPECT_EQ(one.n_c1, 0u);
+    const AbcTruthResult two = judge(plane_and_cylinder(side, 10, 2, true));
+    ASSERT_EQ(two.curves.size(), 1u);
+    EXPECT_FALSE(two.curves[0].optional) << two.curves[0].reason;
+    EXPECT_EQ(two.curves[0].line.cause, LineCause::gap);
+    // The old rule keeps the one-facet boundary required.
+    AbcTruthParams old_rule;
+    old_rule.one_facet_blends_optional = false;
+    const Model m = plane_and_cylinder(side, 10, 1, true);
+    const AbcTruthResult kept = abc_truth(m.positions, m.triangles, m.normals, m.yaml(), "test.yml", m.ebar(), old_rule);
+    ASSERT_EQ(kept.curves.size(), 1u);
+    EXPECT_FALSE(kept.curves[0].optional);
+    EXPECT_EQ(kept.n_c1, 1u);
   }
 }
 
