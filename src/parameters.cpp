@@ -40,7 +40,7 @@ const ParameterInfo kParameters[] = {
      "CAD path: both ends of an edge whose faces turn by more than phi are creases", false, true, "",
      FL_FIELD(promote_sharp_edges)},
     {"shallow_crease_angle_deg", "", T::real, 0, 180, false, false,
-     "CAD path: creases of this angle up to phi are C0 lines too, degrees (0 = off, the default)",
+     "CAD path: creases of this angle up to phi (chamfers, drafts; not facets of a round) are C0 lines too, degrees (0 = off)",
      false, true, "", FL_FIELD(shallow_creases.min_angle_deg)},
     {"smooth", "", T::boolean, 0, 1, false, false,
      "Run the tensor smoothing of Eq. (5) (the noisy path)", false, true, "", FL_FIELD(smooth)},

@@ -20,9 +20,6 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-// Flat sides (flat_sides()): around one end of the edge at least, every face's normal lies within
-// this fraction of the edge's angle of f0's or f1's normal.
-constexpr double kSideSpreadFraction = 0.5;
 
 struct Edge {
   std::uint32_t a = kNone, b = kNone, f0 = kNone, f1 = kNone;
@@ -140,7 +137,8 @@ class Band {
   // ring holds the other planes too.
   bool flat_sides(const Edge& e) const {
     const Eigen::Vector3d n0 = normal(e.f0), n1 = normal(e.f1);
-    const double cos_limit = std::cos(kSideSpreadFraction * e.angle * kDeg);
+    if (!(p_.side_spread_fraction > 0)) return true;
+    const double cos_limit = std::cos(p_.side_spread_fraction * e.angle * kDeg);
     for (const std::uint32_t v : {e.a, e.b}) {
       bool flat = true;
       for (const std::uint32_t g : mesh_.faces_of(v)) {
@@ -197,7 +195,7 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   });
   // One line, one verdict: the in-range edges that continue each other (sharing a vertex,
   // within parallel_angle_deg, the same sense) form a line; where a fifth or more of a line's
-  // edges are facets of a round, its crease-like edges are the round's too. A fillet
+  // edges are facets of a round (round_share), its crease-like edges are the round's too. A fillet
   // tessellated one facet across here and three facets there (ABC 00000026: a fillet of
   // radius 0.6 ē whose strip alternates every 15–20 edges) is one round; a chamfer or a draft
   // has no round facet along it. Sequential union-find over the edges in vertex order
@@ -242,7 +240,7 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   for (std::uint32_t v = 0; v < nv; ++v)
     for (std::size_t i = 0; i < at[v].size(); ++i) {
       const std::uint32_t r = find(edge_id[v][i]);
-      if (at[v][i].cls == 1 && 5 * n_round[r] < n_all[r]) weak[v].push_back(at[v][i].u);
+      if (at[v][i].cls == 1 && !(n_round[r] >= params.round_share * n_all[r])) weak[v].push_back(at[v][i].u);
     }
   // Hysteresis along the line: an edge is kept only where each of its ends continues the line
   // (another shallow-crease edge or a sharp edge there) or is an open boundary. A chamfer or

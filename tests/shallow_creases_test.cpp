@@ -132,5 +132,79 @@ TEST(ShallowCreases, FacetsOfACoarseCylinderOrFilletAreNotCreases) {
   EXPECT_EQ(marked(shallow_crease_directions(mc, face_geometry(mc), steep)), 2u * 21u);
 }
 
+// A 70° convex fillet of radius 1 between the plane z = 0 (x ≤ 0) and a wall sloping down,
+// 20 columns along y in [0, 2]: the first \p two_facet_columns columns draw it in two facets
+// (17.5°, 35°, 17.5° turns: a round), the rest in one (35°, 35°: a chamfer to any local test),
+// as a CAD tessellator draws a narrow fillet (ABC 00000026). Windings face outwards.
+TriMesh fillet_one_or_two_facets(int two_facet_columns) {
+  const int ny = 20;
+  const double theta = 70.0 * kPi / 180.0;
+  std::vector<double> pos;
+  auto add = [&](double x, double y, double z) {
+    pos.insert(pos.end(), {x, y, z});
+    return std::uint32_t(pos.size() / 3 - 1);
+  };
+  auto arc = [&](double t, double y) { return add(std::sin(t), y, std::cos(t) - 1.0); };
+  // Rows across the profile: plane (x = -2 .. 0, 8 steps), arc rows, wall (4 steps of 0.5).
+  std::vector<std::vector<std::uint32_t>> plane(9), wall(5);
+  std::vector<std::uint32_t> a0, a1, a2;  // arc at 0, theta / 2, theta
+  const Eigen::Vector2d end(std::sin(theta), std::cos(theta) - 1.0), down(std::cos(theta), -std::sin(theta));
+  for (int j = 0; j <= ny; ++j) {
+    const double y = 2.0 * j / ny;
+    for (int i = 0; i < 8; ++i) plane[std::size_t(i)].push_back(add(-2.0 + 0.25 * i, y, 0.0));
+    a0.push_back(arc(0.0, y));
+    a1.push_back(j <= two_facet_columns && two_facet_columns > 0 ? arc(0.5 * theta, y) : 0xFFFFFFFFu);
+    a2.push_back(arc(theta, y));
+    for (int i = 1; i <= 4; ++i) {
+      const Eigen::Vector2d p = end + 0.5 * i * down;
+      wall[std::size_t(i)].push_back(add(p.x(), y, p.y()));
+    }
+  }
+  plane[8] = a0, wall[0] = a2;
+  std::vector<std::uint32_t> tri;
+  auto quad = [&](const std::vector<std::uint32_t>& r, const std::vector<std::uint32_t>& s, int j) {
+    tri.insert(tri.end(), {r[std::size_t(j)], s[std::size_t(j)], s[std::size_t(j + 1)]});
+    tri.insert(tri.end(), {r[std::size_t(j)], s[std::size_t(j + 1)], r[std::size_t(j + 1)]});
+  };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < 8; ++i) quad(plane[std::size_t(i)], plane[std::size_t(i + 1)], j);
+    for (int i = 0; i < 4; ++i) quad(wall[std::size_t(i)], wall[std::size_t(i + 1)], j);
+    if (j < two_facet_columns) {
+      quad(a0, a1, j), quad(a1, a2, j);
+    } else if (j == two_facet_columns && j > 0) {  // the column where the middle row ends
+      tri.insert(tri.end(), {a0[std::size_t(j)], a1[std::size_t(j)], a0[std::size_t(j + 1)]});
+      tri.insert(tri.end(), {a1[std::size_t(j)], a2[std::size_t(j + 1)], a0[std::size_t(j + 1)]});
+      tri.insert(tri.end(), {a1[std::size_t(j)], a2[std::size_t(j)], a2[std::size_t(j + 1)]});
+    } else {
+      quad(a0, a2, j);
+    }
+  }
+  // Outwards: away from the fillet's axis (0, y, -1) on every part of this convex profile.
+  for (std::size_t f = 0; f < tri.size(); f += 3) {
+    const Eigen::Vector3d p0(&pos[3 * tri[f]]), p1(&pos[3 * tri[f + 1]]), p2(&pos[3 * tri[f + 2]]);
+    const Eigen::Vector3d c = (p0 + p1 + p2) / 3.0;
+    const Eigen::Vector3d out = c.x() < 0 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(c.x(), 0.0, c.z() + 1.0);
+    if ((p1 - p0).cross(p2 - p0).dot(out) < 0) std::swap(tri[f + 1], tri[f + 2]);
+  }
+  return build_mesh(pos, tri);
+}
+
+TEST(ShallowCreases, AFilletDrawnOneFacetAcrossInPlacesIsARoundAlongItsWholeLine) {
+  // All 20 columns one facet across: the mesh is a chamfer, its two creases are C0 lines (21
+  // vertices each).
+  const TriMesh chamfer = fillet_one_or_two_facets(0);
+  EXPECT_EQ(chamfer.report.n_boundary_edges, 2u * (8 + 1 + 4) + 2u * 20u);
+  EXPECT_EQ(marked(shallow_crease_directions(chamfer, face_geometry(chamfer))), 2u * 21u);
+  // Two facets across on half of the length: the same line has round facets, so none of it is
+  // a crease (with one verdict per edge, the one-facet half's creases were marked).
+  const TriMesh mixed = fillet_one_or_two_facets(10);
+  EXPECT_EQ(marked(shallow_crease_directions(mixed, face_geometry(mixed))), 0u);
+  ShallowCreaseParams per_edge;
+  per_edge.round_share = 2.0;  // never reached: the old per-edge verdict
+  const std::size_t n = marked(shallow_crease_directions(mixed, face_geometry(mixed), per_edge));
+  EXPECT_GE(n, 2u * 9u);  // at least the one-facet half's inner vertices of both creases
+  EXPECT_LE(n, 2u * 12u);
+}
+
 }  // namespace
 }  // namespace fl

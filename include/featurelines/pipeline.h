@@ -36,11 +36,11 @@ struct ExtractParams {
   bool promote_sharp_edges = true;
   //! CAD path, with promote_sharp_edges: the ends of shallow-crease edges (min_angle_deg to φ,
   //! not facets of a tessellated round; shallow_crease_directions()) are creases too, with E3
-  //! along the edge; max_angle_deg is set to the crease angle φ. Off by default
-  //! (min_angle_deg = 0): at 15° it lifts the ABC models' lowest sharp recall from 0.49 to
-  //! 0.95, but costs fillet boundaries tessellated as one facet (strict C1 recall) and the
-  //! rocker arm's coverage of its 45° edges (1.00 → 0.80) — docs/accuracy.md, "ABC models".
-  ShallowCreaseParams shallow_creases{.min_angle_deg = 0.0};
+  //! along the edge; max_angle_deg is set to the crease angle φ. On by default at 15° (0 =
+  //! off): chamfers and drafts of 15–45° are C0 lines (ABC models: no model's sharp recall
+  //! below 0.96, 0.49 without), with the strict C1 recall unchanged — docs/accuracy.md, "ABC
+  //! models".
+  ShallowCreaseParams shallow_creases;
   //! Eq. (5) runs only when true (the paper's noisy-data path; `--noisy`).
   bool smooth = false;
   SmoothingParams smoothing;

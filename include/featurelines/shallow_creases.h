@@ -25,11 +25,19 @@ struct ShallowCreaseParams {
   //! is a facet of a round, not a crease. 3: a chamfer is a run of two (its two creases), the
   //! facets of a round of three or more segments are all in runs of three or more.
   int round_run = 3;
+  //! Flat sides: around one end of the edge at least, every face's normal lies within this
+  //! fraction of the edge's angle of f0's or f1's normal (0 = no test). Beside a bump of a
+  //! scanned surface the faces turn every way by a good part of the angle (rocker arm).
+  double side_spread_fraction = 0.5;
+  //! One verdict per line: the in-range edges that continue each other form a line, and where
+  //! at least this share of its edges are facets of a round (runs of round_run), none of its
+  //! edges is a crease (a fillet tessellated one facet across in places and three in others).
+  double round_share = 0.2;
 };
 
 //! Per vertex, the unit direction of the shallow-crease edges through it (sign-aligned and
 //! averaged, as sharp_edge_directions()), zero where there is none. 3·#V. Parallel. An edge
-//! counts only where both its ends continue the line (another shallow-crease edge, a sharp
+//! is dropped where its line is a round's (round_share), and counts only where both its ends continue the line (another shallow-crease edge, a sharp
 //! edge steeper than max_angle_deg, or an open boundary there): hysteresis along the line.
 std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
                                               const ShallowCreaseParams& params = {});
