@@ -56,61 +56,51 @@ class Band {
     return e;
   }
 
-  Eigen::Vector3d centroid(std::uint32_t f) const {
-    return (mesh_.position(mesh_.corner(f, 0)) + mesh_.position(mesh_.corner(f, 1)) + mesh_.position(mesh_.corner(f, 2))) / 3.0;
+  // From edge e towards its face f: the edge through f's third vertex, parallel to e, turning
+  // the same way by at least run_fraction of \p angle (the strongest such); a = kNone if none.
+  Edge next_across(const Edge& e, std::uint32_t f, double angle) const {
+    Edge best;
+    const std::uint32_t c = third(f, e.a, e.b);
+    if (c == kNone) return best;
+    const Eigen::Vector3d dir = (mesh_.position(e.b) - mesh_.position(e.a)).normalized();
+    for (std::uint32_t w : mesh_.neighbours_of(c)) {
+      if (w == e.a || w == e.b) continue;
+      const Eigen::Vector3d d = (mesh_.position(w) - mesh_.position(c)).normalized();
+      if (std::abs(d.dot(dir)) < cos_parallel_) continue;
+      const Edge x = edge(c, w);
+      if (x.f0 == kNone || x.convex != e.convex || x.angle < p_.run_fraction * angle) continue;
+      if (x.angle > best.angle) best = x;
+    }
+    return best;
   }
 
-  // Turns counted from edge e across the band into its face f (and on), up to \p limit. One
-  // step: from the current face, the faces around its vertex farthest from e (across the band,
-  // perpendicular to e's direction t) that lie farther out; the one whose normal turns the most
-  // from the current face's — the same way as e, by at least run_fraction of e's angle, about an
-  // axis within parallel_angle_deg of t — is the next turn. Faces, not edges: on an irregular
-  // tessellation of a fillet the rows zig-zag, and the edge that carries the next turn is often
-  // oblique to e (ABC 00000026: a fillet of radius 0.6 ē whose rows are staggered passed the
-  // old parallel-edge test as a chamfer), while the normals of any two faces of a round still
-  // differ by a rotation about its axis.
-  int run(const Edge& e, std::uint32_t f, int limit) const {
-    const Eigen::Vector3d pa = mesh_.position(e.a);
-    const Eigen::Vector3d t = (mesh_.position(e.b) - pa).normalized();
-    auto across = [&](std::uint32_t face, const Eigen::Vector3d& towards) {
-      Eigen::Vector3d d = normal(face).cross(t);
-      return d.dot(towards) < 0 ? Eigen::Vector3d(-d) : d;
+  // The face of edge x on the far side from the edge it was reached from (a, b).
+  std::uint32_t far_face(const Edge& x, std::uint32_t a, std::uint32_t b) const {
+    auto touches = [&](std::uint32_t f) {
+      for (int k = 0; k < 3; ++k)
+        if (mesh_.corner(f, k) == a || mesh_.corner(f, k) == b) return true;
+      return false;
     };
-    const std::uint32_t c = third(f, e.a, e.b);
-    if (c == kNone) return 0;
-    Eigen::Vector3d d = across(f, mesh_.position(c) - pa);
-    const double min_turn = std::cos(p_.run_fraction * e.angle * kDeg);
+    if (touches(x.f0) && !touches(x.f1)) return x.f1;
+    if (touches(x.f1) && !touches(x.f0)) return x.f0;
+    // Neither (the parallel edge is past the face's third vertex) or both: the farther face.
+    const Eigen::Vector3d m = 0.5 * (mesh_.position(a) + mesh_.position(b));
+    const double d0 = (mesh_.position(third(x.f0, x.a, x.b)) - m).norm();
+    const double d1 = (mesh_.position(third(x.f1, x.a, x.b)) - m).norm();
+    return d0 >= d1 ? x.f0 : x.f1;
+  }
+
+  // Turns counted from e across the band towards face f, up to \p limit.
+  int run(const Edge& e, std::uint32_t f, int limit) const {
     int n = 0;
+    Edge cur = e;
     std::uint32_t face = f;
     while (n < limit) {
-      const Eigen::Vector3d nf = normal(face), cf = centroid(face);
-      // The far vertex of the current face (for the first face: the one off e).
-      std::uint32_t far = kNone;
-      double best_adv = -1e300;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t v = mesh_.corner(face, k);
-        if (v == e.a || v == e.b) continue;
-        const double adv = (mesh_.position(v) - cf).dot(d);
-        if (adv > best_adv) best_adv = adv, far = v;
-      }
-      if (far == kNone) break;
-      std::uint32_t next = kNone;
-      double best_cos = min_turn;
-      for (std::uint32_t g : mesh_.faces_of(far)) {
-        if (g == face || (centroid(g) - cf).dot(d) <= 0) continue;
-        const Eigen::Vector3d ng = normal(g);
-        const double cos_turn = nf.dot(ng);
-        if (cos_turn > best_cos) continue;  // too small a turn, or a smaller one than found
-        const bool convex = (ng - nf).dot(d) > 0;
-        if (convex != e.convex) continue;
-        const Eigen::Vector3d axis = nf.cross(ng);
-        if (std::abs(axis.dot(t)) < cos_parallel_ * axis.norm()) continue;
-        best_cos = cos_turn, next = g;
-      }
-      if (next == kNone) break;
+      const Edge x = next_across(cur, face, e.angle);
+      if (x.a == kNone) break;
       ++n;
-      d = across(next, d);
-      face = next;
+      face = far_face(x, cur.a, cur.b);
+      cur = x;
     }
     return n;
   }
