@@ -539,48 +539,79 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
   return p;
 }
 
+namespace {
+
+// s is a special (or limiting) case of t: a plane of every other type (infinite radius, a
+// right-angled cone), a sphere of a torus (major radius 0), a cylinder of a cone (apex at
+// infinity) and of a torus (infinite major radius). Sphere and cylinder, sphere and cone, cone
+// and torus are not nested: neither is the simpler explanation of the other.
+constexpr bool nests(PrimitiveType s, PrimitiveType t) {
+  using P = PrimitiveType;
+  if (s == t) return false;
+  if (s == P::plane) return t != P::freeform;
+  if (s == P::sphere) return t == P::torus;
+  if (s == P::cylinder) return t == P::cone || t == P::torus;
+  return false;
+}
+
+constexpr PrimitiveType kOrder[5] = {PrimitiveType::plane, PrimitiveType::sphere, PrimitiveType::cylinder,
+                                     PrimitiveType::cone, PrimitiveType::torus};
+
+}  // namespace
+
 PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params) {
-  // Types in order of complexity; the first within complexity_factor × best + slack wins.
-  // The loop stops as soon as the winner is certain whatever the types not yet fitted give:
-  // a type whose RMS is within the slack alone is within the bound for any best ≥ 0, and a
-  // simpler type that already misses the bound for the best so far misses it for any lower
-  // best. Clean planes then cost one fit instead of five (same choice, same numbers).
-  const PrimitiveType order[5] = {PrimitiveType::plane, PrimitiveType::sphere,
-                                  PrimitiveType::cylinder, PrimitiveType::cone,
-                                  PrimitiveType::torus};
+  // The candidates are the types whose RMS is within complexity_factor × the best + slack. A
+  // candidate loses to a candidate nested in it (the simpler explanation of the same points);
+  // of the candidates left, which are not nested in each other (a sphere and a cylinder), the
+  // better fit wins: a short cylinder rim is fitted as well as the slack allows by a sphere
+  // through its mid-height, and preferring the sphere for having fewer parameters made it one
+  // (the irregular revolved part, docs/accuracy.md). The loop fits the types in order and stops
+  // as soon as no type not yet fitted could change the choice: some fitted type is within the
+  // slack alone (a candidate for any best ≥ 0), every type not yet fitted contains such a type,
+  // and so does every fitted type that is neither such a type nor already out (a type out for
+  // the best so far is out for any lower best). Clean planes cost one fit, clean cylinders
+  // three, clean spheres four; the choice and the numbers are those of fitting all five.
   PrimitiveFit out;
   out.rms_per_type.fill(std::numeric_limits<double>::quiet_NaN());
   const double slack = params.complexity_slack * unit;
+  const double ceiling = params.freeform_rms * unit;
+  auto rms_of = [&](PrimitiveType t) { return out.rms_per_type[static_cast<int>(t)]; };
   double best = kInf;
-  int fitted = 0;
-  for (; fitted < 5; ++fitted) {
-    const int t = static_cast<int>(order[fitted]);
-    out.per_type[t] = fit_primitive_type(pts, order[fitted], unit, out.rms_per_type[t], params);
-    best = std::min(best, out.rms_per_type[t]);
-    if (!(out.rms_per_type[t] <= slack) || !(out.rms_per_type[t] <= params.freeform_rms * unit)) continue;
-    bool simpler_out = true;
-    for (int k = 0; k < fitted; ++k)
-      simpler_out = simpler_out &&
-                    !(out.rms_per_type[static_cast<int>(order[k])] <= params.complexity_factor * best + slack);
-    if (simpler_out) {
-      ++fitted;
-      break;
+  for (int fitted = 0; fitted < 5; ++fitted) {
+    const PrimitiveType t = kOrder[fitted];
+    out.per_type[static_cast<int>(t)] = fit_primitive_type(pts, t, unit, out.rms_per_type[static_cast<int>(t)], params);
+    best = std::min(best, rms_of(t));
+    auto sure_in = [&](PrimitiveType x) { return rms_of(x) <= slack && rms_of(x) <= ceiling; };
+    auto contains_sure = [&](PrimitiveType x) {
+      for (int k = 0; k <= fitted; ++k)
+        if (sure_in(kOrder[k]) && nests(kOrder[k], x)) return true;
+      return false;
+    };
+    bool settled = false;
+    for (int k = 0; k <= fitted && !settled; ++k) settled = sure_in(kOrder[k]);
+    for (int k = 0; k < 5 && settled; ++k) {
+      const PrimitiveType x = kOrder[k];
+      if (k > fitted) settled = contains_sure(x);
+      else settled = sure_in(x) || !(rms_of(x) <= params.complexity_factor * best + slack) || contains_sure(x);
     }
+    if (settled) break;
   }
   out.rms = best;
-  if (!(best <= params.freeform_rms * unit)) {
+  if (!(best <= ceiling)) {
     out.primitive = Primitive{};
     return out;
   }
-  for (int k = 0; k < fitted; ++k) {
-    const int t = static_cast<int>(order[k]);
-    const double r = out.rms_per_type[t];
-    if (r <= params.complexity_factor * best + slack) {
-      out.primitive = out.per_type[t];
-      out.rms = r;
-      break;
-    }
+  const double bound = params.complexity_factor * best + slack;
+  auto candidate = [&](PrimitiveType x) { return rms_of(x) <= bound; };  // NaN (not fitted): no
+  int chosen = -1;
+  for (const PrimitiveType t : kOrder) {
+    if (!candidate(t)) continue;
+    bool minimal = true;
+    for (const PrimitiveType s : kOrder) minimal = minimal && !(candidate(s) && nests(s, t));
+    if (minimal && (chosen < 0 || rms_of(t) < out.rms_per_type[chosen])) chosen = static_cast<int>(t);
   }
+  out.primitive = out.per_type[chosen];
+  out.rms = out.rms_per_type[chosen];
   return out;
 }
 

@@ -23,6 +23,7 @@
 #include <numbers>
 #include <queue>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "detail/primitive_json.h"
@@ -370,6 +371,91 @@ struct GrowStamps {
 };
 using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
 
+// Where two parts of a split meet, the boundary is wherever the greedy growth stopped: the part
+// grown first (the larger: an edge cylinder) runs on into its neighbour (a corner sphere) for
+// as long as the neighbour stays within the growth tolerance of its surface, ≈ √(2·r·tol) past
+// the true junction where two surfaces meet tangentially (0.7 ē at r = 4 ē; measured on the
+// rounded box: a third of every corner sphere's area went to its cylinders). So, with every
+// part's primitive fitted: the faces of a part that lie closer to the primitive of a touching
+// part than to their own are released, and released faces are handed out again best fit first
+// (the priority flood of the band faces, step 6), which puts the boundary where the surfaces
+// cross over. scratch holds the part id of every face of the region on entry and on return.
+void settle_part_boundaries(const TriMesh& mesh, const FaceGeometry& geo,
+                            const std::vector<std::int32_t>& adj, const std::vector<std::uint32_t>& faces,
+                            const std::vector<std::int32_t>& owner, double ebar,
+                            const SegmentationParams& params, std::vector<std::int32_t>& scratch,
+                            std::vector<std::vector<std::uint32_t>>& parts) {
+  const std::int32_t own = owner[faces.front()];
+  const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
+  std::vector<Primitive> prim(parts.size());
+  tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
+    prim[p] = fit_primitive(region_points(mesh, geo, parts[p], max_pts), ebar, params.fit).primitive;
+  });
+  std::vector<std::vector<std::int32_t>> touching(parts.size());
+  for (auto f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g >= 0 && owner[g] == own && scratch[g] != scratch[f]) touching[scratch[f]].push_back(scratch[g]);
+    }
+  for (auto& t : touching) {
+    std::sort(t.begin(), t.end());
+    t.erase(std::unique(t.begin(), t.end()), t.end());
+  }
+  const std::vector<std::int32_t> before = [&] {
+    std::vector<std::int32_t> b(faces.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) b[i] = scratch[faces[i]];
+    return b;
+  }();
+  // Released faces: decided on the labels before any release, in parallel (own entries only).
+  std::vector<std::uint8_t> release(faces.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 1024), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::int32_t p = before[i];
+      if (touching[p].empty() || prim[p].type == PrimitiveType::freeform) continue;
+      const double c = face_cost(mesh, faces[i], prim[p], ebar);
+      for (const std::int32_t q : touching[p])
+        if (face_cost(mesh, faces[i], prim[q], ebar) < c) {
+          release[i] = 1;
+          break;
+        }
+    }
+  });
+  std::size_t n_released = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (release[i]) scratch[faces[i]] = -2, ++n_released;
+  if (n_released == 0) return;
+  using Item = std::tuple<double, std::uint32_t, std::int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  auto push_neighbours = [&](std::uint32_t f) {
+    const std::int32_t p = scratch[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g >= 0 && owner[g] == own && scratch[g] == -2)
+        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), prim[p], ebar), static_cast<std::uint32_t>(g), p);
+    }
+  };
+  for (auto f : faces)
+    if (scratch[f] >= 0) push_neighbours(f);
+  while (!pq.empty()) {
+    const auto [cost, f, p] = pq.top();
+    pq.pop();
+    if (scratch[f] != -2) continue;
+    scratch[f] = p;
+    push_neighbours(f);
+  }
+  // A face no kept face reached (a whole part released towards its neighbour and cut off from
+  // it) keeps its part.
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (scratch[faces[i]] == -2) scratch[faces[i]] = before[i];
+  std::vector<std::vector<std::uint32_t>> settled(parts.size());
+  for (auto f : faces) settled[scratch[f]].push_back(f);
+  parts.clear();
+  for (auto& p : settled)
+    if (!p.empty()) parts.push_back(std::move(p));
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    for (auto f : parts[p]) scratch[f] = static_cast<std::int32_t>(p);
+}
+
 std::vector<std::vector<std::uint32_t>> split_by_primitives(
     const TriMesh& mesh, const FaceGeometry& geo, const std::vector<std::int32_t>& adj,
     const std::vector<std::uint32_t>& faces, const std::vector<std::int32_t>& owner, double ebar,
@@ -494,7 +580,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   std::vector<std::uint32_t> lost;
   for (auto f : faces)
     if (scratch[f] == -2) lost.push_back(f);
-  if (!lost.empty()) parts.push_back(lost);
+  if (!lost.empty()) {
+    for (auto f : lost) scratch[f] = static_cast<std::int32_t>(parts.size());
+    parts.push_back(lost);
+  }
+  if (parts.size() >= 2) settle_part_boundaries(mesh, geo, adj, faces, owner, ebar, params, scratch, parts);
   for (auto f : faces) scratch[f] = -1;
   return parts;
 }
