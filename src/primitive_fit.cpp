@@ -601,14 +601,21 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
     out.primitive = Primitive{};
     return out;
   }
+  // Among the minimal candidates the order of preference is plane, cylinder, cone, sphere,
+  // torus (how common each is in CAD parts); a later one wins only when it fits clearly better
+  // (by complexity_factor and a tenth of the slack): a narrow band of a large cylinder fits a
+  // sphere through its mid-height to rounding error, and such ties must not go by the last bit.
   const double bound = params.complexity_factor * best + slack;
   auto candidate = [&](PrimitiveType x) { return rms_of(x) <= bound; };  // NaN (not fitted): no
+  constexpr PrimitiveType kPreference[5] = {PrimitiveType::plane, PrimitiveType::cylinder, PrimitiveType::cone,
+                                            PrimitiveType::sphere, PrimitiveType::torus};
   int chosen = -1;
-  for (const PrimitiveType t : kOrder) {
+  for (const PrimitiveType t : kPreference) {
     if (!candidate(t)) continue;
     bool minimal = true;
     for (const PrimitiveType s : kOrder) minimal = minimal && !(candidate(s) && nests(s, t));
-    if (minimal && (chosen < 0 || rms_of(t) < out.rms_per_type[chosen])) chosen = static_cast<int>(t);
+    if (minimal && (chosen < 0 || params.complexity_factor * rms_of(t) + 0.1 * slack < out.rms_per_type[chosen]))
+      chosen = static_cast<int>(t);
   }
   out.primitive = out.per_type[chosen];
   out.rms = out.rms_per_type[chosen];

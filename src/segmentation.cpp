@@ -328,6 +328,15 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   return std::isfinite(d) ? d : 1e9;
 }
 
+// How far the farthest corner of face f lies from a primitive, in ē (+inf for freeform).
+double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
+  if (p.type == PrimitiveType::freeform) return kInf;
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d = std::max(d, primitive_distance(p, vpos(mesh, mesh.corner(f, k))));
+  d /= ebar;
+  return std::isfinite(d) ? d : kInf;
+}
+
 // Unit normal of a primitive at (near) x, up to sign; zero where undefined.
 Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
   const Vector3d v = x - p.point;
@@ -470,6 +479,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   for (auto f : faces) scratch[f] = -2;
   const double min_area = std::max(params.min_region_area, 1.0) * ebar * ebar;
   const double cos_max = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+  // The seed patch keeps to faces within 2 × split_normal_deg of the seed's normal: a region
+  // joined through a line gap holds narrow faces meeting at sharp edges (a plate's side walls,
+  // 3 ē high: ABC 00000830), and a patch grown blindly over such an edge never fits cleanly, so
+  // those faces never started a part and went to the plate's top by hops.
+  const double cos_patch = std::cos(std::min(2.0 * params.split_normal_deg, 89.0) * std::numbers::pi / 180.0);
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
   std::vector<std::vector<std::uint32_t>> parts;
   std::vector<std::uint32_t> remaining = faces;
@@ -478,6 +492,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
+    const Vector3d seed_normal = face_normal(geo, seed);
     if (st.stamp.size() != scratch.size()) st.stamp.assign(scratch.size(), 0), st.next = 0;
     const std::uint32_t mark = ++st.next;
     out.clear();
@@ -493,6 +508,8 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
           if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
           const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
           if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
+        } else if (face_normal(geo, g).dot(seed_normal) < cos_patch) {
+          continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
         }
         st.stamp[g] = mark;
         queue.push_back(static_cast<std::uint32_t>(g));
@@ -769,17 +786,27 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
 
   // 6. Band and sliver faces join an adjacent region, the best-fitting (face, region) pair
-  // first: a face reached from both sides of a line goes to the surface it lies on.
-  {
+  // first: a face reached from both sides of a line goes to the surface it lies on. A face
+  // joins only a region whose surface all its corners lie within join_max of: a narrow face
+  // between two lines (a plate's side wall one triangle row high, a ring between two cones:
+  // all of it band, no core of its own) fits none of its neighbours, and forcing it into one
+  // spoilt that neighbour's fit (ABC 00000830, 00001318, 00005546: their large planes and cones
+  // came out freeform). The farthest corner rather than the mean: every triangle of such a row
+  // has a corner on either edge, so the whole row is refused alike. The bound, 1 ē or 4 × the
+  // cores' median RMS (noise), is above the reach of a triangle straddling a sharp edge into
+  // the side it mostly lies on (< ē/2 for triangles of edges < 1.5 ē, at a right angle) and
+  // of the noise.
+  const double join_max = std::max(1.0, 4.0 * noise / ebar);
+  auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
     auto push_neighbours = [&](std::uint32_t f) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g >= 0 && label[g] < 0)
-          pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar),
-                     static_cast<std::uint32_t>(g), reg);
+        if (g < 0 || label[g] >= 0) continue;
+        if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
+        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg);
       }
     };
     for (std::size_t f = 0; f < nf; ++f)
@@ -791,7 +818,42 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       label[f] = reg;
       push_neighbours(f);
     }
+  };
+  flood(join_max);
+  // The faces no neighbour took are faces of their own: connected groups of them (not across
+  // a normal turn of more than split_normal_deg, so that the walls of a slot, which meet at
+  // sharp edges, come apart) become regions. Groups under 1 ē² (a face or two: a spike, a
+  // corner triangle) join their best-fitting neighbour after all.
+  {
+    const double cos_turn = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+    std::vector<std::uint32_t> stack, group;
+    std::vector<std::uint8_t> seen(nf, 0);
+    for (std::size_t f0 = 0; f0 < nf; ++f0) {
+      if (label[f0] >= 0 || seen[f0]) continue;
+      group.clear();
+      stack.assign(1, static_cast<std::uint32_t>(f0));
+      seen[f0] = 1;
+      double area = 0;
+      while (!stack.empty()) {
+        const std::uint32_t f = stack.back();
+        stack.pop_back();
+        group.push_back(f);
+        area += geo.areas[f];
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t g = adj[3 * f + k];
+          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(geo, f).dot(face_normal(geo, g)) < cos_turn) continue;
+          seen[g] = 1;
+          stack.push_back(static_cast<std::uint32_t>(g));
+        }
+      }
+      if (area < ebar * ebar) continue;
+      const auto id = static_cast<std::int32_t>(comps.size());
+      for (auto f : group) label[f] = id;
+      comps.push_back(group);
+      core.push_back(fit_primitive(region_points(mesh, geo, group, max_pts), ebar, params.fit).primitive);
+    }
   }
+  flood(kInf);
   // Faces no region reached (a mesh entirely inside the band, an island of slivers): each
   // connected group becomes a region of its own.
   {
