@@ -87,8 +87,9 @@ void add_extract_command(CLI::App& app) {
   add_extract_options(cmd, c->options);
 #ifdef FL_HAVE_RENDER
   cmd->add_option("--png", c->options->png,
-                  "Also render the mesh and its lines to this PNG (offscreen; see `render` for "
-                  "views and colour maps)");
+                  "Also render the mesh and its lines to this PNG (offscreen; lines coloured by "
+                  "--colors kinds or c0c1, the surface by region with --colors regions; see "
+                  "`render` for views and colour maps)");
 #endif
   cmd->add_option("--threads", c->threads, "Worker threads [default: all cores]")
       ->check(CLI::Range(1, 1024));

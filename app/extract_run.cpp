@@ -145,6 +145,18 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
     scene.feature = run.result.detection.feature;
     scene.convexity = run.result.detection.convexity;
     scene.lines = run.result.tracing.lines;
+    // --colors regions colours the surface as `render --regions` does (region_colour() per
+    // face); the lines keep their kind colours on top.
+    std::vector<std::uint8_t> face_rgb;
+    const SegmentationResult& seg = run.result.segmentation;
+    if (out.colours == ColourScheme::regions && seg.face_region.size() == run.mesh.n_faces()) {
+      face_rgb.resize(3 * seg.face_region.size());
+      for (std::size_t f = 0; f < seg.face_region.size(); ++f) {
+        const auto c = region_colour(seg.regions[seg.face_region[f]]);
+        for (int k = 0; k < 3; ++k) face_rgb[3 * f + k] = c[k];
+      }
+      scene.face_rgb = face_rgb;
+    }
     render::RenderOptions ro;
     ro.colors = out.colours == ColourScheme::c0c1 ? render::LineColors::continuity : render::LineColors::kind;
     render::render_png(scene, ro, o.png);

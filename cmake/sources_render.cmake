@@ -61,7 +61,7 @@ endif()
 function(fl_link_render target)
   target_link_libraries(${target} PRIVATE featurelines_viewer)
   if(FL_HAVE_RENDER_LIB)
-    target_link_libraries(${target} PRIVATE featurelines_render)
+    target_link_libraries(${target} PRIVATE featurelines_render PNG::PNG)  # PNG: tests read pictures back
   endif()
 endfunction()
 

@@ -328,9 +328,10 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   return std::isfinite(d) ? d : 1e9;
 }
 
-// How far the farthest corner of face f lies from a primitive, in ē (+inf for freeform).
+// How far the farthest corner of face f lies from a primitive, in ē; 0 for freeform (a region
+// no primitive fits cannot tell its faces from others, and takes its band faces as before).
 double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
-  if (p.type == PrimitiveType::freeform) return kInf;
+  if (p.type == PrimitiveType::freeform) return 0.0;
   double d = 0;
   for (int k = 0; k < 3; ++k) d = std::max(d, primitive_distance(p, vpos(mesh, mesh.corner(f, k))));
   d /= ebar;

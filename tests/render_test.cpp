@@ -2,6 +2,7 @@
 // corners, shaded grey in the middle, each line colour where lines are, none where they are
 // not), plus the CLI's `render` and `view` commands end to end.
 #include <gtest/gtest.h>
+#include <png.h>
 #include <unistd.h>
 
 #include <array>
@@ -18,6 +19,7 @@
 #include "featurelines/mesh.h"
 #include "featurelines/segmentation.h"
 #include "render.h"
+
 
 namespace fl::render {
 namespace {
@@ -441,6 +443,73 @@ TEST(RenderCli, RegionsFileColoursTheSurface) {
   EXPECT_NE(err.find("face regions"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.png"));
+  std::filesystem::remove_all(dir);
+}
+
+// An RGB PNG read back (libpng's simplified API), for the pictures the CLI writes.
+Image read_png(const std::filesystem::path& path) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  Image img;
+  if (!png_image_begin_read_from_file(&png, path.string().c_str())) return img;
+  png.format = PNG_FORMAT_RGB;
+  img.width = static_cast<int>(png.width);
+  img.height = static_cast<int>(png.height);
+  img.rgb.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, img.rgb.data(), 0, nullptr)) img = Image{};
+  return img;
+}
+
+// Clearly coloured pixels by family: fillet oranges (hue 15–50°), other regions (55–265°).
+std::pair<int, int> orange_and_other(const Image& img) {
+  int orange = 0, other = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const auto [h, c] = hue_chroma(img.at(x, y));
+      if (c <= 40) continue;
+      if (h >= 15 && h <= 50) ++orange;
+      else if (h >= 55 && h <= 265) ++other;
+    }
+  return {orange, other};
+}
+
+// extract --png --colors regions colours the surface by region, like render --regions: the
+// rounded box's fillets orange, its walls and corners in the other family, and the same
+// picture as rendering the written files; with --colors kinds the surface stays grey.
+TEST(RenderCli, ExtractPngShowsRegionColours) {
+  const auto dir = std::filesystem::temp_directory_path() / "fl_render_cli_extract_png";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const GeneratedMesh box = generate_part("rounded-box");
+  write_mesh(dir / "box.ply", box.positions, box.triangles);
+  std::string err;
+  ASSERT_EQ(run("extract " + (dir / "box.ply").string() + " -o " + dir.string() +
+                    " --segment --colors regions -q --png " + (dir / "extract.png").string(),
+                &err),
+            0)
+      << err;
+  const Image from_extract = read_png(dir / "extract.png");
+  ASSERT_GT(from_extract.width, 0);
+  const auto [orange, other] = orange_and_other(from_extract);
+  EXPECT_GT(orange, 20000);  // 1024×768: the visible edge rounds
+  EXPECT_GT(other, 20000);   // walls and corner spheres
+  // The same view from the files extract wrote.
+  ASSERT_EQ(run("render " + (dir / "box.vertices.ply").string() + " --lines " + (dir / "box.lines.json").string() +
+                    " --regions " + (dir / "box.regions.json").string() + " -o " + (dir / "render.png").string(),
+                &err),
+            0)
+      << err;
+  const auto [orange_r, other_r] = orange_and_other(read_png(dir / "render.png"));
+  EXPECT_NEAR(orange, orange_r, orange_r / 100 + 10);
+  EXPECT_NEAR(other, other_r, other_r / 100 + 10);
+  // Kind colours: a grey surface, red (convex) lines only.
+  ASSERT_EQ(run("extract " + (dir / "box.ply").string() + " -o " + dir.string() + " --segment -q --png " +
+                    (dir / "kinds.png").string(),
+                &err),
+            0)
+      << err;
+  const auto [orange_k, other_k] = orange_and_other(read_png(dir / "kinds.png"));
+  EXPECT_LT(orange_k + other_k, 200);  // anti-aliased line edges at most
   std::filesystem::remove_all(dir);
 }
 #endif
