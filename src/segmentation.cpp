@@ -934,6 +934,35 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     if (members.size() > n0) refill(changed);
   }
 
+  // 7b'. A region still freeform may be one surface with a few foreign faces the split could
+  // not take apart (narrow walls a line gap let in: ABC 00002551's planes, 5–10 % of their
+  // area in side-wall faces, RMS 0.12–0.14 ē). Its type is then that of its best-fitting
+  // primitive refitted without the faces farther than max(3 × freeform_rms, 4 × noise) from
+  // it, provided those are at most a tenth of its area and the rest fits; the faces stay in the
+  // region (purity sees them), the reported RMS is that of the rest.
+  {
+    const double far = std::max(3.0 * params.fit.freeform_rms, 4.0 * noise / ebar);
+    tbb::parallel_for(std::size_t(0), out.regions.size(), [&](std::size_t r) {
+      Region& reg = out.regions[r];
+      if (reg.fit.primitive.type != PrimitiveType::freeform) return;
+      int t_best = -1;
+      for (int t = 0; t < 5; ++t)
+        if (std::isfinite(reg.fit.rms_per_type[t]) && (t_best < 0 || reg.fit.rms_per_type[t] < reg.fit.rms_per_type[t_best]))
+          t_best = t;
+      if (t_best < 0) return;
+      const Primitive& p = reg.fit.per_type[t_best];
+      std::vector<std::uint32_t> inliers;
+      double dropped = 0;
+      for (auto f : members[r]) {
+        if (face_cost(mesh, f, p, ebar) <= far) inliers.push_back(f);
+        else dropped += geo.areas[f];
+      }
+      if (inliers.empty() || dropped > 0.1 * reg.area) return;
+      const PrimitiveFit inner = fit_primitive(region_points(mesh, geo, inliers, max_pts), ebar, params.fit);
+      if (inner.primitive.type != PrimitiveType::freeform) reg.fit = inner;
+    });
+  }
+
   // 7c. Neighbouring regions that are one surface (a spurious line across a face, a split that
   // cut a cylinder in two) merge when the union fits their common type as well as each does.
   if (params.merge_same_surface) {
