@@ -554,6 +554,19 @@ constexpr bool nests(PrimitiveType s, PrimitiveType t) {
   return false;
 }
 
+// Rank in the order of preference among non-nested candidates (fit_primitive).
+constexpr int preference_rank(PrimitiveType t) {
+  switch (t) {
+    case PrimitiveType::plane: return 0;
+    case PrimitiveType::cylinder: return 1;
+    case PrimitiveType::cone: return 2;
+    case PrimitiveType::sphere: return 3;
+    case PrimitiveType::torus: return 4;
+    case PrimitiveType::freeform: break;
+  }
+  return 5;
+}
+
 constexpr PrimitiveType kOrder[5] = {PrimitiveType::plane, PrimitiveType::sphere, PrimitiveType::cylinder,
                                      PrimitiveType::cone, PrimitiveType::torus};
 
@@ -587,12 +600,26 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
         if (sure_in(kOrder[k]) && nests(kOrder[k], x)) return true;
       return false;
     };
+    auto sure_out = [&](PrimitiveType x) { return !(rms_of(x) <= params.complexity_factor * best + slack); };
+    // A type within the slack with every type nested in it already out is a candidate, and a
+    // minimal one, whatever the others give; a fitted type that comes after such a one in the
+    // preference order (below) and fits no better can never be chosen over it.
+    auto outranked = [&](PrimitiveType x) {
+      for (int k = 0; k <= fitted; ++k) {
+        const PrimitiveType c = kOrder[k];
+        if (!sure_in(c) || preference_rank(c) > preference_rank(x) || !(rms_of(x) >= rms_of(c))) continue;
+        bool minimal = true;
+        for (int j = 0; j <= fitted; ++j) minimal = minimal && !(nests(kOrder[j], c) && !sure_out(kOrder[j]));
+        if (minimal) return true;
+      }
+      return false;
+    };
     bool settled = false;
     for (int k = 0; k <= fitted && !settled; ++k) settled = sure_in(kOrder[k]);
     for (int k = 0; k < 5 && settled; ++k) {
       const PrimitiveType x = kOrder[k];
       if (k > fitted) settled = contains_sure(x);
-      else settled = sure_in(x) || !(rms_of(x) <= params.complexity_factor * best + slack) || contains_sure(x);
+      else settled = sure_in(x) || sure_out(x) || contains_sure(x) || outranked(x);
     }
     if (settled) break;
   }

@@ -110,6 +110,25 @@ TEST(PrimitiveFit, ExactCylinder) {
   EXPECT_LT(line_distance(kFrame.t, f.primitive.point, f.primitive.axis), 1e-6);
 }
 
+// A short cylinder rim (r = 2.6, 0.2 high, the revolved part's flange) is fitted within the
+// slack by a sphere through its mid-height as well (RMS ≈ 6e-4 against a slack of 1e-3 at
+// unit 0.2): sphere and cylinder are not nested, so the better fit wins, not the type with
+// fewer parameters.
+TEST(PrimitiveFit, ShortCylinderRimIsNotASphere) {
+  auto rim = [](double u, double v, Vector3d& x, Vector3d& n) {
+    const double a = 2 * kPi * u;
+    n = Vector3d(std::cos(a), std::sin(a), 0);
+    x = 2.6 * n + Vector3d(0, 0, 0.2 * v);
+  };
+  const PointSet s = sample(rim, 120, 4, 0.0, kFrame);
+  const double unit = 0.2;
+  const fl::PrimitiveFit f = fl::fit_primitive(s, unit);
+  const double sphere = f.rms_per_type[static_cast<int>(PrimitiveType::sphere)];
+  EXPECT_LT(sphere, 0.005 * unit) << "the sphere is within the slack: the case this test is about";
+  ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder) << "sphere rms " << sphere;
+  EXPECT_NEAR(f.primitive.radius, 2.6, 1e-6);
+}
+
 TEST(PrimitiveFit, ExactCone) {
   const PointSet s = sample(cone_patch, 40, 20, 0.0, kFrame);
   const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -227,8 +229,7 @@ TEST(Segmentation, ExtractSegmentRevolved) {
 // The issue's targets on every generated part, end to end (extract --segment, resolution 16,
 // seed 1; docs/accuracy.md). Clean: purity and completeness ≥ 0.97, type accuracy ≥ 0.95,
 // radius error ≤ 1 % median and ≤ 3 % worst; noise 0.1 ē: purity and completeness ≥ 0.9,
-// radius error ≤ 5 % median. One measured exception, asserted at its value: the irregular
-// rounded box reaches 0.969 (its corner spheres are split off by fitting alone).
+// radius error ≤ 5 % median.
 TEST(Segmentation, IssueTargetsOnGeneratedParts) {
   for (const char* part : {"cube", "rounded-box", "inflection", "revolved"})
     for (int mode = 0; mode < 3; ++mode) {
@@ -246,8 +247,7 @@ TEST(Segmentation, IssueTargetsOnGeneratedParts) {
       const fl::TriMesh mesh = fl::test::mesh_of(g);
       const fl::RegionEvaluation e = score(g, mesh, fl::extract(mesh, params).segmentation);
       const std::string what = std::string(part) + (mode == 0 ? " aligned" : mode == 1 ? " irregular" : " noisy");
-      const bool exception = std::string(part) == "rounded-box" && mode == 1;
-      const double floor = mode == 2 ? 0.9 : exception ? 0.965 : 0.97;
+      const double floor = mode == 2 ? 0.9 : 0.97;
       EXPECT_GE(e.purity, floor) << what;
       EXPECT_GE(e.completeness, floor) << what;
       if (mode < 2) {
@@ -260,6 +260,40 @@ TEST(Segmentation, IssueTargetsOnGeneratedParts) {
         }
       }
     }
+}
+
+// The rounded box's corner spheres have no line around them: the split grows them after the
+// edge cylinders, which ran on into each sphere while it stayed within their growth tolerance
+// (a third of every sphere went to its cylinders). With the parts' boundaries settled by best
+// fit, every sphere keeps nearly all of its area, aligned and irregular.
+TEST(Segmentation, RoundedBoxCornerSpheresKeepTheirArea) {
+  for (const fl::Tessellation tess : {fl::Tessellation::aligned, fl::Tessellation::irregular}) {
+    fl::PartParams pp;
+    pp.tess = tess;
+    const fl::GeneratedMesh g = fl::generate_part("rounded-box", pp);
+    const fl::TriMesh mesh = fl::test::mesh_of(g);
+    const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
+    const fl::FaceGeometry geo = fl::face_geometry(mesh);
+    // Per sphere: the share of its area in the region holding most of it.
+    std::map<int, std::map<int, double>> by_region;
+    std::map<int, double> total;
+    for (std::size_t f = 0; f < mesh.n_faces(); ++f) {
+      const int t = g.face_truth[f];
+      if (g.faces[t].surface.type != PrimitiveType::sphere) continue;
+      by_region[t][seg.face_region[f]] += geo.areas[f];
+      total[t] += geo.areas[f];
+    }
+    ASSERT_EQ(total.size(), 8u);
+    for (const auto& [t, regions] : by_region) {
+      double best = 0;
+      int region = -1;
+      for (const auto& [r, a] : regions)
+        if (a > best) best = a, region = r;
+      EXPECT_GT(best / total[t], tess == fl::Tessellation::aligned ? 0.99 : 0.9)
+          << fl::to_string(tess) << " sphere " << t;
+      EXPECT_EQ(seg.regions[region].fit.primitive.type, PrimitiveType::sphere) << fl::to_string(tess) << " sphere " << t;
+    }
+  }
 }
 
 TEST(Segmentation, RegionsFileAndPlyFacePropertyRoundTrip) {
