@@ -567,7 +567,12 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     double best_area = 0;
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > best_area) best_area = grown_area[si], best = std::move(grown[si]);
-    if (best_area < min_area) break;
+    // Largest consensus first: once the best part explains under kMinPartShare of what is left,
+    // the rest is not made of primitives (a freeform surface) and is not cut into pieces (the
+    // sample part's 687 K-face freeform core went through all 64 iterations, 12 seeds each,
+    // for parts of 1–3 % that the merge step joined again).
+    constexpr double kMinPartShare = 0.05;
+    if (best_area < min_area || best_area < kMinPartShare * area_left) break;
     const auto id = static_cast<std::int32_t>(parts.size());
     for (auto f : best) scratch[f] = id;
     parts.push_back(best);
