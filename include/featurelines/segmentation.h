@@ -8,9 +8,7 @@
 //! triangles. Open line ends are extended along their tangent until they meet another line
 //! (closing the small gaps tracing leaves at corners). Regions grow over the remaining faces;
 //! slivers and band faces then join, best fit first, the adjacent region whose primitive they
-//! lie closest to (only one whose surface they lie on: faces no neighbour fits become regions).
-//! Regions no primitive fits are split by greedy primitive growing, with the parts' boundaries
-//! settled by best fit.
+//! lie closest to.
 #include <array>
 #include <cstdint>
 #include <filesystem>
