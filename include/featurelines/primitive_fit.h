@@ -61,11 +61,11 @@ struct PointSet {
 Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
                              const FitParams& params = {});
 
-//! \brief Fits the types in the order plane, sphere, cylinder, cone, torus and keeps the
-//! simplest within tolerance of the best, or freeform when even the best RMS exceeds
-//! params.freeform_rms·unit. Stops early once the choice cannot change: a type within
-//! complexity_slack alone, all simpler ones already out (the same choice and numbers as
-//! fitting all five; clean planes cost one fit). \throw InvalidInput on an empty set or unit ≤ 0.
+//! \brief Fits plane, sphere, cylinder, cone, torus; of the types within tolerance of the best
+//! keeps one no other nested in it (a plane in all, sphere in torus, cylinder in cone/torus),
+//! by preference plane, cylinder, cone, sphere, torus unless a later one fits clearly better;
+//! freeform when even the best RMS exceeds params.freeform_rms·unit. Stops once the choice cannot
+//! change (same choice as fitting all five). \throw InvalidInput on an empty set or unit ≤ 0.
 PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {});
 
 }  // namespace fl
