@@ -23,6 +23,7 @@
 #include <numbers>
 #include <queue>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "detail/primitive_json.h"
@@ -327,6 +328,16 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   return std::isfinite(d) ? d : 1e9;
 }
 
+// How far the farthest corner of face f lies from a primitive, in ē; 0 for freeform (a region
+// no primitive fits cannot tell its faces from others, and takes its band faces as before).
+double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
+  if (p.type == PrimitiveType::freeform) return 0.0;
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d = std::max(d, primitive_distance(p, vpos(mesh, mesh.corner(f, k))));
+  d /= ebar;
+  return std::isfinite(d) ? d : kInf;
+}
+
 // Unit normal of a primitive at (near) x, up to sign; zero where undefined.
 Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
   const Vector3d v = x - p.point;
@@ -370,6 +381,91 @@ struct GrowStamps {
 };
 using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
 
+// Where two parts of a split meet, the boundary is wherever the greedy growth stopped: the part
+// grown first (the larger: an edge cylinder) runs on into its neighbour (a corner sphere) for
+// as long as the neighbour stays within the growth tolerance of its surface, ≈ √(2·r·tol) past
+// the true junction where two surfaces meet tangentially (0.7 ē at r = 4 ē; measured on the
+// rounded box: a third of every corner sphere's area went to its cylinders). So, with every
+// part's primitive fitted: the faces of a part that lie closer to the primitive of a touching
+// part than to their own are released, and released faces are handed out again best fit first
+// (the priority flood of the band faces, step 6), which puts the boundary where the surfaces
+// cross over. scratch holds the part id of every face of the region on entry and on return.
+void settle_part_boundaries(const TriMesh& mesh, const FaceGeometry& geo,
+                            const std::vector<std::int32_t>& adj, const std::vector<std::uint32_t>& faces,
+                            const std::vector<std::int32_t>& owner, double ebar,
+                            const SegmentationParams& params, std::vector<std::int32_t>& scratch,
+                            std::vector<std::vector<std::uint32_t>>& parts) {
+  const std::int32_t own = owner[faces.front()];
+  const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
+  std::vector<Primitive> prim(parts.size());
+  tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
+    prim[p] = fit_primitive(region_points(mesh, geo, parts[p], max_pts), ebar, params.fit).primitive;
+  });
+  std::vector<std::vector<std::int32_t>> touching(parts.size());
+  for (auto f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g >= 0 && owner[g] == own && scratch[g] != scratch[f]) touching[scratch[f]].push_back(scratch[g]);
+    }
+  for (auto& t : touching) {
+    std::sort(t.begin(), t.end());
+    t.erase(std::unique(t.begin(), t.end()), t.end());
+  }
+  const std::vector<std::int32_t> before = [&] {
+    std::vector<std::int32_t> b(faces.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) b[i] = scratch[faces[i]];
+    return b;
+  }();
+  // Released faces: decided on the labels before any release, in parallel (own entries only).
+  std::vector<std::uint8_t> release(faces.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 1024), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::int32_t p = before[i];
+      if (touching[p].empty() || prim[p].type == PrimitiveType::freeform) continue;
+      const double c = face_cost(mesh, faces[i], prim[p], ebar);
+      for (const std::int32_t q : touching[p])
+        if (face_cost(mesh, faces[i], prim[q], ebar) < c) {
+          release[i] = 1;
+          break;
+        }
+    }
+  });
+  std::size_t n_released = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (release[i]) scratch[faces[i]] = -2, ++n_released;
+  if (n_released == 0) return;
+  using Item = std::tuple<double, std::uint32_t, std::int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  auto push_neighbours = [&](std::uint32_t f) {
+    const std::int32_t p = scratch[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g >= 0 && owner[g] == own && scratch[g] == -2)
+        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), prim[p], ebar), static_cast<std::uint32_t>(g), p);
+    }
+  };
+  for (auto f : faces)
+    if (scratch[f] >= 0) push_neighbours(f);
+  while (!pq.empty()) {
+    const auto [cost, f, p] = pq.top();
+    pq.pop();
+    if (scratch[f] != -2) continue;
+    scratch[f] = p;
+    push_neighbours(f);
+  }
+  // A face no kept face reached (a whole part released towards its neighbour and cut off from
+  // it) keeps its part.
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (scratch[faces[i]] == -2) scratch[faces[i]] = before[i];
+  std::vector<std::vector<std::uint32_t>> settled(parts.size());
+  for (auto f : faces) settled[scratch[f]].push_back(f);
+  parts.clear();
+  for (auto& p : settled)
+    if (!p.empty()) parts.push_back(std::move(p));
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    for (auto f : parts[p]) scratch[f] = static_cast<std::int32_t>(p);
+}
+
 std::vector<std::vector<std::uint32_t>> split_by_primitives(
     const TriMesh& mesh, const FaceGeometry& geo, const std::vector<std::int32_t>& adj,
     const std::vector<std::uint32_t>& faces, const std::vector<std::int32_t>& owner, double ebar,
@@ -384,6 +480,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   for (auto f : faces) scratch[f] = -2;
   const double min_area = std::max(params.min_region_area, 1.0) * ebar * ebar;
   const double cos_max = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+  // The seed patch keeps to faces within 2 × split_normal_deg of the seed's normal: a region
+  // joined through a line gap holds narrow faces meeting at sharp edges (a plate's side walls,
+  // 3 ē high: ABC 00000830), and a patch grown blindly over such an edge never fits cleanly, so
+  // those faces never started a part and went to the plate's top by hops.
+  const double cos_patch = std::cos(std::min(2.0 * params.split_normal_deg, 89.0) * std::numbers::pi / 180.0);
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
   std::vector<std::vector<std::uint32_t>> parts;
   std::vector<std::uint32_t> remaining = faces;
@@ -392,6 +493,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
+    const Vector3d seed_normal = face_normal(geo, seed);
     if (st.stamp.size() != scratch.size()) st.stamp.assign(scratch.size(), 0), st.next = 0;
     const std::uint32_t mark = ++st.next;
     out.clear();
@@ -407,6 +509,8 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
           if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
           const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
           if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
+        } else if (face_normal(geo, g).dot(seed_normal) < cos_patch) {
+          continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
         }
         st.stamp[g] = mark;
         queue.push_back(static_cast<std::uint32_t>(g));
@@ -463,7 +567,12 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     double best_area = 0;
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > best_area) best_area = grown_area[si], best = std::move(grown[si]);
-    if (best_area < min_area) break;
+    // Largest consensus first: once the best part explains under kMinPartShare of what is left,
+    // the rest is not made of primitives (a freeform surface) and is not cut into pieces (the
+    // sample part's 687 K-face freeform core went through all 64 iterations, 12 seeds each,
+    // for parts of 1–3 % that the merge step joined again).
+    constexpr double kMinPartShare = 0.05;
+    if (best_area < min_area || best_area < kMinPartShare * area_left) break;
     const auto id = static_cast<std::int32_t>(parts.size());
     for (auto f : best) scratch[f] = id;
     parts.push_back(best);
@@ -494,7 +603,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   std::vector<std::uint32_t> lost;
   for (auto f : faces)
     if (scratch[f] == -2) lost.push_back(f);
-  if (!lost.empty()) parts.push_back(lost);
+  if (!lost.empty()) {
+    for (auto f : lost) scratch[f] = static_cast<std::int32_t>(parts.size());
+    parts.push_back(lost);
+  }
+  if (parts.size() >= 2) settle_part_boundaries(mesh, geo, adj, faces, owner, ebar, params, scratch, parts);
   for (auto f : faces) scratch[f] = -1;
   return parts;
 }
@@ -679,17 +792,27 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
 
   // 6. Band and sliver faces join an adjacent region, the best-fitting (face, region) pair
-  // first: a face reached from both sides of a line goes to the surface it lies on.
-  {
+  // first: a face reached from both sides of a line goes to the surface it lies on. A face
+  // joins only a region whose surface all its corners lie within join_max of: a narrow face
+  // between two lines (a plate's side wall one triangle row high, a ring between two cones:
+  // all of it band, no core of its own) fits none of its neighbours, and forcing it into one
+  // spoilt that neighbour's fit (ABC 00000830, 00001318, 00005546: their large planes and cones
+  // came out freeform). The farthest corner rather than the mean: every triangle of such a row
+  // has a corner on either edge, so the whole row is refused alike. The bound, 1 ē or 4 × the
+  // cores' median RMS (noise), is above the reach of a triangle straddling a sharp edge into
+  // the side it mostly lies on (< ē/2 for triangles of edges < 1.5 ē, at a right angle) and
+  // of the noise.
+  const double join_max = std::max(1.0, 4.0 * noise / ebar);
+  auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
     auto push_neighbours = [&](std::uint32_t f) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g >= 0 && label[g] < 0)
-          pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar),
-                     static_cast<std::uint32_t>(g), reg);
+        if (g < 0 || label[g] >= 0) continue;
+        if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
+        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg);
       }
     };
     for (std::size_t f = 0; f < nf; ++f)
@@ -701,7 +824,42 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       label[f] = reg;
       push_neighbours(f);
     }
+  };
+  flood(join_max);
+  // The faces no neighbour took are faces of their own: connected groups of them (not across
+  // a normal turn of more than split_normal_deg, so that the walls of a slot, which meet at
+  // sharp edges, come apart) become regions. Groups under 1 ē² (a face or two: a spike, a
+  // corner triangle) join their best-fitting neighbour after all.
+  {
+    const double cos_turn = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+    std::vector<std::uint32_t> stack, group;
+    std::vector<std::uint8_t> seen(nf, 0);
+    for (std::size_t f0 = 0; f0 < nf; ++f0) {
+      if (label[f0] >= 0 || seen[f0]) continue;
+      group.clear();
+      stack.assign(1, static_cast<std::uint32_t>(f0));
+      seen[f0] = 1;
+      double area = 0;
+      while (!stack.empty()) {
+        const std::uint32_t f = stack.back();
+        stack.pop_back();
+        group.push_back(f);
+        area += geo.areas[f];
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t g = adj[3 * f + k];
+          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(geo, f).dot(face_normal(geo, g)) < cos_turn) continue;
+          seen[g] = 1;
+          stack.push_back(static_cast<std::uint32_t>(g));
+        }
+      }
+      if (area < ebar * ebar) continue;
+      const auto id = static_cast<std::int32_t>(comps.size());
+      for (auto f : group) label[f] = id;
+      comps.push_back(group);
+      core.push_back(fit_primitive(region_points(mesh, geo, group, max_pts), ebar, params.fit).primitive);
+    }
   }
+  flood(kInf);
   // Faces no region reached (a mesh entirely inside the band, an island of slivers): each
   // connected group becomes a region of its own.
   {
@@ -779,6 +937,35 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     }
     changed.resize(members.size(), 0);
     if (members.size() > n0) refill(changed);
+  }
+
+  // 7b'. A region still freeform may be one surface with a few foreign faces the split could
+  // not take apart (narrow walls a line gap let in: ABC 00002551's planes, 5–10 % of their
+  // area in side-wall faces, RMS 0.12–0.14 ē). Its type is then that of its best-fitting
+  // primitive refitted without the faces farther than max(3 × freeform_rms, 4 × noise) from
+  // it, provided those are at most a tenth of its area and the rest fits; the faces stay in the
+  // region (purity sees them), the reported RMS is that of the rest.
+  {
+    const double far = std::max(3.0 * params.fit.freeform_rms, 4.0 * noise / ebar);
+    tbb::parallel_for(std::size_t(0), out.regions.size(), [&](std::size_t r) {
+      Region& reg = out.regions[r];
+      if (reg.fit.primitive.type != PrimitiveType::freeform) return;
+      int t_best = -1;
+      for (int t = 0; t < 5; ++t)
+        if (std::isfinite(reg.fit.rms_per_type[t]) && (t_best < 0 || reg.fit.rms_per_type[t] < reg.fit.rms_per_type[t_best]))
+          t_best = t;
+      if (t_best < 0) return;
+      const Primitive& p = reg.fit.per_type[t_best];
+      std::vector<std::uint32_t> inliers;
+      double dropped = 0;
+      for (auto f : members[r]) {
+        if (face_cost(mesh, f, p, ebar) <= far) inliers.push_back(f);
+        else dropped += geo.areas[f];
+      }
+      if (inliers.empty() || dropped > 0.1 * reg.area) return;
+      const PrimitiveFit inner = fit_primitive(region_points(mesh, geo, inliers, max_pts), ebar, params.fit);
+      if (inner.primitive.type != PrimitiveType::freeform) reg.fit = inner;
+    });
   }
 
   // 7c. Neighbouring regions that are one surface (a spurious line across a face, a split that
