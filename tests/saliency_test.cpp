@@ -210,6 +210,34 @@ TEST(Saliency, RingSpreadsTellASteadyTurnFromAJump) {
   EXPECT_THROW(ring_spreads(m, std::vector<double>(3), c), InvalidInput);
 }
 
+TEST(Saliency, APieceOfCreasesOnASteadyTurnIsDemotedWhole) {
+  // A column of "creases" at x = 0 on the grid of RingSpreadsTellASteadyTurnFromAJump: over the
+  // steady turn every member grows like a turn and the piece goes; over the 30° jump none does
+  // and it stays, as do the surface vertices around it.
+  const GeneratedMesh g = generate_plane(20, 20.0);
+  const TriMesh m = test::mesh_of(g);
+  const double h = m.mean_edge_length, deg = std::numbers::pi / 180.0;
+  std::vector<double> turn(3 * m.n_vertices()), jump(3 * m.n_vertices());
+  std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
+  std::size_t n_column = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const Eigen::Vector3d p = m.position(v);
+    const double a = p.x() / (5.0 * h), b = p.x() < -1e-9 ? -15.0 * deg : (p.x() > 1e-9 ? 15.0 * deg : 0.0);
+    turn[3 * v] = std::sin(a), turn[3 * v + 2] = std::cos(a);
+    jump[3 * v] = std::sin(b), jump[3 * v + 2] = std::cos(b);
+    // Away from the boundary, where the rings are whole.
+    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
+  }
+  ASSERT_GE(n_column, 10u);
+  std::vector<Saliency> s = column;
+  EXPECT_EQ(demote_turning_pieces(m, turn, s, 45.0), n_column);
+  EXPECT_EQ(std::count(s.begin(), s.end(), Saliency::crease), 0);
+  s = column;
+  EXPECT_EQ(demote_turning_pieces(m, jump, s, 45.0), 0u);
+  EXPECT_EQ(s, column);
+  EXPECT_THROW(demote_turning_pieces(m, std::vector<double>(3), s, 45.0), InvalidInput);
+}
+
 TEST(Saliency, ContinuousTurnsKeepTheFilletsOfStrongNoise) {
   // At 0.3 ē the raw tensor marks a third of the rounded box's fillet vertices crease, and their
   // denoised 1-rings spread by ~20°, so confirm_creases() keeps them and the C1 boundaries
