@@ -567,12 +567,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     double best_area = 0;
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > best_area) best_area = grown_area[si], best = std::move(grown[si]);
-    // Largest consensus first: once the best part explains under kMinPartShare of what is left,
+    // Largest consensus first: once the best part explains under split_min_share of what is left,
     // the rest is not made of primitives (a freeform surface) and is not cut into pieces (the
     // sample part's 687 K-face freeform core went through all 64 iterations, 12 seeds each,
     // for parts of 1–3 % that the merge step joined again).
-    constexpr double kMinPartShare = 0.05;
-    if (best_area < min_area || best_area < kMinPartShare * area_left) break;
+    if (best_area < min_area || best_area < params.split_min_share * area_left) break;
     const auto id = static_cast<std::int32_t>(parts.size());
     for (auto f : best) scratch[f] = id;
     parts.push_back(best);
@@ -623,7 +622,8 @@ void check_params(const SegmentationParams& p) {
   require(p.min_region_area >= 0 && std::isfinite(p.min_region_area), "min_region_area must be >= 0");
   require(p.fit.freeform_rms > 0 && p.fit.complexity_factor >= 1, "bad fit tolerances");
   require(p.split_tolerance > 0 && p.split_normal_deg > 0 && p.split_normal_deg < 90 &&
-              p.split_patch_faces >= 8 && p.split_max_parts >= 1,
+              p.split_patch_faces >= 8 && p.split_max_parts >= 1 && p.split_min_share >= 0 &&
+              p.split_min_share < 1,
           "bad split parameters");
 }
 
@@ -1188,6 +1188,7 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
                        {"split_normal_deg", p.split_normal_deg},
                        {"split_patch_faces", p.split_patch_faces},
                        {"split_max_parts", p.split_max_parts},
+                       {"split_min_share", p.split_min_share},
                        {"fit",
                         {{"freeform_rms", p.fit.freeform_rms},
                          {"complexity_factor", p.fit.complexity_factor},

@@ -55,6 +55,10 @@ struct SegmentationParams {
   int split_patch_faces = 48;
   //! At most this many parts per split region (≥ 1). 64.
   int split_max_parts = 64;
+  //! The split stops once its best part explains less than this share of the region's area
+  //! still left, in [0, 1): the rest is freeform, not primitives, and cutting it into pieces of
+  //! 1–3 % costs most of a 3.3M-face run (the sample part's freeform core). 0.05.
+  double split_min_share = 0.05;
   //! Touching regions of one type merge when their union fits that type within
   //! fit.complexity_factor × the worse RMS (+ fit.complexity_slack): one surface cut by a
   //! spurious line, or split in two, becomes one region again.
