@@ -268,6 +268,24 @@ std::pair<double, int> hue_chroma(Rgb p) {
   return {h < 0 ? h + 360 : h, c};
 }
 
+// Clearly coloured pixels (chroma > 40) by family: fillet oranges (hue 15–50°), other regions
+// (55–265°), and neither.
+struct RegionPixels {
+  int orange = 0, other = 0, neither = 0;
+};
+RegionPixels region_pixels(const Image& img) {
+  RegionPixels n;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const auto [h, c] = hue_chroma(img.at(x, y));
+      if (c <= 40) continue;
+      if (h >= 15 && h <= 50) ++n.orange;
+      else if (h >= 55 && h <= 265) ++n.other;
+      else ++n.neither;
+    }
+  return n;
+}
+
 // Face colours from a segmentation: the region colours of segmentation.h, per face.
 std::vector<std::uint8_t> region_rgb(const GeneratedMesh& g) {
   const TriMesh mesh = build_mesh(g.positions, g.triangles);
@@ -320,15 +338,7 @@ TEST(Render, RegionColoursShowFilletsInOranges) {
   const std::vector<std::uint8_t> rgb = region_rgb(box);
   s.face_rgb = rgb;
   const Image img = render_image(s, small());
-  int orange = 0, other = 0, neither = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
-      const auto [h, c] = hue_chroma(img.at(x, y));
-      if (c <= 40) continue;
-      if (h >= 15 && h <= 50) ++orange;
-      else if (h >= 55 && h <= 265) ++other;
-      else ++neither;
-    }
+  const auto [orange, other, neither] = region_pixels(img);
   EXPECT_GT(orange, 5000);  // the visible edge rounds (12 fillets)
   EXPECT_GT(other, 5000);   // walls and corner spheres
   EXPECT_LT(neither, (orange + other) / 100);  // the two families share no hue
@@ -460,17 +470,9 @@ Image read_png(const std::filesystem::path& path) {
   return img;
 }
 
-// Clearly coloured pixels by family: fillet oranges (hue 15–50°), other regions (55–265°).
 std::pair<int, int> orange_and_other(const Image& img) {
-  int orange = 0, other = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
-      const auto [h, c] = hue_chroma(img.at(x, y));
-      if (c <= 40) continue;
-      if (h >= 15 && h <= 50) ++orange;
-      else if (h >= 55 && h <= 265) ++other;
-    }
-  return {orange, other};
+  const RegionPixels p = region_pixels(img);
+  return {p.orange, p.other};
 }
 
 // extract --png --colors regions colours the surface by region, like render --regions: the

@@ -182,20 +182,31 @@ TEST(Saliency, WeakCreasesStayAboveTheNoise) {
   }
 }
 
-TEST(Saliency, RingSpreadsTellASteadyTurnFromAJump) {
-  // One flat grid, two normal fields across x: a steady turn (a cylinder of radius 5 ē, the
-  // rounded box's fillets) and a 30° jump at x = 0 (a shallow crease). Their 1-ring spreads
-  // are alike; only the growth with the ring differs.
-  const GeneratedMesh g = generate_plane(20, 20.0);
-  const TriMesh m = test::mesh_of(g);
-  const double h = m.mean_edge_length, deg = std::numbers::pi / 180.0;
-  std::vector<double> turn(3 * m.n_vertices()), jump(3 * m.n_vertices());
+// Two normal fields across x on a flat grid: a steady turn (a cylinder of radius 5 ē, the rounded
+// box's fillets) and a 30° jump at x = 0 (a shallow crease).
+std::vector<double> steady_turn_normals(const TriMesh& m) {
+  std::vector<double> n(3 * m.n_vertices());
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const double x = m.position(v).x();
-    const double a = x / (5.0 * h), b = x < -1e-9 ? -15.0 * deg : (x > 1e-9 ? 15.0 * deg : 0.0);
-    turn[3 * v] = std::sin(a), turn[3 * v + 2] = std::cos(a);
-    jump[3 * v] = std::sin(b), jump[3 * v + 2] = std::cos(b);
+    const double a = m.position(v).x() / (5.0 * m.mean_edge_length);
+    n[3 * v] = std::sin(a), n[3 * v + 2] = std::cos(a);
   }
+  return n;
+}
+std::vector<double> jump_normals(const TriMesh& m) {
+  std::vector<double> n(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double x = m.position(v).x(), b = (x < -1e-9 ? -15.0 : (x > 1e-9 ? 15.0 : 0.0)) * std::numbers::pi / 180.0;
+    n[3 * v] = std::sin(b), n[3 * v + 2] = std::cos(b);
+  }
+  return n;
+}
+
+TEST(Saliency, RingSpreadsTellASteadyTurnFromAJump) {
+  // The steady turn and the jump: their 1-ring spreads are alike; only the growth with the
+  // ring differs.
+  const TriMesh m = test::mesh_of(generate_plane(20, 20.0));
+  const double h = m.mean_edge_length, deg = std::numbers::pi / 180.0;
+  const std::vector<double> turn = steady_turn_normals(m), jump = jump_normals(m);
   // The centre vertex (the grid is 21 × 21 and centred).
   std::uint32_t c = 0;
   for (std::size_t v = 0; v < m.n_vertices(); ++v)
@@ -211,20 +222,15 @@ TEST(Saliency, RingSpreadsTellASteadyTurnFromAJump) {
 }
 
 TEST(Saliency, APieceOfCreasesOnASteadyTurnIsDemotedWhole) {
-  // A column of "creases" at x = 0 on the grid of RingSpreadsTellASteadyTurnFromAJump: over the
+  // A column of "creases" at x = 0 on the flat grid: over the
   // steady turn every member grows like a turn and the piece goes; over the 30° jump none does
   // and it stays, as do the surface vertices around it.
-  const GeneratedMesh g = generate_plane(20, 20.0);
-  const TriMesh m = test::mesh_of(g);
-  const double h = m.mean_edge_length, deg = std::numbers::pi / 180.0;
-  std::vector<double> turn(3 * m.n_vertices()), jump(3 * m.n_vertices());
+  const TriMesh m = test::mesh_of(generate_plane(20, 20.0));
+  const std::vector<double> turn = steady_turn_normals(m), jump = jump_normals(m);
   std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
   std::size_t n_column = 0;
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
     const Eigen::Vector3d p = m.position(v);
-    const double a = p.x() / (5.0 * h), b = p.x() < -1e-9 ? -15.0 * deg : (p.x() > 1e-9 ? 15.0 * deg : 0.0);
-    turn[3 * v] = std::sin(a), turn[3 * v + 2] = std::cos(a);
-    jump[3 * v] = std::sin(b), jump[3 * v + 2] = std::cos(b);
     // Away from the boundary, where the rings are whole.
     if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
   }
