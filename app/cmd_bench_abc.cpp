@@ -110,15 +110,17 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
+// A table cell: the number in format f, or "–" where there is nothing to measure (NaN).
+std::string fmt(double x, const char* f = "%.3f") {
+  if (std::isnan(x)) return std::string("–");
+  char buf[32];
+  std::snprintf(buf, sizeof buf, f, x);
+  return std::string(buf);
+}
+
 // --segment: every model segmented with the default parameters and scored on the faces of its
 // analytic surfaces (planes, cylinders, cones, spheres, tori; the ABC targets).
 void run_bench_abc_segment(const BenchAbcOptions& o, const std::vector<std::pair<fs::path, fs::path>>& pairs) {
-  auto fmt = [](double x, const char* f = "%.3f") {
-    if (std::isnan(x)) return std::string("–");
-    char buf[32];
-    std::snprintf(buf, sizeof buf, f, x);
-    return std::string(buf);
-  };
   if (!o.json)
     std::printf("| model | faces | analytic surfaces / area | regions | purity | completeness | type acc. "
                 "| radius err. median / worst | fillets on cyl./tori, radius err. median | extract / segment s |\n"
@@ -193,12 +195,6 @@ void run_bench_abc(const BenchAbcOptions& o) {
     run_bench_abc_segment(o, pairs);
     return;
   }
-  auto fmt = [](double x) {
-    if (std::isnan(x)) return std::string("–");
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3f", x);
-    return std::string(buf);
-  };
   if (!o.json)
     std::printf("| model | faces | truth sharp / C1 / optional (ē) | sharp recall | C1 recall (strict) | precision | lines "
                 "| dihedral %g°: sharp recall | precision | lines |\n|---|---|---|---|---|---|---|---|---|---|\n",
