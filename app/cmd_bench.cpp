@@ -362,32 +362,40 @@ json run_child(const std::string& exe, const fs::path& input, const fs::path& ou
   return json::parse(out);
 }
 
-// Every run in its own fresh process, as the CLI runs: a second run inside one process would
-// find the heap of the first already faulted in (main() keeps freed memory for reuse), which
-// is cheaper than any real invocation. Stage times are medians over the children, CPU time the
-// mean, peak memory the largest.
-json run_children(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
-                  int runs, int threads, const std::string& reorder = "auto") {
+// The children's records gathered over runs: stage times as medians, CPU time as the mean, peak
+// memory as the largest, on the first run's record (every run must give the same output).
+struct ChildRuns {
   json first;
   std::map<std::string, std::vector<double>> samples;
   double cpu_ms = 0.0, peak_mb = 0.0;
-  for (int i = 0; i < runs; ++i) {
-    json r = run_child(exe, input, outdir, noisy, 1, threads, reorder);
+  void add(const json& r) {
     for (const auto& [name, ms] : r["median_ms"].items()) samples[name].push_back(ms.get<double>());
     cpu_ms += r["cpu_ms_per_run"].get<double>();
     peak_mb = std::max(peak_mb, r["peak_rss_mb"].get<double>());
-    if (i == 0) first = r;
+    if (first.is_null()) first = r;
     else if (r["output_hash"] != first["output_hash"])
       throw std::runtime_error("bench speed: outputs differ between runs");
   }
-  json medians = json::object();
-  for (const auto& [name, v] : samples) medians[name] = median(v);
-  first["median_ms"] = medians;
-  first["cpu_ms_per_run"] = cpu_ms / runs;
-  first["peak_rss_mb"] = peak_mb;
-  first["runs"] = runs;
-  first["reorder"] = reorder;
-  return first;
+  json result(int runs, const std::string& reorder) const {
+    json r = first, medians = json::object();
+    for (const auto& [name, v] : samples) medians[name] = median(v);
+    r["median_ms"] = medians;
+    r["cpu_ms_per_run"] = cpu_ms / runs;
+    r["peak_rss_mb"] = peak_mb;
+    r["runs"] = runs;
+    r["reorder"] = reorder;
+    return r;
+  }
+};
+
+// Every run in its own fresh process, as the CLI runs: a second run inside one process would
+// find the heap of the first already faulted in (main() keeps freed memory for reuse), which
+// is cheaper than any real invocation.
+json run_children(const std::string& exe, const fs::path& input, const fs::path& outdir, bool noisy,
+                  int runs, int threads, const std::string& reorder = "auto") {
+  ChildRuns all;
+  for (int i = 0; i < runs; ++i) all.add(run_child(exe, input, outdir, noisy, 1, threads, reorder));
+  return all.result(runs, reorder);
 }
 
 // The same mesh with its vertices renumbered by a random permutation and its faces listed in a
@@ -415,35 +423,14 @@ void shuffle_order(std::vector<double>& positions, std::vector<std::uint32_t>& t
 // own process; per-pair ratios off/on, their median.
 std::pair<json, json> run_reorder_pair(const std::string& exe, const fs::path& input, const fs::path& outdir,
                                        bool noisy, int runs, std::vector<double>& ratios) {
-  json on, off;
-  std::map<std::string, std::vector<double>> s_on, s_off;
-  double cpu_on = 0.0, cpu_off = 0.0, peak_on = 0.0, peak_off = 0.0;
+  ChildRuns on, off;
   for (int i = 0; i < runs; ++i) {
     const json a = run_child(exe, input, outdir, noisy, 1, 0, "on");
     const json b = run_child(exe, input, outdir, noisy, 1, 0, "off");
-    for (const auto& [name, ms] : a["median_ms"].items()) s_on[name].push_back(ms.get<double>());
-    for (const auto& [name, ms] : b["median_ms"].items()) s_off[name].push_back(ms.get<double>());
-    cpu_on += a["cpu_ms_per_run"].get<double>(), cpu_off += b["cpu_ms_per_run"].get<double>();
-    peak_on = std::max(peak_on, a["peak_rss_mb"].get<double>());
-    peak_off = std::max(peak_off, b["peak_rss_mb"].get<double>());
     ratios.push_back(b["median_ms"]["total"].get<double>() / a["median_ms"]["total"].get<double>());
-    if (i == 0) on = a, off = b;
-    else if (a["output_hash"] != on["output_hash"] || b["output_hash"] != off["output_hash"])
-      throw std::runtime_error("bench speed: outputs differ between runs");
+    on.add(a), off.add(b);
   }
-  auto finish = [&](json& r, const std::map<std::string, std::vector<double>>& samples, double cpu, double peak,
-                    const char* reorder) {
-    json medians = json::object();
-    for (const auto& [name, v] : samples) medians[name] = median(v);
-    r["median_ms"] = medians;
-    r["cpu_ms_per_run"] = cpu / runs;
-    r["peak_rss_mb"] = peak;
-    r["runs"] = runs;
-    r["reorder"] = reorder;
-  };
-  finish(on, s_on, cpu_on, peak_on, "on");
-  finish(off, s_off, cpu_off, peak_off, "off");
-  return {on, off};
+  return {on.result(runs, "on"), off.result(runs, "off")};
 }
 
 double time_read(const fs::path& file, int runs) {
