@@ -78,6 +78,91 @@ bool is_recentred(std::uint8_t bits, const TracingParams& params) {
   return params.recentre_gap_points && !(bits & kFeatureSharp) && (bits & kFeatureGap);
 }
 
+// C2 and C3 points recentred on the crossing of their indicator (recentre_orthogonal_points,
+// recentre_sign_points): points neither sharp nor gap (those have their own placement).
+enum class Crossing { none, orthogonal, sign };
+Crossing crossing_of(std::uint8_t bits, const TracingParams& params) {
+  if (bits & (kFeatureSharp | kFeatureGap)) return Crossing::none;
+  if (params.recentre_orthogonal_points && (bits & kFeatureOrthogonal)) return Crossing::orthogonal;
+  if (params.recentre_sign_points && (bits & kFeatureSign)) return Crossing::sign;
+  return Crossing::none;
+}
+
+// Where a C2 or C3 boundary crosses the band at v. With t the line direction detection
+// evaluated v with and s across it, the indicator is the dominance |κ_u(t)| − |κ_u(s)| (C2:
+// it changes sign where the principal direction turns) or the normal curvature across the
+// line κ_u(s) (C3: it changes sign at the inflection). The profile is up to 3 vertices each
+// way along ±s; the level is halfway between its extremes (the two sides' plateaus, i.e. the
+// centre of the blurred step — zero lies towards the side of smaller contrast: the revolved
+// part's cylinder 1/1.9 against its fillet 1/1.1, the inflection part's arcs 1/0.8 and 1/0.6);
+// the point moves to the level's crossing nearest v, linearly interpolated, if within 2 ē.
+// Detection marks the vertices next to the turn on one side only (whichever estimate
+// straddles it), up to one edge off the boundary: 0.86 ē on the revolved part's circle, the
+// largest distance of any clean line before this step.
+Eigen::Vector3d crossing_point(const TriMesh& mesh, const TensorFrames& frames, const Curvatures& curvature,
+                               const DetectionResult& detection, std::uint32_t v, Crossing kind, double ebar) {
+  const Eigen::Vector3d pv = mesh.position(v);
+  const std::size_t nv = mesh.n_vertices();
+  if (detection.line_direction.size() != 3 * nv) return pv;
+  const Eigen::Vector3d n = vec(frames.e1, v);
+  Eigen::Vector3d t = vec(detection.line_direction, v);
+  t -= t.dot(n) * n;
+  if (!(t.squaredNorm() > 1e-20)) return pv;
+  t.normalize();
+  const Eigen::Vector3d s = n.cross(t);
+  auto usable = [&](std::uint32_t u) { return !curvature.near_sharp[u] && !curvature.degenerate[u]; };
+  auto indicator = [&](std::uint32_t u) {
+    const Eigen::Vector3d nu = vec(frames.e1, u);
+    const Eigen::Vector3d tu = (t - t.dot(nu) * nu).normalized();
+    const double c = vec(curvature.d1, u).dot(tu), c2 = std::min(c * c, 1.0);
+    const double kt = curvature.k1[u] * c2 + curvature.k2[u] * (1.0 - c2);
+    const double ks = curvature.k1[u] * (1.0 - c2) + curvature.k2[u] * c2;
+    return kind == Crossing::orthogonal ? std::abs(kt) - std::abs(ks) : ks;
+  };
+  if (!usable(v)) return pv;
+  // A C2 or C3 point beside a C1 band (a gap point in its 2-ring) is a stray of that band —
+  // the blended corners of the rounded box have a few, a noisy fillet's edge has some — and is
+  // averaged with the band's points or linked beside them: moved alone, it left the band and
+  // split its line (a face loop of the rounded box; the noisy revolved part's flange round).
+  for (std::uint32_t u : mesh.neighbours_of(v)) {
+    if (detection.feature[u] & kFeatureGap) return pv;
+    for (std::uint32_t w : mesh.neighbours_of(u))
+      if (detection.feature[w] & kFeatureGap) return pv;
+  }
+  std::array<std::vector<std::uint32_t>, 2> side;
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d dir = k == 0 ? s : Eigen::Vector3d(-s);
+    std::uint32_t cur = v;
+    for (int step = 0; step < 3; ++step) {
+      const std::uint32_t nxt = along(mesh, frames.e1, cur, dir);
+      if (nxt == kNone || nxt == v || !usable(nxt)) break;
+      side[k].push_back(nxt);
+      cur = nxt;
+    }
+  }
+  double hi = indicator(v), lo = hi;
+  for (const auto& sd : side)
+    for (std::uint32_t u : sd) hi = std::max(hi, indicator(u)), lo = std::min(lo, indicator(u));
+  // Both sides clear, the weaker at least a third of the stronger: where one side is isotropic
+  // or flat (a cylinder running into a blended corner's sphere) the "crossing" is a ramp into
+  // noise, and moving such stray points along it joined three face loops of the rounded box
+  // at a corner into one line.
+  if (!(hi > 0.0 && lo < 0.0) || std::min(hi, -lo) < std::max(hi, -lo) / 3.0) return pv;
+  const double level = 0.5 * (hi + lo);
+  // Nearer vertex pairs first: (v, first of either side), then one step out.
+  for (std::size_t step = 0; step < 3; ++step)
+    for (int k = 0; k < 2; ++k) {
+      if (step >= side[k].size()) continue;
+      const std::uint32_t a = step == 0 ? v : side[k][step - 1], b = side[k][step];
+      const double da = indicator(a) - level, db = indicator(b) - level;
+      if ((da < 0) == (db < 0) || da == db) continue;
+      const double frac = da / (da - db);
+      const Eigen::Vector3d q = mesh.position(a) + frac * (mesh.position(b) - mesh.position(a));
+      return (q - pv).norm() <= 2.0 * ebar ? q : pv;
+    }
+  return pv;
+}
+
 LineKind kind_of(std::uint8_t bits, std::int8_t convexity) {
   if (bits & kFeatureSign) return LineKind::inflection;
   return convexity < 0 ? LineKind::concave : LineKind::convex;
@@ -203,6 +288,11 @@ std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFram
     if (!detection.feature[v]) continue;
     point_pos[v] = mesh.position(v);
     const std::uint8_t bits = detection.feature[v];
+    if (const Crossing kind = crossing_of(bits, params); kind != Crossing::none) {
+      point_pos[v] =
+          crossing_point(mesh, frames, curvature, detection, static_cast<std::uint32_t>(v), kind, ebar);
+      continue;
+    }
     if (!is_recentred(bits, params)) continue;
     // A 1-D profile across the band: up to 4 steps each way, stopping at invalid estimates.
     std::array<std::vector<std::uint32_t>, 2> side;

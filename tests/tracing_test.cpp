@@ -314,6 +314,85 @@ TEST(TracingSteps, GapPointsMoveToTheHalfPlateauOfTheCurvatureStep) {
   EXPECT_EQ(locate_points(m, in.frames, in.curvature, in.curvature, in.detection, params)[p], m.position(p));
 }
 
+// The C2 / C3 profile of locate_points(): a flat grid whose curvature field changes at x = 4.5
+// (between the vertex columns 4 and 5), the point on column 4, its line running along y.
+// left / right set each side's k1 and its direction (d1 along x or y).
+struct CrossingGrid {
+  static constexpr int n = 12;
+  TriMesh mesh = flat_grid(n);
+  FlatInputs in{mesh.n_vertices()};
+  std::uint32_t point = 4 + n * 6;
+  CrossingGrid(std::uint8_t bit, double left_k, bool left_along_y, double right_k, bool right_along_y) {
+    in.detection.line_direction.assign(3 * mesh.n_vertices(), 0.0);
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
+      const bool left = mesh.position(v).x() < 4.5;
+      const bool along_y = left ? left_along_y : right_along_y;
+      in.curvature.k1[v] = left ? left_k : right_k;
+      const Eigen::Vector3d d1 = along_y ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+      const Eigen::Vector3d d2 = Eigen::Vector3d::UnitZ().cross(d1);
+      for (int k = 0; k < 3; ++k) in.curvature.d1[3 * v + k] = d1[k], in.curvature.d2[3 * v + k] = d2[k];
+    }
+    in.detection.feature[point] = bit;
+    in.detection.line_direction[3 * point + 1] = 1.0;
+  }
+  Eigen::Vector3d located(const TracingParams& params = {}) const {
+    return locate_points(mesh, in.frames, in.curvature, in.curvature, in.detection, params)[point];
+  }
+};
+
+TEST(TracingSteps, OrthogonalPointsMoveToTheMiddleOfTheTurn) {
+  // The dominance |κ(t)| − |κ(s)| (t = y along the line) is +1 left (k1 = 1 along y) and −0.5
+  // right (k1 = 0.5 across): the level halfway between the sides, 0.25, is crossed at x = 4.5,
+  // the middle of the turn (zero would be crossed at 4.667, towards the weaker side).
+  CrossingGrid g(kFeatureOrthogonal, 1.0, true, 0.5, false);
+  EXPECT_NEAR(g.located().x(), 4.5, 1e-12);
+  EXPECT_NEAR(g.located().y(), 6.0, 1e-12);
+  TracingParams off;
+  off.recentre_orthogonal_points = false;
+  EXPECT_EQ(g.located(off), g.mesh.position(g.point));
+  // One side much weaker than the other (a cylinder running into an isotropic patch): no move.
+  CrossingGrid weak(kFeatureOrthogonal, 1.0, true, 0.2, false);
+  EXPECT_EQ(weak.located(), weak.mesh.position(weak.point));
+  // A gap point two rings away (the point is a stray of a C1 band): no move.
+  g.in.detection.feature[g.point + 2] = kFeatureGap;
+  EXPECT_EQ(g.located(), g.mesh.position(g.point));
+}
+
+TEST(TracingSteps, SignPointsMoveToTheMiddleOfTheCurvatureChange) {
+  // The curvature across the line κ(s), s = x: +1 left, −0.5 right (k1 along x both sides):
+  // halfway between the sides at x = 4.5.
+  CrossingGrid g(kFeatureSign, 1.0, false, -0.5, false);
+  EXPECT_NEAR(g.located().x(), 4.5, 1e-12);
+  TracingParams off;
+  off.recentre_sign_points = false;
+  EXPECT_EQ(g.located(off), g.mesh.position(g.point));
+  // No change of sign across the band: no move.
+  CrossingGrid same(kFeatureSign, 1.0, false, 0.5, false);
+  EXPECT_EQ(same.located(), same.mesh.position(same.point));
+}
+
+TEST(Tracing, OrthogonalCircleOfTheRevolvedPartLiesOnItsTruth) {
+  // The cylinder ρ = 1.9 meets the convex round (radius 1.1) on the circle ρ = 1.9, z = 1.3,
+  // where the principal directions turn by 90°. Detection marks the ring of vertices one edge
+  // into the round; the line runs on the turn, not on that ring.
+  for (const Tessellation tess : {Tessellation::aligned, Tessellation::irregular}) {
+    PartParams pp;
+    pp.tess = tess;
+    const GeneratedMesh g = generate_part("revolved", pp);
+    const ExtractResult r = extract(test::mesh_of(g));
+    int orthogonal = 0;
+    for (const FeatureLine& l : r.tracing.lines) {
+      if (l.cause != LineCause::orthogonal) continue;
+      ++orthogonal;
+      double worst = 0.0;
+      for (const Eigen::Vector3d& q : l.points)
+        worst = std::max(worst, std::hypot(std::hypot(q.x(), q.y()) - 1.9, q.z() - 1.3));
+      EXPECT_LT(worst, 0.15 * g.mean_edge_length) << int(tess);
+    }
+    EXPECT_EQ(orthogonal, 1) << int(tess);
+  }
+}
+
 TEST(TracingSteps, ABandTwoRowsWideGivesRepresentativesBetweenItsRows) {
   // Gap points on the rows y = 5 and y = 6 along x: every representative lies between them,
   // runs along x, and every point is covered once (far fewer representatives than points).

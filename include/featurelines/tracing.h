@@ -40,6 +40,13 @@ struct TracingParams {
   //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
   //! (the centre of a blurred curvature step; method-notes §5). Off = the literal points.
   bool recentre_gap_points = true;
+  //! Move C2 (orthogonal) points across the band to the interpolated crossing of the
+  //! dominance |κ(t)| − |κ(s)| (t the line's own direction, s across it) at the level halfway
+  //! between its two sides. Off = the vertices.
+  bool recentre_orthogonal_points = true;
+  //! Move C3 (sign) points across the band to the interpolated crossing of the normal
+  //! curvature across the line, at the level halfway between its two sides. Off = the vertices.
+  bool recentre_sign_points = true;
   //! C0 points are their own representatives and C0 lines run through the crease vertices
   //! (on CAD tessellations the mesh edges are the sharp edges). Off (the --noisy path): sharp
   //! points are averaged like the others, since a noisy crease is a band, not a vertex row.
@@ -112,7 +119,10 @@ struct RepresentativeChain {
 
 //! Step 1. Where each detected point lies: its vertex, except C1 gap points (with
 //! recentre_gap_points), which move across their band to where |k1| of \p fine reaches half
-//! its plateau (the centre of a blurred curvature step). \return #V positions (those of
+//! its plateau (the centre of a blurred curvature step), and C2 orthogonal points (with
+//! recentre_orthogonal_points) and C3 sign points (recentre_sign_points), which move to the
+//! interpolated crossing of their indicator (the dominance, the curvature across the line) of
+//! \p curvature at the level halfway between the band's two sides. \return #V positions (those of
 //! vertices without a feature bit are unset).
 std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFrames& frames,
                                            const Curvatures& curvature, const Curvatures& fine,
