@@ -846,6 +846,65 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
   return removed;
 }
 
+std::vector<std::size_t> line_corners(const std::vector<Eigen::Vector3d>& pts, bool closed, double ebar,
+                                      const LineSmoothingParams& params) {
+  std::vector<std::size_t> corners;
+  const std::size_t n = pts.size();
+  if (!(params.corner_angle_deg > 0.0) || n < 5) return corners;
+  const double cos_corner = std::cos(params.corner_angle_deg * std::numbers::pi / 180.0);
+  // The point reached from k walking `reach` of arclength backwards (dir −1) or forwards (+1);
+  // none (n) if the open line ends first or a closed one comes back round.
+  auto walk = [&](std::size_t k, int dir, double reach) {
+    double travelled = 0.0;
+    std::size_t i = k;
+    for (std::size_t step = 0; step + 1 < n; ++step) {
+      const long j = long(i) + dir;
+      if (!closed && (j < 0 || j >= long(n))) return n;
+      const std::size_t next = static_cast<std::size_t>((j + long(n)) % long(n));
+      travelled += (pts[next] - pts[i]).norm();
+      i = next;
+      if (travelled >= reach) return i;
+    }
+    return n;
+  };
+  // cos of the turn at k between the chords to the points `reach` before and after it.
+  auto turn_cos = [&](std::size_t k, double reach) {
+    const std::size_t a = walk(k, -1, reach), b = walk(k, +1, reach);
+    if (a == n || b == n || a == b) return 1.0;
+    const Eigen::Vector3d in = pts[k] - pts[a], out = pts[b] - pts[k];
+    if (in.norm() == 0.0 || out.norm() == 0.0) return 1.0;
+    return in.normalized().dot(out.normalized());
+  };
+  const double far = params.corner_reach * ebar, near = 0.5 * far;
+  std::vector<double> turn(n, 1.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double c_far = turn_cos(k, far);
+    if (c_far > cos_corner) continue;
+    // Concentrated: the turn over half the reach is most of the turn over the reach (a corner),
+    // not half of it (a round of radius ~reach turns in proportion to the arclength).
+    const double a_far = std::acos(std::clamp(c_far, -1.0, 1.0));
+    const double a_near = std::acos(std::clamp(turn_cos(k, near), -1.0, 1.0));
+    if (a_near >= 0.75 * a_far) turn[k] = c_far;
+  }
+  // One corner per turn: the sharpest point, none other within the reach of it (arclength).
+  std::vector<double> at(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k) at[k] = at[k - 1] + (pts[k] - pts[k - 1]).norm();
+  const double total = at[n - 1] + (closed ? (pts[0] - pts[n - 1]).norm() : 0.0);
+  auto apart = [&](std::size_t a, std::size_t b) {
+    const double d = std::abs(at[a] - at[b]);
+    return closed ? std::min(d, total - d) : d;
+  };
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < n; ++k)
+    if (turn[k] < 1.0) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return turn[a] < turn[b]; });
+  for (std::size_t k : order)
+    if (std::none_of(corners.begin(), corners.end(), [&](std::size_t c) { return apart(k, c) < far; }))
+      corners.push_back(k);
+  std::sort(corners.begin(), corners.end());
+  return corners;
+}
+
 std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineChain& chain,
                                                const LineSmoothingParams& params) {
   if (chain.on_vertices || chain.points.size() < 2) return chain.points;
@@ -853,13 +912,19 @@ std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineCh
   const std::size_t n = chain.points.size();
   std::vector<Eigen::Vector3d> pts = chain.points, next = pts;
   const double bound = params.max_displacement * ebar;
+  // Corners of the line (the corner of a face loop where two fillets meet a blended corner)
+  // stay where they are, and the curve is interpolated piecewise between them: smoothing and
+  // a spline through a corner round it off (aligned rounded box: length ratio 0.979).
+  const std::vector<std::size_t> corners = line_corners(chain.points, chain.closed, ebar, params);
+  std::vector<std::uint8_t> fixed(n, 0);
+  for (std::size_t c : corners) fixed[c] = 1;
   // Taubin's λ|μ: a shrinking pass then an inflating one, so a curved line keeps its radius.
   const double factors[2] = {0.5, -0.53};
   for (int it = 0; it < params.iterations && n >= 3; ++it)
     for (double f : factors) {
       for (std::size_t k = 0; k < n; ++k) {
         const bool end = !chain.closed && (k == 0 || k + 1 == n);
-        if (end) {
+        if (end || fixed[k]) {
           next[k] = pts[k];
           continue;
         }
@@ -872,8 +937,38 @@ std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineCh
       }
       std::swap(pts, next);
     }
-  std::vector<Eigen::Vector3d> dense = catmull_rom(pts, chain.closed, 8);
-  dense = resample(dense, chain.closed, params.spacing * ebar);
+  std::vector<Eigen::Vector3d> dense;
+  if (corners.empty()) {
+    dense = catmull_rom(pts, chain.closed, 8);
+    dense = resample(dense, chain.closed, params.spacing * ebar);
+  } else {
+    // Open pieces from corner to corner (a closed line: round from the last corner to the
+    // first), each interpolated and resampled with its two corners kept.
+    std::vector<std::pair<std::size_t, std::size_t>> pieces;
+    if (chain.closed) {
+      for (std::size_t i = 0; i < corners.size(); ++i)
+        pieces.push_back({corners[i], corners[(i + 1) % corners.size()]});
+    } else {
+      std::size_t from = 0;
+      for (std::size_t c : corners) {
+        if (c == 0 || c + 1 == n) continue;
+        pieces.push_back({from, c});
+        from = c;
+      }
+      pieces.push_back({from, n - 1});
+    }
+    for (const auto& [a, b] : pieces) {
+      std::vector<Eigen::Vector3d> piece;
+      for (std::size_t k = a;; k = (k + 1) % n) {
+        piece.push_back(pts[k]);
+        if (k == b && piece.size() > 1) break;
+      }
+      std::vector<Eigen::Vector3d> part = resample(catmull_rom(piece, false, 8), false, params.spacing * ebar);
+      if (!dense.empty()) part.erase(part.begin());  // the shared corner
+      dense.insert(dense.end(), part.begin(), part.end());
+    }
+    if (chain.closed && dense.size() > 1) dense.pop_back();  // the first corner again
+  }
   std::uint32_t hint = chain.hints.empty() ? 0 : chain.hints.front();
   for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
   return dense;

@@ -235,6 +235,13 @@ const ParameterInfo kParameters[] = {
     {"line_smoothing_max_displacement", "", T::real, 0, 1000, false, false,
      "No smoothed line point moves farther than this, mean edge lengths", false, true, "",
      FL_FIELD(tracing.smoothing.max_displacement)},
+    {"line_corner_angle_deg", "", T::real, 0, 180, false, false,
+     "A line point turning by more than this within line_corner_reach is a corner: kept by the "
+     "smoothing and the interpolation, degrees (0 = off)",
+     false, true, "", FL_FIELD(tracing.smoothing.corner_angle_deg)},
+    {"line_corner_reach", "", T::real, 0, 1000, true, false,
+     "Reach of the corner test of the emitted polylines, mean edge lengths", false, true, "",
+     FL_FIELD(tracing.smoothing.corner_reach)},
     // Segmentation (--segment; segmentation.h, primitive_fit.h).
     {"segment_band_width", "", T::real, 0, 3, true, false,
      "Segmentation: triangles within this of a line are its barrier band, mean edge lengths",

@@ -223,6 +223,50 @@ TEST(LineSteps, SmoothingRemovesAZigZagAndStaysOnTheSurface) {
   for (std::size_t k = 1; k < out.size(); ++k) EXPECT_NEAR((out[k] - out[k - 1]).norm(), e, 0.2 * e);
 }
 
+TEST(LineSteps, SmoothingKeepsTheCornersOfASquareLoopAndRoundsNoCircle) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // A closed 20 × 20 square through points 1 apart (the face loop of a box).
+  std::vector<Eigen::Vector2d> square;
+  for (const auto& [a, b] : {std::pair{Eigen::Vector2d(10, 10), Eigen::Vector2d(30, 10)},
+                             std::pair{Eigen::Vector2d(30, 10), Eigen::Vector2d(30, 30)},
+                             std::pair{Eigen::Vector2d(30, 30), Eigen::Vector2d(10, 30)},
+                             std::pair{Eigen::Vector2d(10, 30), Eigen::Vector2d(10, 10)}}) {
+    std::vector<Eigen::Vector2d> side = run(a, b);
+    square.insert(square.end(), side.begin(), side.end() - 1);
+  }
+  LineChain c = chain(square);
+  c.closed = true;
+  const std::vector<std::size_t> corners = line_corners(c.points, true, e, {});
+  EXPECT_EQ(corners, (std::vector<std::size_t>{0, 20, 40, 60}));
+  const std::vector<Eigen::Vector3d> out = smooth_on_surface(m, c);
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(10, 10), Eigen::Vector2d(30, 10), Eigen::Vector2d(30, 30),
+                                  Eigen::Vector2d(10, 30)}) {
+    double nearest = 1e9;
+    for (const auto& p : out) nearest = std::min(nearest, (p - Eigen::Vector3d(q.x(), q.y(), 0)).norm());
+    EXPECT_LT(nearest, 1e-9) << q.transpose();  // the corner itself is a point of the line
+  }
+  double length = 0.0;
+  for (std::size_t k = 0; k < out.size(); ++k) length += (out[(k + 1) % out.size()] - out[k]).norm();
+  EXPECT_NEAR(length, 80.0, 1e-6);  // straight sides, nothing cut off
+  // Without the corner rule the spline and the smoothing cut every corner.
+  LineSmoothingParams off;
+  off.corner_angle_deg = 0.0;
+  const std::vector<Eigen::Vector3d> rounded = smooth_on_surface(m, c, off);
+  double rounded_length = 0.0;
+  for (std::size_t k = 0; k < rounded.size(); ++k)
+    rounded_length += (rounded[(k + 1) % rounded.size()] - rounded[k]).norm();
+  EXPECT_LT(rounded_length, 79.0);
+  // A circle of radius 3 ē turns by 40° per 2 ē — evenly, not at a corner: none.
+  std::vector<Eigen::Vector2d> circle;
+  const double r = 3.0 * e;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / 24;
+    circle.emplace_back(20 + r * std::cos(a), 20 + r * std::sin(a));
+  }
+  EXPECT_TRUE(line_corners(chain(circle).points, true, e, {}).empty());
+}
+
 TEST(LineSteps, AGapLineMustSeparateTwoCurvatures) {
   const TriMesh m = grid(40);
   std::vector<double> normals(3 * m.n_vertices(), 0.0), k1(m.n_vertices(), 0.0);

@@ -114,7 +114,17 @@ struct LineSmoothingParams {
   double max_displacement = 0.75;
   //! Output spacing, in ē (> 0).
   double spacing = 1.0;
+  //! A point where the line turns by more than this (degrees) between the chords to the points
+  //! corner_reach before and after it, and most of it within half that reach, is a corner: it
+  //! stays, and the line is interpolated piecewise between corners. 0 = off.
+  double corner_angle_deg = 45.0;
+  //! Reach of the corner test, in ē.
+  double corner_reach = 2.0;
 };
+
+//! The corners of a line's points (line_corners() of smooth_on_surface()): indices, sorted.
+std::vector<std::size_t> line_corners(const std::vector<Eigen::Vector3d>& pts, bool closed, double ebar,
+                                      const LineSmoothingParams& params);
 
 //! \brief Smooths a chain (fixed ends and on_vertices chains stay), interpolates it by
 //! centripetal Catmull–Rom, resamples at params.spacing·ē and projects every point onto the
