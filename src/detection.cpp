@@ -445,7 +445,7 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
                                              const TensorFrames& frames, const std::vector<Saliency>& saliency,
                                              const std::vector<std::uint8_t>& raw,
                                              const std::vector<double>& line_direction,
-                                             double crease_neighbour_fraction) {
+                                             double crease_neighbour_fraction, bool filter_sharp) {
   const std::size_t nv = mesh.n_vertices();
   if (raw.size() != nv || line_direction.size() != 3 * nv || saliency.size() != nv || frames.e1.size() != 3 * nv)
     throw InvalidInput("consistency filter: per-vertex arrays of the wrong size");
@@ -458,6 +458,24 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
       if (!raw[v]) continue;
       if (saliency[v] == Saliency::corner) {
         kept[v] = raw[v];
+        continue;
+      }
+      if (!filter_sharp && (raw[v] & kFeatureSharp)) {
+        // V lies inside a run of crease points, whatever E3 says: two crease neighbours on
+        // opposite sides of it.
+        const Eigen::Vector3d p = mesh.position(v);
+        const auto nb = mesh.neighbours_of(v);
+        for (std::size_t i = 0; i < nb.size() && !kept[v]; ++i)
+          for (std::size_t j = i + 1; j < nb.size() && !kept[v]; ++j)
+            if ((raw[nb[i]] & kFeatureSharp) && (raw[nb[j]] & kFeatureSharp) &&
+                (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
+              kept[v] = raw[v];
+        if (!kept[v]) {
+          const Eigen::Vector3d s = vec(line_direction, v);
+          const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, 0.0);
+          const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, 0.0);
+          if ((right != kNone && raw[right]) || (left != kNone && raw[left])) kept[v] = raw[v];
+        }
         continue;
       }
       const Eigen::Vector3d s = vec(line_direction, v);
@@ -572,7 +590,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
 
   // Consistency filter (§3.2, last paragraph).
   r.feature = params.consistency_filter
-                  ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction)
+                  ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction,
+                                       params.consistency_filter_sharp)
                   : raw;
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if

@@ -118,6 +118,9 @@ const ParameterInfo kParameters[] = {
     {"consistency_filter", "", T::boolean, 0, 1, false, false,
      "Keep a point only if a neighbour along +-E3 is a point too", false, true, "",
      FL_FIELD(detection.consistency_filter)},
+    {"consistency_filter_sharp", "", T::boolean, 0, 1, false, false,
+     "C0 points too must have a point along +-E3 (off: also kept between two crease neighbours on opposite sides)", false, true, "",
+     FL_FIELD(detection.consistency_filter_sharp)},
     {"crease_neighbour_fraction", "", T::real, 0, 1, false, false,
      "Consistency filter at creases: an edge must keep this share of its length on the tangent "
      "plane to count as along E3 (0 = the paper's projected rule)",

@@ -61,6 +61,7 @@ ExtractParams ExtractParams::noisy() {
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
+  p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   return p;
 }
 

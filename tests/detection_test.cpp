@@ -406,6 +406,43 @@ TEST(Detection, ConsistencyFilterAloneKeepsPointsWithANeighbourAlongTheLine) {
   EXPECT_THROW(consistency_filter(m, ring, frames, saliency, raw, {}), InvalidInput);
 }
 
+TEST(Detection, ConsistencyFilterKeepsARunOfCreasePointsWhateverE3SaysWhenAskedTo) {
+  // The same plane grid: a run of three crease points along x, but their line direction says
+  // y (the smoothed E3 of a curved crease can turn off the crease): the paper's filter drops
+  // them; with filter_sharp off, each point with crease neighbours on opposite sides (the
+  // middle one) or one along ±E3 stays. A lone crease point and two side by side across y
+  // whose direction is x are dropped either way.
+  const TriMesh m = test::mesh_of(generate_plane(10, 2.0));
+  const std::size_t nv = m.n_vertices();
+  auto at = [&](double x, double y) {
+    for (std::uint32_t v = 0; v < nv; ++v)
+      if ((m.position(v) - Eigen::Vector3d(x, y, 0)).norm() < 1e-9) return v;
+    ADD_FAILURE() << "no vertex at " << x << " " << y;
+    return std::uint32_t(0);
+  };
+  TensorFrames frames;
+  frames.e1.assign(3 * nv, 0.0);
+  for (std::size_t v = 0; v < nv; ++v) frames.e1[3 * v + 2] = 1.0;
+  std::vector<double> dir(3 * nv, 0.0);
+  std::vector<Saliency> saliency(nv, Saliency::surface);
+  std::vector<std::uint8_t> raw(nv, 0);
+  const std::uint32_t row[3] = {at(-0.4, 0.0), at(-0.2, 0.0), at(0.0, 0.0)};
+  for (std::uint32_t v : row) raw[v] = kFeatureSharp, saliency[v] = Saliency::crease, dir[3 * v + 1] = 1.0;
+  const std::uint32_t alone = at(0.6, 0.6), pair[2] = {at(0.6, -0.6), at(0.6, -0.4)};
+  for (std::uint32_t v : {alone, pair[0], pair[1]})
+    raw[v] = kFeatureSharp, saliency[v] = Saliency::crease, dir[3 * v] = 1.0;
+  const RingAdjacency ring = ring_adjacency(m, 1);
+  const std::vector<std::uint8_t> paper = consistency_filter(m, ring, frames, saliency, raw, dir, 0.0, true);
+  for (std::uint8_t b : paper) EXPECT_EQ(b, 0);
+  const std::vector<std::uint8_t> kept = consistency_filter(m, ring, frames, saliency, raw, dir, 0.0, false);
+  EXPECT_EQ(kept[row[1]], kFeatureSharp);  // crease neighbours at −x and +x
+  EXPECT_EQ(kept[row[0]], 0);              // an end: one crease neighbour, none along ±E3 (y)
+  EXPECT_EQ(kept[row[2]], 0);
+  EXPECT_EQ(kept[alone], 0);
+  EXPECT_EQ(kept[pair[0]], 0);
+  EXPECT_EQ(kept[pair[1]], 0);
+}
+
 // §3.2's conditions one at a time (detection_conditions.h). On every vertex of parts with
 // sharp edges, fillets, turns and inflections, on both paths and with the 1-ring C2, the bits
 // detect_feature_points() sets before its filters are exactly the four conditions' answers.

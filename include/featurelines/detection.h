@@ -45,6 +45,12 @@ struct DetectionParams {
   double anisotropy = 0.7;
   //! §3.2's last paragraph: keep a point only if V_R or V_L (along ±E3) is a point too.
   bool consistency_filter = true;
+  //! The paper's filter (V_R / V_L along ±E3) also judges C0 (crease) points. Off with
+  //! --noisy: there a crease point is also kept when two of its crease neighbours lie on
+  //! opposite sides of it (an angle over 120°), whatever E3 says — the smoothed tensors' E3
+  //! turns off a curved crease, and the paper's filter broke the inflection part's S-profile
+  //! edges into pieces (docs/method.md).
+  bool consistency_filter_sharp = true;
   //! At crease and corner vertices V_R / V_L are taken only among the edges whose projection on
   //! the tangent plane keeps at least this fraction of their length (issue 12: with E1 one
   //! side's normal, an edge straight across the crease projects to a sliver that can point
@@ -122,13 +128,16 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
 //! kept where V_R or V_L — the ring vertices best aligned with ±line_direction[v] on E1's
 //! tangent plane — is a point too; corners always (their E3 is undefined, lines meet there).
 //! At creases and corners only edges whose projection keeps crease_neighbour_fraction of their
-//! length are candidates (DetectionParams::crease_neighbour_fraction). Returns the kept bits.
+//! length are candidates (DetectionParams::crease_neighbour_fraction). With \p filter_sharp
+//! false, a C0 point is also kept between two crease neighbours on opposite sides of it
+//! (DetectionParams::consistency_filter_sharp). Returns the kept bits.
 //! \param raw #V bitmasks before the filter. \param line_direction 3·#V (DetectionResult::
 //! line_direction). \throw InvalidInput on arrays of the wrong size.
 std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdjacency& ring,
                                              const TensorFrames& frames, const std::vector<Saliency>& saliency,
                                              const std::vector<std::uint8_t>& raw,
                                              const std::vector<double>& line_direction,
-                                             double crease_neighbour_fraction = 0.5);
+                                             double crease_neighbour_fraction = 0.5,
+                                             bool filter_sharp = true);
 
 }  // namespace fl
