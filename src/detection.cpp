@@ -40,6 +40,25 @@ struct Context {
   bool valid(std::uint32_t u) const {
     return !curv.near_sharp[u] && !curv.degenerate[u] && !mesh.is_isolated(u);
   }
+  // valid(), or a surface vertex beside a crease whose one-sided fit (exclude_sharp_neighbours
+  // left the crease out) may be compared for a C1 line running along `line`: every crease
+  // neighbour's E3 is more than gap_crease_crossing_deg off `line` (the fillet boundary runs
+  // into the crease, as at a fillet's end on a sharp edge), corners count as junctions. Along a
+  // crease (the line parallel to it) the one-sided fits read the crease's turn (docs/method.md,
+  // "C1 beside creases"). cos_crossing = 1 (the angle 0) turns it off.
+  bool valid_for_gap(std::uint32_t u, const Eigen::Vector3d& line, double cos_crossing) const {
+    if (valid(u)) return true;
+    if (cos_crossing >= 1.0 || curv.degenerate[u] || mesh.is_isolated(u) || saliency[u] != Saliency::surface)
+      return false;
+    bool any = false;
+    for (std::uint32_t c : mesh.neighbours_of(u)) {
+      if (saliency[c] == Saliency::surface) continue;
+      any = true;
+      if (saliency[c] == Saliency::crease && std::abs(vec(frames.e3, c).dot(line)) > cos_crossing) return false;
+    }
+    // near_sharp from a farther ring member (ring > 1): not a 1-ring crease, not judged here.
+    return any;
+  }
   bool flat(std::uint32_t u) const { return std::abs(curv.k1[u]) < floor; }
   bool anisotropic(std::uint32_t u) const {
     return std::abs(curv.k2[u]) <= params.anisotropy * std::abs(curv.k1[u]);
@@ -300,14 +319,21 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   *valley = kNone;
   if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
   if (ctx.flat(v)) return false;
+  // Beside a crease only where the line runs into it (Context::valid_for_gap()).
+  const Eigen::Vector3d line = vec(ctx.frames.e1, v).cross(t).normalized();
+  const double cos_crossing = ctx.params.gap_crease_crossing_deg > 0.0
+                                  ? std::cos(ctx.params.gap_crease_crossing_deg * std::numbers::pi / 180.0)
+                                  : 1.0;
+  auto ok = [&](std::uint32_t u) { return u != kNone && ctx.valid_for_gap(u, line, cos_crossing); };
+  if (!ok(v)) return false;
   bool c1 = false;
-  const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
-  const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;
-  const bool f_stable = ff != kNone && ctx.valid(ff) && !ctx.gap(f, ff);
-  const bool b_stable = bb != kNone && ctx.valid(bb) && !ctx.gap(b, bb);
-  if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
-  if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
-  if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+  const std::uint32_t ff = ok(f) ? ctx.along(f, t) : kNone;
+  const std::uint32_t bb = ok(b) ? ctx.along(b, -t) : kNone;
+  const bool f_stable = ok(ff) && !ctx.gap(f, ff);
+  const bool b_stable = ok(bb) && !ctx.gap(b, bb);
+  if (ok(f) && ctx.gap(v, f) && f_stable) c1 = true;
+  if (ok(b) && ctx.gap(v, b) && b_stable) c1 = true;
+  if (ok(f) && ok(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
   // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
   // near zero, so the ratio test fires on both sides of it although the magnitudes of
   // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
@@ -315,7 +341,7 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   if (c1) {
     bool positive = false, negative = false;
     for (std::uint32_t u : {v, f, b, ff, bb})
-      if (u != kNone && ctx.valid(u) && !ctx.flat(u)) (ctx.curv.k1[u] > 0 ? positive : negative) = true;
+      if (ok(u) && !ctx.flat(u)) (ctx.curv.k1[u] > 0 ? positive : negative) = true;
     if (positive && negative) {
       // The arcs' own curvatures: three steps out on each side, past the mixed estimates.
       auto outer = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
@@ -524,6 +550,22 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         const Eigen::Vector3d line = n.cross(across_turn);
         for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k];
       }
+      if (!ctx.valid(v)) {
+        // C1 beside a crease (CAD path's neighbour test, Context::valid_for_gap()): V's own
+        // one-sided estimate gives E2 where it is clearly anisotropic.
+        if (params.gap_half_step || !(params.gap_crease_crossing_deg > 0.0) || curvature.degenerate[v] ||
+            ctx.flat(v) || !ctx.anisotropic(v))
+          continue;
+        const Eigen::Vector3d t = vec(curvature.d1, v);
+        const Eigen::Vector3d s = n.cross(t);
+        for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
+        if (!(raw[v] & kFeatureOrthogonal))
+          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
+        const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
+        std::uint32_t unused = kNone;
+        if (f != kNone && b != kNone && gap_condition(ctx, v, t, f, b, &unused)) raw[v] |= kFeatureGap;
+        continue;
+      }
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
       const Eigen::Vector3d s = n.cross(t);
@@ -532,7 +574,6 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
       if (!(raw[v] & kFeatureOrthogonal))
         for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
-      if (!ctx.valid(v)) continue;
       const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
       if (f == kNone || b == kNone) continue;
       if (ctx.valid(f) && ctx.valid(b))

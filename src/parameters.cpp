@@ -122,6 +122,9 @@ const ParameterInfo kParameters[] = {
      "Consistency filter at creases: an edge must keep this share of its length on the tangent "
      "plane to count as along E3 (0 = the paper's projected rule)",
      false, true, "", FL_FIELD(detection.crease_neighbour_fraction)},
+    {"gap_crease_crossing_deg", "", T::real, 0, 90, false, true,
+     "CAD path: C1 also compares vertices beside a crease where its line meets the crease at more than this angle, degrees (0 = never)",
+     false, true, "", FL_FIELD(detection.gap_crease_crossing_deg)},
     {"thin_gap_band", "", T::boolean, 0, 1, false, false,
      "Keep C1 points only where the curvature step is steepest across the band", false, true, "",
      FL_FIELD(detection.thin_gap_band)},
@@ -181,6 +184,9 @@ const ParameterInfo kParameters[] = {
      "A C1 line end pointing at a C0 line within this many mean edge lengths is extended onto it "
      "(0 = off)",
      false, true, "", FL_FIELD(tracing.junction_reach)},
+    {"short_c1_length", "", T::real, 0, 1000, false, false,
+     "A C1 line shorter than min_length whose both ends are joined to other lines (a fillet boundary between sharp edges) is kept down to this many mean edge lengths (0 = off)",
+     false, true, "", FL_FIELD(tracing.short_c1_length)},
     {"bridge_gaps", "", T::boolean, 0, 1, false, false,
      "Bridge holes between chain ends by direction continuity (straight or around a corner)",
      false, true, "", FL_FIELD(tracing.bridge_gaps)},

@@ -61,6 +61,7 @@ ExtractParams ExtractParams::noisy() {
   p.detection.gap_half_step = true;
   p.detection.sign_strip_test = false;
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
+  p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
   return p;
 }
 

@@ -548,13 +548,18 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
   const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
   std::size_t n_extended = 0;
   for (RepresentativeChain& ch : chains) {
-    if (ch.closed || ch.reps.size() < 2) continue;
+    // A lone C1 representative (a fillet boundary between two sharp lines closer than a
+    // line's length makes one or two) is extended both ways along its direction, and only if
+    // both ends reach a sharp line (short_c1_length; emit_lines() keeps such a piece).
+    const bool lone = ch.reps.size() == 1 && params.short_c1_length > 0.0;
+    if (ch.closed || (ch.reps.size() < 2 && !lone)) continue;
     if (reps[ch.reps.front()].c0) continue;
+    std::array<std::uint32_t, 2> lone_joint{kNone, kNone};
     for (int e = 0; e < 2; ++e) {
       const std::vector<std::uint32_t>& r = ch.reps;
       const std::uint32_t end = e == 0 ? r.front() : r.back();
-      const std::uint32_t inner = e == 0 ? r[1] : r[r.size() - 2];
-      Eigen::Vector3d out_dir = reps[end].position - reps[inner].position;
+      Eigen::Vector3d out_dir = lone ? Eigen::Vector3d(e == 0 ? -reps[end].direction : reps[end].direction)
+                                     : Eigen::Vector3d(reps[end].position - reps[e == 0 ? r[1] : r[r.size() - 2]].position);
       if (out_dir.norm() <= 0.0) continue;
       out_dir.normalize();
       std::uint32_t best_sharp = kNone;
@@ -576,6 +581,10 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
         });
       }
       if (best_sharp == kNone) continue;
+      if (lone) {
+        lone_joint[e] = best_sharp;
+        continue;
+      }
       Representative joint = reps[best_sharp];
       joint.c0 = false, joint.corner = false, joint.kind = reps[end].kind, joint.bits = 0;
       joint.joint = true;
@@ -584,6 +593,19 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
       if (e == 0) ch.reps.insert(ch.reps.begin(), idx);
       else ch.reps.push_back(idx);
       ++n_extended;
+    }
+    if (lone && lone_joint[0] != kNone && lone_joint[1] != kNone && lone_joint[0] != lone_joint[1]) {
+      const std::uint32_t mid = ch.reps.front();
+      ch.reps.clear();
+      for (int e = 0; e < 2; ++e) {
+        Representative joint = reps[lone_joint[e]];
+        joint.c0 = false, joint.corner = false, joint.kind = reps[mid].kind, joint.bits = 0;
+        joint.joint = true;
+        reps.push_back(joint);
+        if (e == 1) ch.reps.push_back(mid);
+        ch.reps.push_back(static_cast<std::uint32_t>(reps.size() - 1));
+      }
+      n_extended += 2;
     }
   }
   return n_extended;
@@ -701,7 +723,13 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     line.cause = pl.c0 ? LineCause::sharp
                        : static_cast<LineCause>(1 + (std::max_element(pl.votes.begin() + 1, pl.votes.end()) -
                                                      (pl.votes.begin() + 1)));
-    if (!pl.closed && polyline_length(line) < params.min_length * ebar) {
+    // A C1 piece whose both ends are fixed on other lines (end_on_sharp_lines(), the junctions
+    // of connect_ends_to_lines()) is a fillet boundary between two sharp edges or junctions,
+    // however short: kept down to short_c1_length.
+    const double length = polyline_length(line);
+    const bool short_c1 = !pl.c0 && !pl.closed && params.short_c1_length > 0.0 && pl.end_fixed[0] &&
+                          pl.end_fixed[1] && length >= params.short_c1_length * ebar;
+    if (!pl.closed && length < params.min_length * ebar && !short_c1) {
       if (pl.sharp_edges_only) short_sharp.push_back(std::move(line));
       else ++spurs;
       continue;

@@ -51,6 +51,12 @@ struct DetectionParams {
   //! along E3). [0, 1); 0 = the paper's projected angle alone. 0.5 on the CAD path; 0 with
   //! --noisy, where it cost the noisy cube a line off its edge (precision 1.00 → 0.86).
   double crease_neighbour_fraction = 0.5;
+  //! CAD path (the neighbour test of C1): a surface vertex beside a crease (Curvatures::
+  //! near_sharp; its fit leaves the crease out) may be compared where V's line meets every
+  //! crease it touches at more than this angle, in degrees [0, 90): a fillet's boundary running
+  //! into a sharp edge, as where a fillet ends on one. Along a crease the one-sided fits read
+  //! the crease's own turn and stay excluded. 0 = never (the rule before issue 12's session 7).
+  double gap_crease_crossing_deg = 45.0;
   //! Keep a C1 gap point only where the curvature step is steepest across the band (non-
   //! maximum suppression along ±E2): thin lines where the ratio test fires over a wide band.
   bool thin_gap_band = false;

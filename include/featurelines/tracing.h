@@ -55,6 +55,13 @@ struct TracingParams {
   //! (near a crease the curvature is not measured and the points stop about two rings short).
   //! 0 = off.
   double junction_reach = 6.0;
+  //! A C1 line shorter than min_length is kept, down to this length (in ē), where both its ends
+  //! are fixed on other lines: joined to the sharp lines it runs into (junction_reach; a lone
+  //! C1 representative is extended both ways along its direction, and only if both ways reach
+  //! one) or to another line's junction. A fillet boundary between two sharp edges is that
+  //! short on small CAD features (ABC 00007023: 3.3 ē). 0 = off (the noisy path: its short C1
+  //! pieces beside noisy creases are noise).
+  double short_c1_length = 1.0;
   //! Bridge holes between chain ends by direction continuity (bridge_gaps(), line_steps.h).
   bool bridge_gaps = true;
   BridgeParams bridge;
