@@ -51,10 +51,16 @@ struct Context {
     if (cos_crossing >= 1.0 || curv.degenerate[u] || mesh.is_isolated(u) || saliency[u] != Saliency::surface)
       return false;
     bool any = false;
+    const Eigen::Vector3d p = mesh.position(u);
     for (std::uint32_t c : mesh.neighbours_of(u)) {
       if (saliency[c] == Saliency::surface) continue;
       any = true;
-      if (saliency[c] == Saliency::crease && std::abs(vec(frames.e3, c).dot(line)) > cos_crossing) return false;
+      if (saliency[c] != Saliency::crease) continue;
+      // The crease is ahead of u along the line (the edge to it within the angle of ±line), and
+      // it crosses the line: not beside it, not along it.
+      const Eigen::Vector3d e = mesh.position(c) - p;
+      if (std::abs(e.dot(line)) < std::sqrt(1.0 - cos_crossing * cos_crossing) * e.norm()) return false;
+      if (std::abs(vec(frames.e3, c).dot(line)) > cos_crossing) return false;
     }
     // near_sharp from a farther ring member (ring > 1): not a 1-ring crease, not judged here.
     return any;
@@ -331,9 +337,15 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   const std::uint32_t bb = ok(b) ? ctx.along(b, -t) : kNone;
   const bool f_stable = ok(ff) && !ctx.gap(f, ff);
   const bool b_stable = ok(bb) && !ctx.gap(b, bb);
-  if (ok(f) && ctx.gap(v, f) && f_stable) c1 = true;
-  if (ok(b) && ctx.gap(v, b) && b_stable) c1 = true;
-  if (ok(f) && ok(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+  // A crease's turn leaking into a one-sided fit beside it reads as high curvature (ABC
+  // 00000049's thread flanks: 0.62/ē beside the crest on a 0.12/ē cone): the more curved of the
+  // two vertices compared must be an ordinary (not near_sharp) one.
+  auto gap = [&](std::uint32_t a, std::uint32_t c) {
+    return ctx.gap(a, c) && ctx.valid(ctx.magnitude(a) >= ctx.magnitude(c) ? a : c);
+  };
+  if (ok(f) && gap(v, f) && f_stable) c1 = true;
+  if (ok(b) && gap(v, b) && b_stable) c1 = true;
+  if (ok(f) && ok(b) && gap(f, b) && (f_stable || b_stable)) c1 = true;
   // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
   // near zero, so the ratio test fires on both sides of it although the magnitudes of
   // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
