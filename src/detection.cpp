@@ -337,11 +337,17 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   const std::uint32_t bb = ok(b) ? ctx.along(b, -t) : kNone;
   const bool f_stable = ok(ff) && !ctx.gap(f, ff);
   const bool b_stable = ok(bb) && !ctx.gap(b, bb);
-  // A crease's turn leaking into a one-sided fit beside it reads as high curvature (ABC
-  // 00000049's thread flanks: 0.62/ē beside the crest on a 0.12/ē cone): the more curved of the
-  // two vertices compared must be an ordinary (not near_sharp) one.
+  // Beside a crease the curved side must be a plateau of ordinary vertices: the more curved of
+  // the two compared is f or b, not near_sharp, and so is the next vertex out, without a gap
+  // to it. A crease's turn leaking into a one-sided fit reads as high curvature, and a
+  // tessellation seam beside a thread's crest does too (ABC 00000049: 0.5/ē on a 0.12/ē cone).
+  const bool beside = !ctx.valid(v) || !ctx.valid(f) || !ctx.valid(b);
   auto gap = [&](std::uint32_t a, std::uint32_t c) {
-    return ctx.gap(a, c) && ctx.valid(ctx.magnitude(a) >= ctx.magnitude(c) ? a : c);
+    if (!ctx.gap(a, c)) return false;
+    if (!beside) return true;
+    const std::uint32_t h = ctx.magnitude(a) >= ctx.magnitude(c) ? a : c;
+    const std::uint32_t out = h == f ? ff : (h == b ? bb : kNone);
+    return out != kNone && ctx.valid(h) && ctx.valid(out) && !ctx.gap(h, out);
   };
   if (ok(f) && gap(v, f) && f_stable) c1 = true;
   if (ok(b) && gap(v, b) && b_stable) c1 = true;
