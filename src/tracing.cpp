@@ -555,6 +555,7 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
     if (ch.closed || (ch.reps.size() < 2 && !lone)) continue;
     if (reps[ch.reps.front()].c0) continue;
     std::array<std::uint32_t, 2> lone_joint{kNone, kNone};
+    std::array<double, 2> lone_distance{0.0, 0.0};
     for (int e = 0; e < 2; ++e) {
       const std::vector<std::uint32_t>& r = ch.reps;
       const std::uint32_t end = e == 0 ? r.front() : r.back();
@@ -582,7 +583,7 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
       }
       if (best_sharp == kNone) continue;
       if (lone) {
-        lone_joint[e] = best_sharp;
+        lone_joint[e] = best_sharp, lone_distance[e] = best_d;
         continue;
       }
       Representative joint = reps[best_sharp];
@@ -594,7 +595,10 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
       else ch.reps.push_back(idx);
       ++n_extended;
     }
-    if (lone && lone_joint[0] != kNone && lone_joint[1] != kNone && lone_joint[0] != lone_joint[1]) {
+    // Shorter than a line between the two sharp lines: a longer boundary has more than one
+    // representative, and a lone one far from both is not such a piece.
+    if (lone && lone_joint[0] != kNone && lone_joint[1] != kNone && lone_joint[0] != lone_joint[1] &&
+        lone_distance[0] + lone_distance[1] < params.min_length * mean_edge_length) {
       const std::uint32_t mid = ch.reps.front();
       ch.reps.clear();
       for (int e = 0; e < 2; ++e) {
