@@ -314,23 +314,11 @@ Eigen::Vector3d orthogonal_turn(const Context& ctx, std::uint32_t v, double cos_
   return across_turn;
 }
 
-// C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
-// and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
-// (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
-// V_F), with one side stable, and V itself not flat (method-notes §1).
-// f and b are V's neighbours along ±t. With gap_half_step the profile test (half_step_gap(),
-// which sets *valley); else the neighbour test below.
-bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
-                   std::uint32_t* valley) {
-  *valley = kNone;
-  if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
-  if (ctx.flat(v)) return false;
-  // Beside a crease only where the line runs into it (Context::valid_for_gap()).
-  const Eigen::Vector3d line = vec(ctx.frames.e1, v).cross(t).normalized();
-  const double cos_crossing = ctx.params.gap_crease_crossing_deg > 0.0
-                                  ? std::cos(ctx.params.gap_crease_crossing_deg * std::numbers::pi / 180.0)
-                                  : 1.0;
-  auto ok = [&](std::uint32_t u) { return u != kNone && ctx.valid_for_gap(u, line, cos_crossing); };
+// The neighbour test of gap_condition(), with `ok` deciding which vertices may be compared;
+// `beside` adds the rule for comparisons beside a crease (see below).
+template <class Ok>
+bool neighbour_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
+                   Ok&& ok, bool beside) {
   if (!ok(v)) return false;
   bool c1 = false;
   const std::uint32_t ff = ok(f) ? ctx.along(f, t) : kNone;
@@ -341,7 +329,6 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   // the two compared is f or b, not near_sharp, and so is the next vertex out, without a gap
   // to it. A crease's turn leaking into a one-sided fit reads as high curvature, and a
   // tessellation seam beside a thread's crest does too (ABC 00000049: 0.5/ē on a 0.12/ē cone).
-  const bool beside = !ctx.valid(v) || !ctx.valid(f) || !ctx.valid(b);
   auto gap = [&](std::uint32_t a, std::uint32_t c) {
     if (!ctx.gap(a, c)) return false;
     if (!beside) return true;
@@ -375,6 +362,28 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     }
   }
   return c1;
+}
+
+// C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
+// and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
+// (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
+// V_F), with one side stable, and V itself not flat (method-notes §1).
+// f and b are V's neighbours along ±t. With gap_half_step the profile test (half_step_gap(),
+// which sets *valley); else the neighbour test on ordinary vertices, then (CAD path,
+// gap_crease_crossing_deg) once more with the vertices beside a crease that the line runs
+// into (Context::valid_for_gap()): a superset of the first, identical with the angle 0.
+bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
+                   std::uint32_t* valley) {
+  *valley = kNone;
+  if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
+  if (ctx.flat(v)) return false;
+  auto ordinary = [&](std::uint32_t u) { return u != kNone && ctx.valid(u); };
+  if (neighbour_gap(ctx, v, t, f, b, ordinary, false)) return true;
+  if (!(ctx.params.gap_crease_crossing_deg > 0.0)) return false;
+  const Eigen::Vector3d line = vec(ctx.frames.e1, v).cross(t).normalized();
+  const double cos_crossing = std::cos(ctx.params.gap_crease_crossing_deg * std::numbers::pi / 180.0);
+  auto beside = [&](std::uint32_t u) { return u != kNone && ctx.valid_for_gap(u, line, cos_crossing); };
+  return neighbour_gap(ctx, v, t, f, b, beside, true);
 }
 
 // C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour
