@@ -40,6 +40,8 @@ struct Context {
   bool valid(std::uint32_t u) const {
     return !curv.near_sharp[u] && !curv.degenerate[u] && !mesh.is_isolated(u);
   }
+  // cos 60°: the edge to a crease within 60° of ±line (a diagonal of a quad row is 45°).
+  static constexpr double kAheadCos = 0.5;
   // valid(), or a surface vertex beside a crease whose one-sided fit (exclude_sharp_neighbours
   // left the crease out) may be compared for a C1 line running along `line`: every crease
   // neighbour's E3 is more than gap_crease_crossing_deg off `line` (the fillet boundary runs
@@ -59,7 +61,7 @@ struct Context {
       // The crease is ahead of u along the line (the edge to it within the angle of ±line), and
       // it crosses the line: not beside it, not along it.
       const Eigen::Vector3d e = mesh.position(c) - p;
-      if (std::abs(e.dot(line)) < std::sqrt(1.0 - cos_crossing * cos_crossing) * e.norm()) return false;
+      if (std::abs(e.dot(line)) < kAheadCos * e.norm()) return false;
       if (std::abs(vec(frames.e3, c).dot(line)) > cos_crossing) return false;
     }
     // near_sharp from a farther ring member (ring > 1): not a 1-ring crease, not judged here.
