@@ -366,6 +366,13 @@ bool neighbour_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   return c1;
 }
 
+// A vertex that is not valid() but may be compared by C1 beside a crease (the CAD path's
+// neighbour test, gap_crease_crossing_deg): its estimate clearly anisotropic, its E2 its own d1.
+bool beside_crease_candidate(const Context& ctx, std::uint32_t v) {
+  return !ctx.params.gap_half_step && ctx.params.gap_crease_crossing_deg > 0.0 && !ctx.curv.degenerate[v] &&
+         !ctx.mesh.is_isolated(v) && !ctx.flat(v) && ctx.anisotropic(v);
+}
+
 // C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
 // and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
 // (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
@@ -540,6 +547,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
   if (!(params.crease_neighbour_fraction >= 0.0 && params.crease_neighbour_fraction < 1.0))
     throw InvalidInput("crease neighbour fraction must be in [0, 1)");
+  if (!(params.gap_crease_crossing_deg >= 0.0 && params.gap_crease_crossing_deg < 90.0))
+    throw InvalidInput("gap crease crossing angle must be in [0, 90) degrees");
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
@@ -582,9 +591,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       if (!ctx.valid(v)) {
         // C1 beside a crease (CAD path's neighbour test, Context::valid_for_gap()): V's own
         // one-sided estimate gives E2 where it is clearly anisotropic.
-        if (params.gap_half_step || !(params.gap_crease_crossing_deg > 0.0) || curvature.degenerate[v] ||
-            ctx.flat(v) || !ctx.anisotropic(v))
-          continue;
+        if (!beside_crease_candidate(ctx, v)) continue;
         const Eigen::Vector3d t = vec(curvature.d1, v);
         const Eigen::Vector3d s = n.cross(t);
         for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
@@ -722,7 +729,13 @@ bool c0_sharp_point(const DetectionInputs& in, std::uint32_t v, std::int8_t* con
 
 bool c1_gap_point(const DetectionInputs& in, std::uint32_t v) {
   const Context ctx = context_of(in);
-  const Sides x = sides_at(ctx, v);
+  Sides x = sides_at(ctx, v);
+  if (!x.ok && beside_crease_candidate(ctx, v) && in.saliency[v] == Saliency::surface) {
+    // As detect_feature_points() does beside a crease: V's own E2.
+    x.t = vec(in.curvature.d1, v);
+    x.f = ctx.along(v, x.t), x.b = ctx.along(v, -x.t);
+    x.ok = x.f != kNone && x.b != kNone;
+  }
   std::uint32_t valley = kNone;
   return x.ok && gap_condition(ctx, v, x.t, x.f, x.b, &valley);
 }

@@ -792,7 +792,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
                           const Curvatures* localisation) {
   if (params.centroid_ring < 1 || params.centroid_ring > 4)
     throw InvalidInput("centroid ring must be in 1..4");
-  if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0))
+  if (!(params.max_link > 0) || !(params.min_length >= 0) || !(params.resample_spacing > 0) ||
+      !(params.short_c1_length >= 0))
     throw InvalidInput("tracing lengths must be positive");
   const double ebar = mean_edge_of(mesh);
   TracingResult result;

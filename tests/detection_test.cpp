@@ -482,6 +482,146 @@ TEST(DetectionConditions, EachAloneOnItsShape) {
   }
 }
 
+// A tangent plane–fillet boundary along x = 6 on a flat 14 × 14 grid, as C1 reads it: |k1| 0
+// left of it, 0.25 on it (the 1-ring ramp), 0.5 right of it, d1 across (x), E1 = z; creases
+// given by `crease` (saliency crease, E3 = crease_e3) and near_sharp set as the curvature fit
+// sets it: on every surface vertex with a crease neighbour.
+struct SyntheticBoundary {
+  TriMesh mesh = test::flat_grid(14);
+  RingAdjacency ring = ring_adjacency(mesh, 1);
+  TensorFrames frames;
+  std::vector<Saliency> saliency;
+  Curvatures curvature;
+  static std::uint32_t at(int i, int j) { return static_cast<std::uint32_t>(i + 14 * j); }
+  template <class Crease>
+  SyntheticBoundary(Crease&& crease, const Eigen::Vector3d& crease_e3) {
+    const std::size_t nv = mesh.n_vertices();
+    saliency.assign(nv, Saliency::surface);
+    frames.sigma.assign(3 * nv, 0.0);
+    for (auto* a : {&frames.e1, &frames.e2, &frames.e3, &curvature.d1, &curvature.d2}) a->assign(3 * nv, 0.0);
+    curvature.k1.assign(nv, 0.0), curvature.k2.assign(nv, 0.0);
+    curvature.degenerate.assign(nv, 0), curvature.near_sharp.assign(nv, 0);
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      const int i = int(v % 14), j = int(v / 14);
+      if (crease(i, j)) saliency[v] = Saliency::crease;
+      const Eigen::Vector3d e3 = crease(i, j) ? crease_e3 : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d e2 = Eigen::Vector3d::UnitZ().cross(e3);
+      for (int k = 0; k < 3; ++k) {
+        frames.e1[3 * v + k] = Eigen::Vector3d::UnitZ()[k];
+        frames.e2[3 * v + k] = e2[k], frames.e3[3 * v + k] = e3[k];
+        curvature.d1[3 * v + k] = Eigen::Vector3d::UnitX()[k], curvature.d2[3 * v + k] = Eigen::Vector3d::UnitY()[k];
+      }
+      curvature.k1[v] = i < 6 ? 0.0 : (i == 6 ? 0.25 : 0.5);
+    }
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      curvature.near_sharp[v] = saliency[v] != Saliency::surface;
+      for (std::uint32_t u : mesh.neighbours_of(v)) curvature.near_sharp[v] |= saliency[u] != Saliency::surface;
+    }
+  }
+  bool gap_at(int i, int j, double crossing_deg) const {
+    DetectionParams dp;
+    dp.gap_crease_crossing_deg = crossing_deg;
+    dp.flat_curvature = 0.05;
+    const DetectionInputs in{mesh, ring, frames, saliency, curvature, dp, 0.05};
+    return c1_gap_point(in, at(i, j));
+  }
+};
+
+TEST(DetectionConditions, GapBesideACreaseTheLineRunsInto) {
+  // A sharp edge along y = 0 that the flat side ends on (x ≤ 5), crossing the boundary's line
+  // at 90°: the boundary vertex (6, 1) beside it is near_sharp, its curved side (7, 1) and (8, 1)
+  // are not. Compared with the rule, not without it; two rows up the ordinary test finds it.
+  const SyntheticBoundary end([](int i, int j) { return j == 0 && i <= 5; }, Eigen::Vector3d::UnitX());
+  ASSERT_TRUE(end.curvature.near_sharp[SyntheticBoundary::at(6, 1)]);
+  ASSERT_FALSE(end.curvature.near_sharp[SyntheticBoundary::at(7, 1)]);
+  EXPECT_TRUE(end.gap_at(6, 1, 45.0));
+  EXPECT_FALSE(end.gap_at(6, 1, 0.0));
+  EXPECT_TRUE(end.gap_at(6, 3, 0.0));
+  EXPECT_FALSE(end.gap_at(3, 1, 45.0));  // flat side, no step there
+  // The same edge reaching under the curved side (x ≤ 8): (7, 1) is near_sharp too, and the
+  // curved side's curvature is not trusted beside a crease (a crease's turn leaks into it).
+  const SyntheticBoundary under([](int i, int j) { return j == 0 && i <= 8; }, Eigen::Vector3d::UnitX());
+  EXPECT_FALSE(under.gap_at(6, 1, 45.0));
+  // A crease along the line (the column x = 5, E3 = y): beside it, not into it — never.
+  const SyntheticBoundary along([](int i, int) { return i == 5; }, Eigen::Vector3d::UnitY());
+  for (int j = 1; j < 13; ++j) EXPECT_FALSE(along.gap_at(6, j, 45.0)) << j;
+}
+
+// An extruded bar (along x, 5 rows of length 1) whose profile is a 10 × 10 square with one
+// corner rounded (radius 4, 8 facets), capped by two flat ends: the fillet's two tangent
+// boundaries run 5 units (about 3 ē, under min_length) from one cap's sharp rim to the other's.
+TriMesh short_fillet_bar(int rows = 5) {
+  std::vector<Eigen::Vector2d> profile;
+  auto straight = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+    const int n = std::max(1, static_cast<int>(std::lround((b - a).norm())));
+    for (int k = 0; k < n; ++k) profile.push_back(a + (b - a) * (double(k) / n));
+  };
+  const double r = 4.0, side = 10.0;
+  straight({0, 0}, {side, 0});
+  straight({side, 0}, {side, side - r});
+  for (int k = 0; k < 8; ++k) {
+    const double a = 0.5 * std::numbers::pi * k / 8;
+    profile.emplace_back(side - r + r * std::cos(a), side - r + r * std::sin(a));
+  }
+  straight({side - r, side}, {0, side});
+  straight({0, side}, {0, 0});
+  const auto n = static_cast<std::uint32_t>(profile.size());
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  for (int i = 0; i <= rows; ++i)
+    for (const Eigen::Vector2d& q : profile) p.insert(p.end(), {double(i), q.x(), q.y()});
+  for (std::uint32_t i = 0; i < std::uint32_t(rows); ++i)
+    for (std::uint32_t j = 0; j < n; ++j) {
+      const std::uint32_t a = i * n + j, b = i * n + (j + 1) % n, c = a + n, d = b + n;
+      t.insert(t.end(), {a, b, d, a, d, c});
+    }
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& q : profile) centre += q / double(n);
+  for (int end = 0; end < 2; ++end) {
+    const auto c = static_cast<std::uint32_t>(p.size() / 3);
+    const std::uint32_t base = end == 0 ? 0 : std::uint32_t(rows) * n;
+    p.insert(p.end(), {end == 0 ? 0.0 : double(rows), centre.x(), centre.y()});
+    for (std::uint32_t j = 0; j < n; ++j) {
+      const std::uint32_t a = base + j, b = base + (j + 1) % n;
+      if (end == 0) t.insert(t.end(), {c, b, a});
+      else t.insert(t.end(), {c, a, b});
+    }
+  }
+  return build_mesh(p, t);
+}
+
+TEST(Detection, ShortFilletBoundaryBetweenTwoSharpRimsIsKept) {
+  const TriMesh m = short_fillet_bar();
+  const double ebar = m.mean_edge_length;
+  ASSERT_LT(5.0, 4.0 * ebar);  // shorter than a line
+  auto c1_lines = [&](const ExtractParams& p) {
+    std::vector<FeatureLine> out;
+    for (const FeatureLine& l : extract(m, p).tracing.lines)
+      if (!l.c0) out.push_back(l);
+    return out;
+  };
+  const std::vector<FeatureLine> kept = c1_lines(ExtractParams{});
+  ASSERT_EQ(kept.size(), 2u);
+  for (const FeatureLine& l : kept) {
+    // From rim to rim (x = 0 to 5) on one of the two tangent lines (y = 6, z = 10 on the top;
+    // y = 10, z = 6 on the side), convex.
+    double lo = 1e9, hi = -1e9;
+    for (const Eigen::Vector3d& q : l.points) {
+      lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+      const double top = std::hypot(q.y() - 6.0, q.z() - 10.0), wall = std::hypot(q.y() - 10.0, q.z() - 6.0);
+      EXPECT_LT(std::min(top, wall), 0.25 * ebar) << q.transpose();
+    }
+    EXPECT_LT(lo, 0.01);
+    EXPECT_GT(hi, 4.99);
+    EXPECT_EQ(l.kind, LineKind::convex);
+  }
+  ExtractParams off;
+  off.tracing.short_c1_length = 0.0;
+  EXPECT_TRUE(c1_lines(off).empty());
+  // The noisy path keeps its spur rule.
+  EXPECT_DOUBLE_EQ(ExtractParams::noisy().tracing.short_c1_length, 0.0);
+}
+
 TEST(Detection, RejectsBadParameters) {
   const TriMesh m = test::mesh_of(generate_plane(3, 1.0));
   ExtractParams p;
