@@ -77,13 +77,15 @@ double median_of(std::vector<double> v) {
 }
 
 struct Scores {
-  double sharp = std::nan(""), c1 = std::nan(""), precision = std::nan("");
+  double sharp = std::nan(""), c1 = std::nan(""), precision = std::nan(""), integrity = std::nan("");
   std::size_t lines = 0;
 };
 
 // sharp: recall of the required sharp curves by C0 lines; c1: recall of the required C1 curves
 // by C1 lines only ("strict": a fillet boundary found as a sharp line does not count);
-// precision: line length within τ of any kept truth curve, required or optional.
+// precision: line length within τ of any kept truth curve, required or optional; integrity:
+// the length-weighted mean share of a required curve covered by its best single line (any
+// class: a whole edge drawn as one line is 1, in three pieces about 1/3; evaluate.h).
 Scores score(const std::vector<FeatureLine>& lines, const AbcTruthResult& truth, double ebar, double tau) {
   std::vector<FeatureLine> sharp, c1, all, c0_lines, c1_lines;
   for (const AbcCurve& c : truth.curves) {
@@ -99,6 +101,9 @@ Scores score(const std::vector<FeatureLine>& lines, const AbcTruthResult& truth,
   if (!sharp.empty()) s.sharp = evaluate_lines(sharp, c0_lines, ebar, p).recall;
   if (!c1.empty()) s.c1 = evaluate_lines(c1, c1_lines, ebar, p).recall;
   if (!lines.empty() && !all.empty()) s.precision = evaluate_lines(all, lines, ebar, p).precision;
+  std::vector<FeatureLine> required = sharp;
+  required.insert(required.end(), c1.begin(), c1.end());
+  if (!required.empty()) s.integrity = evaluate_lines(required, lines, ebar, p).integrity;
   return s;
 }
 
@@ -196,11 +201,12 @@ void run_bench_abc(const BenchAbcOptions& o) {
     return;
   }
   if (!o.json)
-    std::printf("| model | faces | truth sharp / C1 / optional (ē) | sharp recall | C1 recall (strict) | precision | lines "
-                "| dihedral %g°: sharp recall | precision | lines |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    std::printf("| model | faces | truth sharp / C1 / optional (ē) | sharp recall | C1 recall (strict) | precision "
+                "| integrity | lines | dihedral %g°: sharp recall | precision | integrity | lines |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|\n",
                 o.dihedral_angle);
   nlohmann::json rows = nlohmann::json::array();
-  std::vector<double> ts, tc, tp, ds, dp;
+  std::vector<double> ts, tc, tp, ti, ds, dp, di;
   std::size_t failed = 0;
   for (const auto& [obj, yml] : pairs) {
     throw_if_cancelled();
@@ -214,20 +220,21 @@ void run_bench_abc(const BenchAbcOptions& o) {
       const ExtractResult r = extract(m.mesh, params);
       const Scores ours = score(r.tracing.lines, m.truth, ebar, o.tau);
       const Scores base = score(dihedral_lines(m.mesh, {o.dihedral_angle}), m.truth, ebar, o.tau);
-      ts.push_back(ours.sharp), tc.push_back(ours.c1), tp.push_back(ours.precision);
-      ds.push_back(base.sharp), dp.push_back(base.precision);
+      ts.push_back(ours.sharp), tc.push_back(ours.c1), tp.push_back(ours.precision), ti.push_back(ours.integrity);
+      ds.push_back(base.sharp), dp.push_back(base.precision), di.push_back(base.integrity);
       auto j = [](double x) { return std::isnan(x) ? nlohmann::json() : nlohmann::json(x); };
       rows.push_back({{"model", obj.filename().string()}, {"faces", m.mesh.n_faces()},
                       {"truth_length", {{"sharp", len[0]}, {"c1", len[1]}, {"optional", len[2]}}},
                       {"tensor", {{"sharp_recall", j(ours.sharp)}, {"c1_recall", j(ours.c1)},
-                                  {"precision", j(ours.precision)}, {"lines", ours.lines}}},
+                                  {"precision", j(ours.precision)}, {"integrity", j(ours.integrity)},
+                                  {"lines", ours.lines}}},
                       {"dihedral", {{"sharp_recall", j(base.sharp)}, {"precision", j(base.precision)},
-                                    {"lines", base.lines}}}});
+                                    {"integrity", j(base.integrity)}, {"lines", base.lines}}}});
       if (!o.json)
-        std::printf("| %s | %zu | %.0f / %.0f / %.0f | %s | %s | %s | %zu | %s | %s | %zu |\n", model.c_str(),
+        std::printf("| %s | %zu | %.0f / %.0f / %.0f | %s | %s | %s | %s | %zu | %s | %s | %s | %zu |\n", model.c_str(),
                     m.mesh.n_faces(), len[0], len[1], len[2], fmt(ours.sharp).c_str(), fmt(ours.c1).c_str(),
-                    fmt(ours.precision).c_str(), ours.lines, fmt(base.sharp).c_str(), fmt(base.precision).c_str(),
-                    base.lines);
+                    fmt(ours.precision).c_str(), fmt(ours.integrity).c_str(), ours.lines, fmt(base.sharp).c_str(),
+                    fmt(base.precision).c_str(), fmt(base.integrity).c_str(), base.lines);
       std::fflush(stdout);
     } catch (const InvalidInput& e) {
       // One bad model must not hide the others' scores: it is listed and counted as failed.
@@ -242,17 +249,19 @@ void run_bench_abc(const BenchAbcOptions& o) {
     std::printf("%s\n", doc.dump(1).c_str());
     return;
   }
-  std::printf("| **median** (%zu models, %zu failed) | | | %s | %s | %s | | %s | %s | |\n", pairs.size() - failed, failed,
-              fmt(median_of(ts)).c_str(), fmt(median_of(tc)).c_str(), fmt(median_of(tp)).c_str(),
-              fmt(median_of(ds)).c_str(), fmt(median_of(dp)).c_str());
+  std::printf("| **median** (%zu models, %zu failed) | | | %s | %s | %s | %s | | %s | %s | %s | |\n", pairs.size() - failed,
+              failed, fmt(median_of(ts)).c_str(), fmt(median_of(tc)).c_str(), fmt(median_of(tp)).c_str(),
+              fmt(median_of(ti)).c_str(), fmt(median_of(ds)).c_str(), fmt(median_of(dp)).c_str(),
+              fmt(median_of(di)).c_str());
   auto lowest = [](const std::vector<double>& v) {
     double m = std::nan("");
     for (double x : v)
       if (!std::isnan(x) && !(x >= m)) m = x;
     return m;
   };
-  std::printf("| **lowest** | | | %s | %s | %s | | %s | %s | |\n", fmt(lowest(ts)).c_str(), fmt(lowest(tc)).c_str(),
-              fmt(lowest(tp)).c_str(), fmt(lowest(ds)).c_str(), fmt(lowest(dp)).c_str());
+  std::printf("| **lowest** | | | %s | %s | %s | %s | | %s | %s | %s | |\n", fmt(lowest(ts)).c_str(),
+              fmt(lowest(tc)).c_str(), fmt(lowest(tp)).c_str(), fmt(lowest(ti)).c_str(), fmt(lowest(ds)).c_str(),
+              fmt(lowest(dp)).c_str(), fmt(lowest(di)).c_str());
 }
 
 }  // namespace
