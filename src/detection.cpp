@@ -325,8 +325,11 @@ bool neighbour_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   bool c1 = false;
   const std::uint32_t ff = ok(f) ? ctx.along(f, t) : kNone;
   const std::uint32_t bb = ok(b) ? ctx.along(b, -t) : kNone;
-  const bool f_stable = ok(ff) && !ctx.gap(f, ff);
-  const bool b_stable = ok(bb) && !ctx.gap(b, bb);
+  // A side is stable where its next vertex has no gap to it, or (the low side) decays away
+  // from V: the leak of the boundary's curvature into a plane's 1-ring fits.
+  const double mv = ctx.magnitude(v);
+  const bool f_stable = ok(ff) && (!ctx.gap(f, ff) || (ctx.magnitude(ff) <= ctx.magnitude(f) && ctx.magnitude(f) < mv));
+  const bool b_stable = ok(bb) && (!ctx.gap(b, bb) || (ctx.magnitude(bb) <= ctx.magnitude(b) && ctx.magnitude(b) < mv));
   // Beside a crease the curved side must be a plateau of ordinary vertices: the more curved of
   // the two compared is f or b, not near_sharp, and so is the next vertex out, without a gap
   // to it. A crease's turn leaking into a one-sided fit reads as high curvature, and a

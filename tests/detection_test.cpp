@@ -493,8 +493,9 @@ struct SyntheticBoundary {
   std::vector<Saliency> saliency;
   Curvatures curvature;
   static std::uint32_t at(int i, int j) { return static_cast<std::uint32_t>(i + 14 * j); }
-  template <class Crease>
-  SyntheticBoundary(Crease&& crease, const Eigen::Vector3d& crease_e3) {
+  template <class Crease, class Profile = double (*)(int)>
+  SyntheticBoundary(Crease&& crease, const Eigen::Vector3d& crease_e3,
+                    Profile&& k1_of_column = [](int i) { return i < 6 ? 0.0 : (i == 6 ? 0.25 : 0.5); }) {
     const std::size_t nv = mesh.n_vertices();
     saliency.assign(nv, Saliency::surface);
     frames.sigma.assign(3 * nv, 0.0);
@@ -511,7 +512,7 @@ struct SyntheticBoundary {
         frames.e2[3 * v + k] = e2[k], frames.e3[3 * v + k] = e3[k];
         curvature.d1[3 * v + k] = Eigen::Vector3d::UnitX()[k], curvature.d2[3 * v + k] = Eigen::Vector3d::UnitY()[k];
       }
-      curvature.k1[v] = i < 6 ? 0.0 : (i == 6 ? 0.25 : 0.5);
+      curvature.k1[v] = k1_of_column(i);
     }
     for (std::uint32_t v = 0; v < nv; ++v) {
       curvature.near_sharp[v] = saliency[v] != Saliency::surface;
@@ -545,6 +546,27 @@ TEST(DetectionConditions, GapBesideACreaseTheLineRunsInto) {
   // A crease along the line (the column x = 5, E3 = y): beside it, not into it — never.
   const SyntheticBoundary along([](int i, int) { return i == 5; }, Eigen::Vector3d::UnitY());
   for (int j = 1; j < 13; ++j) EXPECT_FALSE(along.gap_at(6, j, 45.0)) << j;
+}
+
+TEST(DetectionConditions, GapWhereTheFlatSideDecaysAwayFromTheBoundary) {
+  // A fillet one vertex row across (|k1| 1.8 on its middle row, 0.6 on its far boundary, 0.165
+  // on the cylinder beyond: the curved side is no plateau) beside a plane whose 1-ring fits read
+  // the fillet's leak, 0.095 then 0.02 (under the floor 0.05 / ē): a gap, as ABC 00000026's
+  // one-row fillets read. The low side counts as stable where it decays away from V.
+  auto no_crease = [](int, int) { return false; };
+  const SyntheticBoundary leak(no_crease, Eigen::Vector3d::UnitX(), [](int i) {
+    const double k[] = {0, 0, 0, 0, 0.02, 0.095, 0.45, 1.8, 0.6};
+    return i < 9 ? k[i] : 0.165;
+  });
+  EXPECT_TRUE(leak.gap_at(6, 7, 45.0));
+  EXPECT_TRUE(leak.gap_at(6, 7, 0.0));  // the ordinary test, no crease anywhere
+  // Rising again past the low side (0.095 then 0.3): a valley between two curved bands, not a
+  // boundary's leak.
+  const SyntheticBoundary valley(no_crease, Eigen::Vector3d::UnitX(), [](int i) {
+    const double k[] = {0.3, 0.3, 0.3, 0.3, 0.3, 0.095, 0.45, 1.8, 0.6};
+    return i < 9 ? k[i] : 0.165;
+  });
+  EXPECT_FALSE(valley.gap_at(6, 7, 45.0));
 }
 
 // An extruded bar (along x, 5 rows of length 1) whose profile is a 10 × 10 square with one
