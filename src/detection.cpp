@@ -40,6 +40,33 @@ struct Context {
   bool valid(std::uint32_t u) const {
     return !curv.near_sharp[u] && !curv.degenerate[u] && !mesh.is_isolated(u);
   }
+  // cos 60°: the edge to a crease within 60° of ±line (a diagonal of a quad row is 45°).
+  static constexpr double kAheadCos = 0.5;
+  // valid(), or a surface vertex beside a crease whose one-sided fit (exclude_sharp_neighbours
+  // left the crease out) may be compared for a C1 line running along `line`: every crease
+  // neighbour's E3 is more than gap_crease_crossing_deg off `line` (the fillet boundary runs
+  // into the crease, as at a fillet's end on a sharp edge), corners count as junctions. Along a
+  // crease (the line parallel to it) the one-sided fits read the crease's turn (docs/method.md,
+  // "C1 beside creases"). cos_crossing = 1 (the angle 0) turns it off.
+  bool valid_for_gap(std::uint32_t u, const Eigen::Vector3d& line, double cos_crossing) const {
+    if (valid(u)) return true;
+    if (cos_crossing >= 1.0 || curv.degenerate[u] || mesh.is_isolated(u) || saliency[u] != Saliency::surface)
+      return false;
+    bool any = false;
+    const Eigen::Vector3d p = mesh.position(u);
+    for (std::uint32_t c : mesh.neighbours_of(u)) {
+      if (saliency[c] == Saliency::surface) continue;
+      any = true;
+      if (saliency[c] != Saliency::crease) continue;
+      // The crease is ahead of u along the line (the edge to it within the angle of ±line), and
+      // it crosses the line: not beside it, not along it.
+      const Eigen::Vector3d e = mesh.position(c) - p;
+      if (std::abs(e.dot(line)) < kAheadCos * e.norm()) return false;
+      if (std::abs(vec(frames.e3, c).dot(line)) > cos_crossing) return false;
+    }
+    // near_sharp from a farther ring member (ring > 1): not a 1-ring crease, not judged here.
+    return any;
+  }
   bool flat(std::uint32_t u) const { return std::abs(curv.k1[u]) < floor; }
   bool anisotropic(std::uint32_t u) const {
     return std::abs(curv.k2[u]) <= params.anisotropy * std::abs(curv.k1[u]);
@@ -289,25 +316,34 @@ Eigen::Vector3d orthogonal_turn(const Context& ctx, std::uint32_t v, double cos_
   return across_turn;
 }
 
-// C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
-// and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
-// (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
-// V_F), with one side stable, and V itself not flat (method-notes §1).
-// f and b are V's neighbours along ±t. With gap_half_step the profile test (half_step_gap(),
-// which sets *valley); else the neighbour test below.
-bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
-                   std::uint32_t* valley) {
-  *valley = kNone;
-  if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
-  if (ctx.flat(v)) return false;
+// The neighbour test of gap_condition(), with `ok` deciding which vertices may be compared;
+// `beside` adds the rule for comparisons beside a crease (see below).
+template <class Ok>
+bool neighbour_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
+                   Ok&& ok, bool beside) {
+  if (!ok(v)) return false;
   bool c1 = false;
-  const std::uint32_t ff = ctx.valid(f) ? ctx.along(f, t) : kNone;
-  const std::uint32_t bb = ctx.valid(b) ? ctx.along(b, -t) : kNone;
-  const bool f_stable = ff != kNone && ctx.valid(ff) && !ctx.gap(f, ff);
-  const bool b_stable = bb != kNone && ctx.valid(bb) && !ctx.gap(b, bb);
-  if (ctx.valid(f) && ctx.gap(v, f) && f_stable) c1 = true;
-  if (ctx.valid(b) && ctx.gap(v, b) && b_stable) c1 = true;
-  if (ctx.valid(f) && ctx.valid(b) && ctx.gap(f, b) && (f_stable || b_stable)) c1 = true;
+  const std::uint32_t ff = ok(f) ? ctx.along(f, t) : kNone;
+  const std::uint32_t bb = ok(b) ? ctx.along(b, -t) : kNone;
+  // A side is stable where its next vertex has no gap to it, or (the low side) decays away
+  // from V: the leak of the boundary's curvature into a plane's 1-ring fits.
+  const double mv = ctx.magnitude(v);
+  const bool f_stable = ok(ff) && (!ctx.gap(f, ff) || (ctx.magnitude(ff) <= ctx.magnitude(f) && ctx.magnitude(f) < mv));
+  const bool b_stable = ok(bb) && (!ctx.gap(b, bb) || (ctx.magnitude(bb) <= ctx.magnitude(b) && ctx.magnitude(b) < mv));
+  // Beside a crease the curved side must be a plateau of ordinary vertices: the more curved of
+  // the two compared is f or b, not near_sharp, and so is the next vertex out, without a gap
+  // to it. A crease's turn leaking into a one-sided fit reads as high curvature, and a
+  // tessellation seam beside a thread's crest does too (ABC 00000049: 0.5/ē on a 0.12/ē cone).
+  auto gap = [&](std::uint32_t a, std::uint32_t c) {
+    if (!ctx.gap(a, c)) return false;
+    if (!beside) return true;
+    const std::uint32_t h = ctx.magnitude(a) >= ctx.magnitude(c) ? a : c;
+    const std::uint32_t out = h == f ? ff : (h == b ? bb : kNone);
+    return out != kNone && ctx.valid(h) && ctx.valid(out) && !ctx.gap(h, out);
+  };
+  if (ok(f) && gap(v, f) && f_stable) c1 = true;
+  if (ok(b) && gap(v, b) && b_stable) c1 = true;
+  if (ok(f) && ok(b) && gap(f, b) && (f_stable || b_stable)) c1 = true;
   // Where k1 changes sign along E2 the estimates straddling the inflection are mixed and
   // near zero, so the ratio test fires on both sides of it although the magnitudes of
   // the two arcs need not differ at all. Such a boundary is C3's, not C1's, unless the
@@ -315,7 +351,7 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   if (c1) {
     bool positive = false, negative = false;
     for (std::uint32_t u : {v, f, b, ff, bb})
-      if (u != kNone && ctx.valid(u) && !ctx.flat(u)) (ctx.curv.k1[u] > 0 ? positive : negative) = true;
+      if (ok(u) && !ctx.flat(u)) (ctx.curv.k1[u] > 0 ? positive : negative) = true;
     if (positive && negative) {
       // The arcs' own curvatures: three steps out on each side, past the mixed estimates.
       auto outer = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
@@ -331,6 +367,35 @@ bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     }
   }
   return c1;
+}
+
+// A vertex that is not valid() but may be compared by C1 beside a crease (the CAD path's
+// neighbour test, gap_crease_crossing_deg): its estimate clearly anisotropic, its E2 its own d1.
+bool beside_crease_candidate(const Context& ctx, std::uint32_t v) {
+  return !ctx.params.gap_half_step && ctx.params.gap_crease_crossing_deg > 0.0 && !ctx.curv.degenerate[v] &&
+         !ctx.mesh.is_isolated(v) && !ctx.flat(v) && ctx.anisotropic(v);
+}
+
+// C1, HasCurvatureGap. Literally: a gap between V and V_F (or V_B) and none between V_F
+// and the next vertex along E2. Because a 1-ring estimate ramps across a tangent boundary
+// (flat → k/4 → k/2 → k), the gap is also looked for across the vertex (V_B against
+// V_F), with one side stable, and V itself not flat (method-notes §1).
+// f and b are V's neighbours along ±t. With gap_half_step the profile test (half_step_gap(),
+// which sets *valley); else the neighbour test on ordinary vertices, then (CAD path,
+// gap_crease_crossing_deg) once more with the vertices beside a crease that the line runs
+// into (Context::valid_for_gap()): a superset of the first, identical with the angle 0.
+bool gap_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t f, std::uint32_t b,
+                   std::uint32_t* valley) {
+  *valley = kNone;
+  if (ctx.params.gap_half_step) return half_step_gap(ctx, v, t, valley);
+  if (ctx.flat(v)) return false;
+  auto ordinary = [&](std::uint32_t u) { return u != kNone && ctx.valid(u); };
+  if (neighbour_gap(ctx, v, t, f, b, ordinary, false)) return true;
+  if (!(ctx.params.gap_crease_crossing_deg > 0.0)) return false;
+  const Eigen::Vector3d line = vec(ctx.frames.e1, v).cross(t).normalized();
+  const double cos_crossing = std::cos(ctx.params.gap_crease_crossing_deg * std::numbers::pi / 180.0);
+  auto beside = [&](std::uint32_t u) { return u != kNone && ctx.valid_for_gap(u, line, cos_crossing); };
+  return neighbour_gap(ctx, v, t, f, b, beside, true);
 }
 
 // C2 and C3 compare the two sides' dominant directions and signs. A 1-ring neighbour
@@ -503,6 +568,8 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     throw InvalidInput("orthogonal angle must be in (0, 90] degrees");
   if (!(params.crease_neighbour_fraction >= 0.0 && params.crease_neighbour_fraction < 1.0))
     throw InvalidInput("crease neighbour fraction must be in [0, 1)");
+  if (!(params.gap_crease_crossing_deg >= 0.0 && params.gap_crease_crossing_deg < 90.0))
+    throw InvalidInput("gap crease crossing angle must be in [0, 90) degrees");
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
@@ -542,6 +609,20 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         const Eigen::Vector3d line = n.cross(across_turn);
         for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = line[k];
       }
+      if (!ctx.valid(v)) {
+        // C1 beside a crease (CAD path's neighbour test, Context::valid_for_gap()): V's own
+        // one-sided estimate gives E2 where it is clearly anisotropic.
+        if (!beside_crease_candidate(ctx, v)) continue;
+        const Eigen::Vector3d t = vec(curvature.d1, v);
+        const Eigen::Vector3d s = n.cross(t);
+        for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
+        if (!(raw[v] & kFeatureOrthogonal))
+          for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
+        const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
+        std::uint32_t unused = kNone;
+        if (f != kNone && b != kNone && gap_condition(ctx, v, t, f, b, &unused)) raw[v] |= kFeatureGap;
+        continue;
+      }
       const Eigen::Vector3d t = ctx.across(v);
       if (t.squaredNorm() == 0.0) continue;
       const Eigen::Vector3d s = n.cross(t);
@@ -550,7 +631,6 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       for (int k = 0; k < 3; ++k) across_e2[3 * v + k] = t[k];
       if (!(raw[v] & kFeatureOrthogonal))
         for (int k = 0; k < 3; ++k) along_e3[3 * v + k] = s[k];
-      if (!ctx.valid(v)) continue;
       const std::uint32_t f = ctx.along(v, t), b = ctx.along(v, -t);
       if (f == kNone || b == kNone) continue;
       if (ctx.valid(f) && ctx.valid(b))
@@ -671,7 +751,13 @@ bool c0_sharp_point(const DetectionInputs& in, std::uint32_t v, std::int8_t* con
 
 bool c1_gap_point(const DetectionInputs& in, std::uint32_t v) {
   const Context ctx = context_of(in);
-  const Sides x = sides_at(ctx, v);
+  Sides x = sides_at(ctx, v);
+  if (!x.ok && beside_crease_candidate(ctx, v) && in.saliency[v] == Saliency::surface) {
+    // As detect_feature_points() does beside a crease: V's own E2.
+    x.t = vec(in.curvature.d1, v);
+    x.f = ctx.along(v, x.t), x.b = ctx.along(v, -x.t);
+    x.ok = x.f != kNone && x.b != kNone;
+  }
   std::uint32_t valley = kNone;
   return x.ok && gap_condition(ctx, v, x.t, x.f, x.b, &valley);
 }
