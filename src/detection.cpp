@@ -35,6 +35,15 @@ struct Context {
   const DetectionParams& params;
   const RingAdjacency& ring;
   double floor;  // flat-curvature floor, 1/length
+  // The estimate whose |k1| the half-step C1 profile reads (gap_curvature of
+  // detect_feature_points(); curv where none) and its own flat floor, 1/length.
+  const Curvatures* gap_curv = nullptr;
+  double gap_floor = 0.0;
+  // Half-step C1: 1 where a vertex is, or has in its ring, a crease or corner of a connected
+  // piece of at least gap_crease_min_piece such vertices (a crease line, not noise); empty =
+  // every crease counts.
+  std::vector<std::uint8_t> near_crease_line;
+  bool crease_counts(std::uint32_t w) const { return near_crease_line.empty() || near_crease_line[w]; }
 
   // A curvature value that may be compared: not measuring a crease, not a degenerate fit.
   bool valid(std::uint32_t u) const {
@@ -47,6 +56,9 @@ struct Context {
   // The dominant direction and the sign of k1 are meaningful here.
   bool reliable(std::uint32_t u) const { return valid(u) && !flat(u) && anisotropic(u); }
   double magnitude(std::uint32_t u) const { return std::max(std::abs(curv.k1[u]), floor); }
+  double profile_magnitude(std::uint32_t u) const {
+    return gap_curv ? std::max(std::abs(gap_curv->k1[u]), gap_floor) : magnitude(u);
+  }
   bool gap(std::uint32_t a, std::uint32_t b) const {
     const double r = magnitude(a) / magnitude(b);
     return r > params.gap_ratio || r < 1.0 / params.gap_ratio;
@@ -106,12 +118,12 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   int current_side = 0;
   auto next = [&](std::uint32_t u, const Eigen::Vector3d& dir) {
     const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), dir);
-    if (w != kNone && (curv.near_sharp[w] || ctx.saliency[w] != Saliency::surface))
+    if (w != kNone && (curv.near_sharp[w] || ctx.saliency[w] != Saliency::surface) && ctx.crease_counts(w))
       at_crease[current_side] = true;
     return w != kNone && ctx.valid(w) ? w : kNone;
   };
   const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
-  double lo = ctx.magnitude(v), hi = lo;
+  double lo = ctx.profile_magnitude(v), hi = lo;
   std::array<double, 2> end{lo, lo};  // the outermost magnitude on each side
   bool positive = false, negative = false;
   auto note_sign = [&](std::uint32_t u) {
@@ -125,16 +137,16 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     current_side = side;
     const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
     std::uint32_t u = v;
-    double side_lo = ctx.magnitude(v), side_hi = side_lo;
+    double side_lo = ctx.profile_magnitude(v), side_hi = side_lo;
     for (int step = 0; step < reach; ++step) {
       const std::uint32_t w = next(u, dir);
       if (w == kNone || w == v) break;
       if (step == 0) first[side] = w;
-      const double m = ctx.magnitude(w);
+      const double m = ctx.profile_magnitude(w);
       // Past a peak or a valley the profile belongs to the next feature: stop there.
       // (Tolerances of 20 % / 25 % pass the ripple that noise leaves after smoothing.)
-      if (side_hi > ctx.magnitude(v) && m < 0.8 * side_hi) break;
-      if (side_lo < ctx.magnitude(v) && m > 1.25 * side_lo) {
+      if (side_hi > ctx.profile_magnitude(v) && m < 0.8 * side_hi) break;
+      if (side_lo < ctx.profile_magnitude(v) && m > 1.25 * side_lo) {
         // Rising again with the other sign: the valley was an inflection's zero crossing.
         // (Signs of the curvature across the line: a cylinder's k1 runs along the boundary.)
         const double kw = ctx.curvature_along(w, t), kv = ctx.curvature_along(v, t);
@@ -157,10 +169,10 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   if (positive && negative && !(std::max(end[0], end[1]) > ctx.params.gap_ratio * std::min(end[0], end[1])))
     return false;
   const double level = 0.5 * (lo + hi);
-  const double here = ctx.magnitude(v) - level;
+  const double here = ctx.profile_magnitude(v) - level;
   for (std::uint32_t w : first) {
     if (w == kNone) continue;
-    const double there = ctx.magnitude(w) - level;
+    const double there = ctx.profile_magnitude(w) - level;
     if ((here < 0) != (there < 0) && std::abs(here) <= std::abs(there)) {
       for (int side = 0; side < 2; ++side)
         if (into_inflection[side] != kNone && low[side] <= lo) *valley = into_inflection[side];
@@ -420,6 +432,34 @@ bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& 
 
 }  // namespace
 
+// The crease and corner vertices are grouped into pieces connected by
+// mesh edges (sequentially: a fixed order); a piece of at least min_piece vertices is a line.
+std::vector<std::uint8_t> near_crease_lines(const TriMesh& mesh, const RingAdjacency& ring,
+                                            const std::vector<Saliency>& saliency, int min_piece) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint32_t> piece(nv, kNone), members;
+  std::vector<std::uint8_t> line(nv, 0);
+  for (std::uint32_t s = 0; s < nv; ++s) {
+    if (saliency[s] == Saliency::surface || piece[s] != kNone) continue;
+    members.assign(1, s);
+    piece[s] = s;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      for (std::uint32_t u : mesh.neighbours_of(members[i]))
+        if (saliency[u] != Saliency::surface && piece[u] == kNone) piece[u] = s, members.push_back(u);
+    if (members.size() >= static_cast<std::size_t>(min_piece))
+      for (std::uint32_t u : members) line[u] = 1;
+  }
+  std::vector<std::uint8_t> near(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      bool any = line[v] != 0;
+      for (std::uint32_t u : ring.of(static_cast<std::uint32_t>(v))) any = any || line[u];
+      near[v] = any;
+    }
+  });
+  return near;
+}
+
 double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& saliency,
                             const Curvatures& curvature, const DetectionParams& params) {
   // The noise level of the estimate, read off the data: the 10th percentile of |k1|·ē over the
@@ -475,7 +515,8 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
-                                      const Curvatures& curvature, const DetectionParams& params) {
+                                      const Curvatures& curvature, const DetectionParams& params,
+                                      const Curvatures* gap_curvature) {
   if (!(params.gap_ratio > 1.0)) throw InvalidInput("gap ratio e must be > 1");
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("detection ring must be in 1..4");
   if (!(params.flat_curvature >= 0.0)) throw InvalidInput("flat curvature floor must be >= 0 (0 = automatic)");
@@ -490,7 +531,16 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   if (ring.k != params.ring) throw InvalidInput("detection: ring adjacency of the wrong depth");
   const double floor = params.flat_curvature > 0.0 ? params.flat_curvature
                                                    : automatic_flat_floor(mesh, saliency, curvature, params);
-  Context ctx{mesh, frames, saliency, curvature, params, ring, floor / ebar};
+  Context ctx{mesh, frames, saliency, curvature, params, ring, floor / ebar, nullptr, 0.0, {}};
+  if (gap_curvature && params.gap_half_step) {
+    if (gap_curvature->k1.size() != nv) throw InvalidInput("detection: C1 estimate of the wrong size");
+    ctx.gap_curv = gap_curvature;
+    ctx.gap_floor = (params.flat_curvature > 0.0 ? params.flat_curvature
+                                                 : automatic_flat_floor(mesh, saliency, *gap_curvature, params)) /
+                    ebar;
+  }
+  if (params.gap_half_step && params.gap_crease_min_piece > 1)
+    ctx.near_crease_line = near_crease_lines(mesh, ring, saliency, params.gap_crease_min_piece);
   const double cos_orthogonal = std::cos(params.orthogonal_angle_deg * std::numbers::pi / 180.0);
 
   DetectionResult r;
@@ -615,7 +665,11 @@ namespace {
 
 Context context_of(const DetectionInputs& in) {
   const double ebar = in.mesh.mean_edge_length > 0 ? in.mesh.mean_edge_length : 1.0;
-  return Context{in.mesh, in.frames, in.saliency, in.curvature, in.params, in.ring, in.flat_floor / ebar};
+  Context ctx{in.mesh, in.frames, in.saliency, in.curvature, in.params, in.ring, in.flat_floor / ebar, nullptr, 0.0, {}};
+  if (in.params.gap_half_step && in.params.gap_crease_min_piece > 1)
+    ctx.near_crease_line = in.near_crease_line ? *in.near_crease_line
+                                               : near_crease_lines(in.mesh, in.ring, in.saliency, in.params.gap_crease_min_piece);
+  return ctx;
 }
 
 // What detect_feature_points() has at a surface vertex before C1–C3: E2 (t), n × t, and the

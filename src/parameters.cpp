@@ -69,6 +69,10 @@ const ParameterInfo kParameters[] = {
      "Noisy path: ring of the reported curvature's gradient (0 = report the line stages' "
      "estimate)",
      false, true, "", FL_FIELD(output_curvature_ring)},
+    {"gap_on_output_curvature", "", T::boolean, 0, 1, false, false,
+     "Noisy path: the C1 profile test reads |k1| of the reported curvature's estimate "
+     "(output_curvature_iterations / _ring) instead of the line stages' one",
+     false, true, "", FL_FIELD(gap_on_output_curvature)},
     {"crease_confirm_fraction", "", T::real, 0, 4, false, false,
      "Noisy path: a raw crease stays one only where its smoothed 1-ring normals spread by this "
      "fraction of phi (0 = off)",
@@ -131,6 +135,10 @@ const ParameterInfo kParameters[] = {
     {"gap_reach", "", T::integer, 1, 16, false, false,
      "Steps along +-E2 of the half-step profile and of the C2 crossing walk", false, true, "",
      FL_FIELD(detection.gap_reach)},
+    {"gap_crease_min_piece", "", T::integer, 0, 1000000, false, false,
+     "Half-step C1: a profile running into a crease is that crease's leak (no gap) only where "
+     "the crease is a connected piece of at least this many crease/corner vertices (<= 1 = any)",
+     false, true, "", FL_FIELD(detection.gap_crease_min_piece)},
     {"sign_strip_test", "", T::boolean, 0, 1, false, false,
      "C3: no inflection where a flat vertex lies between V and a side", false, true, "",
      FL_FIELD(detection.sign_strip_test)},

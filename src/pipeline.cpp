@@ -251,11 +251,23 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     return principal_curvatures(mesh, ring(params.curvature.ring), r.frames, r.saliency,
                                 params.curvature);
   });
+  // The reported estimate (fewer iterations, wider gradient: docs/method.md, "Reported curvature
+  // on the noisy path"); computed before the points when C1 reads it too.
+  Curvatures output_curvature;
+  auto compute_output_curvature = [&] {
+    const TensorFrames frames = decompose_tensors(
+        output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
+    CurvatureParams cp = params.curvature;
+    cp.ring = params.output_curvature_ring;
+    return principal_curvatures(mesh, ring(cp.ring), frames, r.saliency, cp);
+  };
+  const bool gap_on_output = separate_output && params.gap_on_output_curvature && params.detection.gap_half_step;
+  if (gap_on_output) output_curvature = timer.run("curvature_output", compute_output_curvature);
   r.detection = timer.run("points", [&] {
     if (params.detection.ring < 1 || params.detection.ring > 4)
       throw InvalidInput("detection ring must be in 1..4");
     return detect_feature_points(mesh, ring(params.detection.ring), r.frames, r.saliency,
-                                 r.curvature, params.detection);
+                                 r.curvature, params.detection, gap_on_output ? &output_curvature : nullptr);
   });
   Curvatures fine;
   if (!fine_tensors.empty()) {
@@ -289,17 +301,12 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                        fine_tensors.empty() ? nullptr : &fine);
   });
   if (separate_output)
-    r.line_curvature = std::exchange(r.curvature, timer.run("curvature_output", [&] {
-      // What is reported (vertices.ply, Python) is Eq. (4) at the scale measured best for
-      // curvature itself: fewer smoothing iterations and a wider gradient ring than the line
-      // stages use (docs/method.md, "Reported curvature on the noisy path"). The line stages
-      // above read their own estimate.
-      const TensorFrames frames = decompose_tensors(
-          output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
-      CurvatureParams cp = params.curvature;
-      cp.ring = params.output_curvature_ring;
-      return principal_curvatures(mesh, ring(cp.ring), frames, r.saliency, cp);
-    }));
+    r.line_curvature = std::exchange(
+        r.curvature, gap_on_output ? std::move(output_curvature)
+                                   // What is reported (vertices.ply, Python) is Eq. (4) at the scale
+                                   // measured best for curvature itself; the line stages above read
+                                   // their own estimate.
+                                   : timer.run("curvature_output", compute_output_curvature));
   if (params.segment)
     r.segmentation = timer.run("segment", [&] {
       return segment_regions(mesh, r.tracing.lines, params.segmentation);

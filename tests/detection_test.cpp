@@ -420,7 +420,8 @@ TEST(DetectionConditions, TogetherTheyAreDetectionBeforeItsFilters) {
       if (mode == 2) dp.orthogonal_crossing = false;
       const RingAdjacency ring = ring_adjacency(m, dp.ring);
       const DetectionResult d = detect_feature_points(m, ring, r.frames, r.saliency, r.curvature, dp);
-      const DetectionInputs in{m, ring, r.frames, r.saliency, r.curvature, dp, d.flat_floor};
+      const std::vector<std::uint8_t> lines = near_crease_lines(m, ring, r.saliency, dp.gap_crease_min_piece);
+      const DetectionInputs in{m, ring, r.frames, r.saliency, r.curvature, dp, d.flat_floor, &lines};
       std::size_t n[4] = {0, 0, 0, 0};
       for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
         const bool c[4] = {c0_sharp_point(in, v), c1_gap_point(in, v), c2_orthogonal_point(in, v), c3_sign_point(in, v)};

@@ -64,6 +64,12 @@ struct DetectionParams {
   bool gap_half_step = false;
   //! Steps along ±E2 of the half-step profile (1..16); about the smoothing's reach.
   int gap_reach = 6;
+  //! With gap_half_step: a profile whose high side runs into a crease's estimates is the
+  //! crease's curvature leaking (no gap) only where that crease is a line: a connected piece of
+  //! at least this many crease / corner vertices. Strong noise leaves scattered raw creases of
+  //! 1–7 vertices on fillets, and every profile that met one was rejected (docs/method.md,
+  //! "Strong noise: C1"). ≤ 1 = every crease counts.
+  int gap_crease_min_piece = 8;
   //! C3: no inflection where a flat vertex lies between V and one of the two sides (a flat
   //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
   //! crossing, so the vertices next to a real inflection are often below the floor.
@@ -111,11 +117,21 @@ double automatic_flat_floor(const TriMesh& mesh, const std::vector<Saliency>& sa
 //! \brief Evaluates C0–C3 on every vertex, then the ±E3 consistency filter. Parallel.
 //! \param frames tensor eigenvectors (after smoothing on the noisy path).
 //! \param ring the params.ring-ring adjacency (ring_adjacency(mesh, params.ring)).
+//! \param gap_curvature with gap_half_step, the estimate whose |k1| the C1 profile reads (its
+//! own automatic flat floor); directions, signs and the other conditions keep \p curvature.
+//! nullptr = \p curvature throughout.
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
                                       const Curvatures& curvature,
-                                      const DetectionParams& params = {});
+                                      const DetectionParams& params = {},
+                                      const Curvatures* gap_curvature = nullptr);
+
+//! \brief DetectionParams::gap_crease_min_piece's mask: 1 where a vertex is, or has in its
+//! \p ring, a crease or corner vertex of a connected piece (by mesh edges) of at least
+//! \p min_piece crease / corner vertices. Parallel; the same for any thread count.
+std::vector<std::uint8_t> near_crease_lines(const TriMesh& mesh, const RingAdjacency& ring,
+                                            const std::vector<Saliency>& saliency, int min_piece);
 
 //! \brief The consistency filter of §3.2's last paragraph alone (the last step of
 //! detect_feature_points() with DetectionParams::consistency_filter): a point (raw[v] ≠ 0) is

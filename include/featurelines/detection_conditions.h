@@ -23,6 +23,9 @@ struct DetectionInputs {
   const Curvatures& curvature;
   const DetectionParams& params;
   double flat_floor = 0.0;
+  //! near_crease_lines() for params.gap_crease_min_piece (half-step C1); nullptr = computed
+  //! on every call (a whole-mesh pass).
+  const std::vector<std::uint8_t>* near_crease_line = nullptr;
 };
 
 //! C0: v is a crease or corner vertex (Eq. 2). \p convexity, if given, gets the side of the

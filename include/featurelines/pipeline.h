@@ -57,6 +57,9 @@ struct ExtractParams {
   //! line stages' estimate.
   int output_curvature_iterations = 2;
   int output_curvature_ring = 3;
+  //! Noisy path (with output_curvature_ring > 0): the C1 half-step profile reads |k1| of that
+  //! reported estimate; directions, signs, C0/C2/C3 and the lines keep the line stages' one.
+  bool gap_on_output_curvature = false;
   //! Noisy path: a raw-tensor crease or corner stays one only where the smoothed normals of its
   //! 1-ring spread by at least this fraction of the crease angle (confirm_creases(); 0 = off).
   //! 1/3 of φ = 15°: noise at 0.3 ē leaves most smoothed 1-rings within 10°, real creases keep
