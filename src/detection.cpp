@@ -133,6 +133,8 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   std::array<std::uint32_t, 2> first{kNone, kNone};
   std::array<double, 2> low{lo, lo};                // the lowest magnitude on each side
   std::array<std::uint32_t, 2> into_inflection{kNone, kNone};  // the valley past a sign change
+  const int local_steps = std::max(1, reach / 2);
+  std::array<double, 2> near{lo, lo};  // the magnitude local_steps out (or the side's last)
   for (int side = 0; side < 2; ++side) {
     current_side = side;
     const Eigen::Vector3d dir = side == 0 ? t : Eigen::Vector3d(-t);
@@ -154,6 +156,7 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
           into_inflection[side] = u;
         break;
       }
+      if (step < local_steps) near[side] = m;
       side_lo = std::min(side_lo, m), side_hi = std::max(side_hi, m);
       lo = std::min(lo, m), hi = std::max(hi, m), end[side] = m, low[side] = side_lo;
       note_sign(w);
@@ -167,6 +170,11 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
   // Across an inflection |k1| dips to zero although the arcs need not differ: only a gap if
   // the two ends of the profile differ too (as in the ratio test).
   if (positive && negative && !(std::max(end[0], end[1]) > ctx.params.gap_ratio * std::min(end[0], end[1])))
+    return false;
+  // A step, not a slow variation: the gap must be there within half the reach too (the blur
+  // of a smoothed step is that narrow; an oval's curvature rises over its whole quarter).
+  if (ctx.params.gap_local_ratio > 0.0 &&
+      !(std::max(near[0], near[1]) > ctx.params.gap_local_ratio * std::max(std::min(near[0], near[1]), lo)))
     return false;
   const double level = 0.5 * (lo + hi);
   const double here = ctx.profile_magnitude(v) - level;

@@ -139,6 +139,10 @@ const ParameterInfo kParameters[] = {
      "Half-step C1: a profile running into a crease is that crease's leak (no gap) only where "
      "the crease is a connected piece of at least this many crease/corner vertices (<= 1 = any)",
      false, true, "", FL_FIELD(detection.gap_crease_min_piece)},
+    {"gap_local_ratio", "", T::real, 0, 1000, false, false,
+     "Half-step C1: the profile's values gap_reach/2 steps out on each side must differ by more "
+     "than this ratio too (a step, not a slow curvature change; 0 = off)",
+     false, true, "", FL_FIELD(detection.gap_local_ratio)},
     {"sign_strip_test", "", T::boolean, 0, 1, false, false,
      "C3: no inflection where a flat vertex lies between V and a side", false, true, "",
      FL_FIELD(detection.sign_strip_test)},

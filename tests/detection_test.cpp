@@ -490,5 +490,84 @@ TEST(Detection, RejectsBadParameters) {
   EXPECT_THROW(extract(m, p), InvalidInput);
 }
 
+
+// Strong noise leaves scattered raw creases of a few vertices on a fillet; a half-step profile
+// that met one was taken for a crease's leak and rejected, so the fillet boundaries of the
+// rounded box at 0.3 ē lost most of their points. Only a crease line (a connected piece of
+// gap_crease_min_piece crease vertices) vetoes now.
+TEST(Detection, NoiseCreasesOnAFilletDoNotVetoItsBoundary) {
+  const GeneratedMesh g = test::noisy_part("rounded-box", 0.3, 1);
+  const TriMesh m = test::mesh_of(g);
+  auto run = [&](int min_piece, double* recall) {
+    ExtractParams p = ExtractParams::noisy();
+    p.detection.gap_crease_min_piece = min_piece;
+    const ExtractResult r = extract(m, p);
+    std::size_t near = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      near += (r.detection.feature[v] & kFeatureGap) && distance_to_truth(g.truth, m.position(v)) < 3.5 * m.mean_edge_length;
+    *recall = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length).recall;
+    return near;
+  };
+  double recall_on = 0, recall_off = 0;
+  const std::size_t on = run(ExtractParams::noisy().detection.gap_crease_min_piece, &recall_on);
+  const std::size_t off = run(0, &recall_off);
+  // Measured: 452 vs 418 points within 3.5 ē, recall 0.82 vs 0.74.
+  EXPECT_GT(double(on), 1.05 * double(off));
+  EXPECT_GT(recall_on, 0.8);
+  EXPECT_GT(recall_on, recall_off + 0.05);
+}
+
+TEST(Detection, NearCreaseLinesMarksOnlyPiecesOfTheGivenSize) {
+  // A 9 × 9 grid: a row of 8 creases (a line) and one isolated crease far from it.
+  const TriMesh m = test::flat_grid(9);
+  std::vector<Saliency> s(m.n_vertices(), Saliency::surface);
+  for (int i = 0; i < 8; ++i) s[std::size_t(i + 9 * 1)] = Saliency::crease;
+  s[std::size_t(4 + 9 * 7)] = Saliency::crease;
+  const RingAdjacency ring = ring_adjacency(m, 1);
+  const std::vector<std::uint8_t> near = near_crease_lines(m, ring, s, 8);
+  EXPECT_TRUE(near[3 + 9 * 1]);   // on the line
+  EXPECT_TRUE(near[3 + 9 * 2]);   // beside it
+  EXPECT_FALSE(near[3 + 9 * 4]);  // two rows off
+  EXPECT_FALSE(near[4 + 9 * 7]);  // the isolated crease
+  EXPECT_FALSE(near[4 + 9 * 6]);
+  EXPECT_TRUE(near_crease_lines(m, ring, s, 1)[4 + 9 * 7]);  // every piece counts at 1
+  EXPECT_FALSE(near_crease_lines(m, ring, s, 9)[3 + 9 * 1]);
+}
+
+// A smooth elliptic tube (the cross-section of a scanned handle: semi-axes 1.5 and 1, its
+// curvature rising 3.4× from the flat sides to the narrow ends over a quarter of the section)
+// with noise has no feature: no C1 line may appear. The half-step test alone (profile ratio
+// over 6 steps > 2) draws gap lines along its flanks; the local step test removes them.
+TEST(Detection, NoGapLinesOnANoisyEllipticTube) {
+  GeneratedMesh g;
+  const double big = 8.0, a = 1.5, b = 1.0;
+  const int nphi = 64, ntheta = 400;
+  for (int i = 0; i < ntheta; ++i)
+    for (int j = 0; j < nphi; ++j) {
+      const double th = 2 * std::numbers::pi * (i + 0.5 * (j % 2)) / ntheta, ph = 2 * std::numbers::pi * j / nphi;
+      const double rr = big + a * std::cos(ph);
+      g.positions.insert(g.positions.end(), {rr * std::cos(th), rr * std::sin(th), b * std::sin(ph)});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t(((i + ntheta) % ntheta) * nphi + (j + nphi) % nphi); };
+  for (int i = 0; i < ntheta; ++i)
+    for (int j = 0; j < nphi; ++j)
+      g.triangles.insert(g.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+  const TriMesh clean = test::mesh_of(g);
+  g.mean_edge_length = clean.mean_edge_length;
+  add_noise(g, 0.1, 3);
+  const TriMesh m = test::mesh_of(g);
+  auto gap_length = [&](double local_ratio) {
+    ExtractParams p = ExtractParams::noisy();
+    p.detection.gap_local_ratio = local_ratio;
+    const ExtractResult r = extract(m, p);
+    double length = 0;
+    for (const FeatureLine& l : r.tracing.lines)
+      if (!l.c0) length += polyline_length(l);
+    return length / m.mean_edge_length;
+  };
+  EXPECT_EQ(gap_length(ExtractParams::noisy().detection.gap_local_ratio), 0.0);
+  EXPECT_GT(gap_length(0.0), 20.0);
+}
+
 }  // namespace
 }  // namespace fl

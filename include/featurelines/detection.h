@@ -70,6 +70,11 @@ struct DetectionParams {
   //! 1–7 vertices on fillets, and every profile that met one was rejected (docs/method.md,
   //! "Strong noise: C1"). ≤ 1 = every crease counts.
   int gap_crease_min_piece = 8;
+  //! With gap_half_step: the profile's values gap_reach/2 steps out on each side (the smoothing's
+  //! blur of a step) must differ by more than this ratio too: a curvature that changes slowly
+  //! over the whole reach (a scan's oval handle, ratio 2–2.7 over 6 steps) is no gap. Unitless;
+  //! 0 = off. 2.35: measured against 2, 2.5 and e (docs/method.md, "Strong noise: C1").
+  double gap_local_ratio = 2.35;
   //! C3: no inflection where a flat vertex lies between V and one of the two sides (a flat
   //! strip between a convex and a concave fillet). Off with --noisy: smoothing blurs every zero
   //! crossing, so the vertices next to a real inflection are often below the floor.
