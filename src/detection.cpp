@@ -173,7 +173,10 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     return false;
   // A step, not a slow variation: the gap must be there within half the reach too (the blur
   // of a smoothed step is that narrow; an oval's curvature rises over its whole quarter).
-  if (ctx.params.gap_local_ratio > 0.0 &&
+  // Where the low side reaches the flat floor it is a plane, and a plane meeting a curved
+  // surface is a step however wide the smoothing made it.
+  const double profile_floor = ctx.gap_curv ? ctx.gap_floor : ctx.floor;
+  if (ctx.params.gap_local_ratio > 0.0 && lo > profile_floor &&
       !(std::max(near[0], near[1]) > ctx.params.gap_local_ratio * std::max(std::min(near[0], near[1]), lo)))
     return false;
   const double level = 0.5 * (lo + hi);
