@@ -253,6 +253,9 @@ TEST(Saliency, ContinuousTurnsKeepTheFilletsOfStrongNoise) {
     const GeneratedMesh g = test::noisy_part("rounded-box", 0.3, seed);
     const TriMesh m = test::mesh_of(g);
     ExtractParams p = ExtractParams::noisy();
+    // The saliency stage alone: every crease piece vetoes a C1 profile, as before detection's
+    // gap_crease_min_piece (which alone lifts the recall without the demotion to 0.42–0.43).
+    p.detection.gap_crease_min_piece = 0;
     p.demote_continuous_turns = false;
     const ExtractResult before = extract(m, p);
     p.demote_continuous_turns = true;
