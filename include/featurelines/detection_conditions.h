@@ -32,7 +32,8 @@ struct DetectionInputs {
 //! 1-ring against the tangent plane (+1 convex, −1 concave, 0 flat).
 bool c0_sharp_point(const DetectionInputs& in, std::uint32_t v, std::int8_t* convexity = nullptr);
 //! C1: a curvature gap across v's E2 (the CAD path's neighbour test, or with gap_half_step the
-//! profile test).
+//! profile test, on \p in.curvature: detect_feature_points()'s optional separate C1 estimate
+//! is not among the inputs).
 bool c1_gap_point(const DetectionInputs& in, std::uint32_t v);
 //! C2: the dominant directions turn across v (the zero crossing of the dominance, or with
 //! orthogonal_crossing = false the 1-ring side comparison).
