@@ -419,7 +419,11 @@ Primitive to_primitive(PrimitiveType type, const VectorXd& q, const Vector3d& ce
   return p;
 }
 
-Work prepare(const PointSet& pts, int max_points, Vector3d& centre, double& scale) {
+// At most max_points of the points (a deterministic stride; each keeps its area weight),
+// centred and scaled. With fixed_frame the given centre and scale are used (a refit on more
+// points of the same set in the frame of its subsample, so that the subsample's parameter
+// vector is a start for it).
+Work prepare(const PointSet& pts, int max_points, Vector3d& centre, double& scale, bool fixed_frame = false) {
   const std::size_t n = pts.points.size();
   const std::size_t stride = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
   Work s;
@@ -435,12 +439,60 @@ Work prepare(const PointSet& pts, int max_points, Vector3d& centre, double& scal
     wsum = static_cast<double>(s.w.size());
   }
   for (double& w : s.w) w /= wsum;
-  centre = weighted_mean(s.x, s.w);
-  scale = 0;
-  for (const auto& x : s.x) scale = std::max(scale, (x - centre).norm());
-  if (!(scale > 0)) scale = 1;
+  if (!fixed_frame) {
+    centre = weighted_mean(s.x, s.w);
+    scale = 0;
+    for (const auto& x : s.x) scale = std::max(scale, (x - centre).norm());
+    if (!(scale > 0)) scale = 1;
+  }
   for (auto& x : s.x) x = (x - centre) / scale;
   return s;
+}
+
+bool start_of(const Work& s, PrimitiveType type, VectorXd& q) {
+  switch (type) {
+    case PrimitiveType::plane: return start_plane(s, q);
+    case PrimitiveType::sphere: return start_sphere(s, q);
+    case PrimitiveType::cylinder: return start_cylinder(s, q);
+    case PrimitiveType::cone: return start_cone(s, q);
+    case PrimitiveType::torus: return start_torus(s, q);
+    case PrimitiveType::freeform: break;
+  }
+  return false;
+}
+
+// Refines q (a start) on s and returns the weighted RMS in model units (+inf on failure).
+double refine_type(const Work& s, PrimitiveType type, double unit, double scale, const FitParams& params,
+                   VectorXd& q) {
+  const double u = unit / scale;
+  double rms = kInf;
+  switch (type) {
+    case PrimitiveType::plane: robust_refine<PlaneModel>(s, q, params, u), rms = weighted_rms<PlaneModel>(s, q); break;
+    case PrimitiveType::sphere: robust_refine<SphereModel>(s, q, params, u), rms = weighted_rms<SphereModel>(s, q); break;
+    case PrimitiveType::cylinder:
+      robust_refine<CylinderModel>(s, q, params, u), rms = weighted_rms<CylinderModel>(s, q);
+      break;
+    case PrimitiveType::cone: robust_refine<ConeModel>(s, q, params, u), rms = weighted_rms<ConeModel>(s, q); break;
+    case PrimitiveType::torus: robust_refine<TorusModel>(s, q, params, u), rms = weighted_rms<TorusModel>(s, q); break;
+    case PrimitiveType::freeform: break;
+  }
+  rms *= scale;
+  return std::isfinite(rms) && q.allFinite() ? rms : kInf;
+}
+
+// One type on a prepared set: the closed-form start, then the robust refinement. q is left
+// holding the parameters in the set's frame.
+Primitive fit_type_on(const Work& s, const Vector3d& centre, double scale, PrimitiveType type, double unit,
+                      const FitParams& params, double& rms, VectorXd& q) {
+  if (!start_of(s, type, q)) {
+    rms = kInf;
+    return Primitive{};
+  }
+  rms = refine_type(s, type, unit, scale, params, q);
+  if (!std::isfinite(rms)) return Primitive{};
+  Primitive p = to_primitive(type, q, centre, scale);
+  if (type == PrimitiveType::cone && !(p.half_angle_deg > 0.5 && p.half_angle_deg < 89.5)) rms = kInf;
+  return p;
 }
 
 }  // namespace
@@ -505,38 +557,7 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
   double scale = 1;
   const Work s = prepare(pts, std::max(params.max_points, 50), centre, scale);
   VectorXd q;
-  bool ok = false;
-  switch (type) {
-    case PrimitiveType::plane: ok = start_plane(s, q); break;
-    case PrimitiveType::sphere: ok = start_sphere(s, q); break;
-    case PrimitiveType::cylinder: ok = start_cylinder(s, q); break;
-    case PrimitiveType::cone: ok = start_cone(s, q); break;
-    case PrimitiveType::torus: ok = start_torus(s, q); break;
-    case PrimitiveType::freeform: break;
-  }
-  if (!ok) {
-    rms = kInf;
-    return Primitive{};
-  }
-  const double u = unit / scale;
-  switch (type) {
-    case PrimitiveType::plane: robust_refine<PlaneModel>(s, q, params, u), rms = weighted_rms<PlaneModel>(s, q); break;
-    case PrimitiveType::sphere: robust_refine<SphereModel>(s, q, params, u), rms = weighted_rms<SphereModel>(s, q); break;
-    case PrimitiveType::cylinder:
-      robust_refine<CylinderModel>(s, q, params, u), rms = weighted_rms<CylinderModel>(s, q);
-      break;
-    case PrimitiveType::cone: robust_refine<ConeModel>(s, q, params, u), rms = weighted_rms<ConeModel>(s, q); break;
-    case PrimitiveType::torus: robust_refine<TorusModel>(s, q, params, u), rms = weighted_rms<TorusModel>(s, q); break;
-    case PrimitiveType::freeform: break;
-  }
-  rms *= scale;
-  if (!std::isfinite(rms) || !q.allFinite()) {
-    rms = kInf;
-    return Primitive{};
-  }
-  Primitive p = to_primitive(type, q, centre, scale);
-  if (type == PrimitiveType::cone && !(p.half_angle_deg > 0.5 && p.half_angle_deg < 89.5)) rms = kInf;
-  return p;
+  return fit_type_on(s, centre, scale, type, unit, params, rms, q);
 }
 
 namespace {
@@ -584,6 +605,22 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   // and so does every fitted type that is neither such a type nor already out (a type out for
   // the best so far is out for any lower best). Clean planes cost one fit, clean cylinders
   // three, clean spheres four; the choice and the numbers are those of fitting all five.
+  //
+  // The choice is made on a subsample of at most choice_points points (a deterministic stride,
+  // area weights kept) and only the chosen type is refitted on up to max_points, from the
+  // subsample's parameters: the five candidates' fits were most of a segmentation's time (on
+  // the rounded box at resolution 60, 70 % of the whole process), and the choice compares RMS
+  // values within a factor 1.25, which a few hundred points give as well as 1500.
+  if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
+      pts.weights.size() != pts.points.size())
+    throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
+  if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
+  const int max_points = std::max(params.max_points, 50);
+  const int choice_points = std::clamp(params.choice_points, 50, max_points);
+  Vector3d centre;
+  double scale = 1;
+  const Work sub = prepare(pts, choice_points, centre, scale);
+  std::array<VectorXd, 5> q;
   PrimitiveFit out;
   out.rms_per_type.fill(std::numeric_limits<double>::quiet_NaN());
   const double slack = params.complexity_slack * unit;
@@ -592,7 +629,8 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   double best = kInf;
   for (int fitted = 0; fitted < 5; ++fitted) {
     const PrimitiveType t = kOrder[fitted];
-    out.per_type[static_cast<int>(t)] = fit_primitive_type(pts, t, unit, out.rms_per_type[static_cast<int>(t)], params);
+    const int ti = static_cast<int>(t);
+    out.per_type[ti] = fit_type_on(sub, centre, scale, t, unit, params, out.rms_per_type[ti], q[ti]);
     best = std::min(best, rms_of(t));
     auto sure_in = [&](PrimitiveType x) { return rms_of(x) <= slack && rms_of(x) <= ceiling; };
     auto contains_sure = [&](PrimitiveType x) {
@@ -644,8 +682,25 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
     if (minimal && (chosen < 0 || params.complexity_factor * rms_of(t) + 0.1 * slack < out.rms_per_type[chosen]))
       chosen = static_cast<int>(t);
   }
+  // The chosen type on all (up to max_points) points, in the subsample's frame and from its
+  // parameters; the other types keep their subsample fits (rms_per_type).
+  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
+  if ((pts.points.size() + stride_full - 1) / stride_full > sub.x.size()) {
+    const Work full = prepare(pts, max_points, centre, scale, true);
+    VectorXd qf = q[chosen];
+    const PrimitiveType t = static_cast<PrimitiveType>(chosen);
+    const double rms = refine_type(full, t, unit, scale, params, qf);
+    if (std::isfinite(rms)) {
+      const Primitive p = to_primitive(t, qf, centre, scale);
+      if (t != PrimitiveType::cone || (p.half_angle_deg > 0.5 && p.half_angle_deg < 89.5)) {
+        out.per_type[chosen] = p;
+        out.rms_per_type[chosen] = rms;
+      }
+    }
+  }
   out.primitive = out.per_type[chosen];
   out.rms = out.rms_per_type[chosen];
+  if (!(out.rms <= ceiling)) out.primitive = Primitive{};
   return out;
 }
 

@@ -1194,6 +1194,7 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
                          {"complexity_factor", p.fit.complexity_factor},
                          {"complexity_slack", p.fit.complexity_slack},
                          {"max_points", p.fit.max_points},
+                         {"choice_points", p.fit.choice_points},
                          {"iterations", p.fit.iterations},
                          {"huber_k", p.fit.huber_k}}}};
   doc["n_band_faces"] = r.n_band_faces;

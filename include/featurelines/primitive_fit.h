@@ -30,6 +30,10 @@ struct FitParams {
   //! At most this many points enter a fit (a deterministic stride over the input). ≥ 50.
   //! The fit's cost is proportional; 1500 keeps radii of clean fillets within 1e-6.
   int max_points = 1500;
+  //! The model choice (fit_primitive) fits the five types on at most this many of those
+  //! points (a deterministic stride, area weights kept), then refits only the chosen type on
+  //! up to max_points from the subsample's parameters. [50, max_points]; 300.
+  int choice_points = 300;
   //! Levenberg–Marquardt iterations per robust reweighting round (≥ 1; the loop stops earlier
   //! when the cost no longer falls).
   int iterations = 20;
@@ -44,6 +48,7 @@ struct PrimitiveFit {
   //! RMS of every type's best fit, indexed by PrimitiveType (plane..torus); +inf when the
   //! closed-form start failed (e.g. a cone whose normals show no opening angle); NaN when the
   //! type was not fitted because a simpler one had already won for certain (fit_primitive).
+  //! The chosen type's entry is its fit on all points, the others' on the choice subsample.
   std::array<double, 5> rms_per_type{};
   std::array<Primitive, 5> per_type{};  //!< every fitted type's fit
 };
