@@ -204,7 +204,7 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
         q = p;
         cost = c;
         lambda = std::max(lambda / 3, 1e-12);
-        improved = gain > 1e-14 * std::max(cost, 1e-30) && d.norm() > 1e-12;
+        improved = gain > 1e-10 * std::max(cost, 1e-30) && d.norm() > 1e-12;
         break;
       }
       lambda *= 4;
@@ -528,7 +528,8 @@ double primitive_distance(const Primitive& p, const Vector3d& x) {
     }
     case PrimitiveType::torus: {
       const double h = v.dot(p.axis), rho = (v - h * p.axis).norm();
-      return std::abs(std::hypot(rho - p.radius, h) - p.minor_radius);
+      const double d = rho - p.radius;
+      return std::abs(std::sqrt(d * d + h * h) - p.minor_radius);  // not std::hypot: the split grows call this per face
     }
     case PrimitiveType::freeform: break;
   }

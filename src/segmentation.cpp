@@ -517,23 +517,36 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       }
     }
   };
+  // Candidates carried over from earlier rounds: a grow's result depends only on its own faces
+  // being unclaimed (a face it rejected stays rejected once claimed), so a candidate none of
+  // whose faces (patch, first and second grow) went to a kept part is exactly what growing
+  // from its seed again would give. Keeping them spares most grows and fits of a region cut
+  // into many parts (the rounded box's blend network: 26 rounds of 12 seeds).
+  struct Candidate {
+    std::vector<std::uint32_t> part, sorted, touched;  // touched: the patch and the first grow
+    double area = 0;
+  };
+  std::vector<Candidate> pool;
   for (int iter = 0; iter < params.split_max_parts && !remaining.empty(); ++iter) {
     double area_left = 0;
     for (auto f : remaining) area_left += geo.areas[f];
     if (area_left < min_area) break;
     const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
     // Seeds go in waves of two, grown in parallel within a wave. A seed that lies in a part
-    // an earlier wave grew is skipped: it would grow that surface again (the greedy loop's
-    // cost was ~3 full-region grows per seed). The largest part is kept (the first on ties);
-    // waves have a fixed size, so the parts do not depend on the thread count.
+    // an earlier wave grew, or in a candidate carried over from an earlier round (pool, above),
+    // is skipped: it would grow that surface again (the greedy loop's cost was ~3 full-region
+    // grows per seed). The largest candidate is kept (the oldest on ties); waves have a fixed
+    // size, so the parts do not depend on the thread count.
     constexpr std::size_t kWave = 2;
     std::vector<std::vector<std::uint32_t>> grown(n_seeds);
     std::vector<double> grown_area(n_seeds, 0.0);
-    std::vector<std::vector<std::uint32_t>> sorted_grown(n_seeds);
+    std::vector<std::vector<std::uint32_t>> sorted_grown(n_seeds), touched(n_seeds);
     std::vector<std::uint32_t> seeds(n_seeds);
     for (std::size_t si = 0; si < n_seeds; ++si)
       seeds[si] = remaining[(si * remaining.size()) / n_seeds + remaining.size() / (2 * n_seeds)];
     auto in_earlier_part = [&](std::size_t si) {
+      for (const Candidate& c : pool)
+        if (std::binary_search(c.sorted.begin(), c.sorted.end(), seeds[si])) return true;
       for (std::size_t sj = 0; sj < si - si % kWave; ++sj)
         if (std::binary_search(sorted_grown[sj].begin(), sorted_grown[sj].end(), seeds[si])) return true;
       return false;
@@ -551,6 +564,8 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) return;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
+      touched[si] = patch;
+      touched[si].insert(touched[si].end(), grown[si].begin(), grown[si].end());
       // Refit on what grew (a patch is too small for an accurate radius), then grow again.
       fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit);
       if (fit.primitive.type == PrimitiveType::freeform) {
@@ -563,18 +578,33 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       sorted_grown[si] = grown[si];  // for in_earlier_part; the part keeps its BFS order
       std::sort(sorted_grown[si].begin(), sorted_grown[si].end());
     });
-    std::vector<std::uint32_t> best;
-    double best_area = 0;
     for (std::size_t si = 0; si < n_seeds; ++si)
-      if (grown_area[si] > best_area) best_area = grown_area[si], best = std::move(grown[si]);
+      if (grown_area[si] > 0)
+        pool.push_back({std::move(grown[si]), std::move(sorted_grown[si]), std::move(touched[si]), grown_area[si]});
+    // The largest candidate, the oldest on ties (pool order: carried over, then this round's).
+    std::size_t best_i = pool.size();
+    double best_area = 0;
+    for (std::size_t i = 0; i < pool.size(); ++i)
+      if (pool[i].area > best_area) best_area = pool[i].area, best_i = i;
     // Largest consensus first: once the best part explains under split_min_share of what is left,
     // the rest is not made of primitives (a freeform surface) and is not cut into pieces (the
     // sample part's 687 K-face freeform core went through all 64 iterations, 12 seeds each,
     // for parts of 1–3 % that the merge step joined again).
     if (best_area < min_area || best_area < params.split_min_share * area_left) break;
     const auto id = static_cast<std::int32_t>(parts.size());
-    for (auto f : best) scratch[f] = id;
-    parts.push_back(best);
+    for (auto f : pool[best_i].part) scratch[f] = id;
+    parts.push_back(std::move(pool[best_i].part));
+    {
+      std::vector<Candidate> kept;
+      for (std::size_t i = 0; i < pool.size(); ++i) {
+        if (i == best_i) continue;
+        auto free = [&](const std::vector<std::uint32_t>& v) {
+          return std::all_of(v.begin(), v.end(), [&](std::uint32_t f) { return scratch[f] == -2; });
+        };
+        if (free(pool[i].part) && free(pool[i].touched)) kept.push_back(std::move(pool[i]));
+      }
+      pool.swap(kept);
+    }
     std::vector<std::uint32_t> rest;
     for (auto f : remaining)
       if (scratch[f] == -2) rest.push_back(f);
