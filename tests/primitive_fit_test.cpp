@@ -187,6 +187,29 @@ TEST(PrimitiveFit, NoisyShapesKeepTypeAndRadius) {
   }
 }
 
+// The type is chosen on a subsample (choice_points) and only the winner is refitted on every
+// point: its parameters and RMS must be those of fitting that type on every point directly
+// (the same optimum, reached from the subsample's parameters), and the choice the same as
+// choosing on every point.
+TEST(PrimitiveFit, ChoiceOnSubsampleRefitsTheWinnerOnAllPoints) {
+  const PointSet s = sample(torus_patch, 120, 12, 0.1 * kUnit, kFrame);  // 1440 points
+  fl::FitParams sub, all;
+  sub.choice_points = 300;
+  all.choice_points = all.max_points;
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit, sub);
+  const fl::PrimitiveFit g = fl::fit_primitive(s, kUnit, all);
+  double rms = 0;
+  const fl::Primitive direct = fl::fit_primitive_type(s, PrimitiveType::torus, kUnit, rms, all);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::torus);
+  EXPECT_EQ(g.primitive.type, PrimitiveType::torus);
+  EXPECT_EQ(f.rms, f.rms_per_type[static_cast<int>(PrimitiveType::torus)]);
+  EXPECT_NEAR(f.rms, rms, 1e-3 * rms);
+  EXPECT_NEAR(f.primitive.minor_radius, direct.minor_radius, 1e-4 * 0.25);
+  EXPECT_NEAR(f.primitive.radius, direct.radius, 1e-4 * 2.15);
+  EXPECT_LT((f.primitive.point - direct.point).norm(), 1e-4);
+  EXPECT_LT(angle_deg(f.primitive.axis, direct.axis), 1e-3);
+}
+
 // A tenth of the points from another surface (a neighbouring plane left in the region): the
 // Huber reweighting keeps the cylinder radius within 2 %.
 TEST(PrimitiveFit, OutliersDoNotBendTheCylinder) {
