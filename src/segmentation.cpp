@@ -709,14 +709,28 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   for (auto b : band) out.n_band_faces += b;
 
   // 3. Face adjacency across manifold edges (non-manifold edges separate regions).
+  // The faces around corner 0 hold both neighbours across its two edges (0-1 and 2-0), so two
+  // ring scans per face give all three (a third of the 3.3M-face run's adjacency time); the
+  // result is that of faces_of_edge per edge: the one other face of a manifold edge, else -1.
   std::vector<std::int32_t> adj(3 * nf, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
-    for (std::size_t f = r.begin(); f != r.end(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        std::uint32_t shared[2];
-        const std::uint32_t n = mesh.faces_of_edge(mesh.corner(f, k), mesh.corner(f, (k + 1) % 3), shared);
-        if (n == 2) adj[3 * f + k] = static_cast<std::int32_t>(shared[0] == f ? shared[1] : shared[0]);
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const std::uint32_t v0 = mesh.corner(f, 0), v1 = mesh.corner(f, 1), v2 = mesh.corner(f, 2);
+      std::uint32_t n01 = 0, n20 = 0, n12 = 0;
+      std::int32_t g01 = -1, g20 = -1, g12 = -1;
+      for (const std::uint32_t g : mesh.faces_of(v0)) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
+        if (t[0] == v1 || t[1] == v1 || t[2] == v1) n01++, g01 = g != f ? static_cast<std::int32_t>(g) : g01;
+        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n20++, g20 = g != f ? static_cast<std::int32_t>(g) : g20;
       }
+      for (const std::uint32_t g : mesh.faces_of(v1)) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
+        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n12++, g12 = g != f ? static_cast<std::int32_t>(g) : g12;
+      }
+      if (n01 == 2) adj[3 * f] = g01;
+      if (n12 == 2) adj[3 * f + 1] = g12;
+      if (n20 == 2) adj[3 * f + 2] = g20;
+    }
   });
 
   // 4. Connected components of the non-band faces; slivers dissolved.
