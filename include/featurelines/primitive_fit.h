@@ -70,7 +70,9 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
 //! keeps one no other nested in it (a plane in all, sphere in torus, cylinder in cone/torus),
 //! by preference plane, cylinder, cone, sphere, torus unless a later one fits clearly better;
 //! freeform when even the best RMS exceeds params.freeform_rms·unit. Stops once the choice cannot
-//! change (same choice as fitting all five). \throw InvalidInput on an empty set or unit ≤ 0.
+//! change (same choice as fitting all five). The choice is made on at most params.choice_points
+//! of the points; the chosen type is then refitted on up to params.max_points (its primitive and
+//! rms are that fit's). \throw InvalidInput on an empty set or unit ≤ 0.
 PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {});
 
 }  // namespace fl
