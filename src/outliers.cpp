@@ -143,6 +143,22 @@ Eigen::Vector3d repaired_position(const TriMesh& mesh, std::uint32_t v, const st
   return best;
 }
 
+// A cheap exact pre-screen of both tests (a clean mesh has no outliers, yet every vertex would
+// pay for its neighbours' normals without it): v is no outlier when
+// * every neighbour lies within \p floor_limit of it: a distance to a neighbour's plane through
+//   that neighbour is at most the distance to the neighbour itself (the relative margin covers
+//   the rounding of the unit normal and the dot product), so the median cannot exceed a limit
+//   ≥ floor_limit; and
+// * v lies within \p floor_limit of its neighbours' centroid, computed as folded_outlier()
+//   does, which then returns false.
+bool provably_inlier(const TriMesh& mesh, std::uint32_t v, double floor_limit) {
+  const Eigen::Vector3d pv = mesh.position(v);
+  const double near2 = floor_limit * floor_limit * (1.0 - 1e-9);
+  for (std::uint32_t u : mesh.neighbours_of(v))
+    if ((pv - mesh.position(u)).squaredNorm() > near2) return false;
+  return (pv - neighbour_centroid(mesh, v)).norm() <= floor_limit;
+}
+
 }  // namespace
 
 namespace {
@@ -157,10 +173,13 @@ OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
   auto usable = [&](std::size_t v) {
     return !mesh.is_isolated(v) && !mesh.is_boundary[v] && (!candidates || (*candidates)[v]);
   };
+  // Every limit is at least distance · ē (ring_scale() only ever raises it).
+  const double floor_limit = params.distance * mesh.mean_edge_length;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::vector<double> distances, lengths;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       if (!usable(v)) continue;
+      if (provably_inlier(mesh, std::uint32_t(v), floor_limit)) continue;
       // ē where the ring is of ordinary size; the ring's own size inside sliver fans.
       const double scale = ring_scale(mesh, std::uint32_t(v), lengths);
       const double limit = params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);

@@ -12,8 +12,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 
 namespace fl {
 namespace {
@@ -30,7 +32,8 @@ struct Edge {
 class Band {
  public:
   Band(const TriMesh& mesh, const FaceGeometry& faces, const ShallowCreaseParams& p)
-      : mesh_(mesh), faces_(faces), p_(p), cos_parallel_(std::cos(p.parallel_angle_deg * kDeg)) {}
+      : mesh_(mesh), faces_(faces), p_(p), cos_parallel_(std::cos(p.parallel_angle_deg * kDeg)),
+        cos_min_(std::cos(p.min_angle_deg * kDeg)), cos_max_(std::cos(p.max_angle_deg * kDeg)) {}
 
   Eigen::Vector3d normal(std::uint32_t f) const { return Eigen::Vector3d(&faces_.normals[3 * std::size_t(f)]); }
 
@@ -44,10 +47,14 @@ class Band {
 
   // The manifold edge (a, b) with its turn; angle 0 on boundary / non-manifold edges.
   Edge edge(std::uint32_t a, std::uint32_t b) const {
+    std::uint32_t shared[2];
+    return edge(a, b, mesh_.faces_of_edge(a, b, shared), shared);
+  }
+  // The same from the edge's face count and first two faces (TriMesh::faces_of_edge()).
+  Edge edge(std::uint32_t a, std::uint32_t b, std::uint32_t n_faces, const std::uint32_t shared[2]) const {
     Edge e;
     e.a = a, e.b = b;
-    std::uint32_t shared[2];
-    if (mesh_.faces_of_edge(a, b, shared) != 2) return e;
+    if (n_faces != 2) return e;
     e.f0 = shared[0], e.f1 = shared[1];
     const Eigen::Vector3d n0 = normal(e.f0), n1 = normal(e.f1);
     e.angle = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) / kDeg;
@@ -109,7 +116,19 @@ class Band {
   // (in a run of round_run turns or more); 3: in range, no round, but sides not flat.
   // \p convex receives the turn's sense.
   int classify(std::uint32_t a, std::uint32_t b, bool* convex) const {
-    const Edge e = edge(a, b);
+    std::uint32_t shared[2];
+    const std::uint32_t n = mesh_.faces_of_edge(a, b, shared);
+    return classify(a, b, n, shared, convex);
+  }
+  // The same from the edge's face count and first two faces.
+  int classify(std::uint32_t a, std::uint32_t b, std::uint32_t n_faces, const std::uint32_t shared[2],
+               bool* convex) const {
+    if (n_faces != 2) return 0;
+    // Most edges of a CAD mesh are flat (or steeper than the range): the cosine tells, with a
+    // margin far above acos()'s rounding, before any acos is taken (the same verdict).
+    const double c = normal(shared[0]).dot(normal(shared[1]));
+    if (c > cos_min_ + 1e-9 || c < cos_max_ - 1e-9) return 0;
+    const Edge e = edge(a, b, n_faces, shared);
     if (e.f0 == kNone || e.angle < p_.min_angle_deg || e.angle > p_.max_angle_deg) return 0;
     *convex = e.convex;
     const int limit = p_.round_run - 1;
@@ -148,6 +167,7 @@ class Band {
   const FaceGeometry& faces_;
   const ShallowCreaseParams& p_;
   double cos_parallel_;
+  double cos_min_, cos_max_;  // of min_angle_deg, max_angle_deg
 };
 
 }  // namespace
@@ -159,30 +179,82 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   if (!(params.min_angle_deg > 0.0) || params.min_angle_deg > params.max_angle_deg) return out;
   const Band band(mesh, faces, params);
   const double cos_sharp = std::cos(params.max_angle_deg * kDeg);
-  // Per vertex: its edges in the angle range with their class (classify()), and whether a
-  // sharp edge (> max angle) ends there. Parallel over vertices, each writing only its own
-  // slot; an edge is judged from both ends, identically.
+  // Per half-edge (a slot of vertex_vertices): the edge's class (classify(): 1 or 2 kept, else
+  // 0), its sense, and whether it is sharp (steeper than the max angle). An edge's verdict is
+  // the same from both ends (classify() takes it from its lower end), so it is judged once, at
+  // its lower end, with the faces of all of that vertex's edges found in one pass over its
+  // faces (in face order, as TriMesh::faces_of_edge() finds them), and copied to the upper end.
+  enum : std::uint8_t { kClassMask = 3, kConvex = 4, kSharp = 8 };
+  std::vector<std::uint8_t> half(mesh.vertex_vertices.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    std::vector<std::uint32_t> count, shared;  // per neighbour: faces on the edge, the first two
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      const auto nbrs = mesh.neighbours_of(v);
+      if (nbrs.empty() || nbrs.back() < v) continue;  // no edge has v as its lower end
+      count.assign(nbrs.size(), 0);
+      shared.resize(2 * nbrs.size());
+      for (std::uint32_t f : mesh.faces_of(v))
+        for (int c = 0; c < 3; ++c) {
+          const std::uint32_t w = mesh.corner(f, c);
+          if (w == v) continue;
+          const std::size_t k = std::size_t(std::lower_bound(nbrs.begin(), nbrs.end(), w) - nbrs.begin());
+          if (count[k] < 2) shared[2 * k + count[k]] = f;
+          ++count[k];
+        }
+      const std::size_t base = mesh.vv_offsets[v];
+      for (std::size_t k = std::size_t(std::upper_bound(nbrs.begin(), nbrs.end(), v) - nbrs.begin());
+           k < nbrs.size(); ++k) {
+        std::uint8_t h = 0;
+        if (count[k] == 2 && band.normal(shared[2 * k]).dot(band.normal(shared[2 * k + 1])) < cos_sharp) h |= kSharp;
+        bool convex = false;
+        const int cls = band.classify(v, nbrs[k], count[k], &shared[2 * k], &convex);
+        if (cls == 1 || cls == 2) h |= std::uint8_t(cls) | (convex ? kConvex : 0);
+        half[base + k] = h;
+      }
+    }
+  });
+  // The upper ends: each writes only its own slots, reading slots of lower ends only.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      const auto nbrs = mesh.neighbours_of(v);
+      const std::size_t base = mesh.vv_offsets[v];
+      for (std::size_t k = 0; k < nbrs.size() && nbrs[k] < v; ++k) {
+        const auto other = mesh.neighbours_of(nbrs[k]);
+        const std::size_t j = std::size_t(std::lower_bound(other.begin(), other.end(), v) - other.begin());
+        half[base + k] = half[mesh.vv_offsets[nbrs[k]] + j];
+      }
+    }
+  });
+  // Per vertex: its edges in the angle range with their class (classify()) in neighbour order,
+  // flat (CSR), and whether a sharp edge (> max angle) ends there.
   struct Candidate {
     std::uint32_t u;
     std::uint8_t cls;
     bool convex;
   };
-  std::vector<std::vector<Candidate>> at(nv);
+  std::vector<std::uint32_t> at_offsets(nv + 1, 0);
   std::vector<std::uint8_t> sharp_end(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
-    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
-      const auto v = static_cast<std::uint32_t>(vi);
-      for (std::uint32_t u : mesh.neighbours_of(v)) {
-        std::uint32_t shared[2];
-        if (mesh.faces_of_edge(v, u, shared) == 2 &&
-            band.normal(shared[0]).dot(band.normal(shared[1])) < cos_sharp)
-          sharp_end[v] = 1;
-        bool convex = false;
-        const int cls = band.classify(std::min(u, v), std::max(u, v), &convex);
-        if (cls == 1 || cls == 2) at[v].push_back({u, std::uint8_t(cls), convex});
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      std::uint32_t n = 0;
+      std::uint8_t sharp = 0;
+      for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s) {
+        n += (half[s] & kClassMask) != 0;
+        sharp |= half[s] & kSharp;
       }
+      at_offsets[v + 1] = n;
+      sharp_end[v] = sharp != 0;
     }
   });
+  std::partial_sum(at_offsets.begin(), at_offsets.end(), at_offsets.begin());
+  std::vector<Candidate> at(at_offsets[nv]);
+  for (std::size_t v = 0, i = 0; v < nv; ++v)
+    for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s)
+      if (half[s] & kClassMask)
+        at[i++] = {mesh.vertex_vertices[s], std::uint8_t(half[s] & kClassMask), (half[s] & kConvex) != 0};
+  half = {};
   // One line, one verdict: the in-range edges that continue each other (sharing a vertex,
   // within parallel_angle_deg, the same sense) form a line; where a fifth or more of a line's
   // edges are facets of a round (round_share), its crease-like edges are the round's too. A fillet
@@ -191,17 +263,16 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   // has no round facet along it. Sequential union-find over the edges in vertex order
   // (deterministic).
   std::vector<std::uint32_t> parent;
-  std::vector<std::vector<std::uint32_t>> edge_id(nv);  // per vertex, per at[] entry
-  for (std::uint32_t v = 0; v < nv; ++v) edge_id[v].assign(at[v].size(), kNone);
+  std::vector<std::uint32_t> edge_id(at.size(), kNone);  // per at[] entry
   for (std::uint32_t v = 0; v < nv; ++v)
-    for (std::size_t i = 0; i < at[v].size(); ++i) {
-      const std::uint32_t u = at[v][i].u;
+    for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i) {
+      const std::uint32_t u = at[i].u;
       if (u < v) continue;
       const auto id = static_cast<std::uint32_t>(parent.size());
       parent.push_back(id);
-      edge_id[v][i] = id;
-      for (std::size_t j = 0; j < at[u].size(); ++j)
-        if (at[u][j].u == v) edge_id[u][j] = id;
+      edge_id[i] = id;
+      for (std::uint32_t j = at_offsets[u]; j < at_offsets[u + 1]; ++j)
+        if (at[j].u == v) edge_id[j] = id;
     }
   auto find = [&](std::uint32_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -209,40 +280,46 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
   };
   const double cos_parallel = std::cos(params.parallel_angle_deg * kDeg);
   for (std::uint32_t v = 0; v < nv; ++v)
-    for (std::size_t i = 0; i < at[v].size(); ++i)
-      for (std::size_t j = i + 1; j < at[v].size(); ++j) {
-        if (at[v][i].convex != at[v][j].convex) continue;
-        const Eigen::Vector3d di = (mesh.position(at[v][i].u) - mesh.position(v)).normalized();
-        const Eigen::Vector3d dj = (mesh.position(at[v][j].u) - mesh.position(v)).normalized();
+    for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i)
+      for (std::uint32_t j = i + 1; j < at_offsets[v + 1]; ++j) {
+        if (at[i].convex != at[j].convex) continue;
+        const Eigen::Vector3d di = (mesh.position(at[i].u) - mesh.position(v)).normalized();
+        const Eigen::Vector3d dj = (mesh.position(at[j].u) - mesh.position(v)).normalized();
         if (std::abs(di.dot(dj)) < cos_parallel) continue;
-        const std::uint32_t a = find(edge_id[v][i]), b = find(edge_id[v][j]);
+        const std::uint32_t a = find(edge_id[i]), b = find(edge_id[j]);
         if (a != b) parent[std::max(a, b)] = std::min(a, b);
       }
   std::vector<std::uint32_t> n_round(parent.size(), 0), n_all(parent.size(), 0);
   for (std::uint32_t v = 0; v < nv; ++v)
-    for (std::size_t i = 0; i < at[v].size(); ++i)
-      if (at[v][i].u > v) {
-        const std::uint32_t r = find(edge_id[v][i]);
+    for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i)
+      if (at[i].u > v) {
+        const std::uint32_t r = find(edge_id[i]);
         ++n_all[r];
-        n_round[r] += at[v][i].cls == 2;
+        n_round[r] += at[i].cls == 2;
       }
-  std::vector<std::vector<std::uint32_t>> weak(nv);
+  // The weak (shallow-crease) edges among them, and how many end at each vertex.
+  std::vector<std::uint8_t> weak(at.size(), 0);
+  std::vector<std::uint32_t> n_weak(nv, 0);
   for (std::uint32_t v = 0; v < nv; ++v)
-    for (std::size_t i = 0; i < at[v].size(); ++i) {
-      const std::uint32_t r = find(edge_id[v][i]);
-      if (at[v][i].cls == 1 && !(n_round[r] >= params.round_share * n_all[r])) weak[v].push_back(at[v][i].u);
+    for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i) {
+      const std::uint32_t r = find(edge_id[i]);
+      weak[i] = at[i].cls == 1 && !(n_round[r] >= params.round_share * n_all[r]);
+      n_weak[v] += weak[i];
     }
   // Hysteresis along the line: an edge is kept only where each of its ends continues the line
   // (another shallow-crease edge or a sharp edge there) or is an open boundary. A chamfer or
   // draft is a chain of such edges ending at corners; an edge of a jittered fillet tessellation
   // that turns by 15° here and there is alone (irregular rounded box: precision 0.997 → 0.982
   // without this).
-  auto continues = [&](std::uint32_t v) { return weak[v].size() >= 2 || sharp_end[v] || mesh.is_boundary[v]; };
+  auto continues = [&](std::uint32_t v) { return n_weak[v] >= 2 || sharp_end[v] || mesh.is_boundary[v]; };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const auto v = static_cast<std::uint32_t>(vi);
+      if (n_weak[v] == 0) continue;
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (std::uint32_t u : weak[v]) {
+      for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i) {
+        if (!weak[i]) continue;
+        const std::uint32_t u = at[i].u;
         if (!continues(v) || !continues(u)) continue;
         Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
         if (d.dot(sum) < 0) d = -d;
