@@ -215,15 +215,10 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         // fans dominated by one side): an edge whose faces turn by more than φ can leave both
         // ends "surface". On the CAD path such ends are creases too, and their crease tangent
         // E3 is the sharp edge's direction (docs/method.md).
-        std::vector<double> dirs = sharp_edge_directions(mesh, faces, params.saliency.crease_angle_deg);
-        if (params.shallow_creases.min_angle_deg > 0.0) {
-          ShallowCreaseParams shallow = params.shallow_creases;
-          shallow.max_angle_deg = params.saliency.crease_angle_deg;
-          const std::vector<double> weak = shallow_crease_directions(mesh, faces, shallow);
-          for (std::size_t i = 0; i < dirs.size(); i += 3)  // a sharp edge's direction wins
-            if (dirs[i] == 0.0 && dirs[i + 1] == 0.0 && dirs[i + 2] == 0.0)
-              for (int k = 0; k < 3; ++k) dirs[i + k] = weak[i + k];
-        }
+        // Shallow creases (chamfers, drafts) where no sharp edge ends (a sharp edge's direction
+        // wins).
+        const std::vector<double> dirs =
+            crease_edge_directions(mesh, faces, params.saliency.crease_angle_deg, params.shallow_creases);
         for (std::size_t v = 0; v < s.size(); ++v) {
           const Eigen::Vector3d d(&dirs[3 * v]);
           if (d.squaredNorm() == 0.0) continue;

@@ -172,26 +172,36 @@ class Band {
 
 }  // namespace
 
-std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
-                                              const ShallowCreaseParams& params) {
+namespace {
+
+// shallow_crease_directions(), and with \p sharp_deg > 0 crease_edge_directions(): the sharp
+// edges' directions first, the shallow creases' only where a vertex has none.
+std::vector<double> edge_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                    const ShallowCreaseParams& params, double sharp_deg) {
   const std::size_t nv = mesh.n_vertices();
   std::vector<double> out(3 * nv, 0.0);
-  if (!(params.min_angle_deg > 0.0) || params.min_angle_deg > params.max_angle_deg) return out;
+  const bool shallow = params.min_angle_deg > 0.0 && params.min_angle_deg <= params.max_angle_deg;
+  const bool sharp = sharp_deg > 0.0;
+  if (!shallow && !sharp) return out;
   const Band band(mesh, faces, params);
   const double cos_sharp = std::cos(params.max_angle_deg * kDeg);
-  // Per half-edge (a slot of vertex_vertices): the edge's class (classify(): 1 or 2 kept, else
-  // 0), its sense, and whether it is sharp (steeper than the max angle). An edge's verdict is
-  // the same from both ends (classify() takes it from its lower end), so it is judged once, at
-  // its lower end, with the faces of all of that vertex's edges found in one pass over its
-  // faces (in face order, as TriMesh::faces_of_edge() finds them), and copied to the upper end.
-  enum : std::uint8_t { kClassMask = 3, kConvex = 4, kSharp = 8 };
-  std::vector<std::uint8_t> half(mesh.vertex_vertices.size(), 0);
+  // sharp_edge_directions()'s threshold, computed as there.
+  const double cos_sharp_dirs = std::cos(sharp_deg * std::numbers::pi / 180.0);
+  // One pass over every vertex's faces finds the first two faces of each of its edges, in face
+  // order as TriMesh::faces_of_edge() does (faces_of() is ascending, so the same two in the
+  // same order from either end); from them, per half-edge (a slot of vertex_vertices), the
+  // edge's class (classify(), taken from the edge's lower end: 1 or 2 kept, else 0), its sense,
+  // and per vertex whether a sharp edge (steeper than max_angle_deg) ends there and the sharp
+  // edges' direction (sharp_edge_directions()).
+  enum : std::uint8_t { kClassMask = 3, kConvex = 4 };
+  enum : std::uint8_t { kSharpEnd = 1, kWeak = 2, kTwoWeak = 4 };  // per vertex
+  std::vector<std::uint8_t> half(shallow ? mesh.vertex_vertices.size() : 0, 0);
+  std::vector<std::uint8_t> ends(shallow ? nv : 0, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::vector<std::uint32_t> count, shared;  // per neighbour: faces on the edge, the first two
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const auto v = static_cast<std::uint32_t>(vi);
       const auto nbrs = mesh.neighbours_of(v);
-      if (nbrs.empty() || nbrs.back() < v) continue;  // no edge has v as its lower end
       count.assign(nbrs.size(), 0);
       shared.resize(2 * nbrs.size());
       for (std::uint32_t f : mesh.faces_of(v))
@@ -203,57 +213,50 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
           ++count[k];
         }
       const std::size_t base = mesh.vv_offsets[v];
-      for (std::size_t k = std::size_t(std::upper_bound(nbrs.begin(), nbrs.end(), v) - nbrs.begin());
-           k < nbrs.size(); ++k) {
-        std::uint8_t h = 0;
-        if (count[k] == 2 && band.normal(shared[2 * k]).dot(band.normal(shared[2 * k + 1])) < cos_sharp) h |= kSharp;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      bool sharp_end = false;
+      for (std::size_t k = 0; k < nbrs.size(); ++k) {
+        if (count[k] != 2) continue;
+        const std::uint32_t u = nbrs[k];
+        const double turn = band.normal(shared[2 * k]).dot(band.normal(shared[2 * k + 1]));
+        sharp_end |= turn < cos_sharp;
+        if (sharp && turn < cos_sharp_dirs) {
+          Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
+          if (d.dot(sum) < 0) d = -d;  // a line direction: both edges of a through-chain agree
+          sum += d;
+        }
+        if (!shallow) continue;
         bool convex = false;
-        const int cls = band.classify(v, nbrs[k], count[k], &shared[2 * k], &convex);
-        if (cls == 1 || cls == 2) h |= std::uint8_t(cls) | (convex ? kConvex : 0);
-        half[base + k] = h;
+        const int cls = band.classify(std::min(u, v), std::max(u, v), count[k], &shared[2 * k], &convex);
+        if (cls == 1 || cls == 2) half[base + k] = std::uint8_t(cls) | (convex ? kConvex : 0);
       }
+      if (shallow) ends[v] = sharp_end ? kSharpEnd : 0;
+      const double len = sum.norm();
+      if (len > 0)
+        for (int k = 0; k < 3; ++k) out[3 * v + k] = sum[k] / len;
     }
   });
-  // The upper ends: each writes only its own slots, reading slots of lower ends only.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
-    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
-      const auto v = static_cast<std::uint32_t>(vi);
-      const auto nbrs = mesh.neighbours_of(v);
-      const std::size_t base = mesh.vv_offsets[v];
-      for (std::size_t k = 0; k < nbrs.size() && nbrs[k] < v; ++k) {
-        const auto other = mesh.neighbours_of(nbrs[k]);
-        const std::size_t j = std::size_t(std::lower_bound(other.begin(), other.end(), v) - other.begin());
-        half[base + k] = half[mesh.vv_offsets[nbrs[k]] + j];
-      }
-    }
-  });
+  if (!shallow) return out;
   // Per vertex: its edges in the angle range with their class (classify()) in neighbour order,
-  // flat (CSR), and whether a sharp edge (> max angle) ends there.
+  // flat (CSR).
   struct Candidate {
     std::uint32_t u;
     std::uint8_t cls;
     bool convex;
   };
   std::vector<std::uint32_t> at_offsets(nv + 1, 0);
-  std::vector<std::uint8_t> sharp_end(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       std::uint32_t n = 0;
-      std::uint8_t sharp = 0;
-      for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s) {
-        n += (half[s] & kClassMask) != 0;
-        sharp |= half[s] & kSharp;
-      }
+      for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s) n += half[s] != 0;
       at_offsets[v + 1] = n;
-      sharp_end[v] = sharp != 0;
     }
   });
   std::partial_sum(at_offsets.begin(), at_offsets.end(), at_offsets.begin());
   std::vector<Candidate> at(at_offsets[nv]);
-  for (std::size_t v = 0, i = 0; v < nv; ++v)
+  for (std::size_t v = 0, i = 0; v < nv && i < at.size(); ++v)
     for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s)
-      if (half[s] & kClassMask)
-        at[i++] = {mesh.vertex_vertices[s], std::uint8_t(half[s] & kClassMask), (half[s] & kConvex) != 0};
+      if (half[s]) at[i++] = {mesh.vertex_vertices[s], std::uint8_t(half[s] & kClassMask), (half[s] & kConvex) != 0};
   half = {};
   // One line, one verdict: the in-range edges that continue each other (sharing a vertex,
   // within parallel_angle_deg, the same sense) form a line; where a fifth or more of a line's
@@ -297,25 +300,25 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
         ++n_all[r];
         n_round[r] += at[i].cls == 2;
       }
-  // The weak (shallow-crease) edges among them, and how many end at each vertex.
+  // The weak (shallow-crease) edges among them, and whether one or two end at each vertex.
   std::vector<std::uint8_t> weak(at.size(), 0);
-  std::vector<std::uint32_t> n_weak(nv, 0);
   for (std::uint32_t v = 0; v < nv; ++v)
     for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i) {
       const std::uint32_t r = find(edge_id[i]);
       weak[i] = at[i].cls == 1 && !(n_round[r] >= params.round_share * n_all[r]);
-      n_weak[v] += weak[i];
+      if (weak[i]) ends[v] |= (ends[v] & kWeak) ? kTwoWeak : kWeak;
     }
   // Hysteresis along the line: an edge is kept only where each of its ends continues the line
   // (another shallow-crease edge or a sharp edge there) or is an open boundary. A chamfer or
   // draft is a chain of such edges ending at corners; an edge of a jittered fillet tessellation
   // that turns by 15° here and there is alone (irregular rounded box: precision 0.997 → 0.982
   // without this).
-  auto continues = [&](std::uint32_t v) { return n_weak[v] >= 2 || sharp_end[v] || mesh.is_boundary[v]; };
+  auto continues = [&](std::uint32_t v) { return (ends[v] & (kTwoWeak | kSharpEnd)) || mesh.is_boundary[v]; };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const auto v = static_cast<std::uint32_t>(vi);
-      if (n_weak[v] == 0) continue;
+      if (!(ends[v] & kWeak)) continue;
+      if (out[3 * v] != 0.0 || out[3 * v + 1] != 0.0 || out[3 * v + 2] != 0.0) continue;  // sharp wins
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       for (std::uint32_t i = at_offsets[v]; i < at_offsets[v + 1]; ++i) {
         if (!weak[i]) continue;
@@ -331,6 +334,20 @@ std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeo
     }
   });
   return out;
+}
+
+}  // namespace
+
+std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                              const ShallowCreaseParams& params) {
+  return edge_directions(mesh, faces, params, 0.0);
+}
+
+std::vector<double> crease_edge_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                           double crease_angle_deg, const ShallowCreaseParams& params) {
+  ShallowCreaseParams p = params;
+  p.max_angle_deg = crease_angle_deg;
+  return edge_directions(mesh, faces, p, crease_angle_deg);
 }
 
 }  // namespace fl

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "featurelines/dihedral.h"
 #include "featurelines/evaluate.h"
+#include "featurelines/generate.h"
 #include "featurelines/pipeline.h"
 #include "test_util.h"
 
@@ -204,6 +206,36 @@ TEST(ShallowCreases, AFilletDrawnOneFacetAcrossInPlacesIsARoundAlongItsWholeLine
   const std::size_t n = marked(shallow_crease_directions(mixed, face_geometry(mixed), per_edge));
   EXPECT_GE(n, 2u * 9u);  // at least the one-facet half's inner vertices of both creases
   EXPECT_LE(n, 2u * 12u);
+}
+
+// crease_edge_directions() is sharp_edge_directions() merged with shallow_crease_directions() (a
+// sharp edge's direction wins), value for value, on meshes with sharp edges, shallow creases
+// and both.
+TEST(ShallowCreases, CreaseEdgeDirectionsAreTheSharpAndShallowDirectionsMerged) {
+  std::vector<TriMesh> meshes;
+  for (double angle : {30.0, 60.0}) {
+    const Sheet s = sweep(roof(angle, 10), 20);
+    meshes.push_back(build_mesh(s.positions, s.triangles));
+  }
+  for (const char* part : {"cube", "revolved", "rounded-box"}) {
+    const GeneratedMesh g = generate_part(part, {.tess = Tessellation::irregular});
+    meshes.push_back(build_mesh(g.positions, g.triangles));
+  }
+  std::size_t n_sharp = 0, n_shallow_only = 0;
+  for (const TriMesh& m : meshes) {
+    const FaceGeometry faces = face_geometry(m);
+    std::vector<double> merged = sharp_edge_directions(m, faces, 45.0);
+    const std::vector<double> shallow = shallow_crease_directions(m, faces);
+    n_sharp += marked(merged);
+    for (std::size_t i = 0; i < merged.size(); i += 3)
+      if (merged[i] == 0.0 && merged[i + 1] == 0.0 && merged[i + 2] == 0.0) {
+        n_shallow_only += shallow[i] != 0.0 || shallow[i + 1] != 0.0 || shallow[i + 2] != 0.0;
+        for (int k = 0; k < 3; ++k) merged[i + k] = shallow[i + k];
+      }
+    EXPECT_EQ(crease_edge_directions(m, faces, 45.0), merged);
+  }
+  EXPECT_GT(n_sharp, 0u);
+  EXPECT_GT(n_shallow_only, 0u);
 }
 
 }  // namespace

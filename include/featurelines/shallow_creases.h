@@ -42,4 +42,12 @@ struct ShallowCreaseParams {
 std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
                                               const ShallowCreaseParams& params = {});
 
+//! The CAD path's crease-edge directions: per vertex, the sharp edges' direction
+//! (sharp_edge_directions() with \p crease_angle_deg) where it has any, else its shallow
+//! creases' (shallow_crease_directions() with max_angle_deg = \p crease_angle_deg), else zero.
+//! 3·#V. The same values as those two merged, from one pass over every vertex's edges (both
+//! read the same faces and normals, which at 3.3M faces cost more than the arithmetic).
+std::vector<double> crease_edge_directions(const TriMesh& mesh, const FaceGeometry& faces,
+                                           double crease_angle_deg, const ShallowCreaseParams& params = {});
+
 }  // namespace fl
