@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -102,6 +103,8 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
           drop[f] = kDegenerate;
       }
     });
+    // The buckets hold each face's other two corners, sorted, beside its index, filled in face
+    // order: the comparisons then read the buckets in sequence, not the faces at random.
     auto sorted_key = [&](std::size_t f) {
       std::uint32_t k[3] = {triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]};
       if (k[0] > k[1]) std::swap(k[0], k[1]);
@@ -114,42 +117,40 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
       if (drop[f] == kKeep)
         ++bucket_offsets[std::min({triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]}) + 1];
     std::partial_sum(bucket_offsets.begin(), bucket_offsets.end(), bucket_offsets.begin());
-    std::vector<std::uint32_t> bucket_faces;
+    std::vector<std::array<std::uint32_t, 3>> bucket_faces;  // (mid, max, face)
     detail::resize_huge(bucket_faces, bucket_offsets[nv]);
     {
       std::vector<std::uint32_t> cursor(bucket_offsets.begin(), bucket_offsets.end() - 1);
       for (std::size_t f = 0; f < nf_in; ++f)
-        if (drop[f] == kKeep)
-          bucket_faces[cursor[std::min({triangles[3 * f], triangles[3 * f + 1],
-                                        triangles[3 * f + 2]})]++] = static_cast<std::uint32_t>(f);
+        if (drop[f] == kKeep) {
+          const auto key = sorted_key(f);
+          bucket_faces[cursor[key[0]]++] = {key[1], key[2], static_cast<std::uint32_t>(f)};
+        }
     }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 4096), [&](const auto& range) {
       std::vector<std::array<std::uint32_t, 3>> big;  // (mid, max, face) of a large bucket
       for (std::size_t v = range.begin(); v != range.end(); ++v) {
-        const std::uint32_t* faces = bucket_faces.data() + bucket_offsets[v];
+        const std::array<std::uint32_t, 3>* faces = bucket_faces.data() + bucket_offsets[v];
         const std::size_t k = bucket_offsets[v + 1] - bucket_offsets[v];
         if (k < 2) continue;
         if (k <= 32) {  // the usual case: a handful of faces, compared pairwise
-          for (std::size_t j = 1; j < k; ++j) {
-            const auto kj = sorted_key(faces[j]);
+          bool dropped[32] = {};  // every bucketed face starts as kept
+          for (std::size_t j = 1; j < k; ++j)
             for (std::size_t i = 0; i < j; ++i)
-              if (drop[faces[i]] == kKeep && sorted_key(faces[i]) == kj) {
-                drop[faces[j]] = kDuplicate;
+              if (!dropped[i] && faces[i][0] == faces[j][0] && faces[i][1] == faces[j][1]) {
+                dropped[j] = true;
+                drop[faces[j][2]] = kDuplicate;
                 break;
               }
-          }
           continue;
         }
-        big.clear();
-        for (std::size_t j = 0; j < k; ++j) {
-          const auto kj = sorted_key(faces[j]);
-          big.push_back({kj[1], kj[2], faces[j]});
-        }
+        big.assign(faces, faces + k);
         std::sort(big.begin(), big.end());  // equal keys end up in increasing face order
         for (std::size_t j = 1; j < k; ++j)
           if (big[j][0] == big[j - 1][0] && big[j][1] == big[j - 1][1]) drop[big[j][2]] = kDuplicate;
       }
     });
+    bucket_faces = {};
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf_in; ++f) {
       if (drop[f] == kDegenerate) {
@@ -186,38 +187,36 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
         mesh.vertex_faces[cursor[mesh.triangles[3 * f + i]]++] = static_cast<std::uint32_t>(f);
   }
 
-  // vertex -> vertices: two parallel passes (count, then fill) over per-vertex sorted sets.
+  // vertex -> vertices: one parallel pass collects each vertex's sorted 1-ring into a slot of
+  // #faces + 1 entries (a manifold vertex has #faces neighbours, #faces + 1 on a boundary) and
+  // does the per-vertex edge work on it; the slots are then packed in place in vertex order.
+  // Only where a (non-manifold) vertex has more neighbours than its slot holds are the 1-rings
+  // gathered a second time, straight into their final places.
   std::vector<std::uint32_t> degree(nv, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
-    std::vector<std::uint32_t> local;
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      local.clear();
-      for (std::uint32_t f : mesh.faces_of(v))
-        for (int i = 0; i < 3; ++i)
-          if (mesh.triangles[3 * f + i] != v) local.push_back(mesh.triangles[3 * f + i]);
-      std::sort(local.begin(), local.end());
-      degree[v] = static_cast<std::uint32_t>(std::unique(local.begin(), local.end()) - local.begin());
-    }
-  });
-  mesh.vv_offsets.assign(nv + 1, 0);
-  for (std::size_t v = 0; v < nv; ++v) mesh.vv_offsets[v + 1] = mesh.vv_offsets[v] + degree[v];
-  detail::resize_huge(mesh.vertex_vertices, mesh.vv_offsets[nv]);
+  detail::resize_huge(mesh.vertex_vertices, mesh.triangles.size() + nv);
+  auto slot = [&](std::size_t v) { return std::size_t(mesh.vf_offsets[v]) + v; };
   mesh.is_boundary.assign(nv, 0);
   // Per-vertex partial counts, summed in a fixed order afterwards (deterministic).
   std::vector<std::uint32_t> boundary_edges(nv, 0), nonmanifold_edges(nv, 0);
   std::vector<std::uint8_t> nonmanifold_vertex(nv, 0);
   std::vector<double> edge_length_sum(nv, 0.0);
+  std::atomic<bool> overflow{false};
+  auto sorted_ring = [&](std::size_t v, std::vector<std::uint32_t>& local) {
+    local.clear();
+    for (std::uint32_t f : mesh.faces_of(v))
+      for (int i = 0; i < 3; ++i)
+        if (mesh.triangles[3 * f + i] != v) local.push_back(mesh.triangles[3 * f + i]);
+    std::sort(local.begin(), local.end());
+    local.erase(std::unique(local.begin(), local.end()), local.end());
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     std::vector<std::uint32_t> local, fan_parent, count, first;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      local.clear();
+      sorted_ring(v, local);
+      degree[v] = static_cast<std::uint32_t>(local.size());
       const auto faces = mesh.faces_of(v);
-      for (std::uint32_t f : faces)
-        for (int i = 0; i < 3; ++i)
-          if (mesh.triangles[3 * f + i] != v) local.push_back(mesh.triangles[3 * f + i]);
-      std::sort(local.begin(), local.end());
-      local.erase(std::unique(local.begin(), local.end()), local.end());
-      std::copy(local.begin(), local.end(), mesh.vertex_vertices.begin() + mesh.vv_offsets[v]);
+      if (local.size() <= faces.size() + 1) std::copy(local.begin(), local.end(), mesh.vertex_vertices.begin() + slot(v));
+      else overflow = true;
 
       // Edge (v,u): the faces around v that also contain u. One face = boundary edge, three or
       // more = non-manifold edge. Faces sharing an edge at v belong to one fan (union-find).
@@ -253,6 +252,25 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
       nonmanifold_vertex[v] = fans > 1;
     }
   });
+  mesh.vv_offsets.assign(nv + 1, 0);
+  for (std::size_t v = 0; v < nv; ++v) mesh.vv_offsets[v + 1] = mesh.vv_offsets[v] + degree[v];
+  if (!overflow) {
+    // Every ring starts at or before its slot (sum of degrees <= sum of slot sizes), so a
+    // forward copy in vertex order never overwrites a slot not yet moved.
+    std::uint32_t* vv = mesh.vertex_vertices.data();
+    for (std::size_t v = 0; v < nv; ++v)
+      if (mesh.vv_offsets[v] != slot(v)) std::memmove(vv + mesh.vv_offsets[v], vv + slot(v), degree[v] * sizeof *vv);
+    mesh.vertex_vertices.resize(mesh.vv_offsets[nv]);
+  } else {
+    mesh.vertex_vertices.assign(mesh.vv_offsets[nv], 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
+      std::vector<std::uint32_t> local;
+      for (std::size_t v = range.begin(); v != range.end(); ++v) {
+        sorted_ring(v, local);
+        std::copy(local.begin(), local.end(), mesh.vertex_vertices.begin() + mesh.vv_offsets[v]);
+      }
+    });
+  }
 
   double total_length = 0.0;
   std::size_t n_edges = 0;
@@ -266,24 +284,48 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   }
   mesh.mean_edge_length = n_edges ? total_length / double(n_edges) : 0.0;
 
-  // Connected components by union-find over the faces; labels in order of first vertex.
+  // Connected components by a concurrent union-find over the faces: a root is only ever linked
+  // below a smaller root, by compare-and-swap (path halving likewise only moves a vertex's parent
+  // to a smaller ancestor), so every set ends up with its smallest vertex as root whatever the
+  // order of the links. Labels in order of first vertex.
   {
-    std::vector<std::uint32_t> parent(nv);
-    std::iota(parent.begin(), parent.end(), 0u);
-    for (std::size_t f = 0; f < nf; ++f) {
-      const std::uint32_t a = find_root(parent, mesh.triangles[3 * f]);
-      for (int i = 1; i < 3; ++i) {
-        const std::uint32_t b = find_root(parent, mesh.triangles[3 * f + i]);
-        if (a != b) parent[b] = a;
+    std::vector<std::atomic<std::uint32_t>> parent(nv);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 14), [&](const auto& range) {
+      for (std::size_t v = range.begin(); v != range.end(); ++v)
+        parent[v].store(static_cast<std::uint32_t>(v), std::memory_order_relaxed);
+    });
+    auto find = [&](std::uint32_t x) {
+      for (;;) {
+        std::uint32_t p = parent[x].load(std::memory_order_relaxed);
+        if (p == x) return x;
+        const std::uint32_t g = parent[p].load(std::memory_order_relaxed);
+        if (g != p) parent[x].compare_exchange_weak(p, g, std::memory_order_relaxed);
+        x = g;
       }
-    }
+    };
+    auto unite = [&](std::uint32_t a, std::uint32_t b) {
+      for (;;) {
+        a = find(a);
+        b = find(b);
+        if (a == b) return;
+        if (a < b) std::swap(a, b);
+        std::uint32_t expected = a;  // a is still a root unless another link got there first
+        if (parent[a].compare_exchange_strong(expected, b)) return;
+      }
+    };
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 1 << 14), [&](const auto& range) {
+      for (std::size_t f = range.begin(); f != range.end(); ++f) {
+        unite(mesh.triangles[3 * f], mesh.triangles[3 * f + 1]);
+        unite(mesh.triangles[3 * f], mesh.triangles[3 * f + 2]);
+      }
+    });
     constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
     mesh.component.assign(nv, kNone);
     std::vector<std::uint32_t> label_of_root(nv, kNone);
     std::uint32_t next = 0;
     for (std::size_t v = 0; v < nv; ++v) {
       if (mesh.is_isolated(v)) continue;
-      const std::uint32_t r = find_root(parent, static_cast<std::uint32_t>(v));
+      const std::uint32_t r = find(static_cast<std::uint32_t>(v));
       if (label_of_root[r] == kNone) label_of_root[r] = next++;
       mesh.component[v] = label_of_root[r];
     }

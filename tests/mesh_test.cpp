@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "featurelines/errors.h"
 #include "featurelines/mesh.h"
@@ -83,6 +85,55 @@ TEST(Mesh, CountsNonManifoldEdgesVerticesAndComponents) {
   EXPECT_EQ(bowtie.report.n_nonmanifold_vertices, 1u);
   EXPECT_EQ(bowtie.report.n_nonmanifold_edges, 0u);
   EXPECT_EQ(bowtie.report.n_components, 1u);
+}
+
+// The 1-rings against the definition (every other corner of a vertex's faces, sorted, once),
+// with and without vertices whose rings are longer than their face count + 1 (three triangles
+// meeting only at vertex 9: 3 faces, 6 neighbours); components labelled in order of first
+// vertex although the parts' vertices are interleaved.
+TEST(Mesh, OneRingsAndComponentsMatchTheirDefinitions) {
+  for (bool fan : {false, true}) {
+    // An octahedron on vertices 0, 2, 4, 6, 8, 10 and an open strip on 1, 3, 5, 7, 11, 13.
+    std::vector<double> p(3 * 16, 0.0);
+    const std::uint32_t oct[6] = {0, 2, 4, 6, 8, 10};
+    const double op[18] = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
+    for (int i = 0; i < 6; ++i)
+      for (int k = 0; k < 3; ++k) p[3 * oct[i] + k] = op[3 * i + k];
+    const std::uint32_t strip[6] = {1, 3, 5, 7, 11, 13};
+    for (int i = 0; i < 6; ++i) p[3 * strip[i]] = 5.0 + i / 2, p[3 * strip[i] + 1] = i % 2;
+    std::vector<std::uint32_t> f;
+    const std::uint32_t of[24] = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
+    for (std::uint32_t c : of) f.push_back(oct[c]);
+    for (int i = 0; i + 2 < 6; ++i) f.insert(f.end(), {strip[i], strip[i + 1], strip[i + 2]});
+    if (fan) {  // (9, 12, 3), (9, 14, 8), (9, 15, 13): joined at 9 only
+      p[3 * 9 + 2] = 10.0;
+      const std::uint32_t outer[3] = {12, 14, 15}, other[3] = {3, 8, 13};
+      for (int i = 0; i < 3; ++i) {
+        p[3 * outer[i]] = 10.0 + i, p[3 * outer[i] + 2] = 10.0;
+        f.insert(f.end(), {9u, outer[i], other[i]});
+      }
+    }
+    const TriMesh m = build_mesh(p, f);
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      std::vector<std::uint32_t> ring;
+      for (std::size_t t = 0; t < f.size(); t += 3)
+        for (int i = 0; i < 3; ++i)
+          if (f[t + i] == v)
+            for (int k = 0; k < 3; ++k)
+              if (f[t + k] != v) ring.push_back(f[t + k]);
+      std::sort(ring.begin(), ring.end());
+      ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+      const auto got = m.neighbours_of(v);
+      EXPECT_EQ(std::vector<std::uint32_t>(got.begin(), got.end()), ring) << "vertex " << v << " fan " << fan;
+    }
+    EXPECT_EQ(m.neighbours_of(9).size(), fan ? 6u : 0u);
+    // Fan triangles join vertex 9 to the strip (3, 13) and the octahedron (8): one component.
+    EXPECT_EQ(m.report.n_components, fan ? 1u : 2u);
+    EXPECT_EQ(m.component[0], 0u);
+    EXPECT_EQ(m.component[1], fan ? 0u : 1u);
+    EXPECT_EQ(m.component[13], fan ? 0u : 1u);
+    EXPECT_EQ(m.component[9], fan ? 0u : std::numeric_limits<std::uint32_t>::max());
+  }
 }
 
 TEST(Mesh, RejectsBadArrays) {
