@@ -2,6 +2,9 @@
 #include "featurelines/pipeline.h"
 #include "featurelines/outliers.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Geometry>
 #include <chrono>
 #include <algorithm>
@@ -208,6 +211,10 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       });
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    // Nothing on this path reads the tensors again, nor the face geometry after the saliency:
+    // freed as soon as they are done with (120 + 106 MB at 3.3M faces), the later stages'
+    // arrays reuse that memory instead of touching fresh pages (docs/performance.md).
+    if (!separate_output) tensors = NormalTensorResult{};
     r.saliency = timer.run("saliency", [&] {
       std::vector<Saliency> s = classify_saliency(r.frames, params.saliency);
       if (params.promote_sharp_edges) {
@@ -219,19 +226,23 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         // wins).
         const std::vector<double> dirs =
             crease_edge_directions(mesh, faces, params.saliency.crease_angle_deg, params.shallow_creases);
-        for (std::size_t v = 0; v < s.size(); ++v) {
-          const Eigen::Vector3d d(&dirs[3 * v]);
-          if (d.squaredNorm() == 0.0) continue;
-          if (s[v] == Saliency::surface) s[v] = Saliency::crease;
-          if (s[v] != Saliency::crease) continue;
-          const Eigen::Vector3d e1(&r.frames.e1[3 * v]);
-          Eigen::Vector3d e3 = d - d.dot(e1) * e1;
-          if (e3.norm() == 0.0) continue;
-          e3.normalize();
-          const Eigen::Vector3d e2 = e3.cross(e1);
-          for (int k = 0; k < 3; ++k) r.frames.e3[3 * v + k] = e3[k], r.frames.e2[3 * v + k] = e2[k];
-        }
+        // Each vertex writes only its own entries.
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.size(), 1 << 14), [&](const auto& range) {
+          for (std::size_t v = range.begin(); v != range.end(); ++v) {
+            const Eigen::Vector3d d(&dirs[3 * v]);
+            if (d.squaredNorm() == 0.0) continue;
+            if (s[v] == Saliency::surface) s[v] = Saliency::crease;
+            if (s[v] != Saliency::crease) continue;
+            const Eigen::Vector3d e1(&r.frames.e1[3 * v]);
+            Eigen::Vector3d e3 = d - d.dot(e1) * e1;
+            if (e3.norm() == 0.0) continue;
+            e3.normalize();
+            const Eigen::Vector3d e2 = e3.cross(e1);
+            for (int k = 0; k < 3; ++k) r.frames.e3[3 * v + k] = e3[k], r.frames.e2[3 * v + k] = e2[k];
+          }
+        });
       }
+      faces = FaceGeometry{};
       return s;
     });
   }
