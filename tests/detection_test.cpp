@@ -366,32 +366,47 @@ TEST(Detection, CreaseNeighboursAreAlongTheRimNotAcrossIt) {
   EXPECT_GE(evaluate_lines({circle}, c0, m.mean_edge_length).recall, 0.99);
 }
 
-TEST(Detection, ConsistencyFilterAloneKeepsPointsWithANeighbourAlongTheLine) {
-  // A 10×10 grid of the plane z = 0 (spacing 0.2), E1 = +z, every line direction +x. Points: a
-  // row of three along x (kept: each has a point at ±x), one point alone (dropped), one whose
-  // only point neighbour is across the line at +y (dropped: V_R / V_L are along ±x), and a
-  // corner alone (kept).
-  const TriMesh m = test::mesh_of(generate_plane(10, 2.0));
-  const std::size_t nv = m.n_vertices();
-  auto at = [&](double x, double y) {
+// The consistency filter's inputs on a 10×10 grid of the plane z = 0 (spacing 0.2): E1 = +z,
+// no points, every vertex surface, line directions zero; at(x, y) is the vertex there.
+struct FilterGrid {
+  TriMesh m = test::mesh_of(generate_plane(10, 2.0));
+  std::size_t nv = m.n_vertices();
+  TensorFrames frames;
+  std::vector<double> dir = std::vector<double>(3 * nv, 0.0);
+  std::vector<Saliency> saliency = std::vector<Saliency>(nv, Saliency::surface);
+  std::vector<std::uint8_t> raw = std::vector<std::uint8_t>(nv, 0);
+  RingAdjacency ring = ring_adjacency(m, 1);
+  FilterGrid() {
+    frames.e1.assign(3 * nv, 0.0);
+    for (std::size_t v = 0; v < nv; ++v) frames.e1[3 * v + 2] = 1.0;
+  }
+  std::uint32_t at(double x, double y) const {
     for (std::uint32_t v = 0; v < nv; ++v)
       if ((m.position(v) - Eigen::Vector3d(x, y, 0)).norm() < 1e-9) return v;
     ADD_FAILURE() << "no vertex at " << x << " " << y;
-    return std::uint32_t(0);
-  };
-  TensorFrames frames;
-  frames.e1.assign(3 * nv, 0.0);
-  for (std::size_t v = 0; v < nv; ++v) frames.e1[3 * v + 2] = 1.0;
-  std::vector<double> dir(3 * nv, 0.0);
+    return 0;
+  }
+};
+
+TEST(Detection, ConsistencyFilterAloneKeepsPointsWithANeighbourAlongTheLine) {
+  // Every line direction +x. Points: a row of three along x (kept: each has a point at ±x), one
+  // point alone (dropped), one whose only point neighbour is across the line at +y (dropped:
+  // V_R / V_L are along ±x), and a corner alone (kept).
+  FilterGrid g;
+  const TriMesh& m = g.m;
+  const std::size_t nv = g.nv;
+  auto at = [&](double x, double y) { return g.at(x, y); };
+  const TensorFrames& frames = g.frames;
+  std::vector<double>& dir = g.dir;
   for (std::size_t v = 0; v < nv; ++v) dir[3 * v] = 1.0;
-  std::vector<Saliency> saliency(nv, Saliency::surface);
-  std::vector<std::uint8_t> raw(nv, 0);
+  std::vector<Saliency>& saliency = g.saliency;
+  std::vector<std::uint8_t>& raw = g.raw;
   const std::uint32_t row[3] = {at(-0.4, 0.0), at(-0.2, 0.0), at(0.0, 0.0)};
   for (std::uint32_t v : row) raw[v] = kFeatureGap;
   const std::uint32_t alone = at(0.6, 0.6), across = at(-0.2, 0.2), corner = at(-0.6, -0.6);
   raw[alone] = kFeatureGap, raw[across] = kFeatureSign, raw[corner] = kFeatureSharp;
   saliency[corner] = Saliency::corner;
-  const RingAdjacency ring = ring_adjacency(m, 1);
+  const RingAdjacency& ring = g.ring;
   const std::vector<std::uint8_t> kept = consistency_filter(m, ring, frames, saliency, raw, dir);
   for (std::uint32_t v : row) EXPECT_EQ(kept[v], kFeatureGap) << v;
   EXPECT_EQ(kept[alone], 0);
@@ -412,29 +427,19 @@ TEST(Detection, ConsistencyFilterKeepsARunOfCreasePointsWhateverE3SaysWhenAskedT
   // them; with filter_sharp off, each point with crease neighbours on opposite sides (the
   // middle one) or one along ±E3 stays. A lone crease point and two side by side across y
   // whose direction is x are dropped either way.
-  const TriMesh m = test::mesh_of(generate_plane(10, 2.0));
-  const std::size_t nv = m.n_vertices();
-  auto at = [&](double x, double y) {
-    for (std::uint32_t v = 0; v < nv; ++v)
-      if ((m.position(v) - Eigen::Vector3d(x, y, 0)).norm() < 1e-9) return v;
-    ADD_FAILURE() << "no vertex at " << x << " " << y;
-    return std::uint32_t(0);
-  };
-  TensorFrames frames;
-  frames.e1.assign(3 * nv, 0.0);
-  for (std::size_t v = 0; v < nv; ++v) frames.e1[3 * v + 2] = 1.0;
-  std::vector<double> dir(3 * nv, 0.0);
-  std::vector<Saliency> saliency(nv, Saliency::surface);
-  std::vector<std::uint8_t> raw(nv, 0);
+  FilterGrid g;
+  auto at = [&](double x, double y) { return g.at(x, y); };
+  std::vector<double>& dir = g.dir;
+  std::vector<Saliency>& saliency = g.saliency;
+  std::vector<std::uint8_t>& raw = g.raw;
   const std::uint32_t row[3] = {at(-0.4, 0.0), at(-0.2, 0.0), at(0.0, 0.0)};
   for (std::uint32_t v : row) raw[v] = kFeatureSharp, saliency[v] = Saliency::crease, dir[3 * v + 1] = 1.0;
   const std::uint32_t alone = at(0.6, 0.6), pair[2] = {at(0.6, -0.6), at(0.6, -0.4)};
   for (std::uint32_t v : {alone, pair[0], pair[1]})
     raw[v] = kFeatureSharp, saliency[v] = Saliency::crease, dir[3 * v] = 1.0;
-  const RingAdjacency ring = ring_adjacency(m, 1);
-  const std::vector<std::uint8_t> paper = consistency_filter(m, ring, frames, saliency, raw, dir, 0.0, true);
+  const std::vector<std::uint8_t> paper = consistency_filter(g.m, g.ring, g.frames, saliency, raw, dir, 0.0, true);
   for (std::uint8_t b : paper) EXPECT_EQ(b, 0);
-  const std::vector<std::uint8_t> kept = consistency_filter(m, ring, frames, saliency, raw, dir, 0.0, false);
+  const std::vector<std::uint8_t> kept = consistency_filter(g.m, g.ring, g.frames, saliency, raw, dir, 0.0, false);
   EXPECT_EQ(kept[row[1]], kFeatureSharp);  // crease neighbours at −x and +x
   EXPECT_EQ(kept[row[0]], 0);              // an end: one crease neighbour, none along ±E3 (y)
   EXPECT_EQ(kept[row[2]], 0);
