@@ -113,7 +113,8 @@ Eigen::Vector3d crossing_point(const TriMesh& mesh, const TensorFrames& frames, 
   auto usable = [&](std::uint32_t u) { return !curvature.near_sharp[u] && !curvature.degenerate[u]; };
   auto indicator = [&](std::uint32_t u) {
     const Eigen::Vector3d nu = vec(frames.e1, u);
-    const Eigen::Vector3d tu = (t - t.dot(nu) * nu).normalized();
+    Eigen::Vector3d tu = t - t.dot(nu) * nu;
+    tu = tu.squaredNorm() > 1e-20 ? tu.normalized() : t;  // u's normal along t: keep t
     const double c = vec(curvature.d1, u).dot(tu), c2 = std::min(c * c, 1.0);
     const double kt = curvature.k1[u] * c2 + curvature.k2[u] * (1.0 - c2);
     const double ks = curvature.k1[u] * (1.0 - c2) + curvature.k2[u] * c2;
