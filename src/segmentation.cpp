@@ -26,6 +26,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "detail/huge_pages.h"
 #include "detail/primitive_json.h"
 #include "detail/read_text.h"
 #include "featurelines/errors.h"
@@ -494,7 +495,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
     const Vector3d seed_normal = face_normal(geo, seed);
-    if (st.stamp.size() != scratch.size()) st.stamp.assign(scratch.size(), 0), st.next = 0;
+    if (st.stamp.size() != scratch.size()) detail::assign_huge(st.stamp, scratch.size(), 0u), st.next = 0;
     const std::uint32_t mark = ++st.next;
     out.clear();
     std::vector<std::uint32_t> queue{seed};
@@ -688,7 +689,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const SampleGrid grid(std::move(samples), cell);
 
   // 2. Band faces: within w of any sample.
-  std::vector<std::uint8_t> band(nf, 0);
+  std::vector<std::uint8_t> band;
+  detail::assign_huge(band, nf, std::uint8_t(0));
   if (!grid.empty()) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
       for (std::size_t f = r.begin(); f != r.end(); ++f) {
@@ -712,7 +714,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   // The faces around corner 0 hold both neighbours across its two edges (0-1 and 2-0), so two
   // ring scans per face give all three (a third of the 3.3M-face run's adjacency time); the
   // result is that of faces_of_edge per edge: the one other face of a manifold edge, else -1.
-  std::vector<std::int32_t> adj(3 * nf, -1);
+  std::vector<std::int32_t> adj;
+  detail::assign_huge(adj, 3 * nf, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       const std::uint32_t v0 = mesh.corner(f, 0), v1 = mesh.corner(f, 1), v2 = mesh.corner(f, 2);
@@ -734,7 +737,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   });
 
   // 4. Connected components of the non-band faces; slivers dissolved.
-  std::vector<std::int32_t> label(nf, -1);
+  std::vector<std::int32_t> label;
+  detail::assign_huge(label, nf, -1);
   std::vector<std::vector<std::uint32_t>> comps;
   {
     std::vector<std::uint32_t> stack;
@@ -806,8 +810,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         break;
       }
   }
+  // Scratch of the splits (steps 5 and 7b): every split leaves its faces at -1 again.
+  std::vector<std::int32_t> scratch;
+  if (params.split_freeform) detail::assign_huge(scratch, nf, -1);
   if (params.split_freeform) {
-    std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = comps.size();
     // Components are split in parallel (each touches only its own faces; the parts are
     // appended in component order afterwards, so ids do not depend on the thread count).
@@ -877,7 +883,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   {
     const double cos_turn = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
     std::vector<std::uint32_t> stack, group;
-    std::vector<std::uint8_t> seen(nf, 0);
+    std::vector<std::uint8_t> seen;
+    detail::assign_huge(seen, nf, std::uint8_t(0));
     for (std::size_t f0 = 0; f0 < nf; ++f0) {
       if (label[f0] >= 0 || seen[f0]) continue;
       group.clear();
@@ -927,7 +934,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
 
   // 7. Compact ids in order of first face; final fits on whole regions.
   std::unordered_map<std::int32_t, std::int32_t> remap;
-  out.face_region.resize(nf);
+  detail::resize_huge(out.face_region, nf);
   std::vector<std::vector<std::uint32_t>> members;
   for (std::size_t f = 0; f < nf; ++f) {
     auto [it, fresh] = remap.try_emplace(label[f], static_cast<std::int32_t>(remap.size()));
@@ -963,7 +970,6 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     });
   };
   if (params.split_freeform) {
-    std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = out.regions.size();
     std::vector<std::vector<std::vector<std::uint32_t>>> split(n0);
     tbb::parallel_for(std::size_t(0), n0, [&](std::size_t r) {
