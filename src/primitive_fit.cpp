@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 
+#include "detail/primitive_distance.h"
 #include "featurelines/errors.h"
 
 namespace fl {
@@ -517,23 +518,7 @@ PrimitiveType primitive_type_from_string(const std::string& s) {
 }
 
 double primitive_distance(const Primitive& p, const Vector3d& x) {
-  const Vector3d v = x - p.point;
-  switch (p.type) {
-    case PrimitiveType::plane: return std::abs(v.dot(p.axis));
-    case PrimitiveType::sphere: return std::abs(v.norm() - p.radius);
-    case PrimitiveType::cylinder: return std::abs(v.cross(p.axis).norm() - p.radius);
-    case PrimitiveType::cone: {
-      const double h = v.dot(p.axis), rho = (v - h * p.axis).norm(), t = p.half_angle_deg * kDeg;
-      return std::abs(rho * std::cos(t) - h * std::sin(t));
-    }
-    case PrimitiveType::torus: {
-      const double h = v.dot(p.axis), rho = (v - h * p.axis).norm();
-      const double d = rho - p.radius;
-      return std::abs(std::sqrt(d * d + h * h) - p.minor_radius);  // not std::hypot: the split grows call this per face
-    }
-    case PrimitiveType::freeform: break;
-  }
-  return kInf;
+  return detail::primitive_distance_inline(p, x);
 }
 
 double blend_radius(const Primitive& p) {

@@ -27,6 +27,7 @@
 #include <unordered_map>
 
 #include "detail/huge_pages.h"
+#include "detail/primitive_distance.h"
 #include "detail/primitive_json.h"
 #include "detail/read_text.h"
 #include "featurelines/errors.h"
@@ -322,9 +323,9 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   for (int k = 0; k < 3; ++k) {
     const Vector3d x = vpos(mesh, mesh.corner(f, k));
     c += x;
-    sum += primitive_distance(p, x);
+    sum += detail::primitive_distance_inline(p, x);
   }
-  sum += primitive_distance(p, c / 3.0);
+  sum += detail::primitive_distance_inline(p, c / 3.0);
   const double d = sum / 4.0 / ebar;
   return std::isfinite(d) ? d : 1e9;
 }
@@ -334,7 +335,7 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
 double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
   if (p.type == PrimitiveType::freeform) return 0.0;
   double d = 0;
-  for (int k = 0; k < 3; ++k) d = std::max(d, primitive_distance(p, vpos(mesh, mesh.corner(f, k))));
+  for (int k = 0; k < 3; ++k) d = std::max(d, detail::primitive_distance_inline(p, vpos(mesh, mesh.corner(f, k))));
   d /= ebar;
   return std::isfinite(d) ? d : kInf;
 }
@@ -363,10 +364,6 @@ Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
 
 Vector3d face_normal(const FaceGeometry& geo, std::size_t f) {
   return {geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]};
-}
-
-Vector3d face_centroid(const TriMesh& mesh, std::size_t f) {
-  return (vpos(mesh, mesh.corner(f, 0)) + vpos(mesh, mesh.corner(f, 1)) + vpos(mesh, mesh.corner(f, 2))) / 3.0;
 }
 
 // Splits a region that no primitive fits (two faces joined through a gap in a line, or blends
@@ -507,8 +504,16 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
         const std::int32_t g = adj[3 * f + k];
         if (g < 0 || owner[g] != own || scratch[g] != -2 || st.stamp[g] == mark) continue;
         if (prim.type != PrimitiveType::freeform) {
-          if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
-          const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
+          // face_cost and face_centroid on one load of the corners (the same sums, the same bits).
+          const Vector3d x0 = vpos(mesh, mesh.corner(g, 0)), x1 = vpos(mesh, mesh.corner(g, 1)),
+                         x2 = vpos(mesh, mesh.corner(g, 2));
+          const Vector3d c = ((Vector3d::Zero() + x0) + x1) + x2;
+          const double cost = ((((0.0 + detail::primitive_distance_inline(prim, x0)) +
+                                 detail::primitive_distance_inline(prim, x1)) +
+                                detail::primitive_distance_inline(prim, x2)) +
+                               detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
+          if ((std::isfinite(cost) ? cost : 1e9) > tol) continue;
+          const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
           if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
         } else if (face_normal(geo, g).dot(seed_normal) < cos_patch) {
           continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
