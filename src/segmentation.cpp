@@ -297,6 +297,26 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
 
 Vector3d vpos(const TriMesh& m, std::uint32_t v) { return m.position(v); }
 
+// The unit normal of face f, as face_geometry() computes it (zero for a zero-area face). The
+// segmentation needs normals of few faces (fit samples, grow fronts, boundaries), so it keeps
+// only the areas: the 75 MB normal array was most of its face_geometry() time (fresh memory).
+Vector3d face_normal(const TriMesh& mesh, std::size_t f) {
+  const Vector3d n = mesh.face_cross(f);
+  const double len = n.norm();
+  return len > 0 ? Vector3d(n / len) : Vector3d::Zero();
+}
+
+// face_geometry() without the normals (face_normal() computes them on demand).
+FaceGeometry face_areas(const TriMesh& mesh) {
+  const std::size_t nf = mesh.n_faces();
+  FaceGeometry g;
+  detail::resize_huge(g.areas, nf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) g.areas[f] = 0.5 * mesh.face_cross(f).norm();
+  });
+  return g;
+}
+
 // Points of a set of faces for fitting: the three corners with the face normal, a third of the
 // area each; faces strided so that big regions stay cheap (the fit caps points anyway).
 PointSet region_points(const TriMesh& mesh, const FaceGeometry& geo,
@@ -305,7 +325,7 @@ PointSet region_points(const TriMesh& mesh, const FaceGeometry& geo,
   const std::size_t stride = std::max<std::size_t>(1, 3 * faces.size() / std::max<std::size_t>(max_points, 1));
   for (std::size_t i = 0; i < faces.size(); i += stride) {
     const std::uint32_t f = faces[i];
-    const Vector3d n(geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]);
+    const Vector3d n = face_normal(mesh, f);
     for (int k = 0; k < 3; ++k) {
       s.points.push_back(vpos(mesh, mesh.corner(f, k)));
       s.normals.push_back(n);
@@ -362,9 +382,6 @@ Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
   return Vector3d::Zero();
 }
 
-Vector3d face_normal(const FaceGeometry& geo, std::size_t f) {
-  return {geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]};
-}
 
 // Splits a region that no primitive fits (two faces joined through a gap in a line, or blends
 // no line separates, like the cylinders and corner spheres of a rounded box) by greedy
@@ -491,7 +508,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
-    const Vector3d seed_normal = face_normal(geo, seed);
+    const Vector3d seed_normal = face_normal(mesh, seed);
     if (st.stamp.size() != scratch.size()) detail::assign_huge(st.stamp, scratch.size(), 0u), st.next = 0;
     const std::uint32_t mark = ++st.next;
     out.clear();
@@ -514,8 +531,8 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
                                detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
           if ((std::isfinite(cost) ? cost : 1e9) > tol) continue;
           const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
-          if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
-        } else if (face_normal(geo, g).dot(seed_normal) < cos_patch) {
+          if (std::abs(n.dot(face_normal(mesh, g))) < cos_max) continue;
+        } else if (face_normal(mesh, g).dot(seed_normal) < cos_patch) {
           continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
         }
         st.stamp[g] = mark;
@@ -681,7 +698,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   const double w = params.band_width * ebar;
   SegmentationResult out;
-  const FaceGeometry geo = face_geometry(mesh);
+  const FaceGeometry geo = face_areas(mesh);  // areas only
   ThreadStamps stamps;  // visited flags of the region grows in split_by_primitives, per thread
 
   // 1. Line samples (+ gap closing) in a grid of cell ≈ ē.
@@ -903,7 +920,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         area += geo.areas[f];
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
-          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(geo, f).dot(face_normal(geo, g)) < cos_turn) continue;
+          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
           seen[g] = 1;
           stack.push_back(static_cast<std::uint32_t>(g));
         }
@@ -1114,8 +1131,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       PairInfo& info = pairs[{std::min(a, b), std::max(a, b)}];
       const double len = (q - p).norm();
       info.length[static_cast<int>(across)] += len;
-      const Vector3d nf_(geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]);
-      const Vector3d ng(geo.normals[3 * g], geo.normals[3 * g + 1], geo.normals[3 * g + 2]);
+      const Vector3d nf_ = face_normal(mesh, f), ng = face_normal(mesh, g);
       (a < b ? info.normal_lo : info.normal_hi) += len * nf_;
       (a < b ? info.normal_hi : info.normal_lo) += len * ng;
     }
