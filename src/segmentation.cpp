@@ -388,11 +388,13 @@ Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
 // primitive growing, after Schnabel et al.'s largest-consensus-first: from a few seeds, fit a
 // small patch, grow it over faces that lie on the patch's primitive (distance and normal),
 // refit once, keep the largest, repeat. Faces left over join the adjacent part they fit best.
-// Visited flags of one thread's region grows: a stamp per face, a new stamp per grow (no
-// clearing between grows).
+// Visited flags of one thread's region grows: one bit per face, set for the faces a grow
+// queues and cleared from its queue when it ends. Bits, not a stamp per face: the stamps were
+// 12.6 MB per thread at 3.2M faces, and their first touch was ~120 ms of the split (fresh
+// memory costs ~3 ms/MiB on the machines we measure on); the queue is kept for the next grow.
 struct GrowStamps {
-  std::vector<std::uint32_t> stamp;
-  std::uint32_t next = 0;
+  std::vector<std::uint64_t> bits;
+  std::vector<std::uint32_t> queue;
 };
 using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
 
@@ -509,17 +511,19 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
     const Vector3d seed_normal = face_normal(mesh, seed);
-    if (st.stamp.size() != scratch.size()) detail::assign_huge(st.stamp, scratch.size(), 0u), st.next = 0;
-    const std::uint32_t mark = ++st.next;
+    if (st.bits.size() != (scratch.size() + 63) / 64) st.bits.assign((scratch.size() + 63) / 64, 0);
+    auto seen = [&](std::size_t f) { return st.bits[f / 64] >> (f % 64) & 1; };
+    auto flag = [&](std::size_t f) { st.bits[f / 64] ^= std::uint64_t(1) << (f % 64); };  // set or clear
     out.clear();
-    std::vector<std::uint32_t> queue{seed};
-    st.stamp[seed] = mark;
+    std::vector<std::uint32_t>& queue = st.queue;
+    queue.assign(1, seed);
+    flag(seed);
     for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
       const std::uint32_t f = queue[i];
       out.push_back(f);
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || owner[g] != own || scratch[g] != -2 || st.stamp[g] == mark) continue;
+        if (g < 0 || owner[g] != own || scratch[g] != -2 || seen(static_cast<std::size_t>(g))) continue;
         if (prim.type != PrimitiveType::freeform) {
           // face_cost and face_centroid on one load of the corners (the same sums, the same bits).
           const Vector3d x0 = vpos(mesh, mesh.corner(g, 0)), x1 = vpos(mesh, mesh.corner(g, 1)),
@@ -531,14 +535,19 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
                                detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
           if ((std::isfinite(cost) ? cost : 1e9) > tol) continue;
           const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
-          if (std::abs(n.dot(face_normal(mesh, g))) < cos_max) continue;
+          // face_normal(mesh, g) from the corners already loaded
+          const Vector3d cr = (x1 - x0).cross(x2 - x0);
+          const double len = cr.norm();
+          const Vector3d ng = len > 0 ? Vector3d(cr / len) : Vector3d::Zero();
+          if (std::abs(n.dot(ng)) < cos_max) continue;
         } else if (face_normal(mesh, g).dot(seed_normal) < cos_patch) {
           continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
         }
-        st.stamp[g] = mark;
+        flag(static_cast<std::size_t>(g));
         queue.push_back(static_cast<std::uint32_t>(g));
       }
     }
+    for (const std::uint32_t f : queue) flag(f);  // every queued face was flagged once
   };
   // Candidates carried over from earlier rounds: a grow's result depends only on its own faces
   // being unclaimed (a face it rejected stays rejected once claimed), so a candidate none of
