@@ -24,7 +24,6 @@
 #include <queue>
 #include <sstream>
 #include <tuple>
-#include <unordered_map>
 
 #include "detail/huge_pages.h"
 #include "detail/primitive_distance.h"
@@ -964,14 +963,23 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
 
   // 7. Compact ids in order of first face; final fits on whole regions.
-  std::unordered_map<std::int32_t, std::int32_t> remap;
+  // Labels are 0 .. next-1 here (every face has one): a flat table, not a hash map per face.
   detail::resize_huge(out.face_region, nf);
   std::vector<std::vector<std::uint32_t>> members;
-  for (std::size_t f = 0; f < nf; ++f) {
-    auto [it, fresh] = remap.try_emplace(label[f], static_cast<std::int32_t>(remap.size()));
-    if (fresh) members.emplace_back();
-    out.face_region[f] = it->second;
-    members[it->second].push_back(static_cast<std::uint32_t>(f));
+  {
+    std::int32_t n_labels = 0;
+    for (std::size_t f = 0; f < nf; ++f) n_labels = std::max(n_labels, label[f] + 1);
+    std::vector<std::int32_t> remap(static_cast<std::size_t>(n_labels), -1);
+    std::vector<std::size_t> count;
+    for (std::size_t f = 0; f < nf; ++f) {
+      std::int32_t& id = remap[static_cast<std::size_t>(label[f])];
+      if (id < 0) id = static_cast<std::int32_t>(count.size()), count.push_back(0);
+      out.face_region[f] = id;
+      ++count[static_cast<std::size_t>(id)];
+    }
+    members.resize(count.size());
+    for (std::size_t r = 0; r < count.size(); ++r) members[r].reserve(count[r]);
+    for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(out.face_region[f])].push_back(static_cast<std::uint32_t>(f));
   }
   out.regions.resize(members.size());
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
