@@ -885,18 +885,31 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const double join_max = std::max(1.0, 4.0 * noise / ebar);
   auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-    auto push_neighbours = [&](std::uint32_t f) {
+    using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
+    // The items of face f: its unlabelled neighbours with their cost to f's region.
+    auto items_of = [&](std::uint32_t f, auto&& emit) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
         if (g < 0 || label[g] >= 0) continue;
         if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
-        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg);
+        emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
       }
     };
-    for (std::size_t f = 0; f < nf; ++f)
-      if (label[f] >= 0) push_neighbours(static_cast<std::uint32_t>(f));
+    // The first items from every labelled face, in parallel: the items are totally ordered
+    // (cost, face, region), so the queue pops the same sequence whatever order they went in.
+    std::vector<Item> first;
+    {
+      tbb::enumerable_thread_specific<std::vector<Item>> local;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
+        std::vector<Item>& v = local.local();
+        for (std::size_t f = r.begin(); f != r.end(); ++f)
+          if (label[f] >= 0) items_of(static_cast<std::uint32_t>(f), [&](const Item& it) { v.push_back(it); });
+      });
+      for (const auto& v : local) first.insert(first.end(), v.begin(), v.end());
+    }
+    Queue pq(std::greater<Item>(), std::move(first));
+    auto push_neighbours = [&](std::uint32_t f) { items_of(f, [&](const Item& it) { pq.push(it); }); };
     while (!pq.empty()) {
       const auto [cost, f, reg] = pq.top();
       pq.pop();
