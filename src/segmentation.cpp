@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -1329,8 +1330,35 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
     regions.push_back(std::move(j));
   }
   doc["regions"] = std::move(regions);
-  doc["face_region"] = r.face_region;
-  return doc.dump(1) + "\n";
+  // face_region (one int per face, 3.2M at 3.3M faces) is written by hand in the layout dump(1)
+  // gives an array: as a json array it took most of the file's time (a 16-byte json value per
+  // face, then the dump); the placeholder string is spliced out of the dumped text.
+  if (r.face_region.empty()) {
+    doc["face_region"] = json::array();
+    return doc.dump(1) + "\n";
+  }
+  doc["face_region"] = "@face_region@";
+  std::string text = doc.dump(1);
+  // Unique: a string value cannot hold a newline, so the key at the top level is the only match.
+  const std::string mark = "\n \"face_region\": \"@face_region@\"";
+  const std::size_t at = text.find(mark);
+  if (at == std::string::npos) {  // cannot happen; the plain way rather than a wrong file
+    doc["face_region"] = r.face_region;
+    return doc.dump(1) + "\n";
+  }
+  std::string array = "[\n";
+  array.reserve(2 + r.face_region.size() * 6);
+  char buf[16];
+  for (std::size_t i = 0; i < r.face_region.size(); ++i) {
+    const auto end = std::to_chars(buf, buf + sizeof buf, r.face_region[i]).ptr;
+    array += "  ";
+    array.append(buf, end);
+    array += i + 1 < r.face_region.size() ? ",\n" : "\n";
+  }
+  array += " ]";
+  const std::size_t value_at = at + mark.size() - std::string("\"@face_region@\"").size();
+  text.replace(value_at, std::string("\"@face_region@\"").size(), array);
+  return text + "\n";
 }
 
 void write_regions_json(const std::filesystem::path& path, const SegmentationResult& result,
