@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -24,8 +25,9 @@
 #include <queue>
 #include <sstream>
 #include <tuple>
-#include <unordered_map>
 
+#include "detail/huge_pages.h"
+#include "detail/primitive_distance.h"
 #include "detail/primitive_json.h"
 #include "detail/read_text.h"
 #include "featurelines/errors.h"
@@ -295,6 +297,26 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
 
 Vector3d vpos(const TriMesh& m, std::uint32_t v) { return m.position(v); }
 
+// The unit normal of face f, as face_geometry() computes it (zero for a zero-area face). The
+// segmentation needs normals of few faces (fit samples, grow fronts, boundaries), so it keeps
+// only the areas: the 75 MB normal array was most of its face_geometry() time (fresh memory).
+Vector3d face_normal(const TriMesh& mesh, std::size_t f) {
+  const Vector3d n = mesh.face_cross(f);
+  const double len = n.norm();
+  return len > 0 ? Vector3d(n / len) : Vector3d::Zero();
+}
+
+// face_geometry() without the normals (face_normal() computes them on demand).
+FaceGeometry face_areas(const TriMesh& mesh) {
+  const std::size_t nf = mesh.n_faces();
+  FaceGeometry g;
+  detail::resize_huge(g.areas, nf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) g.areas[f] = 0.5 * mesh.face_cross(f).norm();
+  });
+  return g;
+}
+
 // Points of a set of faces for fitting: the three corners with the face normal, a third of the
 // area each; faces strided so that big regions stay cheap (the fit caps points anyway).
 PointSet region_points(const TriMesh& mesh, const FaceGeometry& geo,
@@ -303,7 +325,7 @@ PointSet region_points(const TriMesh& mesh, const FaceGeometry& geo,
   const std::size_t stride = std::max<std::size_t>(1, 3 * faces.size() / std::max<std::size_t>(max_points, 1));
   for (std::size_t i = 0; i < faces.size(); i += stride) {
     const std::uint32_t f = faces[i];
-    const Vector3d n(geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]);
+    const Vector3d n = face_normal(mesh, f);
     for (int k = 0; k < 3; ++k) {
       s.points.push_back(vpos(mesh, mesh.corner(f, k)));
       s.normals.push_back(n);
@@ -321,9 +343,9 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   for (int k = 0; k < 3; ++k) {
     const Vector3d x = vpos(mesh, mesh.corner(f, k));
     c += x;
-    sum += primitive_distance(p, x);
+    sum += detail::primitive_distance_inline(p, x);
   }
-  sum += primitive_distance(p, c / 3.0);
+  sum += detail::primitive_distance_inline(p, c / 3.0);
   const double d = sum / 4.0 / ebar;
   return std::isfinite(d) ? d : 1e9;
 }
@@ -333,7 +355,7 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
 double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
   if (p.type == PrimitiveType::freeform) return 0.0;
   double d = 0;
-  for (int k = 0; k < 3; ++k) d = std::max(d, primitive_distance(p, vpos(mesh, mesh.corner(f, k))));
+  for (int k = 0; k < 3; ++k) d = std::max(d, detail::primitive_distance_inline(p, vpos(mesh, mesh.corner(f, k))));
   d /= ebar;
   return std::isfinite(d) ? d : kInf;
 }
@@ -360,24 +382,19 @@ Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
   return Vector3d::Zero();
 }
 
-Vector3d face_normal(const FaceGeometry& geo, std::size_t f) {
-  return {geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]};
-}
-
-Vector3d face_centroid(const TriMesh& mesh, std::size_t f) {
-  return (vpos(mesh, mesh.corner(f, 0)) + vpos(mesh, mesh.corner(f, 1)) + vpos(mesh, mesh.corner(f, 2))) / 3.0;
-}
 
 // Splits a region that no primitive fits (two faces joined through a gap in a line, or blends
 // no line separates, like the cylinders and corner spheres of a rounded box) by greedy
 // primitive growing, after Schnabel et al.'s largest-consensus-first: from a few seeds, fit a
 // small patch, grow it over faces that lie on the patch's primitive (distance and normal),
 // refit once, keep the largest, repeat. Faces left over join the adjacent part they fit best.
-// Visited flags of one thread's region grows: a stamp per face, a new stamp per grow (no
-// clearing between grows).
+// Visited flags of one thread's region grows: one bit per face, set for the faces a grow
+// queues and cleared from its queue when it ends. Bits, not a stamp per face: the stamps were
+// 12.6 MB per thread at 3.2M faces, and their first touch was ~120 ms of the split (fresh
+// memory costs ~3 ms/MiB on the machines we measure on); the queue is kept for the next grow.
 struct GrowStamps {
-  std::vector<std::uint32_t> stamp;
-  std::uint32_t next = 0;
+  std::vector<std::uint64_t> bits;
+  std::vector<std::uint32_t> queue;
 };
 using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
 
@@ -493,29 +510,44 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
-    const Vector3d seed_normal = face_normal(geo, seed);
-    if (st.stamp.size() != scratch.size()) st.stamp.assign(scratch.size(), 0), st.next = 0;
-    const std::uint32_t mark = ++st.next;
+    const Vector3d seed_normal = face_normal(mesh, seed);
+    if (st.bits.size() != (scratch.size() + 63) / 64) st.bits.assign((scratch.size() + 63) / 64, 0);
+    auto seen = [&](std::size_t f) { return st.bits[f / 64] >> (f % 64) & 1; };
+    auto flag = [&](std::size_t f) { st.bits[f / 64] ^= std::uint64_t(1) << (f % 64); };  // set or clear
     out.clear();
-    std::vector<std::uint32_t> queue{seed};
-    st.stamp[seed] = mark;
+    std::vector<std::uint32_t>& queue = st.queue;
+    queue.assign(1, seed);
+    flag(seed);
     for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
       const std::uint32_t f = queue[i];
       out.push_back(f);
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || owner[g] != own || scratch[g] != -2 || st.stamp[g] == mark) continue;
+        if (g < 0 || owner[g] != own || scratch[g] != -2 || seen(static_cast<std::size_t>(g))) continue;
         if (prim.type != PrimitiveType::freeform) {
-          if (face_cost(mesh, static_cast<std::uint32_t>(g), prim, ebar) > tol) continue;
-          const Vector3d n = primitive_normal(prim, face_centroid(mesh, g));
-          if (std::abs(n.dot(face_normal(geo, g))) < cos_max) continue;
-        } else if (face_normal(geo, g).dot(seed_normal) < cos_patch) {
+          // face_cost and face_centroid on one load of the corners (the same sums, the same bits).
+          const Vector3d x0 = vpos(mesh, mesh.corner(g, 0)), x1 = vpos(mesh, mesh.corner(g, 1)),
+                         x2 = vpos(mesh, mesh.corner(g, 2));
+          const Vector3d c = ((Vector3d::Zero() + x0) + x1) + x2;
+          const double cost = ((((0.0 + detail::primitive_distance_inline(prim, x0)) +
+                                 detail::primitive_distance_inline(prim, x1)) +
+                                detail::primitive_distance_inline(prim, x2)) +
+                               detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
+          if ((std::isfinite(cost) ? cost : 1e9) > tol) continue;
+          const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
+          // face_normal(mesh, g) from the corners already loaded
+          const Vector3d cr = (x1 - x0).cross(x2 - x0);
+          const double len = cr.norm();
+          const Vector3d ng = len > 0 ? Vector3d(cr / len) : Vector3d::Zero();
+          if (std::abs(n.dot(ng)) < cos_max) continue;
+        } else if (face_normal(mesh, g).dot(seed_normal) < cos_patch) {
           continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
         }
-        st.stamp[g] = mark;
+        flag(static_cast<std::size_t>(g));
         queue.push_back(static_cast<std::uint32_t>(g));
       }
     }
+    for (const std::uint32_t f : queue) flag(f);  // every queued face was flagged once
   };
   // Candidates carried over from earlier rounds: a grow's result depends only on its own faces
   // being unclaimed (a face it rejected stays rejected once claimed), so a candidate none of
@@ -675,7 +707,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   const double w = params.band_width * ebar;
   SegmentationResult out;
-  const FaceGeometry geo = face_geometry(mesh);
+  const FaceGeometry geo = face_areas(mesh);  // areas only
   ThreadStamps stamps;  // visited flags of the region grows in split_by_primitives, per thread
 
   // 1. Line samples (+ gap closing) in a grid of cell ≈ ē.
@@ -688,7 +720,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const SampleGrid grid(std::move(samples), cell);
 
   // 2. Band faces: within w of any sample.
-  std::vector<std::uint8_t> band(nf, 0);
+  std::vector<std::uint8_t> band;
+  detail::assign_huge(band, nf, std::uint8_t(0));
   if (!grid.empty()) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
       for (std::size_t f = r.begin(); f != r.end(); ++f) {
@@ -712,7 +745,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   // The faces around corner 0 hold both neighbours across its two edges (0-1 and 2-0), so two
   // ring scans per face give all three (a third of the 3.3M-face run's adjacency time); the
   // result is that of faces_of_edge per edge: the one other face of a manifold edge, else -1.
-  std::vector<std::int32_t> adj(3 * nf, -1);
+  std::vector<std::int32_t> adj;
+  detail::assign_huge(adj, 3 * nf, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       const std::uint32_t v0 = mesh.corner(f, 0), v1 = mesh.corner(f, 1), v2 = mesh.corner(f, 2);
@@ -734,7 +768,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   });
 
   // 4. Connected components of the non-band faces; slivers dissolved.
-  std::vector<std::int32_t> label(nf, -1);
+  std::vector<std::int32_t> label;
+  detail::assign_huge(label, nf, -1);
   std::vector<std::vector<std::uint32_t>> comps;
   {
     std::vector<std::uint32_t> stack;
@@ -806,8 +841,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         break;
       }
   }
+  // Scratch of the splits (steps 5 and 7b): every split leaves its faces at -1 again.
+  std::vector<std::int32_t> scratch;
+  if (params.split_freeform) detail::assign_huge(scratch, nf, -1);
   if (params.split_freeform) {
-    std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = comps.size();
     // Components are split in parallel (each touches only its own faces; the parts are
     // appended in component order afterwards, so ids do not depend on the thread count).
@@ -849,18 +886,31 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   const double join_max = std::max(1.0, 4.0 * noise / ebar);
   auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-    auto push_neighbours = [&](std::uint32_t f) {
+    using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
+    // The items of face f: its unlabelled neighbours with their cost to f's region.
+    auto items_of = [&](std::uint32_t f, auto&& emit) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
         if (g < 0 || label[g] >= 0) continue;
         if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
-        pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg);
+        emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
       }
     };
-    for (std::size_t f = 0; f < nf; ++f)
-      if (label[f] >= 0) push_neighbours(static_cast<std::uint32_t>(f));
+    // The first items from every labelled face, in parallel: the items are totally ordered
+    // (cost, face, region), so the queue pops the same sequence whatever order they went in.
+    std::vector<Item> first;
+    {
+      tbb::enumerable_thread_specific<std::vector<Item>> local;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
+        std::vector<Item>& v = local.local();
+        for (std::size_t f = r.begin(); f != r.end(); ++f)
+          if (label[f] >= 0) items_of(static_cast<std::uint32_t>(f), [&](const Item& it) { v.push_back(it); });
+      });
+      for (const auto& v : local) first.insert(first.end(), v.begin(), v.end());
+    }
+    Queue pq(std::greater<Item>(), std::move(first));
+    auto push_neighbours = [&](std::uint32_t f) { items_of(f, [&](const Item& it) { pq.push(it); }); };
     while (!pq.empty()) {
       const auto [cost, f, reg] = pq.top();
       pq.pop();
@@ -877,7 +927,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   {
     const double cos_turn = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
     std::vector<std::uint32_t> stack, group;
-    std::vector<std::uint8_t> seen(nf, 0);
+    std::vector<std::uint8_t> seen;
+    detail::assign_huge(seen, nf, std::uint8_t(0));
     for (std::size_t f0 = 0; f0 < nf; ++f0) {
       if (label[f0] >= 0 || seen[f0]) continue;
       group.clear();
@@ -891,7 +942,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         area += geo.areas[f];
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
-          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(geo, f).dot(face_normal(geo, g)) < cos_turn) continue;
+          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
           seen[g] = 1;
           stack.push_back(static_cast<std::uint32_t>(g));
         }
@@ -926,14 +977,23 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
 
   // 7. Compact ids in order of first face; final fits on whole regions.
-  std::unordered_map<std::int32_t, std::int32_t> remap;
-  out.face_region.resize(nf);
+  // Labels are 0 .. next-1 here (every face has one): a flat table, not a hash map per face.
+  detail::resize_huge(out.face_region, nf);
   std::vector<std::vector<std::uint32_t>> members;
-  for (std::size_t f = 0; f < nf; ++f) {
-    auto [it, fresh] = remap.try_emplace(label[f], static_cast<std::int32_t>(remap.size()));
-    if (fresh) members.emplace_back();
-    out.face_region[f] = it->second;
-    members[it->second].push_back(static_cast<std::uint32_t>(f));
+  {
+    std::int32_t n_labels = 0;
+    for (std::size_t f = 0; f < nf; ++f) n_labels = std::max(n_labels, label[f] + 1);
+    std::vector<std::int32_t> remap(static_cast<std::size_t>(n_labels), -1);
+    std::vector<std::size_t> count;
+    for (std::size_t f = 0; f < nf; ++f) {
+      std::int32_t& id = remap[static_cast<std::size_t>(label[f])];
+      if (id < 0) id = static_cast<std::int32_t>(count.size()), count.push_back(0);
+      out.face_region[f] = id;
+      ++count[static_cast<std::size_t>(id)];
+    }
+    members.resize(count.size());
+    for (std::size_t r = 0; r < count.size(); ++r) members[r].reserve(count[r]);
+    for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(out.face_region[f])].push_back(static_cast<std::uint32_t>(f));
   }
   out.regions.resize(members.size());
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
@@ -963,7 +1023,6 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     });
   };
   if (params.split_freeform) {
-    std::vector<std::int32_t> scratch(nf, -1);
     const std::size_t n0 = out.regions.size();
     std::vector<std::vector<std::vector<std::uint32_t>>> split(n0);
     tbb::parallel_for(std::size_t(0), n0, [&](std::size_t r) {
@@ -1103,8 +1162,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       PairInfo& info = pairs[{std::min(a, b), std::max(a, b)}];
       const double len = (q - p).norm();
       info.length[static_cast<int>(across)] += len;
-      const Vector3d nf_(geo.normals[3 * f], geo.normals[3 * f + 1], geo.normals[3 * f + 2]);
-      const Vector3d ng(geo.normals[3 * g], geo.normals[3 * g + 1], geo.normals[3 * g + 2]);
+      const Vector3d nf_ = face_normal(mesh, f), ng = face_normal(mesh, g);
       (a < b ? info.normal_lo : info.normal_hi) += len * nf_;
       (a < b ? info.normal_hi : info.normal_lo) += len * ng;
     }
@@ -1272,8 +1330,35 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
     regions.push_back(std::move(j));
   }
   doc["regions"] = std::move(regions);
-  doc["face_region"] = r.face_region;
-  return doc.dump(1) + "\n";
+  // face_region (one int per face, 3.2M at 3.3M faces) is written by hand in the layout dump(1)
+  // gives an array: as a json array it took most of the file's time (a 16-byte json value per
+  // face, then the dump); the placeholder string is spliced out of the dumped text.
+  if (r.face_region.empty()) {
+    doc["face_region"] = json::array();
+    return doc.dump(1) + "\n";
+  }
+  doc["face_region"] = "@face_region@";
+  std::string text = doc.dump(1);
+  // Unique: a string value cannot hold a newline, so the key at the top level is the only match.
+  const std::string mark = "\n \"face_region\": \"@face_region@\"";
+  const std::size_t at = text.find(mark);
+  if (at == std::string::npos) {  // cannot happen; the plain way rather than a wrong file
+    doc["face_region"] = r.face_region;
+    return doc.dump(1) + "\n";
+  }
+  std::string array = "[\n";
+  array.reserve(2 + r.face_region.size() * 6);
+  char buf[16];
+  for (std::size_t i = 0; i < r.face_region.size(); ++i) {
+    const auto end = std::to_chars(buf, buf + sizeof buf, r.face_region[i]).ptr;
+    array += "  ";
+    array.append(buf, end);
+    array += i + 1 < r.face_region.size() ? ",\n" : "\n";
+  }
+  array += " ]";
+  const std::size_t value_at = at + mark.size() - std::string("\"@face_region@\"").size();
+  text.replace(value_at, std::string("\"@face_region@\"").size(), array);
+  return text + "\n";
 }
 
 void write_regions_json(const std::filesystem::path& path, const SegmentationResult& result,
