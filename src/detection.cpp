@@ -578,7 +578,7 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
       }
       if (!filter_sharp && (raw[v] & kFeatureSharp)) {
         // V lies inside a run of crease points, whatever E3 says: two crease neighbours on
-        // opposite sides of it.
+        // opposite sides of it. Otherwise the ±E3 test below decides.
         const Eigen::Vector3d p = mesh.position(v);
         const auto nb = mesh.neighbours_of(v);
         for (std::size_t i = 0; i < nb.size() && !kept[v]; ++i)
@@ -586,13 +586,7 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
             if ((raw[nb[i]] & kFeatureSharp) && (raw[nb[j]] & kFeatureSharp) &&
                 (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
               kept[v] = raw[v];
-        if (!kept[v]) {
-          const Eigen::Vector3d s = vec(line_direction, v);
-          const std::uint32_t right = detail::best_aligned(mesh, frames.e1, v, ring.of(v), s, 0.0);
-          const std::uint32_t left = detail::best_aligned(mesh, frames.e1, v, ring.of(v), -s, 0.0);
-          if ((right != kNone && raw[right]) || (left != kNone && raw[left])) kept[v] = raw[v];
-        }
-        continue;
+        if (kept[v]) continue;
       }
       const Eigen::Vector3d s = vec(line_direction, v);
       // At a crease E1 may be one side's normal: an edge straight across the crease projects to
