@@ -566,12 +566,16 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
   for (std::uint32_t c = 0; c < chains.size(); ++c) {
     RepresentativeChain& ch = chains[c];
     if (ch.closed || ch.reps.empty() || !reps[ch.reps.front()].c0) continue;
-    for (int e = 0; e < 2; ++e) {
+    // The nearest corner ahead of end e (within 60° of its outward direction; a one-point
+    // chain has no outward direction, unless `away` gives one), or kNone.
+    auto corner_at = [&](int e, const Eigen::Vector3d* away) {
       const std::uint32_t end = e == 0 ? ch.reps.front() : ch.reps.back();
       const std::uint32_t inner = ch.reps.size() > 1 ? (e == 0 ? ch.reps[1] : ch.reps[ch.reps.size() - 2]) : kNone;
       Eigen::Vector3d out_dir = inner != kNone ? Eigen::Vector3d(reps[end].position - reps[inner].position)
-                                               : reps[end].direction;
+                                : away          ? *away
+                                                : reps[end].direction;
       if (out_dir.norm() > 0) out_dir.normalize();
+      const bool cone = inner != kNone || away;
       std::uint32_t best_corner = kNone;
       double best_d = reach.c0;
       auto consider = [&](std::uint32_t j, double within) {
@@ -579,7 +583,7 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
         const Eigen::Vector3d d = reps[j].position - reps[end].position;
         const double len = d.norm();
         if (len > within) return;
-        if (len > 1e-12 && inner != kNone && out_dir.dot(d) / len < 0.5) return;
+        if (len > 1e-12 && cone && out_dir.dot(d) / len < 0.5) return;
         best_d = len, best_corner = j;
       };
       grid.for_near(reps[end].position, [&](std::uint32_t j) { consider(j, best_d); });
@@ -589,11 +593,39 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
           if (rep_of_vertex[u] != kNone && (best_corner == kNone ||
                                             (reps[rep_of_vertex[u]].position - reps[end].position).norm() < best_d))
             consider(rep_of_vertex[u], std::numeric_limits<double>::infinity());
-      if (best_corner != kNone) {
-        end_corner[c][e] = best_corner;
-        at_corner[best_corner].push_back({c, e});
+      return best_corner;
+    };
+    end_corner[c][0] = corner_at(0, nullptr);
+    if (ch.reps.size() == 1 && end_corner[c][0] != kNone) {
+      // One point between corners (a short CAD sharp edge through one vertex): its other end
+      // looks away from the first corner.
+      const Eigen::Vector3d away = reps[ch.reps.front()].position - reps[end_corner[c][0]].position;
+      end_corner[c][1] = corner_at(1, &away);
+    } else {
+      end_corner[c][1] = corner_at(1, nullptr);
+    }
+    // Both ends at one corner. A long chain is a loop through it (a hex nut's bore rim with a
+    // corner vertex on it): closed there, as close_gapped_loops() closes a loop across a hole
+    // (at least 4 times as long as the way round through the corner, and 2 spur lengths). A
+    // short one is a chain curled around an isotropic spot (on a noisy crease, noise makes
+    // "corners" of a few vertices): given the corner at both ends it became an open line that
+    // started and ended on one point (fandisk_noisy0.3: 26 of its 91 lines, 12 of
+    // fandisk_noisy0.1's 40). Only its nearer end joins the corner.
+    if (end_corner[c][0] != kNone && end_corner[c][0] == end_corner[c][1]) {
+      const Eigen::Vector3d corner = reps[end_corner[c][0]].position;
+      const double d_front = (reps[ch.reps.front()].position - corner).norm();
+      const double d_back = (reps[ch.reps.back()].position - corner).norm();
+      const double length = polyline_length_of(reps, ch.reps);
+      if (length >= 4.0 * (d_front + d_back) && length >= 2.0 * params.min_length * mean_edge_of(mesh)) {
+        ch.reps.insert(ch.reps.begin(), end_corner[c][0]);
+        ch.closed = true;
+        end_corner[c] = {kNone, kNone};
+      } else {
+        end_corner[c][d_front <= d_back ? 1 : 0] = kNone;
       }
     }
+    for (int e = 0; e < 2; ++e)
+      if (end_corner[c][e] != kNone) at_corner[end_corner[c][e]].push_back({c, e});
   }
   // Add corner points to chain ends, then join pairs through corners.
   for (std::uint32_t c = 0; c < chains.size(); ++c) {

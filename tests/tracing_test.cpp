@@ -555,6 +555,47 @@ TEST(TracingSteps, TwoSharpChainsMeetingAtACornerBecomeOneLineThroughIt) {
   }
 }
 
+TEST(TracingSteps, AChainCurledAroundACornerJoinsItAtItsNearerEndOnly) {
+  // A teardrop of 5 C0 points beside a corner at (20, 20): both ends within the 3.5-ē reach
+  // (1.26 and 1.68 away) with their outward tangents towards it. The corner goes on the nearer
+  // end only, never on both (an open line starting and ending on one point).
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  RepresentativeChain ch;
+  const double xy[5][2] = {{21.2, 20.4}, {22.5, 21.2}, {23.5, 20.0}, {22.5, 18.8}, {21.6, 19.5}};
+  for (const auto& p : xy) {
+    ch.reps.push_back(static_cast<std::uint32_t>(reps.size()));
+    reps.push_back(rep_at(p[0], p[1], kX, true));
+  }
+  const auto corner = static_cast<std::uint32_t>(reps.size());
+  reps.push_back(rep_at(20, 20, kX, true, true));
+  std::vector<RepresentativeChain> chains{ch};
+  join_at_corners(m, reps, {}, chains, TracingParams{});
+  ASSERT_EQ(chains.size(), 1u);
+  ASSERT_EQ(chains[0].reps.size(), 6u);
+  EXPECT_EQ(chains[0].reps.front(), corner);
+  EXPECT_NE(chains[0].reps.back(), corner);
+  EXPECT_FALSE(chains[0].closed);
+
+  // A circle of radius 6 through the corner, open 12° either side of it (ends 1.25 away): a
+  // loop through the corner, closed there.
+  std::vector<Representative> ring;
+  RepresentativeChain loop;
+  for (int k = 1; k < 30; ++k) {
+    const double a = -std::numbers::pi / 2 + 2 * std::numbers::pi * k / 30;
+    loop.reps.push_back(static_cast<std::uint32_t>(ring.size()));
+    ring.push_back(rep_at(20 + 6 * std::cos(a), 26 + 6 * std::sin(a), kX, true));
+  }
+  const auto ring_corner = static_cast<std::uint32_t>(ring.size());
+  ring.push_back(rep_at(20, 20, kX, true, true));
+  std::vector<RepresentativeChain> loops{loop};
+  join_at_corners(m, ring, {}, loops, TracingParams{});
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_TRUE(loops[0].closed);
+  ASSERT_EQ(loops[0].reps.size(), 30u);
+  EXPECT_EQ(std::count(loops[0].reps.begin(), loops[0].reps.end(), ring_corner), 1);
+}
+
 TEST(TracingSteps, AC1EndRunningIntoASharpLineEndsOnACopyOfItsPoint) {
   // A sharp line along y at x = 20; a C1 chain along x ending 3 short of it (within
   // junction_reach 6 ē) ends on it; one running parallel to it, 3 beside, does not.
