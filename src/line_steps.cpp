@@ -846,6 +846,87 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
   return removed;
 }
 
+bool is_spur(const LineChain& chain, double mean_edge_length, double min_length, double short_c1_length) {
+  if (chain.closed) return false;
+  const double length = chain_length(chain);
+  if (length >= min_length * mean_edge_length) return false;
+  const bool short_c1 = !chain.c0 && short_c1_length > 0.0 && chain.end_fixed[0] && chain.end_fixed[1] &&
+                        length >= short_c1_length * mean_edge_length;
+  return !short_c1;
+}
+
+std::size_t join_at_shared_ends(std::vector<LineChain>& chains, double mean_edge_length, double min_length,
+                                double short_c1_length) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  // Ends are keyed by their position on a 1e-6 ē grid: a shared end is one point inserted in
+  // both chains (a corner representative, a junction's copy), so it is bit-identical.
+  auto key_of = [&](const Eigen::Vector3d& p) {
+    const double q = 1e-6 * ebar;
+    return std::array<long long, 3>{std::llround(p.x() / q), std::llround(p.y() / q), std::llround(p.z() / q)};
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::array<long long, 3>& k) const {
+      return std::hash<long long>()(k[0] * 73856093LL ^ k[1] * 19349663LL ^ k[2] * 83492791LL);
+    }
+  };
+  std::size_t joins = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    // Per shared point: the ends there (chain, side), spurs left out.
+    std::unordered_map<std::array<long long, 3>, std::vector<std::pair<std::uint32_t, int>>, KeyHash> at;
+    std::vector<std::array<long long, 3>> order;  // first-seen order: deterministic passes
+    for (std::uint32_t c = 0; c < chains.size(); ++c) {
+      const LineChain& ch = chains[c];
+      if (ch.closed || ch.points.size() < 2 || is_spur(ch, ebar, min_length, short_c1_length)) continue;
+      for (int side = 0; side < 2; ++side) {
+        const auto k = key_of(side == 0 ? ch.points.front() : ch.points.back());
+        auto [it, fresh] = at.try_emplace(k);
+        if (fresh) order.push_back(k);
+        it->second.push_back({c, side});
+      }
+    }
+    std::vector<std::uint8_t> touched(chains.size(), 0), gone(chains.size(), 0);
+    for (const auto& k : order) {
+      const auto& ends = at[k];
+      if (ends.size() != 2) continue;
+      auto [a, sa] = ends[0];
+      auto [b, sb] = ends[1];
+      if (touched[a] || touched[b]) continue;
+      LineChain& ca = chains[a];
+      const LineChain& cb = chains[b];
+      if (ca.c0 != cb.c0 || ca.kind != cb.kind || dominant_cause(ca) != dominant_cause(cb) ||
+          ca.sharp_edges_only || cb.sharp_edges_only)
+        continue;
+      touched[a] = touched[b] = 1;
+      if (a == b) {
+        if (ca.points.size() < 4) continue;
+        ca.points.pop_back();
+        if (ca.hints.size() > ca.points.size()) ca.hints.pop_back();
+        ca.closed = true;
+        ca.end_fixed = {false, false};
+      } else {
+        LineChain tail = cb;
+        if (sa == 0) reverse_chain(ca);    // ca now ends at the shared point
+        if (sb == 1) reverse_chain(tail);  // tail now starts there
+        tail.points.erase(tail.points.begin());
+        if (!tail.hints.empty()) tail.hints.erase(tail.hints.begin());
+        append_chain(ca, tail, {}, 0);
+        gone[b] = 1;
+      }
+      ++joins;
+      changed = true;
+    }
+    std::size_t kept = 0;
+    for (std::size_t c = 0; c < chains.size(); ++c)
+      if (!gone[c]) {
+        if (kept != c) chains[kept] = std::move(chains[c]);
+        ++kept;
+      }
+    chains.resize(kept);
+  }
+  return joins;
+}
+
 std::vector<std::size_t> line_corners(const std::vector<Eigen::Vector3d>& pts, bool closed, double ebar,
                                       const LineSmoothingParams& params) {
   std::vector<std::size_t> corners;

@@ -234,6 +234,10 @@ const ParameterInfo kParameters[] = {
      "them (a line run onto a blended corner patch) is also offered for bridging cut back to "
      "where it left that line, mean edge lengths (0 = off)",
      false, true, "", FL_FIELD(tracing.bridge.hook_length)},
+    {"join_shared_ends", "", T::boolean, 0, 1, false, false,
+     "Join two lines of one class and kind that end on the same point where no other line (spurs "
+     "aside) ends",
+     false, true, "", FL_FIELD(tracing.join_shared_ends)},
     {"end_reach", "", T::real, 0, 1000, false, false,
      "An open end that runs into another line of its class within this reach ends on it, mean "
      "edge lengths (0 = off)",

@@ -853,10 +853,7 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     // A C1 piece whose both ends are fixed on other lines (end_on_sharp_lines(), the junctions
     // of connect_ends_to_lines()) is a fillet boundary between two sharp edges or junctions,
     // however short: kept down to short_c1_length.
-    const double length = polyline_length(line);
-    const bool short_c1 = !pl.c0 && !pl.closed && params.short_c1_length > 0.0 && pl.end_fixed[0] &&
-                          pl.end_fixed[1] && length >= params.short_c1_length * ebar;
-    if (!pl.closed && length < params.min_length * ebar && !short_c1) {
+    if (is_spur(pl, ebar, params.min_length, params.short_c1_length)) {
       if (pl.sharp_edges_only) short_sharp.push_back(std::move(line));
       else ++spurs;
       continue;
@@ -950,7 +947,10 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
     result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
                                                           params.min_side_ratio, 0.02 / ebar);
 
-  // Spurs dropped; the rest smoothed, resampled and projected onto the surface.
+  // Pieces meeting end to end where nothing else does are one line (a corner or junction
+  // whose third piece is a spur); spurs dropped; the rest smoothed, resampled and projected.
+  if (params.join_shared_ends)
+    result.n_joined = join_at_shared_ends(polylines, ebar, params.min_length, params.short_c1_length);
   result.lines = emit_lines(mesh, polylines, params, &result.n_spurs_dropped);
   return result;
 }

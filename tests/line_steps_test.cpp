@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -201,6 +202,44 @@ TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
   // A C1 end is left alone (C1 ends meet sharp lines in trace_lines()).
   std::vector<LineChain> d = {chain(run({20, 5}, {20, 35})), chain(run({8, 12}, {20 - 2.5 * e, 12}))};
   EXPECT_EQ(connect_ends_to_lines(m, d, e), 0u);
+}
+
+TEST(LineSteps, PiecesMeetingEndToEndAloneBecomeOneLine) {
+  // Ē = 1 here (lengths in model units). An L of two C0 pieces of 10 and 8 meeting at (10, 10)
+  // becomes one line of 18 through that point; a spur of 2 there (under min_length 4) does not
+  // make it a junction.
+  auto l_shape = [] {
+    return std::vector<LineChain>{chain(run({0, 10}, {10, 10}), true), chain(run({10, 18}, {10, 10}), true)};
+  };
+  std::vector<LineChain> c = l_shape();
+  c.push_back(chain(run({10, 10}, {12, 8}), true));
+  EXPECT_EQ(join_at_shared_ends(c, 1.0, 4.0, 0.0), 1u);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR(chain_length(c[0]), 18.0, 1e-9);
+  EXPECT_EQ(c[0].points.size(), 19u);  // the shared point once
+  EXPECT_FALSE(c[0].closed);
+  // A third line there (a T of three lines) is a junction: nothing joins.
+  std::vector<LineChain> t = l_shape();
+  t.push_back(chain(run({10, 10}, {10, 2}), true));
+  EXPECT_EQ(join_at_shared_ends(t, 1.0, 4.0, 0.0), 0u);
+  EXPECT_EQ(t.size(), 3u);
+  // Different kinds, or a C0 and a C1 piece, are two lines.
+  std::vector<LineChain> k = l_shape();
+  k[1].kind = LineKind::concave;
+  EXPECT_EQ(join_at_shared_ends(k, 1.0, 4.0, 0.0), 0u);
+  std::vector<LineChain> m = {chain(run({0, 10}, {10, 10}), true), chain(run({10, 18}, {10, 10}))};
+  EXPECT_EQ(join_at_shared_ends(m, 1.0, 4.0, 0.0), 0u);
+  // A piece whose two ends meet is closed.
+  std::vector<Eigen::Vector2d> square = run({0, 0}, {5, 0});
+  for (auto& p : run({5, 0}, {5, 5})) square.push_back(p);
+  for (auto& p : run({5, 5}, {0, 5})) square.push_back(p);
+  for (auto& p : run({0, 5}, {0, 0})) square.push_back(p);
+  square.erase(std::unique(square.begin(), square.end()), square.end());
+  std::vector<LineChain> sq = {chain(square, true)};
+  EXPECT_EQ(join_at_shared_ends(sq, 1.0, 4.0, 0.0), 1u);
+  ASSERT_EQ(sq.size(), 1u);
+  EXPECT_TRUE(sq[0].closed);
+  EXPECT_NEAR(chain_length(sq[0]), 20.0, 1e-9);
 }
 
 TEST(LineSteps, SmoothingRemovesAZigZagAndStaysOnTheSurface) {

@@ -107,6 +107,20 @@ std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double
                                    const std::vector<std::uint8_t>& near_sharp,
                                    std::vector<LineChain>& chains, double min_ratio, double flat);
 
+//! \brief Whether emit_lines() drops an open chain as a spur: shorter than \p min_length ē,
+//! unless a C1 chain with both ends fixed on other lines and at least \p short_c1_length ē
+//! (0 = no such exception). Closed chains are never spurs.
+bool is_spur(const LineChain& chain, double mean_edge_length, double min_length, double short_c1_length);
+
+//! \brief Two open chains of one class, kind and cause whose ends sit on the same point, with
+//! no other line's end there, become one chain (an end meeting its own chain's other end closes
+//! it). Spurs (is_spur()) do not count: a corner or a junction where three pieces met, of which
+//! one is a spur to be dropped, is a point inside a line, not a junction. Chains entirely of
+//! sharp mesh edges (CAD path) count but are not joined: a short one may be kept after the
+//! others are emitted. \return the number of joins.
+std::size_t join_at_shared_ends(std::vector<LineChain>& chains, double mean_edge_length, double min_length,
+                                double short_c1_length);
+
 struct LineSmoothingParams {
   //! Taubin λ|μ passes over the points (no shrinkage of curved lines). 0 = off.
   int iterations = 6;

@@ -75,6 +75,9 @@ struct TracingParams {
   //! An open end that runs into another line of its class within this reach (ē) ends on it
   //! (connect_ends_to_lines()). 0 = off.
   double end_reach = 4.0;
+  //! Two pieces meeting end to end on one point where no other line (spurs aside) ends are
+  //! joined into one line (join_at_shared_ends(), line_steps.h).
+  bool join_shared_ends = true;
   //! Parallel duplicates closer than this (ē) to a longer line of their class are cut out
   //! (remove_parallel_duplicates()). 0 = off.
   double duplicate_distance = 1.25;
@@ -100,6 +103,7 @@ struct TracingResult {
   std::size_t n_bridges = 0;    //!< holes bridged between chain ends
   std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
   std::size_t n_featureless_removed = 0;  //!< C1 gap lines whose two sides agree
+  std::size_t n_joined = 0;  //!< pieces joined end to end (join_at_shared_ends())
 };
 
 // The steps of trace_lines(), in the order it calls them. Each takes plain data and is tested
