@@ -266,8 +266,12 @@ std::vector<End> hooked_ends(const std::vector<LineChain>& chains, double hook_l
   return out;
 }
 
-std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
-                        const BridgeParams& params) {
+namespace {
+
+// One pass of bridge_gaps(): every end is matched at most once, on the lengths the chains
+// had before the pass.
+std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                             const BridgeParams& params) {
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
   std::vector<End> ends = open_ends(chains, params.tangent_length * ebar);
   if (ends.size() < 2) return 0;
@@ -577,6 +581,23 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
   for (std::uint32_t c = 0; c < chains.size(); ++c)
     if (!visited[c]) walk(c, 0);  // loops made only of bridged chains
   chains = std::move(out);
+  return n_bridges;
+}
+
+}  // namespace
+
+std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                        const BridgeParams& params) {
+  // Passes until nothing more joins (at most max_passes): the rules that ask for a line of
+  // some length at one end (the snaps, the corner bridges) read the chains' lengths before a
+  // pass, so a run of short pieces in a hole (a noisy fillet loop's band: 43 ē, 1.8, 2.2, 7.3
+  // ē, ends about 1 ē apart) joined only its outer pieces to the lines beside it.
+  std::size_t n_bridges = 0;
+  for (int pass = 0; pass < std::max(1, params.max_passes); ++pass) {
+    const std::size_t n = bridge_gaps_once(mesh, chains, mean_edge_length, params);
+    n_bridges += n;
+    if (n == 0) break;
+  }
   return n_bridges;
 }
 

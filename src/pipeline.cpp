@@ -66,6 +66,7 @@ ExtractParams ExtractParams::noisy() {
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
   p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
+  p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
   return p;
 }
 

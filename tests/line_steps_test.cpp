@@ -204,6 +204,28 @@ TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
   EXPECT_EQ(connect_ends_to_lines(m, d, e), 0u);
 }
 
+TEST(LineSteps, ARunOfShortPiecesInAHoleIsBridgedOverSeveralPasses) {
+  // Two lines with two short C1 pieces (1 long, under the 4-ē line a snap needs at one end)
+  // between them, a staircase of steps 0.8 along and 0.7 up (ends 1.06 apart, no straight
+  // bridge): one pass joins each outer piece to its line only; the next pass joins the two.
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto pieces = [] {
+    return std::vector<LineChain>{chain(run({5, 20}, {15, 20})), chain({{15.8, 20.7}, {16.8, 20.7}}),
+                                  chain({{17.6, 21.4}, {18.6, 21.4}}), chain(run({19.4, 22.1}, {30, 22.1}))};
+  };
+  BridgeParams one;
+  one.max_passes = 1;
+  std::vector<LineChain> c = pieces();
+  EXPECT_EQ(bridge_gaps(m, c, e, one), 2u);
+  EXPECT_EQ(c.size(), 2u);
+  std::vector<LineChain> d = pieces();
+  EXPECT_EQ(bridge_gaps(m, d, e), 3u);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].points.size(), 11u + 2 + 2 + 12);
+  EXPECT_FALSE(d[0].closed);
+}
+
 TEST(LineSteps, PiecesMeetingEndToEndAloneBecomeOneLine) {
   // Ē = 1 here (lengths in model units). An L of two C0 pieces of 10 and 8 meeting at (10, 10)
   // becomes one line of 18 through that point; a spur of 2 there (under min_length 4) does not

@@ -59,6 +59,9 @@ struct BridgeParams {
   //! them (a line run on onto a blended corner patch) is also offered cut back to where it left
   //! that line, with the line's direction. 0 = off.
   double hook_length = 4.0;
+  //! Passes over the ends: each pass joins what the chains' lengths before it allow, the next
+  //! pass sees the joined chains. Stops early when a pass joins nothing.
+  int max_passes = 4;
 };
 
 //! \brief Joins open chain ends across holes, by direction continuity, not distance alone:
