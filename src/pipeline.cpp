@@ -78,6 +78,22 @@ void ExtractParams::set_ring(int ring) {
 
 namespace {
 
+// Round boundaries by face turns (round_boundaries(); CAD path): a surface vertex on a round's
+// boundary edge that detection left without a point becomes a C1 point, its line along the
+// edge. Where a fillet is one vertex row across, its boundary vertices' 1-ring fits read the
+// fillet's normals on both sides and §3.2's ratio test sees no step; the faces' turns do
+// (docs/method.md, "Round boundaries by face turns").
+void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Saliency>& saliency, DetectionResult& d) {
+  if (rb.convexity.size() != d.feature.size()) return;
+  for (std::size_t v = 0; v < d.feature.size(); ++v) {
+    if (rb.convexity[v] == 0 || d.feature[v] != 0 || saliency[v] != Saliency::surface) continue;
+    d.feature[v] = kFeatureGap;
+    d.convexity[v] = rb.convexity[v];
+    for (int k = 0; k < 3; ++k) d.line_direction[3 * v + k] = rb.direction[3 * v + k];
+    ++d.n_points, ++d.n_gap;
+  }
+}
+
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
 
@@ -154,6 +170,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   // on a curved surface it is no longer rank one (the whole noisy torus would be "crease") and
   // next to a sharp edge it blends both sides (the crease band widens and drifts). The 45°
   // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
+  RoundBoundaries round_boundary;  // CAD path: C1 points by face turns (empty = none)
   if (params.smooth && params.smoothing.iterations > 0) {
     faces = FaceGeometry{};  // 106 MB at 3.3M faces; only the CAD branch reads it again
     TensorFrames raw;  // Eq. (2) reads the eigenvalues only
@@ -228,6 +245,12 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         // wins).
         const std::vector<double> dirs =
             crease_edge_directions(mesh, faces, params.saliency.crease_angle_deg, params.shallow_creases);
+        // Round boundaries by face turns (C1 points added after detection, below).
+        if (params.shallow_creases.boundary_min_angle_deg > 0.0) {
+          ShallowCreaseParams bp = params.shallow_creases;
+          bp.max_angle_deg = params.saliency.crease_angle_deg;
+          round_boundary = round_boundaries(mesh, faces, bp);
+        }
         // Each vertex writes only its own entries.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.size(), 1 << 14), [&](const auto& range) {
           for (std::size_t v = range.begin(); v != range.end(); ++v) {
@@ -274,8 +297,11 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   r.detection = timer.run("points", [&] {
     if (params.detection.ring < 1 || params.detection.ring > 4)
       throw InvalidInput("detection ring must be in 1..4");
-    return detect_feature_points(mesh, ring(params.detection.ring), r.frames, r.saliency,
-                                 r.curvature, params.detection, gap_on_output ? &output_curvature : nullptr);
+    DetectionResult d = detect_feature_points(mesh, ring(params.detection.ring), r.frames, r.saliency,
+                                              r.curvature, params.detection,
+                                              gap_on_output ? &output_curvature : nullptr);
+    add_round_boundary_points(round_boundary, r.saliency, d);
+    return d;
   });
   Curvatures fine;
   if (!fine_tensors.empty()) {

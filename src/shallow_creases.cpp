@@ -138,6 +138,62 @@ class Band {
     return flat_sides(e) ? 1 : 3;
   }
 
+  // Round boundaries by face turns (round_boundaries()): the edges through f's third vertex
+  // parallel to e. The strongest that turns e's way by run_fraction of e's angle up to
+  // max_angle_deg (the round goes on; 0 if none), and whether any turns by more than
+  // max_angle_deg (a crease one face across).
+  double round_beyond(const Edge& e, std::uint32_t f, bool* crease) const {
+    *crease = false;
+    double best = 0.0;
+    const std::uint32_t c = third(f, e.a, e.b);
+    if (c == kNone) return best;
+    const Eigen::Vector3d dir = (mesh_.position(e.b) - mesh_.position(e.a)).normalized();
+    for (std::uint32_t w : mesh_.neighbours_of(c)) {
+      if (w == e.a || w == e.b) continue;
+      const Eigen::Vector3d d = (mesh_.position(w) - mesh_.position(c)).normalized();
+      if (std::abs(d.dot(dir)) < cos_parallel_) continue;
+      const Edge x = edge(c, w);
+      if (x.f0 == kNone) continue;
+      if (x.angle > p_.max_angle_deg) *crease = true;
+      else if (x.convex == e.convex && x.angle >= p_.run_fraction * e.angle) best = std::max(best, x.angle);
+    }
+    return best;
+  }
+  // Flat beyond f: every face around f's third vertex within tol_deg of f's plane.
+  bool flat_beyond(const Edge& e, std::uint32_t f, double tol_deg) const {
+    const std::uint32_t c = third(f, e.a, e.b);
+    if (c == kNone) return false;
+    const double cos_tol = std::cos(tol_deg * kDeg);
+    const Eigen::Vector3d n = normal(f);
+    for (const std::uint32_t g : mesh_.faces_of(c))
+      if (normal(g).dot(n) < cos_tol) return false;
+    return true;
+  }
+  // The edge (a, b) is a round's boundary (ShallowCreaseParams::boundary_min_angle_deg): a round
+  // on one side, flat faces or a one-row strip ending at a crease on the other. \p convex
+  // receives the round's sense.
+  bool round_boundary(std::uint32_t a, std::uint32_t b, std::uint32_t n_faces, const std::uint32_t shared[2],
+                      bool* convex) const {
+    if (n_faces != 2) return false;
+    const double c = normal(shared[0]).dot(normal(shared[1]));
+    if (c > std::cos(p_.boundary_min_angle_deg * kDeg) + 1e-12 || c < cos_max_ - 1e-9) return false;
+    const Edge e = edge(a, b, n_faces, shared);
+    if (e.f0 == kNone || e.angle < p_.boundary_min_angle_deg || e.angle > p_.max_angle_deg) return false;
+    for (int side = 0; side < 2; ++side) {
+      const std::uint32_t round = side == 0 ? e.f0 : e.f1, other = side == 0 ? e.f1 : e.f0;
+      bool crease_on_round = false, crease = false;
+      const double next = round_beyond(e, round, &crease_on_round);
+      if (!(next > 0.0)) continue;
+      round_beyond(e, other, &crease);
+      if (flat_beyond(e, other, p_.boundary_flat_fraction * e.angle) ||
+          (crease && e.angle <= p_.boundary_half_turn * next)) {
+        *convex = e.convex;
+        return true;
+      }
+    }
+    return false;
+  }
+
   // A crease has flat sides: around one of its ends at least, every face is within
   // side_spread_fraction of the edge's angle of the side it is nearer to (f0's or f1's plane).
   // On a bumpy or scanned surface the faces beside an edge that happens to turn by 15° turn
@@ -341,6 +397,54 @@ std::vector<double> edge_directions(const TriMesh& mesh, const FaceGeometry& fac
 std::vector<double> shallow_crease_directions(const TriMesh& mesh, const FaceGeometry& faces,
                                               const ShallowCreaseParams& params) {
   return edge_directions(mesh, faces, params, 0.0);
+}
+
+RoundBoundaries round_boundaries(const TriMesh& mesh, const FaceGeometry& faces, const ShallowCreaseParams& params) {
+  const std::size_t nv = mesh.n_vertices();
+  RoundBoundaries r;
+  r.direction.assign(3 * nv, 0.0);
+  r.convexity.assign(nv, 0);
+  if (!(params.boundary_min_angle_deg > 0.0 && params.boundary_min_angle_deg <= params.max_angle_deg)) return r;
+  const Band band(mesh, faces, params);
+  // Each vertex judges its own edges (every edge twice, once from each end) and writes only
+  // its own entries: its boundary edges' count, and one of their far ends.
+  std::vector<std::uint8_t> count(nv, 0);
+  std::vector<std::uint32_t> other(nv, kNone);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int convex = 0, concave = 0;
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        std::uint32_t shared[2];
+        const std::uint32_t a = std::min(u, v), b = std::max(u, v);
+        const std::uint32_t n = mesh.faces_of_edge(a, b, shared);
+        bool cv = false;
+        if (!band.round_boundary(a, b, n, shared, &cv)) continue;
+        (cv ? convex : concave) += 1;
+        other[v] = u;
+        Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
+        if (d.dot(sum) < 0) d = -d;
+        sum += d;
+      }
+      const double len = sum.norm();
+      if (!(len > 0)) continue;
+      count[v] = static_cast<std::uint8_t>(std::min(convex + concave, 255));
+      for (int k = 0; k < 3; ++k) r.direction[3 * v + k] = sum[k] / len;
+      r.convexity[v] = convex >= concave ? 1 : -1;
+    }
+  });
+  // Along the line: a vertex counts where the boundary goes on through it (two boundary edges),
+  // or it ends a line that does (its one edge's far end has two). A lone boundary edge is a
+  // facet that happens to pass the test (the jitter of a free-form tessellation).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (count[v] == 0 || count[v] >= 2 || count[other[v]] >= 2) continue;
+      for (int k = 0; k < 3; ++k) r.direction[3 * v + k] = 0.0;
+      r.convexity[v] = 0;
+    }
+  });
+  return r;
 }
 
 std::vector<double> crease_edge_directions(const TriMesh& mesh, const FaceGeometry& faces,

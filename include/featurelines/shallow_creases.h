@@ -2,6 +2,7 @@
 //! \file shallow_creases.h
 //! \brief CAD path: creases of 15–45° (chamfers, drafts) that Eq. (2) with φ = 45° misses, told
 //! apart from the facets of a coarsely tessellated round (docs/method.md, "Shallow creases").
+#include <cstdint>
 #include <vector>
 
 #include "featurelines/mesh.h"
@@ -33,7 +34,32 @@ struct ShallowCreaseParams {
   //! at least this share of its edges are facets of a round (runs of round_run), none of its
   //! edges is a crease (a fillet tessellated one facet across in places and three in others).
   double round_share = 0.2;
+  //! Round boundaries by face turns (CAD path, docs/method.md "Round boundaries by face turns"):
+  //! an edge turning by at least this angle (degrees) and at most max_angle_deg is a C1
+  //! boundary where a round goes on on one side (a parallel edge one face across turning the
+  //! same way, by run_fraction of the edge's angle up to max_angle_deg) and the other side is
+  //! flat (every face around that face's third vertex within boundary_flat_fraction of the
+  //! edge's angle of it). 8°: a round's end edge turns by about half its facet angle, ē/(2r), so
+  //! rounds of radius up to about 3.6 ē, where the 1-ring fits have too few vertices across;
+  //! 0 = off.
+  double boundary_min_angle_deg = 8.0;
+  double boundary_flat_fraction = 0.15;
+  //! Also beside a one-row strip ending at a crease (a parallel edge one face across steeper
+  //! than max_angle_deg): a boundary where the edge turns by at most this fraction of the
+  //! round's next edge (a CAD tessellation inscribes the facets with vertices on the tangent
+  //! line, so a round's end edge turns half as much as its inner ones, and a facet of the round
+  //! beside a crease as much). 0 = off (default: measured to add lines on the crank; docs/method.md).
+  double boundary_half_turn = 0.0;
 };
+
+//! Round boundaries (ShallowCreaseParams::boundary_min_angle_deg): per vertex, the unit
+//! direction of its boundary edges (sign-aligned and averaged), zero where none (3·#V), and the
+//! round's sense there (+1 convex, −1 concave, 0 none; #V). Parallel.
+struct RoundBoundaries {
+  std::vector<double> direction;
+  std::vector<std::int8_t> convexity;
+};
+RoundBoundaries round_boundaries(const TriMesh& mesh, const FaceGeometry& faces, const ShallowCreaseParams& params = {});
 
 //! Per vertex, the unit direction of the shallow-crease edges through it (sign-aligned and
 //! averaged, as sharp_edge_directions()), zero where there is none. 3·#V. Parallel. An edge
