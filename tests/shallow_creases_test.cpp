@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -236,6 +237,96 @@ TEST(ShallowCreases, CreaseEdgeDirectionsAreTheSharpAndShallowDirectionsMerged) 
   }
   EXPECT_GT(n_sharp, 0u);
   EXPECT_GT(n_shallow_only, 0u);
+}
+
+}  // namespace
+}  // namespace fl
+
+namespace fl {
+namespace {
+
+// Round boundaries by face turns (round_boundaries(), docs/method.md): a 70° fillet drawn one
+// vertex row across (two facets: 17.5°, 35°, 17.5°) between a plane and a sloping wall, as a
+// CAD tessellator draws a narrow fillet (ABC 00000026). Its boundary vertices' 1-ring fits read
+// the fillet's normals on both sides, so §3.2's ratio test sees no step there; the faces turn
+// on one side and not on the other.
+TEST(RoundBoundaries, AFilletOneVertexRowAcrossHasBothBoundariesAsC1Lines) {
+  const TriMesh m = fillet_one_or_two_facets(20);
+  const RoundBoundaries rb = round_boundaries(m, face_geometry(m));
+  const double theta = 70.0 * kPi / 180.0;
+  const Eigen::Vector3d end(std::sin(theta), 0.0, std::cos(theta) - 1.0);
+  std::size_t at_start = 0, at_end = 0, elsewhere = 0;
+  for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+    if (rb.convexity[v] == 0) continue;
+    const Eigen::Vector3d p = m.position(v);
+    if (std::abs(p.x()) < 1e-12 && std::abs(p.z()) < 1e-12) ++at_start;
+    else if (std::abs(p.x() - end.x()) < 1e-12 && std::abs(p.z() - end.z()) < 1e-12) ++at_end;
+    else ++elsewhere;
+    EXPECT_EQ(rb.convexity[v], 1);
+    EXPECT_NEAR(std::abs(rb.direction[3 * v + 1]), 1.0, 1e-12);  // along y
+  }
+  EXPECT_EQ(at_start, 21u);
+  EXPECT_EQ(at_end, 21u);
+  EXPECT_EQ(elsewhere, 0u);  // not the middle row, not the plane or the wall
+
+  // Through the pipeline: both boundaries are C1 lines, and every C1 line lies on them. (On this
+  // regular grid §3.2's ratio test finds them too; on ABC 00000026 it did not, docs/accuracy.md.)
+  FeatureLine b0, b1;
+  b0.points = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 2, 0)};
+  b1.points = {end, end + Eigen::Vector3d(0, 2, 0)};
+  auto c1_recall = [&](double angle) {
+    ExtractParams p;
+    p.shallow_creases.boundary_min_angle_deg = angle;
+    const ExtractResult r = extract(m, p);
+    std::vector<FeatureLine> c1;
+    for (const FeatureLine& l : r.tracing.lines)
+      if (!l.c0) c1.push_back(l);
+    if (c1.empty()) return std::array<double, 2>{0.0, 0.0};
+    const EvaluationResult e = evaluate_lines({b0, b1}, c1, m.mean_edge_length);
+    return std::array<double, 2>{e.recall, e.precision};
+  };
+  const auto with = c1_recall(8.0);
+  EXPECT_GE(with[0], 0.9);
+  EXPECT_GE(with[1], 0.99);
+}
+
+// Not a boundary: the facets of a coarse cylinder (a round on both sides of every edge), a
+// 30° crease (flat on both sides, no round), the inner edges of a fillet in 4 facets; the
+// fillet's two ends between the plane and the wall are.
+TEST(RoundBoundaries, OnlyTheEndsOfARoundNextToFlatFaces) {
+  std::vector<Eigen::Vector2d> ring;
+  for (int k = 0; k <= 12; ++k) ring.emplace_back(std::cos(2 * kPi * k / 12), std::sin(2 * kPi * k / 12));
+  Sheet s = sweep(ring, 10);
+  const std::uint32_t per_row = 11, n_rows = 12;
+  for (std::uint32_t& t : s.triangles)
+    if (t / per_row == n_rows) t -= std::uint32_t(n_rows * per_row);
+  s.positions.resize(3 * n_rows * per_row);
+  const TriMesh cylinder = build_mesh(s.positions, s.triangles);
+  auto count = [](const RoundBoundaries& rb) {
+    std::size_t n = 0;
+    for (std::int8_t c : rb.convexity) n += c != 0;
+    return n;
+  };
+  EXPECT_EQ(count(round_boundaries(cylinder, face_geometry(cylinder))), 0u);
+  const Sheet r30 = sweep(roof(30.0, 10), 20);
+  const TriMesh crease = build_mesh(r30.positions, r30.triangles);
+  EXPECT_EQ(count(round_boundaries(crease, face_geometry(crease))), 0u);
+  // 90° in 4 facets: end edges turn 11.25°, inner ones 22.5°.
+  const Sheet f4 = sweep(filleted_step(4, 8), 20);
+  const TriMesh fillet = build_mesh(f4.positions, f4.triangles);
+  const RoundBoundaries rb = round_boundaries(fillet, face_geometry(fillet));
+  EXPECT_EQ(count(rb), 2u * 21u);
+  for (std::uint32_t v = 0; v < fillet.n_vertices(); ++v)
+    if (rb.convexity[v] != 0) {
+      const Eigen::Vector3d p = fillet.position(v);
+      const bool start = std::abs(p.x()) < 1e-12 && std::abs(p.z()) < 1e-12;
+      const bool end = std::abs(p.x() - 1.0) < 1e-12 && std::abs(p.z() + 1.0) < 1e-12;
+      EXPECT_TRUE(start || end) << p.transpose();
+    }
+  // Off: nothing.
+  ShallowCreaseParams off;
+  off.boundary_min_angle_deg = 0.0;
+  EXPECT_EQ(count(round_boundaries(fillet, face_geometry(fillet), off)), 0u);
 }
 
 }  // namespace
