@@ -44,14 +44,14 @@ const ParameterInfo kParameters[] = {
      false, true, "", FL_FIELD(shallow_creases.min_angle_deg)},
     {"round_boundary_angle_deg", "", T::real, 0, 180, false, false,
      "CAD path: an edge turning by this angle up to phi is a C1 boundary where a round goes on "
-     "one face across and the other side is flat or a strip ending at a crease, degrees (0 = off)",
+     "one face across and the other side is flat (see round_boundary_half_turn), degrees (0 = off)",
      false, true, "", FL_FIELD(shallow_creases.boundary_min_angle_deg)},
     {"round_boundary_flat_fraction", "", T::real, 0, 1, false, false,
      "Round boundaries: the flat side's faces lie within this fraction of the edge's angle of the face beside it",
      false, true, "", FL_FIELD(shallow_creases.boundary_flat_fraction)},
     {"round_boundary_half_turn", "", T::real, 0, 1, false, false,
-     "Round boundaries beside a one-row strip ending at a crease: the edge turns by at most this "
-     "fraction of the round's next edge (an inscribed round's end edge turns half as much)",
+     "Round boundaries also beside a one-row strip ending at a crease, where the edge turns by at most "
+     "this fraction of the round's next edge (an inscribed round's end edge turns half as much; 0 = off)",
      false, true, "", FL_FIELD(shallow_creases.boundary_half_turn)},
     {"smooth", "", T::boolean, 0, 1, false, false,
      "Run the tensor smoothing of Eq. (5) (the noisy path)", false, true, "", FL_FIELD(smooth)},

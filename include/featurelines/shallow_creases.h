@@ -43,7 +43,7 @@ struct ShallowCreaseParams {
   //! rounds of radius up to about 3.6 ē, where the 1-ring fits have too few vertices across;
   //! 0 = off.
   double boundary_min_angle_deg = 8.0;
-  double boundary_flat_fraction = 0.15;
+  double boundary_flat_fraction = 0.02;
   //! Also beside a one-row strip ending at a crease (a parallel edge one face across steeper
   //! than max_angle_deg): a boundary where the edge turns by at most this fraction of the
   //! round's next edge (a CAD tessellation inscribes the facets with vertices on the tangent
