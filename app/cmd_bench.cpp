@@ -31,6 +31,7 @@
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
 #include "featurelines/mesh.h"
+#include "featurelines/outliers.h"
 #include "featurelines/parameters.h"
 #include "featurelines/pipeline.h"
 #include "featurelines/reorder.h"
@@ -878,6 +879,91 @@ void run_auto(const AutoOptions& o) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// bench outliers: issue 11's impulsive-noise target on the generated parts, run with no flags
+
+struct OutliersOptions {
+  std::vector<int> seeds = {2, 3, 4};
+  double share = 0.01;    // of the vertices
+  double distance = 3.0;  // ē
+  double spur = 4.0;      // ē: an unmatched stretch longer than this counts
+  bool json = false;
+};
+
+// Every part × aligned / irregular × seed, made as `generate PART --tess T --seed S --outliers
+// 0.01 --outlier-distance 3` makes it, extracted with no flags: the displaced vertices found and
+// missed, the other vertices taken for outliers, and the lines' stretches matched to no curve
+// (a line's unmatched length, (1 − precision) · length) longer than --spur ē, beside the recall
+// of the same part without outliers.
+void run_outliers(const OutliersOptions& o) {
+  json rows = json::array();
+  if (!o.json)
+    std::printf("Impulsive noise: %.3g of the vertices displaced by %.3g mean edges, mode auto (no flags);"
+                " spur = a line's unmatched length > %.3g mean edges\n\n"
+                "| part | tess | seed | displaced | found | missed | false | spurs | longest | recall | clean recall |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n",
+                o.share, o.distance, o.spur);
+  int runs_with = 0, spurs_total = 0, missed_total = 0, false_total = 0;
+  double longest_total = 0.0;
+  for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
+    for (Tessellation tess : {Tessellation::aligned, Tessellation::irregular})
+      for (int seed : o.seeds) {
+        throw_if_cancelled();
+        PartParams pp;
+        pp.tess = tess;
+        pp.seed = std::uint64_t(seed);
+        const GeneratedMesh clean = generate_part(part, pp);
+        GeneratedMesh g = clean;
+        add_outliers(g, o.share, o.distance, std::uint64_t(seed) ^ 0x632be59bd9b4e019ull);  // as `generate`
+        std::vector<std::uint8_t> displaced(g.n_vertices(), 0);
+        for (std::size_t i = 0; i < g.positions.size(); ++i) displaced[i / 3] |= g.positions[i] != clean.positions[i];
+        const TriMesh mesh = build_mesh(g.positions, g.triangles);
+        const ExtractParams params = resolve_params("auto", mesh, {});
+        const OutlierResult found = find_outliers(mesh, params.outliers);
+        std::size_t n_displaced = 0, hit = 0;
+        for (std::uint8_t d : displaced) n_displaced += d;
+        for (std::uint32_t v : found.vertices) hit += displaced[v];
+        const ExtractResult r = extract(mesh, params);
+        int spurs = 0;
+        double longest = 0.0;
+        for (const FeatureLine& l : r.tracing.lines) {
+          const EvaluationResult e = evaluate_lines(g.truth, {l}, g.mean_edge_length);
+          const double off = (std::isnan(e.precision) ? 1.0 : 1.0 - e.precision) * e.extracted_length / g.mean_edge_length;
+          if (off > o.spur) ++spurs, longest = std::max(longest, off);
+        }
+        const double recall = evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length).recall;
+        const TriMesh clean_mesh = build_mesh(clean.positions, clean.triangles);
+        const double clean_recall =
+            evaluate_lines(clean.truth, extract(clean_mesh, resolve_params("auto", clean_mesh, {})).tracing.lines,
+                           clean.mean_edge_length).recall;
+        runs_with += spurs > 0, spurs_total += spurs, longest_total = std::max(longest_total, longest);
+        missed_total += int(n_displaced - hit), false_total += int(found.vertices.size() - hit);
+        if (o.json) {
+          rows.push_back({{"part", part}, {"tess", to_string(tess)}, {"seed", seed}, {"displaced", n_displaced},
+                          {"found", hit}, {"false_outliers", found.vertices.size() - hit}, {"spurs", spurs},
+                          {"longest_spur", longest}, {"recall", recall}, {"clean_recall", clean_recall}});
+          continue;
+        }
+        std::printf("| %s | %s | %d | %zu | %zu | %zu | %zu | %d | %.1f | %.3f | %.3f |\n", part.c_str(),
+                    to_string(tess), seed, n_displaced, hit, n_displaced - hit, found.vertices.size() - hit, spurs,
+                    longest, recall, clean_recall);
+        std::fflush(stdout);
+      }
+  const int n_runs = 8 * int(o.seeds.size());
+  if (o.json) {
+    json doc;
+    doc["format"] = "featurelines.bench.outliers/1";
+    doc["share"] = o.share, doc["distance"] = o.distance, doc["spur"] = o.spur;
+    doc["runs"] = n_runs, doc["runs_with_spurs"] = runs_with, doc["spurs"] = spurs_total;
+    doc["longest_spur"] = longest_total, doc["missed"] = missed_total, doc["false_outliers"] = false_total;
+    doc["rows"] = rows;
+    std::cout << doc.dump(2) << '\n';
+    return;
+  }
+  std::printf("\n%d of %d runs with a spur; %d spurs, longest %.1f mean edges; %d displaced vertices missed, %d "
+              "others taken\n", runs_with, n_runs, spurs_total, longest_total, missed_total, false_total);
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -939,6 +1025,17 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::IsMember({"forced", "auto", "both"}));
   pairs->add_flag("--json", po->json, "Print JSON instead of the table");
   pairs->callback([po] { run_pairs(*po); });
+
+  auto oo = std::make_shared<OutliersOptions>();
+  CLI::App* outl = bench->add_subcommand(
+      "outliers", "Impulsive noise: generated parts with displaced vertices, run with no flags (issue 11)");
+  outl->add_option("--seeds", oo->seeds, "Seeds of the tessellation and the outliers [default 2 3 4]");
+  outl->add_option("--share", oo->share, "Share of the vertices displaced [default 0.01]")->check(CLI::Range(0.0, 1.0));
+  outl->add_option("--distance", oo->distance, "Displacement, mean edge lengths [default 3]")->check(CLI::Range(0.0, 100.0));
+  outl->add_option("--spur", oo->spur, "Unmatched length that counts as a spur, mean edges [default 4]")
+      ->check(CLI::Range(0.0, 1000.0));
+  outl->add_flag("--json", oo->json, "Print JSON instead of the table");
+  outl->callback([oo] { run_outliers(*oo); });
 
   auto one = std::make_shared<SpeedOneOptions>();
   CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");
