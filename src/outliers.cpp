@@ -80,6 +80,41 @@ bool folded_outlier(const TriMesh& mesh, std::uint32_t v, double limit) {
   return folded_faces(mesh, v, c, side) == 0;
 }
 
+// The centroid of v's neighbours other than \p skip.
+Eigen::Vector3d neighbour_centroid_without(const TriMesh& mesh, std::uint32_t v, std::uint32_t skip) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::uint32_t u : mesh.neighbours_of(v))
+    if (u != skip) c += mesh.position(u), ++n;
+  return n ? Eigen::Vector3d(c / double(n)) : mesh.position(v);
+}
+
+// Whether v and its neighbour u are a pair of outliers side by side that folded_outlier() cannot
+// see: each keeps the faces they share folded while the other stays out of place. Both are far
+// from their rings' centres and fold faces (is_suspect); moved together, each to the centroid of
+// its other neighbours, every face of both unfolds. Only pairs of which neither is an outlier
+// alone are tested: the neighbour of a lone outlier folds the faces they share too, and moving
+// it with the outlier would unfold them. Symmetric in v and u.
+bool folded_pair(const TriMesh& mesh, std::uint32_t v, std::uint32_t u) {
+  const std::uint32_t ab[2] = {v, u};
+  Eigen::Vector3d side[2], at[2];
+  for (int i = 0; i < 2; ++i) {
+    side[i] = neighbours_normal(mesh, ab[i]);
+    if (side[i].squaredNorm() == 0.0) return false;
+    at[i] = neighbour_centroid_without(mesh, ab[i], ab[1 - i]);
+  }
+  for (int i = 0; i < 2; ++i)
+    for (std::uint32_t f : mesh.faces_of(ab[i])) {
+      Eigen::Vector3d p[3];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t w = mesh.corner(f, k);
+        p[k] = w == v ? at[0] : w == u ? at[1] : mesh.position(w);
+      }
+      if ((p[1] - p[0]).cross(p[2] - p[0]).dot(side[i]) < 0.0) return false;
+    }
+  return true;
+}
+
 // The median length of the edges opposite v in its faces: the size of its ring without v's
 // own edges (an outlier stretches those, not these). The distances are measured against it
 // so that the long edges of CAD sliver fans do not look like displacements.
@@ -175,6 +210,8 @@ OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
   };
   // Every limit is at least distance · ē (ring_scale() only ever raises it).
   const double floor_limit = params.distance * mesh.mean_edge_length;
+  // suspect: not an outlier alone, but far from its ring's centre with faces folded over.
+  std::vector<std::uint8_t> suspect(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::vector<double> distances, lengths;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
@@ -185,8 +222,27 @@ OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
       const double limit = params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);
       flag[v] = off_surface(mesh, std::uint32_t(v), limit, distances) ||
                 folded_outlier(mesh, std::uint32_t(v), limit);
+      if (!flag[v]) {
+        const Eigen::Vector3d side = neighbours_normal(mesh, std::uint32_t(v));
+        suspect[v] = side.squaredNorm() > 0.0 &&
+                     (mesh.position(v) - neighbour_centroid(mesh, std::uint32_t(v))).norm() > limit &&
+                     folded_faces(mesh, std::uint32_t(v), mesh.position(v), side) > 0;
+      }
     }
   });
+  // Pairs of suspects side by side (reads only suspect, writes only pair: any thread order).
+  std::vector<std::uint8_t> pair(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (!suspect[v]) continue;
+      for (std::uint32_t u : mesh.neighbours_of(v))
+        if (suspect[u] && folded_pair(mesh, std::min(std::uint32_t(v), u), std::max(std::uint32_t(v), u))) {
+          pair[v] = 1;
+          break;
+        }
+    }
+  });
+  for (std::size_t v = 0; v < nv; ++v) flag[v] |= pair[v];
   for (std::size_t v = 0; v < nv; ++v)
     if (flag[v]) out.vertices.push_back(std::uint32_t(v));
   out.repaired.resize(3 * out.vertices.size());
@@ -239,10 +295,16 @@ OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
   }
   OutlierResult out;
   for (std::size_t v = 0; v < moved.size(); ++v)
-    if (moved[v]) {
-      out.vertices.push_back(std::uint32_t(v));
-      for (int k = 0; k < 3; ++k) out.repaired.push_back(work.positions[3 * v + k]);
-    }
+    if (moved[v]) out.vertices.push_back(std::uint32_t(v));
+  if (out.vertices.size() == first.vertices.size()) return first;
+  // A vertex repaired beside an outlier that a later pass found was placed among that outlier's
+  // displaced position (by ~½ ē towards it, a bump that traces as a short line); place every
+  // moved vertex again among its neighbours that never moved (the others as repaired).
+  out.repaired.resize(3 * out.vertices.size());
+  tbb::parallel_for(std::size_t(0), out.vertices.size(), [&](std::size_t i) {
+    const Eigen::Vector3d p = repaired_position(work, out.vertices[i], moved);
+    for (int k = 0; k < 3; ++k) out.repaired[3 * i + k] = p[k];
+  });
   return out;
 }
 
