@@ -89,16 +89,38 @@ Eigen::Vector3d neighbour_centroid_without(const TriMesh& mesh, std::uint32_t v,
   return n ? Eigen::Vector3d(c / double(n)) : mesh.position(v);
 }
 
+// Whether v may be one of a pair of outliers side by side: far from its ring's centre, with faces
+// folded over, and farther than half of \p limit from all its neighbours but one (the other
+// outlier may have moved near it). The last keeps out the vertices of CAD sliver fans whose
+// faces fold over (crank.off: rings with neighbours at 0.1-0.4 ē and at 10 ē); an outlier moved
+// along the surface may come within 1.4 ē of a neighbour (revolved, irregular, seed 8).
+bool near_neighbour(const TriMesh& mesh, std::uint32_t v, std::uint32_t w, double limit) {
+  return (mesh.position(w) - mesh.position(v)).squaredNorm() <= 0.25 * limit * limit;
+}
+
+bool suspect_vertex(const TriMesh& mesh, std::uint32_t v, double limit) {
+  const Eigen::Vector3d pv = mesh.position(v);
+  int near = 0;
+  for (std::uint32_t u : mesh.neighbours_of(v)) near += near_neighbour(mesh, v, u, limit);
+  if (near > 1) return false;
+  const Eigen::Vector3d side = neighbours_normal(mesh, v);
+  return side.squaredNorm() > 0.0 && (pv - neighbour_centroid(mesh, v)).norm() > limit &&
+         folded_faces(mesh, v, pv, side) > 0;
+}
+
 // Whether v and its neighbour u are a pair of outliers side by side that folded_outlier() cannot
 // see: each keeps the faces they share folded while the other stays out of place. Both are far
 // from their rings' centres and fold faces (is_suspect); moved together, each to the centroid of
 // its other neighbours, every face of both unfolds. Only pairs of which neither is an outlier
 // alone are tested: the neighbour of a lone outlier folds the faces they share too, and moving
 // it with the outlier would unfold them. Symmetric in v and u.
-bool folded_pair(const TriMesh& mesh, std::uint32_t v, std::uint32_t u) {
+bool folded_pair(const TriMesh& mesh, std::uint32_t v, std::uint32_t u, double limit_v, double limit_u) {
   const std::uint32_t ab[2] = {v, u};
+  const double limit[2] = {limit_v, limit_u};
   Eigen::Vector3d side[2], at[2];
   for (int i = 0; i < 2; ++i) {
+    for (std::uint32_t w : mesh.neighbours_of(ab[i]))  // near only to the other (suspect_vertex())
+      if (w != ab[1 - i] && near_neighbour(mesh, ab[i], w, limit[i])) return false;
     side[i] = neighbours_normal(mesh, ab[i]);
     if (side[i].squaredNorm() == 0.0) return false;
     at[i] = neighbour_centroid_without(mesh, ab[i], ab[1 - i]);
@@ -178,6 +200,13 @@ Eigen::Vector3d repaired_position(const TriMesh& mesh, std::uint32_t v, const st
   return best;
 }
 
+// How far off its neighbours' surface v may be: distance · ē where the ring is of ordinary size,
+// distance · the ring's own size inside sliver fans.
+double vertex_limit(const TriMesh& mesh, std::uint32_t v, const OutlierParams& params, std::vector<double>& lengths) {
+  const double scale = ring_scale(mesh, v, lengths);
+  return params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);
+}
+
 // A cheap exact pre-screen of both tests (a clean mesh has no outliers, yet every vertex would
 // pay for its neighbours' normals without it): v is no outlier when
 // * every neighbour lies within \p floor_limit of it: a distance to a neighbour's plane through
@@ -217,26 +246,22 @@ OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       if (!usable(v)) continue;
       if (provably_inlier(mesh, std::uint32_t(v), floor_limit)) continue;
-      // ē where the ring is of ordinary size; the ring's own size inside sliver fans.
-      const double scale = ring_scale(mesh, std::uint32_t(v), lengths);
-      const double limit = params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);
+      const double limit = vertex_limit(mesh, std::uint32_t(v), params, lengths);
       flag[v] = off_surface(mesh, std::uint32_t(v), limit, distances) ||
                 folded_outlier(mesh, std::uint32_t(v), limit);
-      if (!flag[v]) {
-        const Eigen::Vector3d side = neighbours_normal(mesh, std::uint32_t(v));
-        suspect[v] = side.squaredNorm() > 0.0 &&
-                     (mesh.position(v) - neighbour_centroid(mesh, std::uint32_t(v))).norm() > limit &&
-                     folded_faces(mesh, std::uint32_t(v), mesh.position(v), side) > 0;
-      }
+      if (!flag[v]) suspect[v] = suspect_vertex(mesh, std::uint32_t(v), limit);
     }
   });
   // Pairs of suspects side by side (reads only suspect, writes only pair: any thread order).
   std::vector<std::uint8_t> pair(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    std::vector<double> lengths;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       if (!suspect[v]) continue;
       for (std::uint32_t u : mesh.neighbours_of(v))
-        if (suspect[u] && folded_pair(mesh, std::min(std::uint32_t(v), u), std::max(std::uint32_t(v), u))) {
+        if (suspect[u] && folded_pair(mesh, std::min(std::uint32_t(v), u), std::max(std::uint32_t(v), u),
+                                      vertex_limit(mesh, std::min(std::uint32_t(v), u), params, lengths),
+                                      vertex_limit(mesh, std::max(std::uint32_t(v), u), params, lengths))) {
           pair[v] = 1;
           break;
         }
