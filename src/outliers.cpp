@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -26,7 +27,54 @@ Eigen::Vector3d normal_without(const TriMesh& mesh, std::uint32_t u, std::uint32
   return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
 }
 
-// Whether v is off its neighbours' planes by more than the distance (the median over them).
+// Whether v's neighbours lie in one plane (to 1 % of \p limit) and v within \p limit of it. The
+// neighbours' planes assume that each neighbour's other faces run up to v; at the apex of a CAD
+// fan they leave the fan's plane (abc6_hexnut.stl: a fan of 47 faces on the flat top whose rim
+// vertices' other faces lie on the chamfer cone and the hole, 1-2 ē from the apex), yet the apex
+// lies in the plane its ring spans. An outlier on a flat patch is off that plane by its
+// displacement; next to a crease or another outlier its ring is not flat.
+bool on_ring_plane(const TriMesh& mesh, std::uint32_t v, double limit) {
+  const auto nbrs = mesh.neighbours_of(v);
+  if (nbrs.size() < 3) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::uint32_t u : nbrs) c += mesh.position(u);
+  c /= double(nbrs.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::uint32_t u : nbrs) {
+    const Eigen::Vector3d d = mesh.position(u) - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d n = eig.eigenvectors().col(0);  // least spread: the plane's normal
+  for (std::uint32_t u : nbrs)
+    if (std::abs((mesh.position(u) - c).dot(n)) > 0.01 * limit) return false;
+  return std::abs((mesh.position(v) - c).dot(n)) <= limit;
+}
+
+// Whether two or more pairs of v's faces that share an edge lie in one plane (normals within
+// 1°): v then lies exactly in a plane through three of its neighbours, as a CAD vertex in a
+// flat patch does (a corner of abc6_hexnut.stl: 45 faces of its bottom fan and two sides),
+// however its neighbours' other faces run; a displaced vertex makes every pair of its faces
+// bend (it would have to land in such a plane). Not used for the folded test: a vertex moved
+// within a flat patch keeps its unfolded faces coplanar.
+bool on_face_planes(const TriMesh& mesh, std::uint32_t v) {
+  const auto faces = mesh.faces_of(v);
+  const double cos_tol = std::cos(1.0 * 3.14159265358979323846 / 180.0);
+  int coplanar = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const Eigen::Vector3d ni = mesh.face_cross(faces[i]).normalized();
+    for (std::size_t j = i + 1; j < faces.size(); ++j) {
+      int shared = 0;
+      for (int a = 0; a < 3; ++a) shared += has_vertex(mesh, faces[j], mesh.corner(faces[i], a));
+      if (shared != 2) continue;  // v and one more: an edge of v
+      if (ni.dot(mesh.face_cross(faces[j]).normalized()) > cos_tol && ++coplanar >= 2) return true;
+    }
+  }
+  return false;
+}
+
+// Whether v is off its neighbours' planes by more than the distance (the median over them), and
+// neither in the plane of a flat ring (on_ring_plane()) nor in its own faces' (on_face_planes()).
 bool off_surface(const TriMesh& mesh, std::uint32_t v, double limit, std::vector<double>& distances) {
   const Eigen::Vector3d pv = mesh.position(v);
   distances.clear();
@@ -37,7 +85,7 @@ bool off_surface(const TriMesh& mesh, std::uint32_t v, double limit, std::vector
   if (distances.size() < 3) return false;
   auto mid = distances.begin() + std::ptrdiff_t(distances.size() / 2);
   std::nth_element(distances.begin(), mid, distances.end());
-  return *mid > limit;
+  return *mid > limit && !on_ring_plane(mesh, v, limit) && !on_face_planes(mesh, v);
 }
 
 // The unit mean of v's neighbours' normals without v: the side the surface faces there.
@@ -66,6 +114,21 @@ Eigen::Vector3d neighbour_centroid(const TriMesh& mesh, std::uint32_t v) {
   return c / double(mesh.neighbours_of(v).size());
 }
 
+// Whether w is within half of \p limit of v, and how many of v's neighbours are. A vertex
+// displaced by about the limit or more is near none of its ring (or one, that moved too), while
+// the vertices of CAD sliver fans whose faces fold over have several (crank.off: rings with
+// neighbours at 0.1-0.4 ē and at 10 ē, 1.6-4.8 ē from their centroid); an outlier moved along
+// the surface may come within 1.4 ē of a neighbour (revolved, irregular, seed 8).
+bool near_neighbour(const TriMesh& mesh, std::uint32_t v, std::uint32_t w, double limit) {
+  return (mesh.position(w) - mesh.position(v)).squaredNorm() <= 0.25 * limit * limit;
+}
+
+int near_neighbours(const TriMesh& mesh, std::uint32_t v, double limit) {
+  int near = 0;
+  for (std::uint32_t u : mesh.neighbours_of(v)) near += near_neighbour(mesh, v, u, limit);
+  return near;
+}
+
 // A vertex moved along the surface folds some of its faces over, and with them the neighbours
 // sharing those faces; the outlier is the one whose faces all unfold when it moves to the
 // centroid of its neighbours (a neighbour's folds stay: the outlier is still out of place).
@@ -73,9 +136,10 @@ bool folded_outlier(const TriMesh& mesh, std::uint32_t v, double limit) {
   const Eigen::Vector3d side = neighbours_normal(mesh, v);
   if (side.squaredNorm() == 0.0) return false;
   const Eigen::Vector3d c = neighbour_centroid(mesh, v);
-  // An outlier moved along the surface is far from its ring's centre; a vertex of a sliver fan
-  // or of a wrongly oriented face is not (its ring is as large as its edges).
-  if ((mesh.position(v) - c).norm() <= limit) return false;
+  // An outlier moved along the surface is far from its ring's centre and from all of its ring
+  // (near_neighbours()); a vertex of a sliver fan or of a wrongly oriented face is not (its ring
+  // is as large as its edges, or it has neighbours close by).
+  if ((mesh.position(v) - c).norm() <= limit || near_neighbours(mesh, v, limit) > 1) return false;
   if (folded_faces(mesh, v, mesh.position(v), side) == 0) return false;
   return folded_faces(mesh, v, c, side) == 0;
 }
@@ -90,19 +154,11 @@ Eigen::Vector3d neighbour_centroid_without(const TriMesh& mesh, std::uint32_t v,
 }
 
 // Whether v may be one of a pair of outliers side by side: far from its ring's centre, with faces
-// folded over, and farther than half of \p limit from all its neighbours but one (the other
-// outlier may have moved near it). The last keeps out the vertices of CAD sliver fans whose
-// faces fold over (crank.off: rings with neighbours at 0.1-0.4 ē and at 10 ē); an outlier moved
-// along the surface may come within 1.4 ē of a neighbour (revolved, irregular, seed 8).
-bool near_neighbour(const TriMesh& mesh, std::uint32_t v, std::uint32_t w, double limit) {
-  return (mesh.position(w) - mesh.position(v)).squaredNorm() <= 0.25 * limit * limit;
-}
-
+// folded over, and not near two of its neighbours (near_neighbours(); the other outlier may
+// have moved near it).
 bool suspect_vertex(const TriMesh& mesh, std::uint32_t v, double limit) {
   const Eigen::Vector3d pv = mesh.position(v);
-  int near = 0;
-  for (std::uint32_t u : mesh.neighbours_of(v)) near += near_neighbour(mesh, v, u, limit);
-  if (near > 1) return false;
+  if (near_neighbours(mesh, v, limit) > 1) return false;
   const Eigen::Vector3d side = neighbours_normal(mesh, v);
   return side.squaredNorm() > 0.0 && (pv - neighbour_centroid(mesh, v)).norm() > limit &&
          folded_faces(mesh, v, pv, side) > 0;
@@ -201,7 +257,9 @@ Eigen::Vector3d repaired_position(const TriMesh& mesh, std::uint32_t v, const st
 }
 
 // How far off its neighbours' surface v may be: distance · ē where the ring is of ordinary size,
-// distance · the ring's own size inside sliver fans.
+// distance · the ring's own size inside sliver fans. (A limit continuous in the ring's size,
+// distance · max(size, ē), misses outliers: a ring of 1.4 ē is of ordinary size, or ~2 ē when
+// stretched by an outlier neighbour.)
 double vertex_limit(const TriMesh& mesh, std::uint32_t v, const OutlierParams& params, std::vector<double>& lengths) {
   const double scale = ring_scale(mesh, v, lengths);
   return params.distance * (scale > 2.0 * mesh.mean_edge_length ? scale : mesh.mean_edge_length);
