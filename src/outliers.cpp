@@ -6,7 +6,6 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -25,30 +24,6 @@ Eigen::Vector3d normal_without(const TriMesh& mesh, std::uint32_t u, std::uint32
     if (!has_vertex(mesh, f, v)) n += mesh.face_cross(f);
   const double len = n.norm();
   return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-}
-
-// Whether v's neighbours lie in one plane (to 1 % of \p limit) and v within \p limit of it. The
-// neighbours' planes assume that each neighbour's other faces run up to v; at the apex of a CAD
-// fan they leave the fan's plane (abc6_hexnut.stl: a fan of 47 faces on the flat top whose rim
-// vertices' other faces lie on the chamfer cone and the hole, 1-2 ē from the apex), yet the apex
-// lies in the plane its ring spans. An outlier on a flat patch is off that plane by its
-// displacement; next to a crease or another outlier its ring is not flat.
-bool on_ring_plane(const TriMesh& mesh, std::uint32_t v, double limit) {
-  const auto nbrs = mesh.neighbours_of(v);
-  if (nbrs.size() < 3) return false;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (std::uint32_t u : nbrs) c += mesh.position(u);
-  c /= double(nbrs.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::uint32_t u : nbrs) {
-    const Eigen::Vector3d d = mesh.position(u) - c;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Eigen::Vector3d n = eig.eigenvectors().col(0);  // least spread: the plane's normal
-  for (std::uint32_t u : nbrs)
-    if (std::abs((mesh.position(u) - c).dot(n)) > 0.01 * limit) return false;
-  return std::abs((mesh.position(v) - c).dot(n)) <= limit;
 }
 
 // Whether two or more pairs of v's faces that share an edge lie in one plane (normals within
@@ -74,7 +49,7 @@ bool on_face_planes(const TriMesh& mesh, std::uint32_t v) {
 }
 
 // Whether v is off its neighbours' planes by more than the distance (the median over them), and
-// neither in the plane of a flat ring (on_ring_plane()) nor in its own faces' (on_face_planes()).
+// not in the planes of its own faces (on_face_planes()).
 bool off_surface(const TriMesh& mesh, std::uint32_t v, double limit, std::vector<double>& distances) {
   const Eigen::Vector3d pv = mesh.position(v);
   distances.clear();
@@ -85,7 +60,7 @@ bool off_surface(const TriMesh& mesh, std::uint32_t v, double limit, std::vector
   if (distances.size() < 3) return false;
   auto mid = distances.begin() + std::ptrdiff_t(distances.size() / 2);
   std::nth_element(distances.begin(), mid, distances.end());
-  return *mid > limit && !on_ring_plane(mesh, v, limit) && !on_face_planes(mesh, v);
+  return *mid > limit && !on_face_planes(mesh, v);
 }
 
 // The unit mean of v's neighbours' normals without v: the side the surface faces there.
