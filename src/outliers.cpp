@@ -91,9 +91,10 @@ Eigen::Vector3d neighbour_centroid(const TriMesh& mesh, std::uint32_t v) {
 
 // Whether w is within half of \p limit of v, and how many of v's neighbours are. A vertex
 // displaced by about the limit or more is near none of its ring (or one, that moved too), while
-// the vertices of CAD sliver fans whose faces fold over have several (crank.off: rings with
-// neighbours at 0.1-0.4 ē and at 10 ē, 1.6-4.8 ē from their centroid); an outlier moved along
-// the surface may come within 1.4 ē of a neighbour (revolved, irregular, seed 8).
+// the vertices of CAD sliver fans that fold faces over or lie off their neighbours' sliver
+// planes have several (crank.off: rings with neighbours at 0.1-0.4 ē and at 10 ē, 1.6-4.8 ē
+// from their centroid); an outlier moved along the surface may come within 1.4 ē of a
+// neighbour (revolved, irregular, seed 8). No vertex with two near neighbours is an outlier.
 bool near_neighbour(const TriMesh& mesh, std::uint32_t v, std::uint32_t w, double limit) {
   return (mesh.position(w) - mesh.position(v)).squaredNorm() <= 0.25 * limit * limit;
 }
@@ -111,10 +112,9 @@ bool folded_outlier(const TriMesh& mesh, std::uint32_t v, double limit) {
   const Eigen::Vector3d side = neighbours_normal(mesh, v);
   if (side.squaredNorm() == 0.0) return false;
   const Eigen::Vector3d c = neighbour_centroid(mesh, v);
-  // An outlier moved along the surface is far from its ring's centre and from all of its ring
-  // (near_neighbours()); a vertex of a sliver fan or of a wrongly oriented face is not (its ring
-  // is as large as its edges, or it has neighbours close by).
-  if ((mesh.position(v) - c).norm() <= limit || near_neighbours(mesh, v, limit) > 1) return false;
+  // An outlier moved along the surface is far from its ring's centre; a vertex of a sliver fan
+  // or of a wrongly oriented face is not (its ring is as large as its edges).
+  if ((mesh.position(v) - c).norm() <= limit) return false;
   if (folded_faces(mesh, v, mesh.position(v), side) == 0) return false;
   return folded_faces(mesh, v, c, side) == 0;
 }
@@ -129,11 +129,9 @@ Eigen::Vector3d neighbour_centroid_without(const TriMesh& mesh, std::uint32_t v,
 }
 
 // Whether v may be one of a pair of outliers side by side: far from its ring's centre, with faces
-// folded over, and not near two of its neighbours (near_neighbours(); the other outlier may
-// have moved near it).
+// folded over.
 bool suspect_vertex(const TriMesh& mesh, std::uint32_t v, double limit) {
   const Eigen::Vector3d pv = mesh.position(v);
-  if (near_neighbours(mesh, v, limit) > 1) return false;
   const Eigen::Vector3d side = neighbours_normal(mesh, v);
   return side.squaredNorm() > 0.0 && (pv - neighbour_centroid(mesh, v)).norm() > limit &&
          folded_faces(mesh, v, pv, side) > 0;
@@ -181,7 +179,9 @@ double ring_scale(const TriMesh& mesh, std::uint32_t v, std::vector<double>& len
     if (k == 2) lengths.push_back((mesh.position(o[0]) - mesh.position(o[1])).norm());
   }
   if (lengths.empty()) return 0.0;
-  auto mid = lengths.begin() + std::ptrdiff_t(lengths.size() / 2);
+  // The lower median: two outliers side by side in v's ring stretch three of its six edges (the
+  // upper median of 2-3 ē took their neighbour's limit past its displacement).
+  auto mid = lengths.begin() + std::ptrdiff_t((lengths.size() - 1) / 2);
   std::nth_element(lengths.begin(), mid, lengths.end());
   return *mid;
 }
@@ -280,6 +280,7 @@ OutlierResult find_pass(const TriMesh& mesh, const OutlierParams& params,
       if (!usable(v)) continue;
       if (provably_inlier(mesh, std::uint32_t(v), floor_limit)) continue;
       const double limit = vertex_limit(mesh, std::uint32_t(v), params, lengths);
+      if (near_neighbours(mesh, std::uint32_t(v), limit) > 1) continue;
       flag[v] = off_surface(mesh, std::uint32_t(v), limit, distances) ||
                 folded_outlier(mesh, std::uint32_t(v), limit);
       if (!flag[v]) suspect[v] = suspect_vertex(mesh, std::uint32_t(v), limit);
