@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <set>
 
 #include "featurelines/evaluate.h"
 #include "featurelines/generate.h"
+#include "featurelines/io.h"
 #include "featurelines/outliers.h"
+#include "featurelines/parameters.h"
 #include "featurelines/pipeline.h"
 
 namespace fl {
@@ -82,9 +85,8 @@ TEST(Outliers, FindsDisplacedVerticesAndPutsThemBack) {
       // it, on that plane.
       const Eigen::Vector3d p(&r.repaired[3 * i]), c(&clean.positions[3 * v]);
       EXPECT_LT((p - c).norm(), 1.5 * clean.mean_edge_length) << name << " vertex " << v;
-      bool moved_neighbour = false;  // a neighbour that is an outlier too moves the centroid
-      for (std::uint32_t u : cm.neighbours_of(v)) moved_neighbour = moved_neighbour || truth.count(u);
-      if (const auto n = flat_normal(cm, v); n && !moved_neighbour) {
+      // (An outlier beside it is left out of its centroid, also when a later pass found it.)
+      if (const auto n = flat_normal(cm, v)) {
         EXPECT_LT(std::abs((p - c).dot(*n)), 0.05 * clean.mean_edge_length) << name << " vertex " << v;
       }
     }
@@ -94,16 +96,24 @@ TEST(Outliers, FindsDisplacedVerticesAndPutsThemBack) {
   }
 }
 
+// A generated part with 1 % of its vertices displaced by 3 ē, as `generate PART --tess T --seed S
+// --outliers 0.01 --outlier-distance 3` makes it.
+GeneratedMesh with_outliers(const std::string& name, Tessellation tess, std::uint64_t seed, GeneratedMesh* clean = nullptr) {
+  GeneratedMesh g = part(name, tess, seed);
+  if (clean) *clean = g;
+  add_outliers(g, 0.01, 3.0, seed ^ 0x632be59bd9b4e019ull);
+  return g;
+}
+
 TEST(Outliers, ImpulsiveNoiseAddsNoLineLongerThan4MeanEdges) {
-  // The target: a clean part with 1 % of its vertices displaced by 3 ē. Not yet met on
-  // the revolved and inflection parts: outliers on their sharp rims leave spurs of 5-12 ē
-  // (docs/method.md, "Impulsive noise").
-  for (const std::string name : {"cube", "rounded-box"})
+  // The target, run with no flags (mode auto). Seed 2 of the inflection part (aligned
+  // and irregular) had a spur of 13 ē before pairs of outliers side by side were found
+  // (`bench outliers` runs the sweep over seeds).
+  for (const std::string name : {"cube", "rounded-box", "inflection", "revolved"})
     for (Tessellation tess : {Tessellation::aligned, Tessellation::irregular}) {
-      GeneratedMesh g = part(name, tess, 2);
-      add_outliers(g, 0.01, 3.0, 5);
+      const GeneratedMesh g = with_outliers(name, tess, 2);
       const TriMesh m = build_mesh(g.positions, g.triangles);
-      const ExtractResult r = extract(m);
+      const ExtractResult r = extract(m, resolve_params("auto", m, {}));
       EXPECT_GT(r.n_outliers, 0u);
       for (const FeatureLine& l : r.tracing.lines) {
         const EvaluationResult e = evaluate_lines(g.truth, {l}, g.mean_edge_length);
@@ -113,6 +123,30 @@ TEST(Outliers, ImpulsiveNoiseAddsNoLineLongerThan4MeanEdges) {
       const EvaluationResult all = evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length);
       EXPECT_GE(all.recall, 0.95) << name;
     }
+}
+
+TEST(Outliers, OutliersSideBySideThatBothFoldAreFound) {
+  // Two (or three) neighbouring outliers each keep the faces they share folded while the other
+  // stays out of place, and stretch each other's rings: in these runs every pass used to miss
+  // them (a pair on inflection seed 2 and on revolved seed 3, a triple on inflection seed 8).
+  struct Case {
+    const char* name;
+    Tessellation tess;
+    std::uint64_t seed;
+  };
+  for (const Case& c : {Case{"inflection", Tessellation::aligned, 2}, Case{"inflection", Tessellation::irregular, 2},
+                        Case{"revolved", Tessellation::irregular, 3}, Case{"inflection", Tessellation::aligned, 8}}) {
+    GeneratedMesh clean;
+    const GeneratedMesh g = with_outliers(c.name, c.tess, c.seed, &clean);
+    const std::set<std::uint32_t> truth = moved(clean, g);
+    const TriMesh m = build_mesh(g.positions, g.triangles);
+    std::size_t pairs = 0;
+    for (std::uint32_t v : truth)
+      for (std::uint32_t u : m.neighbours_of(v)) pairs += u > v && truth.count(u);
+    ASSERT_GE(pairs, 1u) << c.name << " seed " << c.seed;  // the case this guards
+    const OutlierResult r = find_outliers(m);
+    EXPECT_EQ(std::set<std::uint32_t>(r.vertices.begin(), r.vertices.end()), truth) << c.name << " seed " << c.seed;
+  }
 }
 
 TEST(Outliers, OutliersSideBySideAreFoundOnTheSecondPass) {
@@ -158,6 +192,38 @@ TEST(Outliers, ARimOutlierGoesBackOnTheRim) {
   ASSERT_EQ(r.vertices, std::vector<std::uint32_t>{v});
   const Eigen::Vector3d p(&r.repaired[0]), c = cm.position(v);
   EXPECT_LT((p - c).norm(), 1e-9);
+}
+
+TEST(Outliers, CadMeshesOfSharedDataKeepTheirVertices) {
+  // Clean CAD tessellations whose sliver fans break the neighbours'-planes assumption (a
+  // neighbour's other faces leave the surface v is on): the hex nut's bottom corners and chamfer
+  // arcs (62 of its 516 vertices were taken, and its lines broke), crank.off's folded fans (232).
+  // Displaced vertices on them are still found.
+  const std::filesystem::path data = FL_SHARED_DATA_DIR;
+  if (!std::filesystem::is_directory(data)) GTEST_SKIP() << "../shared/data not found: CAD outlier test skipped";
+  for (const std::string file : {"abc6_hexnut.stl", "fandisk.obj", "crank.off"}) {
+    const MeshData d = read_mesh(data / file);
+    const TriMesh m = build_mesh(d.positions, d.triangles);
+    const OutlierResult r = find_outliers(m);
+    if (file == "crank.off") {
+      EXPECT_LE(r.vertices.size(), m.n_vertices() / 1000) << file;  // 12 duplicated faces, 284 slivers
+    } else {
+      EXPECT_TRUE(r.vertices.empty()) << file << ": " << r.vertices.size();
+    }
+    GeneratedMesh g;
+    g.positions = m.positions;
+    for (std::size_t f = 0; f < m.n_faces(); ++f)
+      for (int k = 0; k < 3; ++k) g.triangles.push_back(m.corner(f, k));
+    g.mean_edge_length = m.mean_edge_length;
+    GeneratedMesh h = g;
+    add_outliers(h, 0.01, 3.0, 1);
+    const std::set<std::uint32_t> truth = moved(g, h);
+    const OutlierResult rh = find_outliers(build_mesh(h.positions, h.triangles));
+    std::size_t found = 0;
+    for (std::uint32_t v : rh.vertices) found += truth.count(v);
+    EXPECT_GE(double(found), 0.85 * double(truth.size())) << file;
+    EXPECT_LE(rh.vertices.size() - found, r.vertices.size() + truth.size() / 50 + 1) << file;
+  }
 }
 
 }  // namespace
