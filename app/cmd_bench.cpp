@@ -887,6 +887,7 @@ struct OutliersOptions {
   double share = 0.01;    // of the vertices
   double distance = 3.0;  // ē
   double spur = 4.0;      // ē: an unmatched stretch longer than this counts
+  double noise = 0.0;     // ē, Gaussian, before the outliers (as `generate --noise`)
   bool json = false;
 };
 
@@ -898,11 +899,11 @@ struct OutliersOptions {
 void run_outliers(const OutliersOptions& o) {
   json rows = json::array();
   if (!o.json)
-    std::printf("Impulsive noise: %.3g of the vertices displaced by %.3g mean edges, mode auto (no flags);"
-                " spur = a line's unmatched length > %.3g mean edges\n\n"
+    std::printf("Impulsive noise: %.3g of the vertices displaced by %.3g mean edges (noise %.3g), mode auto (no"
+                " flags); spur = a line's unmatched length > %.3g mean edges\n\n"
                 "| part | tess | seed | displaced | found | missed | false | spurs | longest | recall | clean recall |\n"
                 "|---|---|---|---|---|---|---|---|---|---|---|\n",
-                o.share, o.distance, o.spur);
+                o.share, o.distance, o.noise, o.spur);
   int runs_with = 0, spurs_total = 0, missed_total = 0, false_total = 0;
   double longest_total = 0.0;
   for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
@@ -914,9 +915,11 @@ void run_outliers(const OutliersOptions& o) {
         pp.seed = std::uint64_t(seed);
         const GeneratedMesh clean = generate_part(part, pp);
         GeneratedMesh g = clean;
-        add_outliers(g, o.share, o.distance, std::uint64_t(seed) ^ 0x632be59bd9b4e019ull);  // as `generate`
+        add_noise(g, o.noise, std::uint64_t(seed) ^ 0x9e3779b97f4a7c15ull);  // both as `generate`
+        const GeneratedMesh noisy = g;
+        add_outliers(g, o.share, o.distance, std::uint64_t(seed) ^ 0x632be59bd9b4e019ull);
         std::vector<std::uint8_t> displaced(g.n_vertices(), 0);
-        for (std::size_t i = 0; i < g.positions.size(); ++i) displaced[i / 3] |= g.positions[i] != clean.positions[i];
+        for (std::size_t i = 0; i < g.positions.size(); ++i) displaced[i / 3] |= g.positions[i] != noisy.positions[i];
         const TriMesh mesh = build_mesh(g.positions, g.triangles);
         const ExtractParams params = resolve_params("auto", mesh, {});
         const OutlierResult found = find_outliers(mesh, params.outliers);
@@ -932,10 +935,10 @@ void run_outliers(const OutliersOptions& o) {
           if (off > o.spur) ++spurs, longest = std::max(longest, off);
         }
         const double recall = evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length).recall;
-        const TriMesh clean_mesh = build_mesh(clean.positions, clean.triangles);
+        const TriMesh clean_mesh = build_mesh(noisy.positions, noisy.triangles);
         const double clean_recall =
-            evaluate_lines(clean.truth, extract(clean_mesh, resolve_params("auto", clean_mesh, {})).tracing.lines,
-                           clean.mean_edge_length).recall;
+            evaluate_lines(noisy.truth, extract(clean_mesh, resolve_params("auto", clean_mesh, {})).tracing.lines,
+                           noisy.mean_edge_length).recall;
         runs_with += spurs > 0, spurs_total += spurs, longest_total = std::max(longest_total, longest);
         missed_total += int(n_displaced - hit), false_total += int(found.vertices.size() - hit);
         if (o.json) {
@@ -953,7 +956,7 @@ void run_outliers(const OutliersOptions& o) {
   if (o.json) {
     json doc;
     doc["format"] = "featurelines.bench.outliers/1";
-    doc["share"] = o.share, doc["distance"] = o.distance, doc["spur"] = o.spur;
+    doc["share"] = o.share, doc["distance"] = o.distance, doc["spur"] = o.spur, doc["noise"] = o.noise;
     doc["runs"] = n_runs, doc["runs_with_spurs"] = runs_with, doc["spurs"] = spurs_total;
     doc["longest_spur"] = longest_total, doc["missed"] = missed_total, doc["false_outliers"] = false_total;
     doc["rows"] = rows;
@@ -1034,6 +1037,9 @@ void add_bench_command(CLI::App& app) {
   outl->add_option("--distance", oo->distance, "Displacement, mean edge lengths [default 3]")->check(CLI::Range(0.0, 100.0));
   outl->add_option("--spur", oo->spur, "Unmatched length that counts as a spur, mean edges [default 4]")
       ->check(CLI::Range(0.0, 1000.0));
+  outl->add_option("--noise", oo->noise, "Gaussian noise under the outliers, mean edge lengths [default 0]; "
+                   "clean recall is then the noisy part's without outliers")
+      ->check(CLI::Range(0.0, 5.0));
   outl->add_flag("--json", oo->json, "Print JSON instead of the table");
   outl->callback([oo] { run_outliers(*oo); });
 

@@ -132,9 +132,9 @@ Eigen::Vector3d neighbour_centroid_without(const TriMesh& mesh, std::uint32_t v,
 // folded over.
 bool suspect_vertex(const TriMesh& mesh, std::uint32_t v, double limit) {
   const Eigen::Vector3d pv = mesh.position(v);
+  if ((pv - neighbour_centroid(mesh, v)).norm() <= limit) return false;  // the cheap test first
   const Eigen::Vector3d side = neighbours_normal(mesh, v);
-  return side.squaredNorm() > 0.0 && (pv - neighbour_centroid(mesh, v)).norm() > limit &&
-         folded_faces(mesh, v, pv, side) > 0;
+  return side.squaredNorm() > 0.0 && folded_faces(mesh, v, pv, side) > 0;
 }
 
 // Whether v and its neighbour u are a pair of outliers side by side that folded_outlier() cannot
