@@ -894,17 +894,17 @@ struct OutliersOptions {
 // Every part × aligned / irregular × seed, made as `generate PART --tess T --seed S --outliers
 // 0.01 --outlier-distance 3` makes it, extracted with no flags: the displaced vertices found and
 // missed, the other vertices taken for outliers, and the lines' stretches matched to no curve
-// (a line's unmatched length, (1 − precision) · length) longer than --spur ē, beside the recall
-// of the same part without outliers.
+// (a line's unmatched length, (1 − precision) · length) longer than --spur ē, beside the spurs
+// and the recall of the same part without outliers ("clean": with its --noise, if any).
 void run_outliers(const OutliersOptions& o) {
   json rows = json::array();
   if (!o.json)
     std::printf("Impulsive noise: %.3g of the vertices displaced by %.3g mean edges (noise %.3g), mode auto (no"
                 " flags); spur = a line's unmatched length > %.3g mean edges\n\n"
-                "| part | tess | seed | displaced | found | missed | false | spurs | longest | recall | clean recall |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|\n",
+                "| part | tess | seed | displaced | found | missed | false | spurs | longest | recall | clean spurs | clean recall |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|\n",
                 o.share, o.distance, o.noise, o.spur);
-  int runs_with = 0, spurs_total = 0, missed_total = 0, false_total = 0;
+  int runs_with = 0, spurs_total = 0, missed_total = 0, false_total = 0, twin_total = 0;
   double longest_total = 0.0;
   for (const std::string part : {"cube", "rounded-box", "inflection", "revolved"})
     for (Tessellation tess : {Tessellation::aligned, Tessellation::irregular})
@@ -926,30 +926,37 @@ void run_outliers(const OutliersOptions& o) {
         std::size_t n_displaced = 0, hit = 0;
         for (std::uint8_t d : displaced) n_displaced += d;
         for (std::uint32_t v : found.vertices) hit += displaced[v];
+        auto count_spurs = [&](const std::vector<FeatureLine>& lines, double* longest) {
+          int n = 0;
+          for (const FeatureLine& l : lines) {
+            const EvaluationResult e = evaluate_lines(g.truth, {l}, g.mean_edge_length);
+            const double off = (std::isnan(e.precision) ? 1.0 : 1.0 - e.precision) * e.extracted_length / g.mean_edge_length;
+            if (off > o.spur) ++n, *longest = std::max(*longest, off);
+          }
+          return n;
+        };
         const ExtractResult r = extract(mesh, params);
-        int spurs = 0;
-        double longest = 0.0;
-        for (const FeatureLine& l : r.tracing.lines) {
-          const EvaluationResult e = evaluate_lines(g.truth, {l}, g.mean_edge_length);
-          const double off = (std::isnan(e.precision) ? 1.0 : 1.0 - e.precision) * e.extracted_length / g.mean_edge_length;
-          if (off > o.spur) ++spurs, longest = std::max(longest, off);
-        }
+        double longest = 0.0, twin_longest = 0.0;
+        const int spurs = count_spurs(r.tracing.lines, &longest);
         const double recall = evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length).recall;
+        // The same part without the outliers (with its noise, if any): what is not theirs.
         const TriMesh clean_mesh = build_mesh(noisy.positions, noisy.triangles);
-        const double clean_recall =
-            evaluate_lines(noisy.truth, extract(clean_mesh, resolve_params("auto", clean_mesh, {})).tracing.lines,
-                           noisy.mean_edge_length).recall;
+        const ExtractResult twin = extract(clean_mesh, resolve_params("auto", clean_mesh, {}));
+        const int twin_spurs = count_spurs(twin.tracing.lines, &twin_longest);
+        const double clean_recall = evaluate_lines(noisy.truth, twin.tracing.lines, noisy.mean_edge_length).recall;
+        twin_total += twin_spurs;
         runs_with += spurs > 0, spurs_total += spurs, longest_total = std::max(longest_total, longest);
         missed_total += int(n_displaced - hit), false_total += int(found.vertices.size() - hit);
         if (o.json) {
           rows.push_back({{"part", part}, {"tess", to_string(tess)}, {"seed", seed}, {"displaced", n_displaced},
                           {"found", hit}, {"false_outliers", found.vertices.size() - hit}, {"spurs", spurs},
-                          {"longest_spur", longest}, {"recall", recall}, {"clean_recall", clean_recall}});
+                          {"longest_spur", longest}, {"recall", recall}, {"clean_spurs", twin_spurs},
+                          {"clean_recall", clean_recall}});
           continue;
         }
-        std::printf("| %s | %s | %d | %zu | %zu | %zu | %zu | %d | %.1f | %.3f | %.3f |\n", part.c_str(),
+        std::printf("| %s | %s | %d | %zu | %zu | %zu | %zu | %d | %.1f | %.3f | %d | %.3f |\n", part.c_str(),
                     to_string(tess), seed, n_displaced, hit, n_displaced - hit, found.vertices.size() - hit, spurs,
-                    longest, recall, clean_recall);
+                    longest, recall, twin_spurs, clean_recall);
         std::fflush(stdout);
       }
   const int n_runs = 8 * int(o.seeds.size());
@@ -959,12 +966,14 @@ void run_outliers(const OutliersOptions& o) {
     doc["share"] = o.share, doc["distance"] = o.distance, doc["spur"] = o.spur, doc["noise"] = o.noise;
     doc["runs"] = n_runs, doc["runs_with_spurs"] = runs_with, doc["spurs"] = spurs_total;
     doc["longest_spur"] = longest_total, doc["missed"] = missed_total, doc["false_outliers"] = false_total;
+    doc["clean_spurs"] = twin_total;
     doc["rows"] = rows;
     std::cout << doc.dump(2) << '\n';
     return;
   }
-  std::printf("\n%d of %d runs with a spur; %d spurs, longest %.1f mean edges; %d displaced vertices missed, %d "
-              "others taken\n", runs_with, n_runs, spurs_total, longest_total, missed_total, false_total);
+  std::printf("\n%d of %d runs with a spur; %d spurs (%d without the outliers), longest %.1f mean edges; %d displaced"
+              " vertices missed, %d others taken\n", runs_with, n_runs, spurs_total, twin_total, longest_total,
+              missed_total, false_total);
 }
 
 }  // namespace
