@@ -139,8 +139,8 @@ bool suspect_vertex(const TriMesh& mesh, std::uint32_t v, double limit) {
 
 // Whether v and its neighbour u are a pair of outliers side by side that folded_outlier() cannot
 // see: each keeps the faces they share folded while the other stays out of place. Both are far
-// from their rings' centres and fold faces (is_suspect); moved together, each to the centroid of
-// its other neighbours, every face of both unfolds. Only pairs of which neither is an outlier
+// from their rings' centres and fold faces (suspect_vertex()); moved together, each to the
+// centroid of its other neighbours, every face of both unfolds. Only pairs of which neither is an outlier
 // alone are tested: the neighbour of a lone outlier folds the faces they share too, and moving
 // it with the outlier would unfold them. Symmetric in v and u.
 bool folded_pair(const TriMesh& mesh, std::uint32_t v, std::uint32_t u, double limit_v, double limit_u) {
@@ -148,7 +148,8 @@ bool folded_pair(const TriMesh& mesh, std::uint32_t v, std::uint32_t u, double l
   const double limit[2] = {limit_v, limit_u};
   Eigen::Vector3d side[2], at[2];
   for (int i = 0; i < 2; ++i) {
-    for (std::uint32_t w : mesh.neighbours_of(ab[i]))  // near only to the other (suspect_vertex())
+    // find_pass() tests no vertex near two of its neighbours; the one may only be the other.
+    for (std::uint32_t w : mesh.neighbours_of(ab[i]))
       if (w != ab[1 - i] && near_neighbour(mesh, ab[i], w, limit[i])) return false;
     side[i] = neighbours_normal(mesh, ab[i]);
     if (side[i].squaredNorm() == 0.0) return false;
@@ -355,11 +356,15 @@ OutlierResult find_outliers(const TriMesh& mesh, const OutlierParams& params) {
   OutlierResult out;
   for (std::size_t v = 0; v < moved.size(); ++v)
     if (moved[v]) out.vertices.push_back(std::uint32_t(v));
-  if (out.vertices.size() == first.vertices.size()) return first;
+  out.repaired.resize(3 * out.vertices.size());
+  if (out.vertices.size() == first.vertices.size()) {  // no pass found another: as repaired
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      for (int k = 0; k < 3; ++k) out.repaired[3 * i + k] = work.positions[3 * std::size_t(out.vertices[i]) + k];
+    return out;
+  }
   // A vertex repaired beside an outlier that a later pass found was placed among that outlier's
   // displaced position (by ~½ ē towards it, a bump that traces as a short line); place every
   // moved vertex again among its neighbours that never moved (the others as repaired).
-  out.repaired.resize(3 * out.vertices.size());
   tbb::parallel_for(std::size_t(0), out.vertices.size(), [&](std::size_t i) {
     const Eigen::Vector3d p = repaired_position(work, out.vertices[i], moved);
     for (int k = 0; k < 3; ++k) out.repaired[3 * i + k] = p[k];

@@ -12,7 +12,9 @@
 //! moved mostly along the surface fold faces over (a face of v facing away from the mean of its
 //! neighbours' normals); the vertex whose folded faces all unfold when it moves to its
 //! neighbours' centroid is the outlier (its neighbours share some folded faces, but moving
-//! them does not unfold those).
+//! them does not unfold those). Two outliers side by side that both fold are tested together.
+//! A vertex lying in the plane of two pairs of its own faces, or near two of its neighbours, is
+//! no outlier: CAD sliver fans break the neighbours'-planes assumption (docs/method.md).
 #include <cstdint>
 #include <vector>
 
