@@ -62,6 +62,10 @@ const ParameterInfo kParameters[] = {
      "Noisy path: C1 points are localised on the estimate after this many smoothing iterations "
      "(0 = the final one)",
      false, true, "", FL_FIELD(localisation_iterations)},
+    {"localisation_min_raw", "", T::boolean, 0, 1, false, false,
+     "Noisy path: the C1 localisation profile reads the smaller |k1| of that estimate and of the "
+     "unsmoothed tensors' one, vertex by vertex",
+     false, true, "", FL_FIELD(localisation_min_raw)},
     {"output_curvature_iterations", "", T::integer, 0, 1000, false, false,
      "Noisy path: the reported curvature is Eq. (4) after this many smoothing iterations",
      false, true, "", FL_FIELD(output_curvature_iterations)},
@@ -188,6 +192,9 @@ const ParameterInfo kParameters[] = {
     {"recentre_gap_points", "", T::boolean, 0, 1, false, false,
      "Move C1 points across the band to where |k1| reaches half the fillet's plateau", false, true,
      "", FL_FIELD(tracing.recentre_gap_points)},
+    {"orient_gap_profile", "", T::boolean, 0, 1, false, false,
+     "C1 recentring: the profile's low end is the end whose two outermost |k1| are lower (noisy path)",
+     false, true, "", FL_FIELD(tracing.orient_gap_profile)},
     {"recentre_orthogonal_points", "", T::boolean, 0, 1, false, false,
      "Move C2 points across the band to where the principal-direction dominance crosses between its two sides",
      false, true, "", FL_FIELD(tracing.recentre_orthogonal_points)},

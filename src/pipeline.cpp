@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <chrono>
+#include <cmath>
 #include <algorithm>
 #include <utility>
 #include <map>
@@ -66,6 +67,8 @@ ExtractParams ExtractParams::noisy() {
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
   p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
+  p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
+  p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
   return p;
 }
 
@@ -131,6 +134,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r) {
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
+  std::vector<double> raw_tensors;   // and before any iteration (localisation_min_raw)
   // Noisy path: the tensors the reported curvature is computed from (after
   // output_curvature_iterations; empty when that is the full count, i.e. the final tensors).
   std::vector<double> output_tensors;
@@ -184,6 +188,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         out.assign(tensors.tensors.begin(), tensors.tensors.end());
       };
       const bool fine_wanted = fine_iterations > 0 && fine_iterations < total;
+      if (fine_wanted && params.localisation_min_raw) snapshot(raw_tensors);
       const bool output_wanted = output_iterations < total;
       for (int mark : {std::min(fine_iterations, output_iterations), std::max(fine_iterations, output_iterations)}) {
         advance(mark);
@@ -291,8 +296,18 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       std::sort(with_rings.begin(), with_rings.end());
       with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
-      const Curvatures part =
+      Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
+      if (!raw_tensors.empty()) {
+        const Curvatures raw_part = principal_curvatures(
+            mesh, rg, decompose_tensors(raw_tensors, r.frames.e1, with_rings), with_rings, r.saliency,
+            params.curvature, at);
+        raw_tensors = {};
+        for (std::size_t i = 0; i < at.size(); ++i) {
+          if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];
+          part.degenerate[i] |= raw_part.degenerate[i];
+        }
+      }
       const std::size_t nv = mesh.n_vertices();
       fine.k1.assign(nv, 0.0);
       fine.near_sharp.assign(nv, 0);

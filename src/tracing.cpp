@@ -312,6 +312,14 @@ std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFram
     std::vector<std::uint32_t> profile(side[1 - high].rbegin(), side[1 - high].rend());
     profile.push_back(static_cast<std::uint32_t>(v));
     profile.insert(profile.end(), side[high].begin(), side[high].end());
+    // orient_gap_profile: the low end is the one whose two outermost values are lower. On a noisy
+    // estimate one spike can make the wrong side "high" (or a side end at v), and the profile
+    // then falls from v with no rising crossing: the point stayed where detection put it.
+    if (params.orient_gap_profile && profile.size() >= 4) {
+      auto m = [&](std::size_t i) { return std::abs(fine.k1[profile[i]]); };
+      const std::size_t n = profile.size();
+      if (m(0) + m(1) > m(n - 1) + m(n - 2)) std::reverse(profile.begin(), profile.end());
+    }
     const double target = 0.5 * std::max(plateau(side[high]), std::abs(fine.k1[v]));
     for (std::size_t i = 1; i < profile.size(); ++i) {
       const double a = std::abs(fine.k1[profile[i - 1]]), b = std::abs(fine.k1[profile[i]]);

@@ -49,6 +49,13 @@ struct ExtractParams {
   //! the final estimate). Clamped to smoothing.iterations. 1: measured best from noise 0.05 to
   //! 0.2 ē (docs/method.md, §3.3 "Two scales").
   int localisation_iterations = 1;
+  //! Noisy path (with localisation_iterations > 0): the C1 localisation profile reads at each
+  //! vertex the smaller |k1| of that estimate and of the unsmoothed tensors' estimate (same
+  //! ring). Eq. (5) sharpens a fillet's |k1| towards its middle even in one iteration — at
+  //! 0.3 ē the half level of a 4-ē fillet's profile sat 1.3 ē inside it — while the unsmoothed
+  //! estimate is unbiased on the fillet but noisier on the flat side; the smaller of the two
+  //! takes the better side of each (docs/method.md, "Strong noise: C1 localisation").
+  bool localisation_min_raw = false;
   //! Noisy path: the curvature reported (k1, k2, d1, d2 of vertices.ply and Python) is Eq. (4)
   //! on the tensors after this many smoothing iterations (clamped to smoothing.iterations) with
   //! an output_curvature_ring gradient; the line stages keep their own estimate. 2 and 3: the

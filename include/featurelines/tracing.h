@@ -40,6 +40,11 @@ struct TracingParams {
   //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
   //! (the centre of a blurred curvature step; method-notes §5). Off = the literal points.
   bool recentre_gap_points = true;
+  //! With recentre_gap_points: the profile's low end is the end whose two outermost |k1| are
+  //! lower (instead of the side with the lower maximum), so that one noisy value cannot turn
+  //! it round. Off on the CAD path; on with --noisy (docs/method.md, "Strong noise: C1
+  //! localisation").
+  bool orient_gap_profile = false;
   //! Move C2 (orthogonal) points across the band to the interpolated crossing of the
   //! dominance |κ(t)| − |κ(s)| (t the line's own direction, s across it) at the level halfway
   //! between its two sides. Off = the vertices.
