@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "featurelines/dihedral.h"
@@ -142,6 +143,7 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
   const ExtractResult r = extract(m, params);
   NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
   const RingAdjacency ring = ring_adjacency(m, params.curvature.ring);
+  const NormalTensorResult unsmoothed = t;  // localisation_min_raw reads these too
   SmoothingParams sp = params.smoothing;
   sp.iterations = params.localisation_iterations;
   smooth_tensors(m, ring_adjacency(m, sp.ring), t.tensors, t.orientation, sp);
@@ -165,9 +167,19 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
     EXPECT_EQ(part.near_sharp[i], whole.near_sharp[at[i]]);
     EXPECT_EQ(part.degenerate[i], whole.degenerate[at[i]]);
   }
+  // The profile reads, vertex by vertex, the smaller |k1| of that estimate and of the unsmoothed
+  // tensors' one (localisation_min_raw, on with --noisy).
+  ASSERT_TRUE(params.localisation_min_raw);
+  Curvatures localisation = whole;
+  const Curvatures raw = principal_curvatures(m, ring, decompose_tensors(unsmoothed.tensors, r.frames.e1),
+                                              r.saliency, params.curvature);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    if (std::abs(raw.k1[v]) < std::abs(localisation.k1[v])) localisation.k1[v] = raw.k1[v];
+    localisation.degenerate[v] |= raw.degenerate[v];
+  }
   const TracingResult a =
       trace_lines(m, r.frames, r.saliency, r.line_curvature.k1.empty() ? r.curvature : r.line_curvature,
-                  r.detection, params.tracing, &whole);
+                  r.detection, params.tracing, &localisation);
   ASSERT_EQ(a.lines.size(), r.tracing.lines.size());
   for (std::size_t i = 0; i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].points, r.tracing.lines[i].points);
 }
@@ -244,7 +256,9 @@ TEST(Tracing, NoisyC1BandsWithHolesStayOneLine) {
   const EvaluationResult short_reach = run(3.5, &n_short);
   const EvaluationResult long_reach = run(ExtractParams::noisy().tracing.max_link_c1, &n_long);
   EXPECT_EQ(ExtractParams::noisy().tracing.max_link_c1, 5.0);
-  EXPECT_LT(n_long, n_short);
+  // Since session 8's C1 localisation (lines on the boundary, not ~1 ē inside) this mesh's
+  // bands join at 3.5 ē too (5 lines either way); the longer reach still covers more.
+  EXPECT_LE(n_long, n_short);
   EXPECT_GT(long_reach.recall, short_reach.recall);
   EXPECT_GE(long_reach.precision, 0.95);
 }
@@ -312,6 +326,28 @@ TEST(TracingSteps, GapPointsMoveToTheHalfPlateauOfTheCurvatureStep) {
   EXPECT_NEAR(moved[p].y(), 6.0, 1e-12);
   params.recentre_gap_points = false;
   EXPECT_EQ(locate_points(m, in.frames, in.curvature, in.curvature, in.detection, params)[p], m.position(p));
+}
+
+TEST(TracingSteps, AGapProfileIsOrientedByItsEndsWithOrientGapProfile) {
+  // |k1| is 1 left of x = 4.5 and 0 right of it; the gap point is on column 4 (the high side),
+  // and its neighbour on column 3 is marked near a crease in the localisation estimate, so the
+  // walk towards the high side ends at once. The side with the larger maximum is then the
+  // falling one and the old orientation finds no rising crossing (the point stays); by its
+  // ends the profile rises from column 8 to column 4, crossing the half level at x = 4.5.
+  const int n = 12;
+  const TriMesh m = flat_grid(n);
+  FlatInputs in(m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) in.curvature.k1[v] = m.position(v).x() < 4.5 ? 1.0 : 0.0;
+  const std::uint32_t p = 4 + n * 6;
+  in.detection.feature[p] = kFeatureGap;
+  Curvatures fine = in.curvature;
+  fine.near_sharp[p - 1] = 1;
+  TracingParams params;
+  EXPECT_EQ(locate_points(m, in.frames, in.curvature, fine, in.detection, params)[p], m.position(p));
+  params.orient_gap_profile = true;
+  const Eigen::Vector3d q = locate_points(m, in.frames, in.curvature, fine, in.detection, params)[p];
+  EXPECT_NEAR(q.x(), 4.5, 1e-12);
+  EXPECT_NEAR(q.y(), 6.0, 1e-12);
 }
 
 // The C2 / C3 profile of locate_points(): a flat grid whose curvature field changes at x = 4.5
@@ -391,6 +427,56 @@ TEST(Tracing, OrthogonalCircleOfTheRevolvedPartLiesOnItsTruth) {
     }
     EXPECT_EQ(orthogonal, 1) << int(tess);
   }
+}
+
+// Signed distance of p from the rounded box's nearest flat-face boundary, along the surface:
+// + into an edge fillet (arc length), − onto the flat face; NaN on a corner sphere.
+double rounded_box_offset(const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a(1.0, 0.7, 0.5);
+  const double r = 0.3;
+  int out = 0, i = -1, j = -1;
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(p[k]) > a[k]) (i < 0 ? i : j) = k, ++out;
+  if (out == 1) {
+    double d = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k)
+      if (k != i) d = std::min(d, a[k] - std::abs(p[k]));
+    return -d;
+  }
+  if (out != 2) return std::numeric_limits<double>::quiet_NaN();
+  const double angle = std::atan2(std::abs(p[j]) - a[j], std::abs(p[i]) - a[i]);
+  return r * std::min(angle, std::numbers::pi / 2 - angle);
+}
+
+TEST(Tracing, FilletBoundariesOfANoisyRoundedBoxLieOnTheirTruth) {
+  // Noise 0.3 ē (two seeds): detection finds the fillet boundaries on the 10-iteration
+  // estimate about 2 ē inside the 4-ē fillets, and Eq. (5) sharpens the fillets' |k1| towards
+  // their middle, so the half level of the 1-iteration profile alone left the C1 lines 0.95 ē
+  // off their truth (median over the line points, off the corner spheres). With the unsmoothed
+  // estimate (localisation_min_raw) and the profile oriented by its ends: 0.76, 90 % within
+  // 1.65 ē.
+  auto offsets = [&](const ExtractParams& p) {
+    std::vector<double> off;
+    for (std::uint64_t seed : {1, 2}) {
+      const GeneratedMesh g = test::noisy_part("rounded-box", 0.3, seed);
+      for (const FeatureLine& l : extract(test::mesh_of(g), p).tracing.lines)
+        if (l.cause == LineCause::gap)
+          for (const Eigen::Vector3d& q : l.points)
+            if (const double o = rounded_box_offset(q); !std::isnan(o)) off.push_back(std::abs(o) / g.mean_edge_length);
+    }
+    std::sort(off.begin(), off.end());
+    return off;
+  };
+  const std::vector<double> on = offsets(ExtractParams::noisy());
+  ASSERT_GT(on.size(), 200u);
+  EXPECT_LT(on[on.size() / 2], 0.85);  // measured 0.76
+  EXPECT_LT(on[on.size() * 9 / 10], 1.8);  // 1.65
+  ExtractParams before = ExtractParams::noisy();
+  before.localisation_min_raw = false;
+  before.tracing.orient_gap_profile = false;
+  const std::vector<double> off = offsets(before);
+  ASSERT_GT(off.size(), 200u);
+  EXPECT_GT(off[off.size() / 2], 0.9);  // 0.95: the bias this test guards against
 }
 
 TEST(TracingSteps, ABandTwoRowsWideGivesRepresentativesBetweenItsRows) {
