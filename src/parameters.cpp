@@ -66,6 +66,9 @@ const ParameterInfo kParameters[] = {
      "Noisy path: the C1 localisation profile reads the smaller |k1| of that estimate and of the "
      "unsmoothed tensors' one, vertex by vertex",
      false, true, "", FL_FIELD(localisation_min_raw)},
+    {"localisation_raw_ring", "", T::integer, 1, 4, false, false,
+     "Noisy path: ring of the unsmoothed estimate's gradient read by localisation_min_raw", false,
+     true, "", FL_FIELD(localisation_raw_ring)},
     {"output_curvature_iterations", "", T::integer, 0, 1000, false, false,
      "Noisy path: the reported curvature is Eq. (4) after this many smoothing iterations",
      false, true, "", FL_FIELD(output_curvature_iterations)},

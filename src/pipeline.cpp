@@ -299,9 +299,19 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
       if (!raw_tensors.empty()) {
+        // The unsmoothed estimate over its own (wider) ring: its noise is what limits it.
+        if (params.localisation_raw_ring < 1 || params.localisation_raw_ring > 4)
+          throw InvalidInput("localisation_raw_ring must be in 1..4");
+        CurvatureParams raw_params = params.curvature;
+        raw_params.ring = params.localisation_raw_ring;
+        const RingAdjacency& raw_ring = ring(raw_params.ring);
+        std::vector<std::uint32_t> raw_rings(at);
+        for (std::uint32_t v : at) raw_rings.insert(raw_rings.end(), raw_ring.of(v).begin(), raw_ring.of(v).end());
+        std::sort(raw_rings.begin(), raw_rings.end());
+        raw_rings.erase(std::unique(raw_rings.begin(), raw_rings.end()), raw_rings.end());
         const Curvatures raw_part = principal_curvatures(
-            mesh, rg, decompose_tensors(raw_tensors, r.frames.e1, with_rings), with_rings, r.saliency,
-            params.curvature, at);
+            mesh, raw_ring, decompose_tensors(raw_tensors, r.frames.e1, raw_rings), raw_rings, r.saliency,
+            raw_params, at);
         raw_tensors = {};
         for (std::size_t i = 0; i < at.size(); ++i) {
           if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];

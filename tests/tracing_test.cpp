@@ -168,11 +168,14 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
     EXPECT_EQ(part.degenerate[i], whole.degenerate[at[i]]);
   }
   // The profile reads, vertex by vertex, the smaller |k1| of that estimate and of the unsmoothed
-  // tensors' one (localisation_min_raw, on with --noisy).
+  // tensors' one over localisation_raw_ring (localisation_min_raw, on with --noisy).
   ASSERT_TRUE(params.localisation_min_raw);
   Curvatures localisation = whole;
-  const Curvatures raw = principal_curvatures(m, ring, decompose_tensors(unsmoothed.tensors, r.frames.e1),
-                                              r.saliency, params.curvature);
+  CurvatureParams raw_params = params.curvature;
+  raw_params.ring = params.localisation_raw_ring;
+  const Curvatures raw = principal_curvatures(m, ring_adjacency(m, raw_params.ring),
+                                              decompose_tensors(unsmoothed.tensors, r.frames.e1), r.saliency,
+                                              raw_params);
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
     if (std::abs(raw.k1[v]) < std::abs(localisation.k1[v])) localisation.k1[v] = raw.k1[v];
     localisation.degenerate[v] |= raw.degenerate[v];
@@ -453,8 +456,8 @@ TEST(Tracing, FilletBoundariesOfANoisyRoundedBoxLieOnTheirTruth) {
   // estimate about 2 ē inside the 4-ē fillets, and Eq. (5) sharpens the fillets' |k1| towards
   // their middle, so the half level of the 1-iteration profile alone left the C1 lines 0.95 ē
   // off their truth (median over the line points, off the corner spheres). With the unsmoothed
-  // estimate (localisation_min_raw) and the profile oriented by its ends: 0.76, 90 % within
-  // 1.65 ē.
+  // estimate (localisation_min_raw, ring 3) and the profile oriented by its ends: 0.61, 90 %
+  // within 1.15 ē.
   auto offsets = [&](const ExtractParams& p) {
     std::vector<double> off;
     for (std::uint64_t seed : {1, 2}) {
@@ -469,8 +472,8 @@ TEST(Tracing, FilletBoundariesOfANoisyRoundedBoxLieOnTheirTruth) {
   };
   const std::vector<double> on = offsets(ExtractParams::noisy());
   ASSERT_GT(on.size(), 200u);
-  EXPECT_LT(on[on.size() / 2], 0.85);  // measured 0.76
-  EXPECT_LT(on[on.size() * 9 / 10], 1.8);  // 1.65
+  EXPECT_LT(on[on.size() / 2], 0.75);  // measured 0.61
+  EXPECT_LT(on[on.size() * 9 / 10], 1.4);  // 1.15
   ExtractParams before = ExtractParams::noisy();
   before.localisation_min_raw = false;
   before.tracing.orient_gap_profile = false;

@@ -56,6 +56,9 @@ struct ExtractParams {
   //! estimate is unbiased on the fillet but noisier on the flat side; the smaller of the two
   //! takes the better side of each (docs/method.md, "Strong noise: C1 localisation").
   bool localisation_min_raw = false;
+  //! The ring of the unsmoothed estimate's normal gradient (Eq. (4)) for localisation_min_raw,
+  //! 1..4. 3: quieter than 2 at the same (symmetric) blur — rounded box 0.3 ē recall 0.875 → 0.906.
+  int localisation_raw_ring = 3;
   //! Noisy path: the curvature reported (k1, k2, d1, d2 of vertices.ply and Python) is Eq. (4)
   //! on the tensors after this many smoothing iterations (clamped to smoothing.iterations) with
   //! an output_curvature_ring gradient; the line stages keep their own estimate. 2 and 3: the
