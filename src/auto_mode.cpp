@@ -12,19 +12,15 @@ ModeChoice choose_mode(const NoiseEstimate& noise, const AutoModeParams& params)
   const bool clean_tessellation = noise.exact_fraction >= params.clean_signature ||
                                   noise.coplanar_fraction >= params.clean_signature;
   c.path = clean_tessellation || noise.level < params.cad_below ? "cad" : "noisy";
-  record_run_scale(c, mode_choice_params(c, params));
+  record_run_scale(c, mode_choice_params(c));
   return c;
 }
 
-ExtractParams mode_choice_params(const ModeChoice& choice, const AutoModeParams& params) {
+ExtractParams mode_choice_params(const ModeChoice& choice) {
   // The scale of the line stages stays the paper's (10 iterations over 2 rings) at every noise
   // level: measured against 3–20 iterations and rings 2–3 from noise 0.05 to 0.5 ē it gave the
   // best recall, precision and integrity at each level (docs/method.md, "Mode auto").
-  if (choice.path != "noisy") return ExtractParams{};
-  ExtractParams p = ExtractParams::noisy();
-  // The C1 localisation's unsmoothed estimate only while its noise is moderate (auto_mode.h).
-  if (choice.estimated && choice.noise.level >= params.localisation_raw_below) p.localisation_min_raw = false;
-  return p;
+  return choice.path == "noisy" ? ExtractParams::noisy() : ExtractParams{};
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

@@ -113,30 +113,5 @@ TEST(AutoMode, ResolveParamsChoosesThePathAndKeepsExplicitOverrides) {
   EXPECT_THROW(resolve_params("auto", noisy, {{"ring", 9}}, &c), InvalidInput);
 }
 
-TEST(AutoMode, TheC1LocalisationReadsTheUnsmoothedEstimateOnlyBelowStrongNoise) {
-  // AutoModeParams::localisation_raw_below: the unsmoothed estimate helps the C1 localisation
-  // up to 0.4 ē and costs from 0.5 ē (docs/method.md, "Strong noise: C1 localisation").
-  const TriMesh moderate = part_mesh("cube", Tessellation::irregular, 0.3, 1);
-  const TriMesh strong = part_mesh("cube", Tessellation::irregular, 0.6, 1);
-  ModeChoice c;
-  ExtractParams p = resolve_params("auto", moderate, {}, &c);
-  ASSERT_EQ(c.path, "noisy");
-  EXPECT_LT(c.noise.level, AutoModeParams{}.localisation_raw_below);
-  EXPECT_TRUE(p.localisation_min_raw);
-  EXPECT_TRUE(p.tracing.orient_gap_profile);
-  p = resolve_params("auto", strong, {}, &c);
-  ASSERT_EQ(c.path, "noisy");
-  EXPECT_GE(c.noise.level, AutoModeParams{}.localisation_raw_below);
-  EXPECT_FALSE(p.localisation_min_raw);
-  EXPECT_TRUE(p.tracing.orient_gap_profile);
-  // An explicit value wins; a forced path (no estimate) keeps the noisy default; the CAD path
-  // has neither.
-  EXPECT_TRUE(resolve_params("auto", strong, {{"localisation_min_raw", 1}}, &c).localisation_min_raw);
-  EXPECT_TRUE(resolve_params("noisy", strong, {}, &c).localisation_min_raw);
-  const ExtractParams cad = resolve_params("cad", strong, {}, &c);
-  EXPECT_FALSE(cad.localisation_min_raw);
-  EXPECT_FALSE(cad.tracing.orient_gap_profile);
-}
-
 }  // namespace
 }  // namespace fl

@@ -23,13 +23,6 @@ struct AutoModeParams {
   //! A smoothed or remeshed scan at 0.02–0.06 (hammer, sword, rocker arm) needs the noisy path:
   //! its 1-ring curvatures are noise.
   double cad_below = 0.015;
-  //! Noisy path: from this noise level up (ē) the C1 localisation reads the 1-iteration estimate
-  //! alone (ExtractParams::localisation_min_raw off). The unsmoothed estimate's noise grows with
-  //! the level: measured on the generated parts it helps up to 0.4 ē (rounded box 0.3 recall
-  //! 0.773 → 0.875, 0.4 0.573 → 0.603) and costs at 0.5 (rounded box 0.338 → 0.299) and on
-  //! fandisk_noisy0.3 (level 1.2; pair recall 0.816 → 0.794) — docs/method.md, "Strong noise:
-  //! C1 localisation".
-  double localisation_raw_below = 0.45;
 };
 
 //! What `--mode` resolved to: recorded in lines.json ("mode") and in the summary line.
@@ -50,7 +43,7 @@ RunInfo::Mode run_info_mode(const ModeChoice& choice);
 ModeChoice choose_mode(const NoiseEstimate& noise, const AutoModeParams& params = {});
 
 //! The parameters of \p choice's path and scale (before any explicit override).
-ExtractParams mode_choice_params(const ModeChoice& choice, const AutoModeParams& params = {});
+ExtractParams mode_choice_params(const ModeChoice& choice);
 
 //! Fills smoothing_iterations and ring of \p choice from the parameters that will run (after
 //! the overrides), so that what is recorded is what ran; the path stays the one chosen.

@@ -50,8 +50,8 @@ struct ExtractParams {
   //! 0.2 ē (docs/method.md, §3.3 "Two scales").
   int localisation_iterations = 1;
   //! Noisy path (with localisation_iterations > 0): the C1 localisation profile reads at each
-  //! vertex the smaller |k1| of that estimate and of the unsmoothed tensors' estimate (same
-  //! ring). Eq. (5) sharpens a fillet's |k1| towards its middle even in one iteration — at
+  //! vertex the smaller |k1| of that estimate and of the unsmoothed tensors' estimate (over
+  //! localisation_raw_ring). Eq. (5) sharpens a fillet's |k1| towards its middle even in one iteration — at
   //! 0.3 ē the half level of a 4-ē fillet's profile sat 1.3 ē inside it — while the unsmoothed
   //! estimate is unbiased on the fillet but noisier on the flat side; the smaller of the two
   //! takes the better side of each (docs/method.md, "Strong noise: C1 localisation").
