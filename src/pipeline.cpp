@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <chrono>
+#include <cmath>
 #include <algorithm>
 #include <utility>
 #include <map>
@@ -67,6 +68,8 @@ ExtractParams ExtractParams::noisy() {
   p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
+  p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
+  p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
   return p;
 }
 
@@ -148,6 +151,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r) {
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
+  std::vector<double> raw_tensors;   // and before any iteration (localisation_min_raw)
   // Noisy path: the tensors the reported curvature is computed from (after
   // output_curvature_iterations; empty when that is the full count, i.e. the final tensors).
   std::vector<double> output_tensors;
@@ -202,6 +206,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         out.assign(tensors.tensors.begin(), tensors.tensors.end());
       };
       const bool fine_wanted = fine_iterations > 0 && fine_iterations < total;
+      if (fine_wanted && params.localisation_min_raw) snapshot(raw_tensors);
       const bool output_wanted = output_iterations < total;
       for (int mark : {std::min(fine_iterations, output_iterations), std::max(fine_iterations, output_iterations)}) {
         advance(mark);
@@ -318,8 +323,28 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       std::sort(with_rings.begin(), with_rings.end());
       with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
-      const Curvatures part =
+      Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
+      if (!raw_tensors.empty()) {
+        // The unsmoothed estimate over its own (wider) ring: its noise is what limits it.
+        if (params.localisation_raw_ring < 1 || params.localisation_raw_ring > 4)
+          throw InvalidInput("localisation_raw_ring must be in 1..4");
+        CurvatureParams raw_params = params.curvature;
+        raw_params.ring = params.localisation_raw_ring;
+        const RingAdjacency& raw_ring = ring(raw_params.ring);
+        std::vector<std::uint32_t> raw_rings(at);
+        for (std::uint32_t v : at) raw_rings.insert(raw_rings.end(), raw_ring.of(v).begin(), raw_ring.of(v).end());
+        std::sort(raw_rings.begin(), raw_rings.end());
+        raw_rings.erase(std::unique(raw_rings.begin(), raw_rings.end()), raw_rings.end());
+        const Curvatures raw_part = principal_curvatures(
+            mesh, raw_ring, decompose_tensors(raw_tensors, r.frames.e1, raw_rings), raw_rings, r.saliency,
+            raw_params, at);
+        raw_tensors = {};
+        for (std::size_t i = 0; i < at.size(); ++i) {
+          if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];
+          part.degenerate[i] |= raw_part.degenerate[i];
+        }
+      }
       const std::size_t nv = mesh.n_vertices();
       fine.k1.assign(nv, 0.0);
       fine.near_sharp.assign(nv, 0);
