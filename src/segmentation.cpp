@@ -12,6 +12,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -418,51 +419,120 @@ void settle_part_boundaries(const TriMesh& mesh, const FaceGeometry& geo,
   tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
     prim[p] = fit_primitive(region_points(mesh, geo, parts[p], max_pts), ebar, params.fit).primitive;
   });
+  auto in_region = [&](std::int32_t g) { return g >= 0 && owner[g] == own; };
+  // The parts each part touches, and the faces on a boundary between two parts (in parallel:
+  // one pass over the region's faces, the only one the settling makes).
   std::vector<std::vector<std::int32_t>> touching(parts.size());
-  for (auto f : faces)
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t g = adj[3 * f + k];
-      if (g >= 0 && owner[g] == own && scratch[g] != scratch[f]) touching[scratch[f]].push_back(scratch[g]);
+  std::vector<std::uint32_t> boundary;
+  {
+    struct Local {
+      std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
+      std::vector<std::uint32_t> faces;
+    };
+    tbb::enumerable_thread_specific<Local> local;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 4096), [&](const auto& r) {
+      Local& l = local.local();
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::uint32_t f = faces[i];
+        bool on_boundary = false;
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t g = adj[3 * f + k];
+          if (in_region(g) && scratch[g] != scratch[f]) l.pairs.emplace_back(scratch[f], scratch[g]), on_boundary = true;
+        }
+        if (on_boundary) l.faces.push_back(f);
+      }
+    });
+    for (const Local& l : local) {
+      for (const auto& [a, b] : l.pairs) touching[a].push_back(b);
+      boundary.insert(boundary.end(), l.faces.begin(), l.faces.end());
     }
+  }
   for (auto& t : touching) {
     std::sort(t.begin(), t.end());
     t.erase(std::unique(t.begin(), t.end()), t.end());
   }
-  const std::vector<std::int32_t> before = [&] {
-    std::vector<std::int32_t> b(faces.size());
-    for (std::size_t i = 0; i < faces.size(); ++i) b[i] = scratch[faces[i]];
-    return b;
-  }();
-  // Released faces: decided on the labels before any release, in parallel (own entries only).
-  std::vector<std::uint8_t> release(faces.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 1024), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const std::int32_t p = before[i];
-      if (touching[p].empty() || prim[p].type == PrimitiveType::freeform) continue;
-      const double c = face_cost(mesh, faces[i], prim[p], ebar);
+  // The release test (a face lies closer to a touching part's primitive than to its own part's),
+  // on the labels before any release, made only where it can matter: from the boundary faces
+  // through released faces. A group of released faces that reaches no boundary face touches
+  // only kept faces of its own part, so the flood below would give it back to that part anyway;
+  // testing every face of the region (two face costs each) was most of the settling's time.
+  // Tested faces are marked in scratch as -3 - part (kept) or -3 - part - n_parts (released).
+  const auto n_parts = static_cast<std::int32_t>(parts.size());
+  auto part_of = [&](std::int32_t s) { return s >= 0 ? s : s > -3 - n_parts ? -3 - s : -3 - n_parts - s; };
+  auto test = [&](std::uint32_t f) {
+    const std::int32_t p = scratch[f];
+    bool released = false;
+    if (!touching[p].empty() && prim[p].type != PrimitiveType::freeform) {
+      const double c = face_cost(mesh, f, prim[p], ebar);
       for (const std::int32_t q : touching[p])
-        if (face_cost(mesh, faces[i], prim[q], ebar) < c) {
-          release[i] = 1;
+        if (face_cost(mesh, f, prim[q], ebar) < c) {
+          released = true;
           break;
         }
     }
-  });
-  std::size_t n_released = 0;
-  for (std::size_t i = 0; i < faces.size(); ++i)
-    if (release[i]) scratch[faces[i]] = -2, ++n_released;
-  if (n_released == 0) return;
+    scratch[f] = released ? -3 - p - n_parts : -3 - p;
+    return released;
+  };
+  std::vector<std::uint32_t> tested;  // every face marked, to undo the marks
+  std::vector<std::pair<std::uint32_t, std::int32_t>> released;  // (face, its part before)
+  for (const std::uint32_t f : boundary) {
+    if (scratch[f] < 0) continue;  // tested already (reached from an earlier boundary face)
+    const std::int32_t p = scratch[f];
+    tested.push_back(f);
+    if (!test(f)) continue;
+    released.emplace_back(f, p);
+    for (std::size_t i = released.size() - 1; i < released.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * released[i].first + k];
+        if (!in_region(g) || scratch[g] < 0) continue;
+        const std::int32_t pg = scratch[g];
+        tested.push_back(static_cast<std::uint32_t>(g));
+        if (test(static_cast<std::uint32_t>(g))) released.emplace_back(static_cast<std::uint32_t>(g), pg);
+      }
+  }
+  for (const std::uint32_t f : tested) scratch[f] = part_of(scratch[f]);
+  if (released.empty()) {
+    // Nothing to hand out; the parts are rebuilt in the region's face order (below) as when
+    // a face anywhere is released, and kept as they are only when no face at all is (rare:
+    // this full test is what the search above spares in every other case).
+    const bool any = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, faces.size(), 4096), false,
+        [&](const auto& r, bool found) {
+          for (std::size_t i = r.begin(); i != r.end() && !found; ++i) {
+            const std::uint32_t f = faces[i];
+            const std::int32_t p = scratch[f];
+            if (touching[p].empty() || prim[p].type == PrimitiveType::freeform) continue;
+            const double c = face_cost(mesh, f, prim[p], ebar);
+            for (const std::int32_t q : touching[p])
+              if (face_cost(mesh, f, prim[q], ebar) < c) {
+                found = true;
+                break;
+              }
+          }
+          return found;
+        },
+        [](bool a, bool b) { return a || b; });
+    if (!any) return;
+  }
+  for (const auto& [f, p] : released) scratch[f] = -2;
+  // Released faces are handed out best fit first from the kept faces beside them (the items
+  // are totally ordered, so the order they are pushed in does not matter).
   using Item = std::tuple<double, std::uint32_t, std::int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  for (const auto& [f, p0] : released)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (in_region(g) && scratch[g] >= 0)
+        pq.emplace(face_cost(mesh, f, prim[scratch[g]], ebar), f, scratch[g]);
+    }
   auto push_neighbours = [&](std::uint32_t f) {
     const std::int32_t p = scratch[f];
     for (int k = 0; k < 3; ++k) {
       const std::int32_t g = adj[3 * f + k];
-      if (g >= 0 && owner[g] == own && scratch[g] == -2)
+      if (in_region(g) && scratch[g] == -2)
         pq.emplace(face_cost(mesh, static_cast<std::uint32_t>(g), prim[p], ebar), static_cast<std::uint32_t>(g), p);
     }
   };
-  for (auto f : faces)
-    if (scratch[f] >= 0) push_neighbours(f);
   while (!pq.empty()) {
     const auto [cost, f, p] = pq.top();
     pq.pop();
@@ -472,15 +542,20 @@ void settle_part_boundaries(const TriMesh& mesh, const FaceGeometry& geo,
   }
   // A face no kept face reached (a whole part released towards its neighbour and cut off from
   // it) keeps its part.
-  for (std::size_t i = 0; i < faces.size(); ++i)
-    if (scratch[faces[i]] == -2) scratch[faces[i]] = before[i];
+  for (const auto& [f, p] : released)
+    if (scratch[f] == -2) scratch[f] = p;
   std::vector<std::vector<std::uint32_t>> settled(parts.size());
+  for (std::size_t p = 0; p < parts.size(); ++p) settled[p].reserve(parts[p].size());
   for (auto f : faces) settled[scratch[f]].push_back(f);
   parts.clear();
-  for (auto& p : settled)
-    if (!p.empty()) parts.push_back(std::move(p));
-  for (std::size_t p = 0; p < parts.size(); ++p)
-    for (auto f : parts[p]) scratch[f] = static_cast<std::int32_t>(p);
+  bool renumber = false;
+  for (auto& p : settled) {
+    if (p.empty()) renumber = true;
+    else parts.push_back(std::move(p));
+  }
+  if (renumber)
+    for (std::size_t p = 0; p < parts.size(); ++p)
+      for (auto f : parts[p]) scratch[f] = static_cast<std::int32_t>(p);
 }
 
 std::vector<std::vector<std::uint32_t>> split_by_primitives(
@@ -555,7 +630,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   // from its seed again would give. Keeping them spares most grows and fits of a region cut
   // into many parts (the rounded box's blend network: 26 rounds of 12 seeds).
   struct Candidate {
-    std::vector<std::uint32_t> part, sorted, touched;  // touched: the patch and the first grow
+    std::vector<std::uint32_t> part, touched;  // touched: the patch and the first grow
     double area = 0;
   };
   std::vector<Candidate> pool;
@@ -572,15 +647,30 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     constexpr std::size_t kWave = 2;
     std::vector<std::vector<std::uint32_t>> grown(n_seeds);
     std::vector<double> grown_area(n_seeds, 0.0);
-    std::vector<std::vector<std::uint32_t>> sorted_grown(n_seeds), touched(n_seeds);
+    std::vector<std::vector<std::uint32_t>> touched(n_seeds);
     std::vector<std::uint32_t> seeds(n_seeds);
     for (std::size_t si = 0; si < n_seeds; ++si)
       seeds[si] = remaining[(si * remaining.size()) / n_seeds + remaining.size() / (2 * n_seeds)];
+    // Which of this round's seeds a part holds, one bit per seed: a scan of the part against the
+    // ≤ 12 seeds (sorting every grown part to look the seeds up was ~10 % of the split).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> seed_index(n_seeds);  // (face, seed)
+    for (std::size_t si = 0; si < n_seeds; ++si) seed_index[si] = {seeds[si], static_cast<std::uint32_t>(si)};
+    std::sort(seed_index.begin(), seed_index.end());
+    auto seeds_in = [&](const std::vector<std::uint32_t>& part) {
+      std::uint32_t bits = 0;
+      for (const std::uint32_t f : part) {
+        const auto it = std::lower_bound(seed_index.begin(), seed_index.end(), std::make_pair(f, std::uint32_t(0)));
+        if (it != seed_index.end() && it->first == f) bits |= std::uint32_t(1) << it->second;
+      }
+      return bits;
+    };
+    std::uint32_t in_pool = 0;  // seeds held by a candidate carried over
+    for (const Candidate& c : pool) in_pool |= seeds_in(c.part);
+    std::vector<std::uint32_t> holds(n_seeds, 0);  // seeds held by this round's parts
     auto in_earlier_part = [&](std::size_t si) {
-      for (const Candidate& c : pool)
-        if (std::binary_search(c.sorted.begin(), c.sorted.end(), seeds[si])) return true;
+      if (in_pool >> si & 1) return true;
       for (std::size_t sj = 0; sj < si - si % kWave; ++sj)
-        if (std::binary_search(sorted_grown[sj].begin(), sorted_grown[sj].end(), seeds[si])) return true;
+        if (holds[sj] >> si & 1) return true;
       return false;
     };
     for (std::size_t w0 = 0; w0 < n_seeds; w0 += kWave)
@@ -607,12 +697,11 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       for (auto f : grown[si]) grown_area[si] += geo.areas[f];
-      sorted_grown[si] = grown[si];  // for in_earlier_part; the part keeps its BFS order
-      std::sort(sorted_grown[si].begin(), sorted_grown[si].end());
+      holds[si] = seeds_in(grown[si]);  // for in_earlier_part
     });
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > 0)
-        pool.push_back({std::move(grown[si]), std::move(sorted_grown[si]), std::move(touched[si]), grown_area[si]});
+        pool.push_back({std::move(grown[si]), std::move(touched[si]), grown_area[si]});
     // The largest candidate, the oldest on ties (pool order: carried over, then this round's).
     std::size_t best_i = pool.size();
     double best_area = 0;
@@ -646,9 +735,28 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     for (auto f : faces) scratch[f] = -1;
     return {faces};
   }
-  // Leftovers: flood from the parts, nearest by hops (they are thin seams between parts).
+  // Leftovers: flood from the parts, nearest by hops (they are thin seams between parts). The
+  // flood starts from the part faces beside an unclaimed face, in the order of the parts and
+  // their faces: the other part faces would only be popped first and add nothing.
   std::vector<std::uint32_t> frontier;
-  for (const auto& part : parts) frontier.insert(frontier.end(), part.begin(), part.end());
+  if (!remaining.empty()) {
+    auto beside_unclaimed = [&](std::uint32_t f) {
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * f + k];
+        if (g >= 0 && owner[g] == own && scratch[g] == -2) return true;
+      }
+      return false;
+    };
+    for (const auto& part : parts) {
+      constexpr std::size_t kChunk = 16384;
+      std::vector<std::vector<std::uint32_t>> chunk((part.size() + kChunk - 1) / kChunk);
+      tbb::parallel_for(std::size_t(0), chunk.size(), [&](std::size_t c) {
+        for (std::size_t i = c * kChunk; i < std::min(part.size(), (c + 1) * kChunk); ++i)
+          if (beside_unclaimed(part[i])) chunk[c].push_back(part[i]);
+      });
+      for (const auto& v : chunk) frontier.insert(frontier.end(), v.begin(), v.end());
+    }
+  }
   for (std::size_t i = 0; i < frontier.size(); ++i) {
     const std::uint32_t f = frontier[i];
     for (int k = 0; k < 3; ++k) {
@@ -671,6 +779,28 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   if (parts.size() >= 2) settle_part_boundaries(mesh, geo, adj, faces, owner, ebar, params, scratch, parts);
   for (auto f : faces) scratch[f] = -1;
   return parts;
+}
+
+// The edges (f, k) between two regions (adj[3f + k] = g > f, region[f] != region[g]) in the
+// order of a scan over the faces, found in parallel: the scans over all faces that sum per
+// boundary edge (touching pairs, neighbours) then visit only these, in the same order, so
+// their sums keep their bits.
+std::vector<std::pair<std::uint32_t, int>> region_boundary_edges(const std::vector<std::int32_t>& adj,
+                                                                 const std::vector<std::int32_t>& region) {
+  const std::size_t nf = region.size();
+  constexpr std::size_t kChunk = 65536;
+  std::vector<std::vector<std::pair<std::uint32_t, int>>> chunk((nf + kChunk - 1) / kChunk);
+  tbb::parallel_for(std::size_t(0), chunk.size(), [&](std::size_t c) {
+    for (std::size_t f = c * kChunk; f < std::min(nf, (c + 1) * kChunk); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * f + k];
+        if (g < 0 || static_cast<std::size_t>(g) < f) continue;
+        if (region[f] != region[g]) chunk[c].emplace_back(static_cast<std::uint32_t>(f), k);
+      }
+  });
+  std::vector<std::pair<std::uint32_t, int>> out;
+  for (const auto& v : chunk) out.insert(out.end(), v.begin(), v.end());
+  return out;
 }
 
 void check_params(const SegmentationParams& p) {
@@ -981,19 +1111,74 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   detail::resize_huge(out.face_region, nf);
   std::vector<std::vector<std::uint32_t>> members;
   {
-    std::int32_t n_labels = 0;
-    for (std::size_t f = 0; f < nf; ++f) n_labels = std::max(n_labels, label[f] + 1);
-    std::vector<std::int32_t> remap(static_cast<std::size_t>(n_labels), -1);
-    std::vector<std::size_t> count;
-    for (std::size_t f = 0; f < nf; ++f) {
-      std::int32_t& id = remap[static_cast<std::size_t>(label[f])];
-      if (id < 0) id = static_cast<std::int32_t>(count.size()), count.push_back(0);
-      out.face_region[f] = id;
-      ++count[static_cast<std::size_t>(id)];
+    // In parallel over fixed chunks of faces, merged in chunk order: the same ids and member
+    // lists as one scan (three sequential scans over 3.2M faces were ~40 ms).
+    constexpr std::size_t kChunk = 65536;
+    const std::size_t n_chunks = (nf + kChunk - 1) / kChunk;
+    auto chunk_end = [&](std::size_t c) { return std::min(nf, (c + 1) * kChunk); };
+    const std::int32_t n_labels = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, nf, kChunk), std::int32_t(0),
+        [&](const auto& r, std::int32_t m) {
+          for (std::size_t f = r.begin(); f != r.end(); ++f) m = std::max(m, label[f] + 1);
+          return m;
+        },
+        [](std::int32_t a, std::int32_t b) { return std::max(a, b); });
+    // The labels of each chunk in order of their first face there.
+    std::vector<std::vector<std::int32_t>> firsts(n_chunks);
+    {
+      tbb::enumerable_thread_specific<std::vector<std::size_t>> stamp_of(
+          [&] { return std::vector<std::size_t>(static_cast<std::size_t>(n_labels), 0); });
+      tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
+        std::vector<std::size_t>& stamp = stamp_of.local();
+        std::int32_t last = -1;
+        for (std::size_t f = c * kChunk; f < chunk_end(c); ++f) {
+          const std::int32_t l = label[f];
+          if (l == last) continue;
+          last = l;
+          if (stamp[static_cast<std::size_t>(l)] != c + 1) stamp[static_cast<std::size_t>(l)] = c + 1, firsts[c].push_back(l);
+        }
+      });
     }
-    members.resize(count.size());
-    for (std::size_t r = 0; r < count.size(); ++r) members[r].reserve(count[r]);
-    for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(out.face_region[f])].push_back(static_cast<std::uint32_t>(f));
+    std::vector<std::int32_t> remap(static_cast<std::size_t>(n_labels), -1);
+    std::int32_t n_ids = 0;
+    for (const auto& v : firsts)
+      for (const std::int32_t l : v)
+        if (remap[static_cast<std::size_t>(l)] < 0) remap[static_cast<std::size_t>(l)] = n_ids++;
+    const auto n_regions = static_cast<std::size_t>(n_ids);
+    members.resize(n_regions);
+    if (n_regions * n_chunks <= (std::size_t(1) << 22)) {
+      // Counts per chunk and region give each chunk its place in every member list.
+      std::vector<std::uint32_t> counts(n_chunks * n_regions, 0);
+      tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
+        for (std::size_t f = c * kChunk; f < chunk_end(c); ++f) {
+          const std::int32_t id = remap[static_cast<std::size_t>(label[f])];
+          out.face_region[f] = id;
+          ++counts[c * n_regions + static_cast<std::size_t>(id)];
+        }
+      });
+      std::vector<std::size_t> at(n_chunks * n_regions);
+      for (std::size_t r = 0; r < n_regions; ++r) {
+        std::size_t acc = 0;
+        for (std::size_t c = 0; c < n_chunks; ++c) at[c * n_regions + r] = acc, acc += counts[c * n_regions + r];
+        members[r].resize(acc);
+      }
+      tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
+        std::size_t* pos = &at[c * n_regions];
+        for (std::size_t f = c * kChunk; f < chunk_end(c); ++f) {
+          const auto id = static_cast<std::size_t>(out.face_region[f]);
+          members[id][pos[id]++] = static_cast<std::uint32_t>(f);
+        }
+      });
+    } else {  // very many regions: one scan
+      std::vector<std::size_t> count(n_regions, 0);
+      for (std::size_t f = 0; f < nf; ++f) {
+        const std::int32_t id = remap[static_cast<std::size_t>(label[f])];
+        out.face_region[f] = id;
+        ++count[static_cast<std::size_t>(id)];
+      }
+      for (std::size_t r = 0; r < n_regions; ++r) members[r].reserve(count[r]);
+      for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(out.face_region[f])].push_back(static_cast<std::uint32_t>(f));
+    }
   }
   out.regions.resize(members.size());
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
@@ -1075,13 +1260,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   // cut a cylinder in two) merge when the union fits their common type as well as each does.
   if (params.merge_same_surface) {
     std::map<std::pair<int, int>, double> touching;
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || static_cast<std::size_t>(g) < f) continue;
-        const int a = out.face_region[f], b = out.face_region[g];
-        if (a != b) touching[{std::min(a, b), std::max(a, b)}] += 1.0;
-      }
+    for (const auto& [f, k] : region_boundary_edges(adj, out.face_region)) {
+      const int a = out.face_region[f], b = out.face_region[adj[3 * f + k]];
+      touching[{std::min(a, b), std::max(a, b)}] += 1.0;
+    }
     std::vector<int> parent(members.size());
     for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
     auto find = [&](int x) {
@@ -1144,12 +1326,9 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   };
   std::map<std::pair<int, int>, PairInfo> pairs;
   const double reach = w + ebar;
-  for (std::size_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
+  for (const auto& [f, k] : region_boundary_edges(adj, out.face_region)) {
       const std::int32_t g = adj[3 * f + k];
-      if (g < 0 || static_cast<std::size_t>(g) < f) continue;
       const int a = out.face_region[f], b = out.face_region[g];
-      if (a == b) continue;
       const Vector3d p = vpos(mesh, mesh.corner(f, k)), q = vpos(mesh, mesh.corner(f, (k + 1) % 3));
       const Vector3d m = 0.5 * (p + q);
       double best = reach * reach;
@@ -1269,10 +1448,8 @@ namespace {
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-}  // namespace
-
-std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh,
-                                const SegmentationParams& p, const std::string& input) {
+json regions_doc(const SegmentationResult& r, const TriMesh& mesh, const SegmentationParams& p,
+                 const std::string& input) {
   json doc;
   doc["format"] = "featurelines.regions/1";
   doc["input"] = input;
@@ -1330,43 +1507,84 @@ std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh
     regions.push_back(std::move(j));
   }
   doc["regions"] = std::move(regions);
-  // face_region (one int per face, 3.2M at 3.3M faces) is written by hand in the layout dump(1)
-  // gives an array: as a json array it took most of the file's time (a 16-byte json value per
-  // face, then the dump); the placeholder string is spliced out of the dumped text.
+  return doc;
+}
+
+// face_region (one int per face, 3.2M at 3.3M faces) is written by hand in the layout dump(1)
+// gives an array: as a json array it took most of the file's time (a 16-byte json value per
+// face, then the dump). The document is dumped with a placeholder string there, and the text
+// is cut at it into what comes before and after the array; the array's lines are formatted in
+// parallel chunks (one chunk's text per task, joined in order: the same bytes as one loop).
+struct RegionsText {
+  std::string head, tail;
+  std::vector<std::string> array;  // the array's text, in pieces
+};
+
+RegionsText regions_text(const SegmentationResult& r, const TriMesh& mesh, const SegmentationParams& p,
+                         const std::string& input) {
+  json doc = regions_doc(r, mesh, p, input);
+  RegionsText out;
   if (r.face_region.empty()) {
     doc["face_region"] = json::array();
-    return doc.dump(1) + "\n";
+    out.head = doc.dump(1) + "\n";
+    return out;
   }
   doc["face_region"] = "@face_region@";
   std::string text = doc.dump(1);
   // Unique: a string value cannot hold a newline, so the key at the top level is the only match.
   const std::string mark = "\n \"face_region\": \"@face_region@\"";
+  const std::string placeholder = "\"@face_region@\"";
   const std::size_t at = text.find(mark);
   if (at == std::string::npos) {  // cannot happen; the plain way rather than a wrong file
     doc["face_region"] = r.face_region;
-    return doc.dump(1) + "\n";
+    out.head = doc.dump(1) + "\n";
+    return out;
   }
-  std::string array = "[\n";
-  array.reserve(2 + r.face_region.size() * 6);
-  char buf[16];
-  for (std::size_t i = 0; i < r.face_region.size(); ++i) {
-    const auto end = std::to_chars(buf, buf + sizeof buf, r.face_region[i]).ptr;
-    array += "  ";
-    array.append(buf, end);
-    array += i + 1 < r.face_region.size() ? ",\n" : "\n";
-  }
-  array += " ]";
-  const std::size_t value_at = at + mark.size() - std::string("\"@face_region@\"").size();
-  text.replace(value_at, std::string("\"@face_region@\"").size(), array);
-  return text + "\n";
+  const std::size_t value_at = at + mark.size() - placeholder.size();
+  out.head = text.substr(0, value_at) + "[\n";
+  out.tail = " ]" + text.substr(value_at + placeholder.size()) + "\n";
+  const std::size_t n = r.face_region.size();
+  constexpr std::size_t kChunk = 1 << 18;
+  out.array.resize((n + kChunk - 1) / kChunk);
+  tbb::parallel_for(std::size_t(0), out.array.size(), [&](std::size_t c) {
+    std::string& piece = out.array[c];
+    const std::size_t end = std::min(n, (c + 1) * kChunk);
+    piece.reserve((end - c * kChunk) * 8);
+    char buf[16];
+    for (std::size_t i = c * kChunk; i < end; ++i) {
+      const auto stop = std::to_chars(buf, buf + sizeof buf, r.face_region[i]).ptr;
+      piece += "  ";
+      piece.append(buf, stop);
+      piece += i + 1 < n ? ",\n" : "\n";
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+std::string regions_json_string(const SegmentationResult& r, const TriMesh& mesh,
+                                const SegmentationParams& p, const std::string& input) {
+  const RegionsText t = regions_text(r, mesh, p, input);
+  std::size_t size = t.head.size() + t.tail.size();
+  for (const auto& piece : t.array) size += piece.size();
+  std::string text;
+  text.reserve(size);
+  text += t.head;
+  for (const auto& piece : t.array) text += piece;
+  text += t.tail;
+  return text;
 }
 
 void write_regions_json(const std::filesystem::path& path, const SegmentationResult& result,
                         const TriMesh& mesh, const SegmentationParams& params,
                         const std::string& input) {
-  const std::string text = regions_json_string(result, mesh, params, input);
+  const RegionsText t = regions_text(result, mesh, params, input);
   AtomicFile file(path, true);
-  file.stream() << text;
+  std::ostream& out = file.stream();
+  out.write(t.head.data(), static_cast<std::streamsize>(t.head.size()));
+  for (const auto& piece : t.array) out.write(piece.data(), static_cast<std::streamsize>(piece.size()));
+  out.write(t.tail.data(), static_cast<std::streamsize>(t.tail.size()));
   file.commit();
 }
 
