@@ -1027,15 +1027,25 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
       }
     };
-    // The first items from every labelled face, in parallel: the items are totally ordered
-    // (cost, face, region), so the queue pops the same sequence whatever order they went in.
+    // The first items, in parallel: the items are totally ordered (cost, face, region), so the
+    // queue pops the same sequence whatever order they went in. Made from the unlabelled side
+    // (each unlabelled face with its labelled neighbours: the same items, adjacency being
+    // symmetric), so the scan reads the neighbours of the few band faces only.
     std::vector<Item> first;
     {
       tbb::enumerable_thread_specific<std::vector<Item>> local;
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
         std::vector<Item>& v = local.local();
-        for (std::size_t f = r.begin(); f != r.end(); ++f)
-          if (label[f] >= 0) items_of(static_cast<std::uint32_t>(f), [&](const Item& it) { v.push_back(it); });
+        for (std::size_t g = r.begin(); g != r.end(); ++g) {
+          if (label[g] >= 0) continue;
+          for (int k = 0; k < 3; ++k) {
+            const std::int32_t f = adj[3 * g + k];
+            if (f < 0 || label[f] < 0) continue;
+            const std::int32_t reg = label[f];
+            if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
+            v.push_back(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
+          }
+        }
       });
       for (const auto& v : local) first.insert(first.end(), v.begin(), v.end());
     }
@@ -1106,6 +1116,108 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     }
   }
 
+  // 6b. Where two surfaces meet tangentially (a fillet and its wall, a blend cylinder and its
+  // corner sphere) the faces on the boundary between their regions go to the side their
+  // centroid lies on, which is where the truth puts a face and where most of its area lies.
+  // Neither the flood's cost (mean distance of corners and centroid) nor the distance of the
+  // centroid tells that side: the gap between two tangent surfaces grows with the square of
+  // the distance s from their junction, so the far corner of a straddling triangle outweighs
+  // the two near ones (measured with the exact truth surfaces on the irregular rounded box at
+  // resolution 12: 2.9 % of its area on the wrong side), and a triangle inscribed in a curved
+  // surface has its centroid off it by the sagitta, which favours the flat side (8.8 %). The
+  // signed square root of the gap, g_i = d_B(x_i) − d_A(x_i) → sign(g_i)·√|g_i|, is linear in s
+  // across the junction, so its mean over the corners has the sign of the centroid's side
+  // (0.48 %). A face of region A next to region B moves to B when that mean says B and its
+  // corners lie on B's surface within join_max (step 6's bound); faces next to several regions
+  // take the winner of a tournament in id order; moves are decided on the labels of the pass
+  // and applied together (independent of the thread count), for a few passes.
+  {
+    const auto n_core = static_cast<std::int32_t>(core.size());
+    auto fits = [&](std::int32_t r) { return r >= 0 && r < n_core && core[r].type != PrimitiveType::freeform; };
+    // With noise the gaps are noise too: a face moves only where the gap at one of its corners
+    // exceeds twice the noise level (the cores' median RMS; 0 on clean meshes). Measured on the
+    // noisy rounded box (seeds 2, 3): purity 0.924 / 0.933 without it, 0.926 / 0.935 with it
+    // (the flood alone: 0.926 / 0.936).
+    const double side_gap_min = 2.0 * noise;
+    // Only where the two surfaces meet tangentially (their normals at the face within
+    // split_normal_deg): across a sharp edge the gap grows linearly, the square root misjudges
+    // it, and the band's flood already puts the boundary on the edge (ABC 00000049, 00001318:
+    // completeness 0.983 → 0.956, type accuracy 0.968 → 0.933 with the rule at every boundary).
+    const double cos_tangent = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+    auto tangent = [&](std::uint32_t f, const Primitive& a, const Primitive& b) {
+      const Vector3d c = (vpos(mesh, mesh.corner(f, 0)) + vpos(mesh, mesh.corner(f, 1)) + vpos(mesh, mesh.corner(f, 2))) / 3.0;
+      return std::abs(primitive_normal(a, c).dot(primitive_normal(b, c))) >= cos_tangent;
+    };
+    auto corner_dists = [&](std::uint32_t f, const Primitive& p) {
+      std::array<double, 3> d;
+      for (int k = 0; k < 3; ++k) d[k] = detail::primitive_distance_inline(p, vpos(mesh, mesh.corner(f, k)));
+      return d;
+    };
+    // The region face f should be in: its own or a neighbour's (−1: stays).
+    auto decide = [&](std::uint32_t f) -> std::int32_t {
+      const std::int32_t own = label[f];
+      if (!fits(own)) return -1;
+      std::array<std::int32_t, 3> others{-1, -1, -1};
+      int n = 0;
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = adj[3 * f + k];
+        if (g < 0 || label[g] == own || !fits(label[g])) continue;
+        others[n++] = label[g];
+      }
+      if (n == 0) return -1;
+      std::sort(others.begin(), others.begin() + n);
+      std::int32_t best = own;
+      std::array<double, 3> d_best = corner_dists(f, core[own]);
+      for (int i = 0; i < n; ++i) {
+        if (i > 0 && others[i] == others[i - 1]) continue;
+        const std::array<double, 3> d = corner_dists(f, core[others[i]]);
+        double side = 0, reach = 0, gap = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double g = d[k] - d_best[k];
+          side += std::copysign(std::sqrt(std::abs(g)), g);
+          reach = std::max(reach, d[k]);
+          gap = std::max(gap, std::abs(g));
+        }
+        if (side < 0 && reach <= join_max * ebar && gap > side_gap_min && tangent(f, core[best], core[others[i]]))
+          best = others[i], d_best = d;
+      }
+      return best == own ? -1 : best;
+    };
+    std::vector<std::uint32_t> check;  // faces to test in this pass
+    {
+      constexpr std::size_t kChunk = 65536;
+      std::vector<std::vector<std::uint32_t>> chunk((nf + kChunk - 1) / kChunk);
+      tbb::parallel_for(std::size_t(0), chunk.size(), [&](std::size_t c) {
+        for (std::size_t f = c * kChunk; f < std::min(nf, (c + 1) * kChunk); ++f)
+          for (int k = 0; k < 3; ++k) {
+            const std::int32_t g = adj[3 * f + k];
+            if (g >= 0 && label[g] != label[f]) {
+              chunk[c].push_back(static_cast<std::uint32_t>(f));
+              break;
+            }
+          }
+      });
+      for (const auto& v : chunk) check.insert(check.end(), v.begin(), v.end());
+    }
+    for (int pass = 0; pass < 4 && !check.empty(); ++pass) {
+      std::vector<std::int32_t> to(check.size());
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, check.size(), 1024), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) to[i] = decide(check[i]);
+      });
+      std::vector<std::uint32_t> next;
+      for (std::size_t i = 0; i < check.size(); ++i) {
+        if (to[i] < 0) continue;
+        const std::uint32_t f = check[i];
+        label[f] = to[i];
+        next.push_back(f);
+        for (int k = 0; k < 3; ++k)
+          if (adj[3 * f + k] >= 0) next.push_back(static_cast<std::uint32_t>(adj[3 * f + k]));
+      }
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      check.swap(next);
+    }
+  }
   // 7. Compact ids in order of first face; final fits on whole regions.
   // Labels are 0 .. next-1 here (every face has one): a flat table, not a hash map per face.
   detail::resize_huge(out.face_region, nf);

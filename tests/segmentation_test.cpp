@@ -262,6 +262,30 @@ TEST(Segmentation, IssueTargetsOnGeneratedParts) {
     }
 }
 
+// At resolution 12 the rounded box's r = 0.3 rounds are 3.2 ē: many triangles straddle a
+// tangent junction (wall–fillet, fillet–corner sphere), and the truth puts each on the side of
+// its centroid. Decided by the mean distance of corners and centroid, 2.9–3.1 % of the area
+// went to the wrong side (purity 0.969–0.973 over these seeds, below the 0.97 target); with
+// the boundary faces moved to the side the signed square root of the gap gives (step 6b of
+// segment_regions), 0.993–0.994.
+TEST(Segmentation, TangentJunctionFacesGoToTheirCentroidsSide) {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    fl::PartParams pp;
+    pp.tess = fl::Tessellation::irregular;
+    pp.resolution = 12;
+    pp.seed = seed;
+    const fl::GeneratedMesh g = fl::generate_part("rounded-box", pp);
+    const fl::TriMesh mesh = fl::test::mesh_of(g);
+    fl::ExtractParams params;
+    params.segment = true;
+    const fl::RegionEvaluation e = score(g, mesh, fl::extract(mesh, params).segmentation);
+    EXPECT_GE(e.purity, 0.985) << "seed " << seed;
+    EXPECT_GE(e.completeness, 0.985) << "seed " << seed;
+    EXPECT_GE(e.type_accuracy, 0.95) << "seed " << seed;
+    EXPECT_LE(e.radius_error_max, 0.03) << "seed " << seed;
+  }
+}
+
 // The rounded box's corner spheres have no line around them: the split grows them after the
 // edge cylinders, which ran on into each sphere while it stayed within their growth tolerance
 // (a third of every sphere went to its cylinders). With the parts' boundaries settled by best
