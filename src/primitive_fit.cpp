@@ -668,6 +668,15 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
     if (minimal && (chosen < 0 || params.complexity_factor * rms_of(t) + 0.1 * slack < out.rms_per_type[chosen]))
       chosen = static_cast<int>(t);
   }
+  // A spindle torus with |R| ≤ r/20 is the sphere of radius r within |R| (5 % of its radius):
+  // such a fit is a sphere whose few foreign faces (a row of its blend cylinder) the torus's
+  // two extra parameters absorb (measured: a corner sphere of the irregular rounded box, 3.7 %
+  // cylinder faces, sphere RMS 0.017 ē against torus 0.009 ē with R = 0.01 r), and a true torus
+  // that thin is a sphere too (a fillet at the bottom of a hole of the fillet's radius).
+  if (static_cast<PrimitiveType>(chosen) == PrimitiveType::torus && rms_of(PrimitiveType::sphere) <= ceiling) {
+    const Primitive& t = out.per_type[chosen];
+    if (std::abs(t.radius) <= 0.05 * t.minor_radius) chosen = static_cast<int>(PrimitiveType::sphere);
+  }
   // The chosen type on all (up to max_points) points, in the subsample's frame and from its
   // parameters; the other types keep their subsample fits (rms_per_type).
   const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
