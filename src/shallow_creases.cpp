@@ -63,21 +63,29 @@ class Band {
     return e;
   }
 
-  // From edge e towards its face f: the edge through f's third vertex, parallel to e, turning
-  // the same way by at least run_fraction of \p angle (the strongest such); a = kNone if none.
-  Edge next_across(const Edge& e, std::uint32_t f, double angle) const {
-    Edge best;
+  // Visits the edges through f's third vertex (not e's) that run parallel to e and have two
+  // faces.
+  template <class Fn>
+  void for_parallel_across(const Edge& e, std::uint32_t f, Fn&& fn) const {
     const std::uint32_t c = third(f, e.a, e.b);
-    if (c == kNone) return best;
+    if (c == kNone) return;
     const Eigen::Vector3d dir = (mesh_.position(e.b) - mesh_.position(e.a)).normalized();
     for (std::uint32_t w : mesh_.neighbours_of(c)) {
       if (w == e.a || w == e.b) continue;
       const Eigen::Vector3d d = (mesh_.position(w) - mesh_.position(c)).normalized();
       if (std::abs(d.dot(dir)) < cos_parallel_) continue;
       const Edge x = edge(c, w);
-      if (x.f0 == kNone || x.convex != e.convex || x.angle < p_.run_fraction * angle) continue;
-      if (x.angle > best.angle) best = x;
+      if (x.f0 != kNone) fn(x);
     }
+  }
+
+  // From edge e towards its face f: the edge through f's third vertex, parallel to e, turning
+  // the same way by at least run_fraction of \p angle (the strongest such); a = kNone if none.
+  Edge next_across(const Edge& e, std::uint32_t f, double angle) const {
+    Edge best;
+    for_parallel_across(e, f, [&](const Edge& x) {
+      if (x.convex == e.convex && x.angle >= p_.run_fraction * angle && x.angle > best.angle) best = x;
+    });
     return best;
   }
 
@@ -145,18 +153,10 @@ class Band {
   double round_beyond(const Edge& e, std::uint32_t f, bool* crease) const {
     *crease = false;
     double best = 0.0;
-    const std::uint32_t c = third(f, e.a, e.b);
-    if (c == kNone) return best;
-    const Eigen::Vector3d dir = (mesh_.position(e.b) - mesh_.position(e.a)).normalized();
-    for (std::uint32_t w : mesh_.neighbours_of(c)) {
-      if (w == e.a || w == e.b) continue;
-      const Eigen::Vector3d d = (mesh_.position(w) - mesh_.position(c)).normalized();
-      if (std::abs(d.dot(dir)) < cos_parallel_) continue;
-      const Edge x = edge(c, w);
-      if (x.f0 == kNone) continue;
+    for_parallel_across(e, f, [&](const Edge& x) {
       if (x.angle > p_.max_angle_deg) *crease = true;
       else if (x.convex == e.convex && x.angle >= p_.run_fraction * e.angle) best = std::max(best, x.angle);
-    }
+    });
     return best;
   }
   // Flat beyond f: every face around f's third vertex within tol_deg of f's plane.

@@ -38,6 +38,19 @@ Sheet sweep(const std::vector<Eigen::Vector2d>& profile, int n_y) {
   return s;
 }
 
+// A closed 12-sided cylinder of radius 1 (30° per facet), 10 rows along y, its seam welded:
+// the last profile row is the first.
+TriMesh welded_cylinder12() {
+  std::vector<Eigen::Vector2d> ring;
+  for (int k = 0; k <= 12; ++k) ring.emplace_back(std::cos(2 * kPi * k / 12), std::sin(2 * kPi * k / 12));
+  Sheet s = sweep(ring, 10);
+  const std::uint32_t per_row = 11, n_rows = 12;
+  for (std::uint32_t& t : s.triangles)
+    if (t / per_row == n_rows) t -= std::uint32_t(n_rows * per_row);
+  s.positions.resize(3 * n_rows * per_row);
+  return build_mesh(s.positions, s.triangles);
+}
+
 // Plane z = 0 for x in [-2, 0], then turned down by \p angle_deg for 2 more units.
 std::vector<Eigen::Vector2d> roof(double angle_deg, int per_side) {
   std::vector<Eigen::Vector2d> p;
@@ -103,15 +116,7 @@ TEST(ShallowCreases, ThirtyDegreeCreaseIsAC0Line) {
 TEST(ShallowCreases, FacetsOfACoarseCylinderOrFilletAreNotCreases) {
   // A 12-sided closed cylinder (30° per facet): no generator edge is a shallow crease.
   {
-    std::vector<Eigen::Vector2d> ring;
-    for (int k = 0; k <= 12; ++k) ring.emplace_back(std::cos(2 * kPi * k / 12), std::sin(2 * kPi * k / 12));
-    Sheet s = sweep(ring, 10);
-    // Weld the seam: the last profile row is the first.
-    const std::uint32_t per_row = 11, n_rows = 12;
-    for (std::uint32_t& t : s.triangles)
-      if (t / per_row == n_rows) t -= std::uint32_t(n_rows * per_row);
-    s.positions.resize(3 * n_rows * per_row);
-    const TriMesh m = build_mesh(s.positions, s.triangles);
+    const TriMesh m = welded_cylinder12();
     EXPECT_EQ(m.report.n_boundary_edges, 2u * 12u);  // open ends only: the seam is welded
     EXPECT_EQ(marked(shallow_crease_directions(m, face_geometry(m))), 0u);
     const ExtractResult r = extract(m);
@@ -294,14 +299,7 @@ TEST(RoundBoundaries, AFilletOneVertexRowAcrossHasBothBoundariesAsC1Lines) {
 // 30° crease (flat on both sides, no round), the inner edges of a fillet in 4 facets; the
 // fillet's two ends between the plane and the wall are.
 TEST(RoundBoundaries, OnlyTheEndsOfARoundNextToFlatFaces) {
-  std::vector<Eigen::Vector2d> ring;
-  for (int k = 0; k <= 12; ++k) ring.emplace_back(std::cos(2 * kPi * k / 12), std::sin(2 * kPi * k / 12));
-  Sheet s = sweep(ring, 10);
-  const std::uint32_t per_row = 11, n_rows = 12;
-  for (std::uint32_t& t : s.triangles)
-    if (t / per_row == n_rows) t -= std::uint32_t(n_rows * per_row);
-  s.positions.resize(3 * n_rows * per_row);
-  const TriMesh cylinder = build_mesh(s.positions, s.triangles);
+  const TriMesh cylinder = welded_cylinder12();
   auto count = [](const RoundBoundaries& rb) {
     std::size_t n = 0;
     for (std::int8_t c : rb.convexity) n += c != 0;
