@@ -376,7 +376,7 @@ TEST(Render, RejectsBadInput) {
 
 TEST(Render, WritesAPng) {
   const GeneratedMesh cube = generate_cube(1.0, 2);
-  const auto path = std::filesystem::temp_directory_path() / "fl_render_test.png";
+  const auto path = std::filesystem::temp_directory_path() / ("fl_render_test_" + std::to_string(::getpid()) + ".png");
   render_png(scene_of(cube, cube.truth), small(), path);
   std::ifstream in(path, std::ios::binary);
   char sig[8] = {};
@@ -403,7 +403,7 @@ int run(const std::string& args, std::string* err = nullptr) {
 }
 
 TEST(RenderCli, RendersAMeshWithLines) {
-  const auto dir = std::filesystem::temp_directory_path() / "fl_render_cli";
+  const auto dir = std::filesystem::temp_directory_path() / ("fl_render_cli_dir_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const GeneratedMesh cube = generate_cube(1.0, 4);
   write_mesh(dir / "cube.ply", cube.positions, cube.triangles);
@@ -431,7 +431,7 @@ TEST(RenderCli, RendersAMeshWithLines) {
 // extract --segment writes STEM.regions.json; render --regions colours the surface by it, and a
 // regions file of another mesh is one line, exit 1, no picture.
 TEST(RenderCli, RegionsFileColoursTheSurface) {
-  const auto dir = std::filesystem::temp_directory_path() / "fl_render_cli_regions";
+  const auto dir = std::filesystem::temp_directory_path() / ("fl_render_cli_regions_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const GeneratedMesh cube = generate_cube(1.0, 8);
@@ -479,7 +479,7 @@ std::pair<int, int> orange_and_other(const Image& img) {
 // rounded box's fillets orange, its walls and corners in the other family, and the same
 // picture as rendering the written files; with --colors kinds the surface stays grey.
 TEST(RenderCli, ExtractPngShowsRegionColours) {
-  const auto dir = std::filesystem::temp_directory_path() / "fl_render_cli_extract_png";
+  const auto dir = std::filesystem::temp_directory_path() / ("fl_render_cli_extract_png_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const GeneratedMesh box = generate_part("rounded-box");

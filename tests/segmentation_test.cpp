@@ -3,6 +3,7 @@
 #include "featurelines/segmentation.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <map>
 
@@ -324,7 +325,7 @@ TEST(Segmentation, RegionsFileAndPlyFacePropertyRoundTrip) {
   const fl::GeneratedMesh g = fl::generate_part("revolved");
   const fl::TriMesh mesh = fl::test::mesh_of(g);
   const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
-  const auto dir = std::filesystem::temp_directory_path() / "fl_segmentation_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("fl_segmentation_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto json_path = dir / "part.regions.json";
   fl::write_regions_json(json_path, seg, mesh, {}, "part.ply");
@@ -358,7 +359,7 @@ TEST(Segmentation, RegionsFileAndPlyFacePropertyRoundTrip) {
 #ifdef FL_HAVE_GENERATE
 // The command line end to end: generate → extract --segment → evaluate --regions --json.
 TEST(Segmentation, CliSegmentAndEvaluate) {
-  const auto dir = std::filesystem::temp_directory_path() / "fl_segmentation_cli";
+  const auto dir = std::filesystem::temp_directory_path() / ("fl_segmentation_cli_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string d = dir.string();
