@@ -879,39 +879,43 @@ bool is_spur(const LineChain& chain, double mean_edge_length, double min_length,
 std::size_t join_at_shared_ends(std::vector<LineChain>& chains, double mean_edge_length, double min_length,
                                 double short_c1_length) {
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
-  // Ends are keyed by their position on a 1e-6 ē grid: a shared end is one point inserted in
-  // both chains (a corner representative, a junction's copy), so it is bit-identical.
-  auto key_of = [&](const Eigen::Vector3d& p) {
-    const double q = 1e-6 * ebar;
-    return std::array<long long, 3>{std::llround(p.x() / q), std::llround(p.y() / q), std::llround(p.z() / q)};
-  };
-  struct KeyHash {
-    std::size_t operator()(const std::array<long long, 3>& k) const {
-      return std::hash<long long>()(k[0] * 73856093LL ^ k[1] * 19349663LL ^ k[2] * 83492791LL);
-    }
-  };
+  // A shared end is one point inserted in both chains (a corner representative, a junction's
+  // copy): ends within 1e-6 ē of each other are one point.
+  const double same = 1e-6 * ebar;
   std::size_t joins = 0;
   for (bool changed = true; changed;) {
     changed = false;
-    // Per shared point: the ends there (chain, side), spurs left out.
-    std::unordered_map<std::array<long long, 3>, std::vector<std::pair<std::uint32_t, int>>, KeyHash> at;
-    std::vector<std::array<long long, 3>> order;  // first-seen order: deterministic passes
+    // Per shared point, in the order of its first end: the ends there (chain, side), spurs
+    // left out.
+    std::vector<std::pair<std::uint32_t, int>> ends;
+    std::vector<Eigen::Vector3d> where;
     for (std::uint32_t c = 0; c < chains.size(); ++c) {
       const LineChain& ch = chains[c];
       if (ch.closed || ch.points.size() < 2 || is_spur(ch, ebar, min_length, short_c1_length)) continue;
       for (int side = 0; side < 2; ++side) {
-        const auto k = key_of(side == 0 ? ch.points.front() : ch.points.back());
-        auto [it, fresh] = at.try_emplace(k);
-        if (fresh) order.push_back(k);
-        it->second.push_back({c, side});
+        ends.push_back({c, side});
+        where.push_back(side == 0 ? ch.points.front() : ch.points.back());
       }
     }
+    PointGrid grid(1e3 * same);
+    for (std::uint32_t i = 0; i < ends.size(); ++i) grid.insert(where[i], i);
+    std::vector<std::uint8_t> grouped(ends.size(), 0);
+    std::vector<std::vector<std::pair<std::uint32_t, int>>> order;
+    for (std::uint32_t i = 0; i < ends.size(); ++i) {
+      if (grouped[i]) continue;
+      std::vector<std::uint32_t> members;
+      grid.for_near(where[i], [&](std::uint32_t j) {
+        if (!grouped[j] && (where[j] - where[i]).norm() <= same) grouped[j] = 1, members.push_back(j);
+      });
+      std::sort(members.begin(), members.end());
+      auto& group = order.emplace_back();
+      for (std::uint32_t j : members) group.push_back(ends[j]);
+    }
     std::vector<std::uint8_t> touched(chains.size(), 0), gone(chains.size(), 0);
-    for (const auto& k : order) {
-      const auto& ends = at[k];
-      if (ends.size() != 2) continue;
-      auto [a, sa] = ends[0];
-      auto [b, sb] = ends[1];
+    for (const auto& at : order) {
+      if (at.size() != 2) continue;
+      auto [a, sa] = at[0];
+      auto [b, sb] = at[1];
       if (touched[a] || touched[b]) continue;
       LineChain& ca = chains[a];
       const LineChain& cb = chains[b];
