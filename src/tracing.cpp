@@ -7,6 +7,9 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/Cholesky>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -335,6 +338,61 @@ std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFram
   return point_pos;
 }
 
+// crease_convexity() (tracing.h): the fit's why is there and in docs/method.md §3.3.
+std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& frames,
+                                    const std::vector<Saliency>& saliency, const DetectionResult& detection,
+                                    double radius) {
+  const std::size_t nv = mesh.n_vertices();
+  const double ebar = mean_edge_of(mesh), r = radius * ebar;
+  const int rings = std::max(1, static_cast<int>(std::ceil(1.5 * radius)));
+  std::vector<float> out(nv, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 256), [&](const auto& range) {
+    RingScratch scratch;
+    std::vector<std::uint32_t> ring;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (!(detection.feature[v] & kFeatureSharp) || saliency[v] == Saliency::corner) continue;
+      // The reference plane: the mean of the faces' normals around the crease (both sides'
+      // bisector), not E1 — at a crease E1 can be either side's normal (a 90° edge's tensor has
+      // two equal eigenvalues), over whose plane one side rises straight up. E3, the crease's
+      // direction, is well defined there.
+      const Eigen::Vector3d p = mesh.position(static_cast<std::uint32_t>(v));
+      k_ring(mesh, static_cast<std::uint32_t>(v), rings, scratch, ring);
+      const Eigen::Vector3d t = vec(frames.e3, v);
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (std::uint32_t u : ring)
+        if ((mesh.position(u) - p).squaredNorm() <= r * r)
+          for (std::uint32_t f : mesh.faces_of(u)) n += mesh.face_cross(f);
+      n -= n.dot(t) * t;
+      if (!(n.norm() > 0)) continue;
+      n.normalize();
+      const Eigen::Vector3d across = n.cross(t);
+      Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+      double btb = 0.0;
+      int count = 0;
+      for (std::uint32_t u : ring) {
+        const Eigen::Vector3d d = mesh.position(u) - p;
+        if (d.squaredNorm() > r * r) continue;
+        const double sv = d.dot(across) / ebar, h = d.dot(n) / ebar;
+        const Eigen::Vector4d row(1.0, sv, std::abs(sv), sv * sv);
+        ata.noalias() += row * row.transpose();
+        atb.noalias() += row * h;
+        btb += h * h;
+        ++count;
+      }
+      if (count < 8) continue;
+      Eigen::LDLT<Eigen::Matrix4d> ldlt(ata);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) continue;
+      const Eigen::Vector4d x = ldlt.solve(atb);
+      const double rss = std::max(0.0, btb - x.dot(atb));
+      const double var_c = rss / (count - 4) * ldlt.solve(Eigen::Vector4d::Unit(2))[2];
+      if (!std::isfinite(x[2]) || !(var_c > 0) || !std::isfinite(var_c)) continue;
+      out[v] = static_cast<float>(std::clamp(-x[2] / std::sqrt(var_c), -1e3, 1e3));
+    }
+  });
+  return out;
+}
+
 std::vector<Representative> make_representatives(const TriMesh& mesh, const TensorFrames& frames,
                                                   const std::vector<Saliency>& saliency,
                                                   const Curvatures& curvature,
@@ -343,6 +401,19 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
                                                   const TracingParams& params) {
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mean_edge_of(mesh);
+  // The crease kinds from the surface around the points where asked (crease_convexity()):
+  // C0 points are gathered by their fitted kind (a corner, which has no fit, by the 1-ring
+  // test), and the representative carries the summed evidence that split_by_kind() reads
+  // along the chain.
+  const bool fitted_kinds = params.crease_side_radius > 0.0;
+  const std::vector<float> crease_side =
+      fitted_kinds ? crease_convexity(mesh, frames, saliency, detection, params.crease_side_radius)
+                   : std::vector<float>{};
+  auto convexity = [&](std::uint32_t u) -> std::int8_t {
+    if (!fitted_kinds || !(detection.feature[u] & kFeatureSharp) || crease_side[u] == 0.0f)
+      return detection.convexity[u];
+    return crease_side[u] > 0 ? 1 : -1;
+  };
   std::vector<Representative> reps;
   std::vector<std::uint8_t> covered(nv, 0);
   RingScratch scratch;
@@ -354,7 +425,8 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
       Representative r;
       r.position = mesh.position(v), r.direction = vec(frames.e3, v), r.vertex = v, r.c0 = true;
       r.corner = saliency[v] == Saliency::corner;
-      r.kind = kind_of(detection.feature[v], detection.convexity[v]);
+      r.kind = kind_of(detection.feature[v], convexity(v));
+      if (fitted_kinds) r.crease_evidence = crease_side[v];
       r.bits = detection.feature[v];
       reps.push_back(r);
       continue;
@@ -366,15 +438,17 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
     Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
     std::uint8_t bits = 0;
     int votes[3] = {0, 0, 0};
+    double evidence = 0.0;
     int count = 0, from_detection = 0;
     bool corner = false;
     gathered.clear();
-    const LineKind own_kind = kind_of(detection.feature[v], detection.convexity[v]);
+    const LineKind own_kind = kind_of(detection.feature[v], convexity(v));
     for (std::uint32_t u : ring) {
       const std::uint8_t fb = detection.feature[u];
       // Only points of the same class and kind: parallel convex and concave boundaries of a
       // small fillet lie within one centroid ring of each other and must not average.
-      if (!fb || bool(fb & kFeatureSharp) != c0 || kind_of(fb, detection.convexity[u]) != own_kind)
+      if (!fb || bool(fb & kFeatureSharp) != c0 ||
+          kind_of(fb, convexity(u)) != own_kind)
         continue;
       if (covered[u] && u != v) continue;
       // Two boundaries of one small fillet can lie within the centroid ring of each other;
@@ -393,7 +467,8 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
       }
       field.noalias() += d * d.transpose();
       bits |= fb;
-      ++votes[int(kind_of(fb, detection.convexity[u]))];
+      ++votes[int(kind_of(fb, convexity(u)))];
+      if (c0 && fitted_kinds) evidence += crease_side[u];
       corner = corner || saliency[u] == Saliency::corner;
       ++count;
     }
@@ -420,11 +495,13 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
         2 * from_detection >= count && own.eigenvalues()[2] >= 0.75 * own.eigenvalues().sum();
     if (count >= 3 && band.eigenvalues()[2] > 3.0 * band.eigenvalues()[1] && !points_agree) field = spread;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
-    const int kind = int(std::max_element(votes, votes + 3) - votes);
+    int kind = int(std::max_element(votes, votes + 3) - votes);
+    if (evidence != 0.0) kind = int(evidence > 0 ? LineKind::convex : LineKind::concave);
     Representative r;
     r.position = q, r.direction = solver.eigenvectors().col(2), r.vertex = near, r.c0 = c0;
     r.corner = corner && c0;
     r.kind = static_cast<LineKind>(kind);
+    r.crease_evidence = static_cast<float>(evidence);
     r.bits = bits;
     reps.push_back(r);
   }
@@ -767,12 +844,29 @@ std::size_t add_untraversed_sharp_edges(const std::vector<std::array<std::uint32
 }
 
 std::vector<RepresentativeChain> split_by_kind(std::vector<Representative>& reps,
-                                               const std::vector<RepresentativeChain>& chains, int min_kind_run) {
+                                               const std::vector<RepresentativeChain>& chains, int min_kind_run,
+                                               int evidence_window) {
   std::vector<RepresentativeChain> pieces;
   for (const RepresentativeChain& ch : chains) {
     const std::size_t n = ch.reps.size();
     std::vector<LineKind> kinds(n);
     for (std::size_t i = 0; i < n; ++i) kinds[i] = reps[ch.reps[i]].kind;
+    if (evidence_window > 0) {
+      const long w = evidence_window, m = static_cast<long>(n);
+      for (long i = 0; i < m; ++i) {
+        const Representative& r = reps[ch.reps[std::size_t(i)]];
+        if (!r.c0 || r.crease_evidence == 0.0f) continue;
+        double sum = 0.0;
+        for (long k = i - w; k <= i + w; ++k) {
+          // A closed chain's window wraps round; an open one's stops at its ends.
+          const long x = ch.closed ? ((k % m) + m) % m : k;
+          if (x < 0 || x >= m) continue;
+          const Representative& q = reps[ch.reps[std::size_t(x)]];
+          if (q.c0) sum += q.crease_evidence;
+        }
+        if (sum != 0.0) kinds[std::size_t(i)] = sum > 0 ? LineKind::convex : LineKind::concave;
+      }
+    }
     for (int pass = 0; pass < 2; ++pass) {
       std::size_t i = 0;
       while (i < n) {
@@ -942,7 +1036,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   join_at_corners(mesh, reps, links.rep_of_vertex, chains, params);
   result.n_junctions = end_on_sharp_lines(reps, chains, params, ebar);
   add_untraversed_sharp_edges(links.sharp_edges, chains);
-  const std::vector<RepresentativeChain> pieces = split_by_kind(reps, chains, params.min_kind_run);
+  const std::vector<RepresentativeChain> pieces = split_by_kind(reps, chains, params.min_kind_run, params.crease_side_radius > 0.0 ? params.crease_evidence_window : 0);
 
   // Whole lines (line_steps.h): holes bridged by direction continuity, open ends connected to
   // the lines they run into, parallel duplicates cut out, featureless gap lines removed.

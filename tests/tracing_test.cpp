@@ -7,9 +7,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include "featurelines/dihedral.h"
 #include "featurelines/evaluate.h"
+#include "featurelines/generate.h"
 #include "featurelines/pipeline.h"
 #include "featurelines/tensor_smoothing.h"
 #include "test_util.h"
@@ -749,6 +751,115 @@ TEST(TracingSteps, KindsFlickerNotAndChainsSplitWhereTheyChange) {
   const auto whole = split_by_kind(same, chains, 3);
   ASSERT_EQ(whole.size(), 1u);
   EXPECT_TRUE(whole[0].closed);
+}
+
+// A folded strip along x with its crease on the row y = 0: z = slope·|y| (a valley, concave)
+// or −slope·|y| (a ridge, convex), the other rows jittered in x and y, then noise. E1 = +z and
+// E3 = x at every vertex; the crease row's vertices are the C0 points.
+struct Fold {
+  TriMesh mesh;
+  TensorFrames frames;
+  std::vector<Saliency> saliency;
+  DetectionResult detection;
+  std::vector<std::uint32_t> crease;  // the crease row, away from the strip's ends
+};
+Fold folded_strip(double slope, double noise, std::uint64_t seed) {
+  const int nx = 40, ny = 8;  // x in [0, 40], y in [-8, 8]
+  GeneratedMesh g;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  for (int j = -ny; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double x = i + (i > 0 && i < nx ? jitter(rng) : 0.0), y = j + (j != 0 ? jitter(rng) : 0.0);
+      g.positions.insert(g.positions.end(), {x, y, slope * std::abs(y)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>((j + ny) * (nx + 1) + i); };
+  for (int j = -ny; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((i + j) % 2 == 0) g.triangles.insert(g.triangles.end(), {a, b, c, a, c, d});
+      else g.triangles.insert(g.triangles.end(), {a, b, d, b, c, d});
+    }
+  g.mean_edge_length = 1.2;
+  add_noise(g, noise, seed);
+  Fold f;
+  f.mesh = build_mesh(g.positions, g.triangles);
+  const std::size_t nv = f.mesh.n_vertices();
+  f.frames.e1.assign(3 * nv, 0.0), f.frames.e2.assign(3 * nv, 0.0), f.frames.e3.assign(3 * nv, 0.0);
+  for (std::size_t v = 0; v < nv; ++v) f.frames.e1[3 * v + 2] = 1.0, f.frames.e2[3 * v + 1] = 1.0, f.frames.e3[3 * v] = 1.0;
+  f.saliency.assign(nv, Saliency::surface);
+  f.detection.feature.assign(nv, 0);
+  f.detection.convexity.assign(nv, 0);
+  for (int i = 0; i <= nx; ++i) {
+    f.saliency[id(i, 0)] = Saliency::crease;
+    f.detection.feature[id(i, 0)] = kFeatureSharp;
+    if (i >= 6 && i <= nx - 6) f.crease.push_back(id(i, 0));
+  }
+  return f;
+}
+
+TEST(TracingSteps, CreaseKindsFromTheSurfaceFitHoldWhereTheOneRingTestReadsNoise) {
+  // A 45° crease (slopes ±tan 22.5°) under noise of 1.5 ē (normal component σ = 0.5 ē): the
+  // fit over 4 ē gets the kind of (nearly) every crease vertex, ridge and valley alike; the
+  // 1-ring side test of detection, on the same vertices, gets many wrong.
+  const double slope = std::tan(22.5 * std::numbers::pi / 180.0);
+  for (std::uint64_t seed : {1u, 2u, 3u})
+    for (double sign : {-1.0, 1.0}) {
+      const Fold f = folded_strip(sign * slope, 1.5, seed);
+      const std::vector<float> evidence = crease_convexity(f.mesh, f.frames, f.saliency, f.detection, 4.0);
+      ASSERT_EQ(evidence.size(), f.mesh.n_vertices());
+      const double expected = sign < 0 ? 1.0 : -1.0;  // a ridge is convex
+      int fit_right = 0, ring_right = 0;
+      for (std::uint32_t v : f.crease) {
+        fit_right += evidence[v] * expected > 0;
+        double side = 0.0;
+        for (std::uint32_t u : f.mesh.neighbours_of(v)) {
+          const Eigen::Vector3d d = f.mesh.position(u) - f.mesh.position(v);
+          side += d.z() / d.norm();
+        }
+        ring_right += (side < 0 ? 1.0 : -1.0) == expected;
+      }
+      const double n = double(f.crease.size());
+      // Measured: the fit 0.97-1.00 on these six strips, the 1-ring test 0.45-0.72.
+      EXPECT_GE(fit_right / n, 0.9) << "seed " << seed << " sign " << sign;
+      EXPECT_LE(ring_right / n, fit_right / n - 0.15) << "seed " << seed << " sign " << sign;
+      // Only crease points get evidence.
+      for (std::size_t v = 0; v < f.mesh.n_vertices(); ++v) {
+        if (!f.detection.feature[v]) {
+          EXPECT_EQ(evidence[v], 0.0f);
+        }
+      }
+    }
+}
+
+TEST(TracingSteps, CreaseEvidenceAlongTheChainDecidesItsKind) {
+  // 13 sharp representatives: convex with evidence +2, except a run of three points whose own
+  // kind is concave with weak evidence −0.5 (longer than min_kind_run, so the run rule alone
+  // splits the chain in three). Summed over 3 neighbours each way, the evidence keeps it whole.
+  std::vector<Representative> reps(13, rep_at(1, 1, kX, true));
+  for (auto& r : reps) r.crease_evidence = 2.0f;
+  for (int i : {5, 6, 7}) reps[i].kind = LineKind::concave, reps[i].crease_evidence = -0.5f;
+  std::vector<RepresentativeChain> chains(1);
+  for (std::uint32_t i = 0; i < 13; ++i) chains[0].reps.push_back(i);
+  std::vector<Representative> runs_only = reps;
+  EXPECT_EQ(split_by_kind(runs_only, chains, 3, 0).size(), 3u);
+  std::vector<Representative> windowed = reps;
+  const auto whole = split_by_kind(windowed, chains, 3, 3);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_EQ(windowed[6].kind, LineKind::convex);
+  // A real change, convex (+2) ×8 then concave (−2) ×8, splits exactly where it is.
+  std::vector<Representative> change(16, rep_at(1, 1, kX, true));
+  for (int i = 0; i < 16; ++i) {
+    change[i].kind = i < 8 ? LineKind::convex : LineKind::concave;
+    change[i].crease_evidence = i < 8 ? 2.0f : -2.0f;
+  }
+  std::vector<RepresentativeChain> long_chain(1);
+  for (std::uint32_t i = 0; i < 16; ++i) long_chain[0].reps.push_back(i);
+  const auto two = split_by_kind(change, long_chain, 3, 3);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].reps.size(), 8u);
+  EXPECT_EQ(change[7].kind, LineKind::convex);
+  EXPECT_EQ(change[8].kind, LineKind::concave);
 }
 
 TEST(TracingSteps, LineChainsCarryVotesFixedEndsAndSharpEdges) {

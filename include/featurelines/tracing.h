@@ -35,6 +35,14 @@ struct TracingParams {
   //! Runs of fewer representative points than this take the kind of their neighbours before
   //! a chain is split where its kind changes (a flickering kind is noise, not a new line).
   int min_kind_run = 3;
+  //! Radius (ē) of the surface fit that decides a crease point's kind (convex / concave) for
+  //! its line: the height over the tangent plane fitted as a + b·s + c·|s| + d·s² across the
+  //! crease (crease_convexity() in tracing.cpp). 0 = detection's 1-ring side test, which is
+  //! exact on CAD meshes; the noisy path sets 4, where that test reads the vertex's own noise.
+  double crease_side_radius = 0.0;
+  //! With crease_side_radius: a crease representative's kind is the sign of the evidence summed
+  //! over this many representatives on either side of it along its chain (split_by_kind()).
+  int crease_evidence_window = 3;
   //! Spacing of the interpolated C1 lines (centripetal Catmull–Rom), in ē (> 0).
   double resample_spacing = 1.0;
   //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
@@ -125,6 +133,9 @@ struct Representative {
   LineKind kind = LineKind::convex;
   std::uint8_t bits = 0;  //!< OR of the feature bits gathered
   bool joint = false;     //!< a copy of a sharp representative ending a C1 line (end_on_sharp_lines)
+  //! With crease_side_radius: the summed convexity evidence of the C0 points gathered (> 0
+  //! convex, < 0 concave; crease_convexity() in tracing.cpp); 0 = none.
+  float crease_evidence = 0.0f;
 };
 
 //! A chain of representatives (indices into the representative vector), in order.
@@ -132,6 +143,17 @@ struct RepresentativeChain {
   std::vector<std::uint32_t> reps;
   bool closed = false;
 };
+
+//! \brief The kind of the crease (C0) points from the surface around them, for line creation:
+//! within \p radius ē of each C0 vertex the height over the plane of its faces' mean normal is
+//! fitted as a + b·s + c·|s| + d·s², s the distance across the crease (along the plane × E3);
+//! c < 0 is a convex V. \return #V evidence −c / (standard error of c): > 0 convex, < 0
+//! concave; 0 at other vertices, at corners (three sides: no V) and where the fit is degenerate.
+//! Detection's 1-ring side test reads the vertex's own noise; this fit's a absorbs it and its c
+//! averages tens of vertices (docs/method.md §3.3, "Crease kinds on noisy meshes").
+std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& frames,
+                                    const std::vector<Saliency>& saliency, const DetectionResult& detection,
+                                    double radius);
 
 //! Step 1. Where each detected point lies: its vertex, except C1 gap points (with
 //! recentre_gap_points), which move across their band to where |k1| of \p fine reaches half
@@ -203,11 +225,16 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
 std::size_t add_untraversed_sharp_edges(const std::vector<std::array<std::uint32_t, 2>>& sharp_edges,
                                         std::vector<RepresentativeChain>& chains);
 
-//! Step 9. Kinds: runs of fewer than \p min_kind_run representatives take a neighbour's kind
-//! (two passes), then chains are split where the kind changes; the representatives' kinds are
-//! set to their piece's. \return the pieces.
+//! Step 9. Kinds: where \p evidence_window > 0, a sharp representative carrying crease
+//! evidence takes the sign of the evidence summed over the \p evidence_window representatives
+//! on either side of it along its chain (one noisy crease point does not decide a kind; a
+//! convex edge meeting a concave one keeps its split to within the window). Then runs of fewer
+//! than \p min_kind_run representatives take a neighbour's kind (two passes), and chains are
+//! split where the kind changes; the representatives' kinds are set to their piece's.
+//! \return the pieces.
 std::vector<RepresentativeChain> split_by_kind(std::vector<Representative>& reps,
-                                               const std::vector<RepresentativeChain>& chains, int min_kind_run);
+                                               const std::vector<RepresentativeChain>& chains, int min_kind_run,
+                                               int evidence_window = 0);
 
 //! Step 10. The pieces as LineChain polylines for the steps of line_steps.h: points, hints,
 //! votes per condition, fixed ends (corners, joints), on_vertices (C0 with sharp_on_vertices)
