@@ -406,22 +406,56 @@ RoundBoundaries round_boundaries(const TriMesh& mesh, const FaceGeometry& faces,
   r.convexity.assign(nv, 0);
   if (!(params.boundary_min_angle_deg > 0.0 && params.boundary_min_angle_deg <= params.max_angle_deg)) return r;
   const Band band(mesh, faces, params);
-  // Each vertex judges its own edges (every edge twice, once from each end) and writes only
-  // its own entries: its boundary edges' count, and one of their far ends.
+  // Each edge is judged once, from its lower end, and its verdict written to both of its
+  // half-edge slots (vertex_vertices), each slot by exactly one edge; the edge's first two
+  // faces come from one pass over the lower end's faces, in face order as
+  // TriMesh::faces_of_edge() gives them (faces_of() is ascending).
+  enum : std::uint8_t { kBoundary = 1, kConvex = 2 };
+  std::vector<std::uint8_t> half(mesh.vertex_vertices.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    std::vector<std::uint32_t> n_faces, shared;  // per neighbour: faces on the edge, the first two
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      const auto nbrs = mesh.neighbours_of(v);
+      // Neighbours are sorted: those above v (the edges v judges) are the tail.
+      const std::size_t first = std::size_t(std::upper_bound(nbrs.begin(), nbrs.end(), v) - nbrs.begin());
+      if (first == nbrs.size()) continue;
+      n_faces.assign(nbrs.size(), 0);
+      shared.resize(2 * nbrs.size());
+      for (std::uint32_t f : mesh.faces_of(v))
+        for (int c = 0; c < 3; ++c) {
+          const std::uint32_t w = mesh.corner(f, c);
+          if (w <= v) continue;
+          const std::size_t k = std::size_t(std::lower_bound(nbrs.begin(), nbrs.end(), w) - nbrs.begin());
+          if (n_faces[k] < 2) shared[2 * k + n_faces[k]] = f;
+          ++n_faces[k];
+        }
+      for (std::size_t k = first; k < nbrs.size(); ++k) {
+        const std::uint32_t u = nbrs[k];
+        bool cv = false;
+        if (!band.round_boundary(v, u, n_faces[k], &shared[2 * k], &cv)) continue;
+        const std::uint8_t verdict = kBoundary | (cv ? kConvex : 0);
+        half[mesh.vv_offsets[v] + k] = verdict;
+        const auto un = mesh.neighbours_of(u);
+        half[mesh.vv_offsets[u] + std::size_t(std::lower_bound(un.begin(), un.end(), v) - un.begin())] = verdict;
+      }
+    }
+  });
+  // Per vertex, its boundary edges in neighbour order: their count, one of their far ends (the
+  // last), their summed direction and their majority sense.
   std::vector<std::uint8_t> count(nv, 0);
   std::vector<std::uint32_t> other(nv, kNone);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const auto v = static_cast<std::uint32_t>(vi);
+      const auto nbrs = mesh.neighbours_of(v);
+      const std::uint8_t* h = &half[mesh.vv_offsets[v]];
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int convex = 0, concave = 0;
-      for (std::uint32_t u : mesh.neighbours_of(v)) {
-        std::uint32_t shared[2];
-        const std::uint32_t a = std::min(u, v), b = std::max(u, v);
-        const std::uint32_t n = mesh.faces_of_edge(a, b, shared);
-        bool cv = false;
-        if (!band.round_boundary(a, b, n, shared, &cv)) continue;
-        (cv ? convex : concave) += 1;
+      for (std::size_t k = 0; k < nbrs.size(); ++k) {
+        if (!(h[k] & kBoundary)) continue;
+        const std::uint32_t u = nbrs[k];
+        ((h[k] & kConvex) ? convex : concave) += 1;
         other[v] = u;
         Eigen::Vector3d d = (mesh.position(u) - mesh.position(v)).normalized();
         if (d.dot(sum) < 0) d = -d;
