@@ -33,7 +33,8 @@ class Band {
  public:
   Band(const TriMesh& mesh, const FaceGeometry& faces, const ShallowCreaseParams& p)
       : mesh_(mesh), faces_(faces), p_(p), cos_parallel_(std::cos(p.parallel_angle_deg * kDeg)),
-        cos_min_(std::cos(p.min_angle_deg * kDeg)), cos_max_(std::cos(p.max_angle_deg * kDeg)) {}
+        cos_min_(std::cos(p.min_angle_deg * kDeg)), cos_max_(std::cos(p.max_angle_deg * kDeg)),
+        cos_boundary_min_(std::cos(p.boundary_min_angle_deg * kDeg)) {}
 
   Eigen::Vector3d normal(std::uint32_t f) const { return Eigen::Vector3d(&faces_.normals[3 * std::size_t(f)]); }
 
@@ -176,7 +177,7 @@ class Band {
                       bool* convex) const {
     if (n_faces != 2) return false;
     const double c = normal(shared[0]).dot(normal(shared[1]));
-    if (c > std::cos(p_.boundary_min_angle_deg * kDeg) + 1e-12 || c < cos_max_ - 1e-9) return false;
+    if (c > cos_boundary_min_ + 1e-12 || c < cos_max_ - 1e-9) return false;
     const Edge e = edge(a, b, n_faces, shared);
     if (e.f0 == kNone || e.angle < p_.boundary_min_angle_deg || e.angle > p_.max_angle_deg) return false;
     for (int side = 0; side < 2; ++side) {
@@ -224,6 +225,7 @@ class Band {
   const ShallowCreaseParams& p_;
   double cos_parallel_;
   double cos_min_, cos_max_;  // of min_angle_deg, max_angle_deg
+  double cos_boundary_min_;   // of boundary_min_angle_deg (once: a cos per edge was 1/4 of the pass)
 };
 
 }  // namespace
