@@ -295,6 +295,33 @@ TEST(RoundBoundaries, AFilletOneVertexRowAcrossHasBothBoundariesAsC1Lines) {
   EXPECT_GE(with[1], 0.99);
 }
 
+// Each edge is judged once, from its lower-numbered end, and its verdict must reach both ends:
+// with the vertex numbers reversed (every edge judged from its other end) the same 2 x 21
+// vertices are boundaries, with the same sense and the same direction along the fillet.
+TEST(RoundBoundaries, TheSameVerticesWhicheverEndOfAnEdgeIsNumberedFirst) {
+  const TriMesh m = fillet_one_or_two_facets(20);
+  const std::size_t nv = m.n_vertices();
+  std::vector<double> positions(3 * nv);
+  for (std::size_t v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k) positions[3 * (nv - 1 - v) + k] = m.positions[3 * v + k];
+  std::vector<std::uint32_t> triangles(m.triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i) triangles[i] = static_cast<std::uint32_t>(nv - 1 - m.triangles[i]);
+  const TriMesh r = build_mesh(positions, triangles);
+  ASSERT_EQ(r.n_vertices(), nv);
+  const RoundBoundaries a = round_boundaries(m, face_geometry(m));
+  const RoundBoundaries b = round_boundaries(r, face_geometry(r));
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::size_t w = nv - 1 - v;
+    EXPECT_EQ(a.convexity[v], b.convexity[w]) << v;
+    if (a.convexity[v] == 0) continue;
+    ++n;
+    EXPECT_NEAR(std::abs(a.direction[3 * v + 1]), 1.0, 1e-12);
+    EXPECT_NEAR(std::abs(b.direction[3 * w + 1]), 1.0, 1e-12);
+  }
+  EXPECT_EQ(n, 2u * 21u);
+}
+
 // Not a boundary: the facets of a coarse cylinder (a round on both sides of every edge), a
 // 30° crease (flat on both sides, no round), the inner edges of a fillet in 4 facets; the
 // fillet's two ends between the plane and the wall are.
