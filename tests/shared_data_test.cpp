@@ -23,6 +23,12 @@ struct DataCase {
   //! all of them; where it is not met yet (docs/accuracy.md, "Public meshes") the measured
   //! level is the regression floor.
   double coverage;
+  //! Issue 12's "no more lines than the baseline has chains x 1.2", for our C0 lines (broken
+  //! sharp edges would show here): the most C0 lines per baseline chain (0 = not checked). Not
+  //! checked where the 45° baseline does not see the part's sharp edges: the rocker arm (single
+  //! bumpy edges; 3 chains) and the hex nut (its 4 ē length filter drops 30 of its 32 chains);
+  //! docs/accuracy.md, "Public meshes, session 9".
+  double c0_per_chain = 0.0;
 };
 
 class SharedData : public ::testing::TestWithParam<DataCase> {};
@@ -43,21 +49,25 @@ TEST_P(SharedData, ExtractsAndCoversTheBaselineSharpEdges) {
   // Recall of the baseline's edges by our C0 lines (the baseline taken as "truth").
   const EvaluationResult e = evaluate_lines(baseline, ours_c0, mesh.mean_edge_length);
   EXPECT_GE(e.recall, c.coverage) << c.file << ": baseline sharp edges not on our C0 lines";
+  if (c.c0_per_chain > 0) {
+    EXPECT_LE(double(ours_c0.size()), c.c0_per_chain * double(baseline.size()))
+        << c.file << ": " << ours_c0.size() << " C0 lines for " << baseline.size() << " baseline chains";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Meshes, SharedData,
-    ::testing::Values(DataCase{"fandisk.obj", false, 0.99},
+    ::testing::Values(DataCase{"fandisk.obj", false, 0.99, 1.2},
                       DataCase{"fandisk_noisy0.1.off", true, 0},
                       DataCase{"fandisk_noisy0.3.obj", true, 0},
                       DataCase{"rocker-arm.obj", false, 0.97},
-                      DataCase{"smooth_feature.off", false, 0.97},
-                      DataCase{"octa-flower.off", false, 0.98},
-                      DataCase{"sharpsphere_clean.obj", false, 0.97},
+                      DataCase{"smooth_feature.off", false, 0.97, 1.2},
+                      DataCase{"octa-flower.off", false, 0.98, 1.2},
+                      DataCase{"sharpsphere_clean.obj", false, 0.97, 1.2},
                       DataCase{"sharpsphere_noisy0.3.obj", true, 0},
-                      DataCase{"anchor_dense.off", false, 0.99},
-                      DataCase{"cup.off", false, 0.97},
-                      DataCase{"crank.off", false, 0.99},
+                      DataCase{"anchor_dense.off", false, 0.99, 1.2},
+                      DataCase{"cup.off", false, 0.97, 1.2},
+                      DataCase{"crank.off", false, 0.99, 1.2},
                       DataCase{"abc6_hexnut.stl", false, 0.99}),
     [](const auto& info) {
       std::string name = info.param.file;
