@@ -20,8 +20,7 @@ struct DataCase {
   const char* file;
   bool noisy;
   //! Fraction of the baseline's 45° sharp edges that must lie on our C0 lines. The target is
-  //! all of them; where it is not met yet (docs/accuracy.md, "Public meshes") the measured
-  //! level is the regression floor.
+  //! all of them: 1.000 on every mesh since session 8 (crank 0.9996), so 0.999 is the floor.
   double coverage;
   //! Issue 12's "no more lines than the baseline has chains x 1.2", for our C0 lines (broken
   //! sharp edges would show here): the most C0 lines per baseline chain (0 = not checked). Not
@@ -57,18 +56,18 @@ TEST_P(SharedData, ExtractsAndCoversTheBaselineSharpEdges) {
 
 INSTANTIATE_TEST_SUITE_P(
     Meshes, SharedData,
-    ::testing::Values(DataCase{"fandisk.obj", false, 0.99, 1.2},
+    ::testing::Values(DataCase{"fandisk.obj", false, 0.999, 1.2},
                       DataCase{"fandisk_noisy0.1.off", true, 0},
                       DataCase{"fandisk_noisy0.3.obj", true, 0},
-                      DataCase{"rocker-arm.obj", false, 0.97},
-                      DataCase{"smooth_feature.off", false, 0.97, 1.2},
-                      DataCase{"octa-flower.off", false, 0.98, 1.2},
-                      DataCase{"sharpsphere_clean.obj", false, 0.97, 1.2},
+                      DataCase{"rocker-arm.obj", false, 0.999},
+                      DataCase{"smooth_feature.off", false, 0.999, 1.2},
+                      DataCase{"octa-flower.off", false, 0.999, 1.2},
+                      DataCase{"sharpsphere_clean.obj", false, 0.999, 1.2},
                       DataCase{"sharpsphere_noisy0.3.obj", true, 0},
-                      DataCase{"anchor_dense.off", false, 0.99, 1.2},
-                      DataCase{"cup.off", false, 0.97, 1.2},
-                      DataCase{"crank.off", false, 0.99, 1.2},
-                      DataCase{"abc6_hexnut.stl", false, 0.99}),
+                      DataCase{"anchor_dense.off", false, 0.999, 1.2},
+                      DataCase{"cup.off", false, 0.999, 1.2},
+                      DataCase{"crank.off", false, 0.999, 1.2},
+                      DataCase{"abc6_hexnut.stl", false, 0.999}),
     [](const auto& info) {
       std::string name = info.param.file;
       for (char& ch : name)
