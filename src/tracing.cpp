@@ -942,6 +942,13 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
   LineSmoothingParams smoothing = params.smoothing;
   smoothing.spacing = params.resample_spacing;
   std::vector<FeatureLine> lines, short_sharp;
+  std::vector<std::vector<std::uint32_t>> short_sharp_vertices;
+  // The mesh edges the kept C0 lines run along (CAD path: their points are vertices).
+  std::unordered_set<std::uint64_t> kept_edges;
+  auto add_edges = [&](const std::vector<std::uint32_t>& vs, bool closed) {
+    for (std::size_t k = 0; k + 1 < vs.size(); ++k) kept_edges.insert(pair_key(vs[k], vs[k + 1]));
+    if (closed && vs.size() > 2) kept_edges.insert(pair_key(vs.back(), vs.front()));
+  };
   std::size_t spurs = 0;
   for (const LineChain& pl : polylines) {
     FeatureLine line;
@@ -956,7 +963,7 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     // of connect_ends_to_lines()) is a fillet boundary between two sharp edges or junctions,
     // however short: kept down to short_c1_length.
     if (is_spur(pl, ebar, params.min_length, params.short_c1_length)) {
-      if (pl.sharp_edges_only) short_sharp.push_back(std::move(line));
+      if (pl.sharp_edges_only) short_sharp.push_back(std::move(line)), short_sharp_vertices.push_back(pl.hints);
       else ++spurs;
       continue;
     }
@@ -967,6 +974,7 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     line.points = smooth_on_surface(mesh, pl, smoothing);
     line.id = static_cast<int>(lines.size());
     lines.push_back(std::move(line));
+    if (pl.c0 && pl.on_vertices && pl.hints.size() == pl.points.size()) add_edges(pl.hints, pl.closed);
   }
   if (!short_sharp.empty()) {
     // Points of the C0 lines kept so far, every ē/2, in a grid of 1.5 ē cells.
@@ -989,17 +997,40 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
       for_cells_around(covered_by, p, tau, [&](const Eigen::Vector3d& q) { near = near || (q - p).norm() <= tau; });
       return near;
     };
-    for (FeatureLine& l : short_sharp) {
+    for (std::size_t i = 0; i < short_sharp.size(); ++i) {
+      FeatureLine& l = short_sharp[i];
+      const std::vector<std::uint32_t>& vs = short_sharp_vertices[i];
       std::size_t samples = 0, uncovered = 0;
       add_samples(l, [&](const Eigen::Vector3d& p) { ++samples, uncovered += !near_kept(p); });
+      // Or most of its length on mesh edges no kept line runs along: a sharp edge shorter than
+      // the 1.5 ē tolerance between two kept lines lies within it all along (the hex nut's
+      // vertical edges, one 1.5 ē mesh edge each between the top and bottom hexagons).
+      double length = 0.0, new_length = 0.0;
+      for (std::size_t k = 0; k + 1 < vs.size() && vs.size() == l.points.size(); ++k) {
+        const double len = (mesh.position(vs[k + 1]) - mesh.position(vs[k])).norm();
+        length += len;
+        if (!kept_edges.count(pair_key(vs[k], vs[k + 1]))) new_length += len;
+      }
       // Only a piece that meets the kept lines (between junctions), not an isolated one: on a
       // bumpy mesh single edges turn by φ here and there, and such spurs stay dropped.
-      const bool attached = near_kept(l.points.front()) || near_kept(l.points.back());
-      if (2 * uncovered <= samples || !attached) {
+      const bool front = near_kept(l.points.front()), back = near_kept(l.points.back());
+      const bool attached = front || back;
+      // A bridge across from one kept line to another, at least 1 ē long, not a run along one:
+      // its middle stands off the kept lines by at least 0.4 of its chord (the hex nut's edge:
+      // 1.5 ē long, 0.5; pieces beside a kept line on crank.off: 0.06-0.2; the sub-ē pieces
+      // at ABC 00000026's junctions were 61 new lines that covered nothing new).
+      const Eigen::Vector3d middle = 0.5 * (l.points.front() + l.points.back());
+      const double chord = (l.points.back() - l.points.front()).norm();
+      double off = tau;
+      for_cells_around(covered_by, middle, tau, [&](const Eigen::Vector3d& q) { off = std::min(off, (q - middle).norm()); });
+      const bool across = chord >= ebar && off >= 0.4 * chord;
+      const bool novel = 2 * uncovered > samples || (front && back && across && length > 0.0 && 2.0 * new_length > length);
+      if (!novel || !attached) {
         ++spurs;
         continue;
       }
       insert(l);
+      add_edges(vs, false);
       l.id = static_cast<int>(lines.size());
       lines.push_back(std::move(l));
     }

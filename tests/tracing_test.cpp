@@ -82,6 +82,29 @@ TEST(Tracing, LongSharpMeshEdgesAreLinkedAlongTheEdge) {
   EXPECT_LT(c0_coverage(0.0), 0.9);  // without the edge links the long edges are missing
 }
 
+TEST(Tracing, ASharpEdgeShorterThanTheToleranceBetweenTwoLinesIsALine) {
+  // The prism made short: its three long edges become single mesh edges about 1.3 ē long,
+  // each running from a corner of one cap's outline to the same corner of the other's (a hex
+  // nut's vertical edges). Every point of such an edge lies within 1.5 ē of the two caps'
+  // outlines, but no line runs along it: it is drawn, as a line from corner to corner.
+  const double length = 0.12;
+  const TriMesh m = test::mesh_of(long_prism(10, length));
+  ASSERT_LT(length, 1.5 * m.mean_edge_length);  // the premise
+  ASSERT_GT(length, 1.0 * m.mean_edge_length);
+  const ExtractResult r = extract(m);
+  int drawn = 0;
+  for (const auto& corner : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}) {
+    const Eigen::Vector3d top = corner + Eigen::Vector3d(0, 0, length);
+    for (const FeatureLine& l : r.tracing.lines) {
+      if (!l.c0 || l.closed || std::abs(polyline_length(l) - length) > 1e-9) continue;
+      const bool along = ((l.points.front() - corner).norm() < 1e-9 && (l.points.back() - top).norm() < 1e-9) ||
+                         ((l.points.front() - top).norm() < 1e-9 && (l.points.back() - corner).norm() < 1e-9);
+      drawn += along;
+    }
+  }
+  EXPECT_EQ(drawn, 3);
+}
+
 TEST(Tracing, CubeGivesTwelveStraightSharpLinesBetweenCorners) {
   for (bool inside_out : {false, true}) {
     GeneratedMesh g = generate_cube(2.0, 10);
