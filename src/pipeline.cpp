@@ -68,7 +68,8 @@ ExtractParams ExtractParams::noisy() {
   p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
-  p.tracing.crease_side_radius = 4.0;  // a crease's kind from the surface, not the 1-ring: tracing.h
+  p.tracing.crease_side_radius = 4.0;
+  p.tracing.corner_direction_agreement = 0.85;  // noise "corners" on creases: tracing.h  // a crease's kind from the surface, not the 1-ring: tracing.h
   p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
   p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
   return p;

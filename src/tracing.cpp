@@ -508,6 +508,37 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
   return reps;
 }
 
+std::size_t demote_crease_corners(std::vector<Representative>& reps, double agreement, double radius,
+                                  double mean_edge_length) {
+  if (!(agreement > 0.0) || !(radius > 0.0)) return 0;
+  const double r = radius * mean_edge_length;
+  const RepresentativeGrid grid(reps, r);
+  std::vector<std::uint32_t> demoted;
+  std::vector<Eigen::Vector3d> directions;
+  for (std::uint32_t i = 0; i < reps.size(); ++i) {
+    if (!reps[i].corner || !reps[i].c0) continue;
+    Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
+    int count = 0;
+    grid.for_near(reps[i].position, [&](std::uint32_t j) {
+      if (j == i || reps[j].corner || !reps[j].c0) return;
+      if ((reps[j].position - reps[i].position).norm() > r) return;
+      field.noalias() += reps[j].direction * reps[j].direction.transpose();
+      ++count;
+    });
+    if (count < 2) continue;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
+    if (solver.eigenvalues()[2] < agreement * solver.eigenvalues().sum()) continue;
+    demoted.push_back(i);
+    directions.push_back(solver.eigenvectors().col(2));
+  }
+  // Demoted after the scan, so that the test reads the corners as detection left them.
+  for (std::size_t k = 0; k < demoted.size(); ++k) {
+    reps[demoted[k]].corner = false;
+    reps[demoted[k]].direction = directions[k];
+  }
+  return demoted.size();
+}
+
 RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<Representative>& reps,
                                          const TracingParams& params) {
   const double ebar = mean_edge_of(mesh);
@@ -1057,6 +1088,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   throw_if_cancelled();
   std::vector<Representative> reps = make_representatives(mesh, frames, saliency, curvature, detection, positions, params);
   result.n_representatives = reps.size();
+  demote_crease_corners(reps, params.corner_direction_agreement, params.corner_check_radius, ebar);
   throw_if_cancelled();
 
   // Chains of representatives: linked along ±E3, closed where a link is missing, joined

@@ -885,6 +885,35 @@ TEST(TracingSteps, CreaseEvidenceAlongTheChainDecidesItsKind) {
   EXPECT_EQ(change[8].kind, LineKind::concave);
 }
 
+TEST(TracingSteps, CornersOnASingleCreaseBecomeCreasePoints) {
+  // Sharp representatives every ē: along x through a "corner" at the origin (noise on a
+  // crease), and along x, y and z from a real corner at (20, 0, 0), and along x and y (an L)
+  // from one at (40, 0, 0).
+  std::vector<Representative> reps;
+  auto add = [&](Eigen::Vector3d p, Eigen::Vector3d d, bool corner) {
+    Representative r;
+    r.position = p, r.direction = d.normalized(), r.c0 = true, r.corner = corner, r.bits = kFeatureSharp;
+    reps.push_back(r);
+    return reps.size() - 1;
+  };
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const std::size_t on_crease = add({0, 0, 0}, y, true);  // its own direction is noise
+  for (int i : {-3, -2, -1, 1, 2, 3}) add(double(i) * x, x, false);
+  const std::size_t three = add({20, 0, 0}, x, true);
+  for (int i = 1; i <= 3; ++i) add(Eigen::Vector3d(20 - i, 0, 0), x, false), add(Eigen::Vector3d(20, i, 0), y, false),
+                                add(Eigen::Vector3d(20, 0, i), z, false);
+  const std::size_t l_corner = add({40, 0, 0}, x, true);
+  for (int i = 1; i <= 3; ++i) add(Eigen::Vector3d(40 - i, 0, 0), x, false), add(Eigen::Vector3d(40, i, 0), y, false);
+  std::vector<Representative> off = reps;
+  EXPECT_EQ(demote_crease_corners(off, 0.0, 3.0, 1.0), 0u);  // off
+  EXPECT_TRUE(off[on_crease].corner);
+  EXPECT_EQ(demote_crease_corners(reps, 0.85, 3.0, 1.0), 1u);
+  EXPECT_FALSE(reps[on_crease].corner);
+  EXPECT_NEAR(std::abs(reps[on_crease].direction.dot(x)), 1.0, 1e-12);  // the crease's direction
+  EXPECT_TRUE(reps[three].corner);
+  EXPECT_TRUE(reps[l_corner].corner);
+}
+
 TEST(TracingSteps, LineChainsCarryVotesFixedEndsAndSharpEdges) {
   std::vector<Representative> reps;
   reps.push_back(rep_at(1, 1, kX, true, true));  // a corner

@@ -43,6 +43,12 @@ struct TracingParams {
   //! With crease_side_radius: a crease representative's kind is the sign of the evidence summed
   //! over this many representatives on either side of it along its chain (split_by_kind()).
   int crease_evidence_window = 3;
+  //! A corner representative whose sharp neighbours within corner_check_radius (ē) all run one
+  //! way (the top eigenvalue of their directions' tensor ≥ this share of its trace) is a crease
+  //! point, not a corner (demote_crease_corners()). 0 = off (the CAD path: its corners are
+  //! exact); the noisy path sets 0.85, where noise makes "corners" of a few vertices on creases.
+  double corner_direction_agreement = 0.0;
+  double corner_check_radius = 3.0;
   //! Spacing of the interpolated C1 lines (centripetal Catmull–Rom), in ē (> 0).
   double resample_spacing = 1.0;
   //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
@@ -154,6 +160,14 @@ struct RepresentativeChain {
 std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& frames,
                                     const std::vector<Saliency>& saliency, const DetectionResult& detection,
                                     double radius);
+
+//! \brief Noisy path: corner representatives that sit on a single crease become crease points.
+//! A corner is kept where the sharp (non-corner) representatives within \p radius ē of it run
+//! in two or more directions (the top eigenvalue of Σ d dᵀ under \p agreement of its trace) or
+//! are fewer than two; otherwise it gets their main direction and links like a crease point.
+//! \return the number demoted. \p agreement ≤ 0 = off.
+std::size_t demote_crease_corners(std::vector<Representative>& reps, double agreement, double radius,
+                                  double mean_edge_length);
 
 //! Step 1. Where each detected point lies: its vertex, except C1 gap points (with
 //! recentre_gap_points), which move across their band to where |k1| of \p fine reaches half
