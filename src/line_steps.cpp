@@ -314,6 +314,7 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
   }
   const double reach_max = std::max(params.reach_c0, params.reach_c1) * ebar;
   const double cos_straight = std::cos(params.straight_angle_deg * kDeg);
+  const double cos_bend = std::cos(std::max(params.bend_angle_deg, params.straight_angle_deg) * kDeg);
   const double cos_turn = std::cos(params.max_turn_deg * kDeg);
 
   struct Candidate {
@@ -390,12 +391,21 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
           on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar))
         snaps.push_back({d, ia, ib, false, Eigen::Vector3d::Zero()});
       if (a.overlap || b.overlap) return;
-      // Straight: each end looks at the other, and the other lies close to its tangent line.
-      if (ca_cos >= cos_straight && cb_cos >= cos_straight && facing >= cos_straight) {
-        const double lateral_a = (gap - gap.dot(a.tangent) * a.tangent).norm();
-        const double lateral_b = (gap - gap.dot(b.tangent) * b.tangent).norm();
-        if (std::max(lateral_a, lateral_b) <= std::max(0.75 * ebar, 0.15 * d) &&
-            on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar + 0.05 * d)) {
+      // Straight: each end looks at the other, and the other lies close to its tangent line. Or
+      // bending: one end looks straight at the other, whose own tangent turns by up to
+      // bend_angle_deg (a line curving into a hole: the inflection part's S edge, where the
+      // crease bends by 33° across a 7 ē detection hole). Two parallel lines side by side are
+      // symmetric — both ends off by the same lateral — and stay apart.
+      const double lateral_a = (gap - gap.dot(a.tangent) * a.tangent).norm();
+      const double lateral_b = (gap - gap.dot(b.tangent) * b.tangent).norm();
+      const double lateral_max = std::max(0.75 * ebar, 0.15 * d);
+      const bool straight = ca_cos >= cos_straight && cb_cos >= cos_straight && facing >= cos_straight &&
+                            std::max(lateral_a, lateral_b) <= lateral_max;
+      const bool bending = ca.c0 && params.bend_angle_deg > params.straight_angle_deg && facing >= cos_bend &&
+                           ((ca_cos >= cos_straight && lateral_a <= lateral_max && cb_cos >= cos_bend) ||
+                            (cb_cos >= cos_straight && lateral_b <= lateral_max && ca_cos >= cos_bend));
+      if (straight || bending) {
+        if (on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar + 0.05 * d)) {
           const double score = d * (1.0 + 2.0 * (1.0 - ca_cos) + 2.0 * (1.0 - cb_cos));
           candidates.push_back({score, ia, ib, false, Eigen::Vector3d::Zero()});
           return;

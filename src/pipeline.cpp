@@ -67,6 +67,7 @@ ExtractParams ExtractParams::noisy() {
   p.detection.crease_neighbour_fraction = 0.0;  // noise creases: see detection.h
   p.detection.consistency_filter_sharp = false;  // ragged crease bands: see detection.h
   p.tracing.short_c1_length = 0.0;  // short C1 pieces beside noisy creases are noise: tracing.h
+  p.tracing.bridge.bend_angle_deg = 40.0;  // noisy creases bend across their holes: line_steps.h
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
   p.tracing.crease_side_radius = 4.0;
   p.tracing.corner_direction_agreement = 0.85;  // noise "corners" on creases: tracing.h  // a crease's kind from the surface, not the 1-ring: tracing.h

@@ -57,6 +57,34 @@ TEST(LineSteps, ParallelOffsetPiecesAndFarPiecesAreNotBridged) {
   EXPECT_EQ(c.size(), 4u);
 }
 
+TEST(LineSteps, ASharpLineBendingIntoAHoleIsBridgedToTheOneLookingAtIt) {
+  // C0 pieces: one along +x ending at (15, 20), looking straight at the other's end 5 ē ahead;
+  // the other leaves that end at 33° to the chord (a crease that bends across a detection hole,
+  // as on the inflection part's S edge): beyond the straight rule's 30°, within the 40° bend.
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  const double a = 33.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d end(15 + 5 * e, 20), dir(std::cos(a), std::sin(a));
+  auto pieces = [&] {
+    return std::vector<LineChain>{chain(run({5, 20}, {15, 20}), true), chain(run(end, end + 10.0 * dir), true)};
+  };
+  BridgeParams bend;
+  bend.bend_angle_deg = 40.0;  // the noisy path's
+  std::vector<LineChain> c = pieces();
+  EXPECT_EQ(bridge_gaps(m, c, e, bend), 1u);
+  EXPECT_EQ(c.size(), 1u);
+  std::vector<LineChain> d = pieces();
+  EXPECT_EQ(bridge_gaps(m, d, e), 0u);  // the straight rule alone (the default, CAD path)
+  // C1 pieces the same: the bend is for sharp lines only (fillet boundaries bending into the
+  // hole at a rounded corner joined the wrong loop on the noisy rounded box).
+  std::vector<LineChain> g = {chain(run({5, 20}, {15, 20})), chain(run(end, end + 10.0 * dir))};
+  EXPECT_EQ(bridge_gaps(m, g, e, bend), 0u);
+  // Two parallel sharp pieces 2 apart, overlapping by nothing: each end is off the other's
+  // tangent line by the same 2 (symmetric), so neither looks straight at the other.
+  std::vector<LineChain> p = {chain(run({5, 20}, {15, 20}), true), chain(run({20, 22}, {30, 22}), true)};
+  EXPECT_EQ(bridge_gaps(m, p, e, bend), 0u);
+}
+
 TEST(LineSteps, PiecesMeetingAtACornerGetTheCornerPoint) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;

@@ -46,6 +46,11 @@ struct BridgeParams {
   //! Largest angle (degrees) between an end's outward tangent and the chord to the other end
   //! for a straight bridge.
   double straight_angle_deg = 30.0;
+  //! A straight bridge between C0 ends may also bend: one end within straight_angle_deg of the
+  //! chord and close to it, the other's tangent within this angle (degrees) of the chord and of
+  //! the first's. 0 = off (the CAD path: its sharp lines run on mesh edges, and on ABC 00000026
+  //! the bends re-cut pieces into 6 more lines); the noisy path sets 40.
+  double bend_angle_deg = 0.0;
   //! Largest turn (degrees) between the two ends' tangents of a bridge around a corner (the
   //! rounded corner of a fillet loop turns by 90°: its isotropic patch has no points).
   double max_turn_deg = 100.0;
