@@ -2,6 +2,8 @@
 // "Mode auto").
 #include "featurelines/auto_mode.h"
 
+#include <algorithm>
+
 namespace fl {
 
 ModeChoice choose_mode(const NoiseEstimate& noise, const AutoModeParams& params) {
@@ -21,6 +23,16 @@ ExtractParams mode_choice_params(const ModeChoice& choice) {
   // level: measured against 3–20 iterations and rings 2–3 from noise 0.05 to 0.5 ē it gave the
   // best recall, precision and integrity at each level (docs/method.md, "Mode auto").
   return choice.path == "noisy" ? ExtractParams::noisy() : ExtractParams{};
+}
+
+void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, bool confirm_given) {
+  if (choice.path != "noisy" || !params.smooth || confirm_given) return;
+  const double strong = params.strong_noise_confirm_fraction;
+  if (!(strong > params.crease_confirm_fraction) || !(params.crease_confirm_fraction > 0.0)) return;
+  const double from = params.strong_noise_from, to = params.strong_noise_to;
+  const double level = choice.noise.level;
+  const double t = to > from ? std::clamp((level - from) / (to - from), 0.0, 1.0) : (level >= to ? 1.0 : 0.0);
+  params.crease_confirm_fraction += t * (strong - params.crease_confirm_fraction);
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

@@ -103,6 +103,20 @@ const ParameterInfo kParameters[] = {
      "Noisy path: a raw crease whose smoothed normals turn on steadily over rings 1-3 (a fillet, "
      "not a jump) is surface",
      false, true, "", FL_FIELD(demote_continuous_turns)},
+    {"area_orientation", "", T::boolean, 0, 1, false, false,
+     "Noisy path: the sign of every denoised normal follows the area-weighted vertex normal "
+     "(Max's normal flips under strong noise)",
+     false, true, "", FL_FIELD(area_orientation)},
+    {"strong_noise_confirm_fraction", "", T::real, 0, 4, false, false,
+     "Auto mode, noisy path: crease_confirm_fraction reaches this at noise strong_noise_to and "
+     "above, rising from strong_noise_from (0 = off)",
+     false, true, "", FL_FIELD(strong_noise_confirm_fraction)},
+    {"strong_noise_from", "", T::real, 0, 100, false, false,
+     "Auto mode: noise estimate (mean edge lengths) where the strong-noise confirm fraction starts to rise",
+     false, true, "", FL_FIELD(strong_noise_from)},
+    {"strong_noise_to", "", T::real, 0, 100, false, false,
+     "Auto mode: noise estimate (mean edge lengths) where the strong-noise confirm fraction is reached",
+     false, true, "", FL_FIELD(strong_noise_to)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -494,6 +508,11 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
     c.path = base.smooth ? "noisy" : "cad";
   }
   ExtractParams params = apply_overrides(std::move(base), overrides);
+  if (c.estimated) {
+    bool confirm_given = false;
+    for (const auto& o : overrides) confirm_given |= o.first == "crease_confirm_fraction";
+    apply_noise_rules(c, params, confirm_given);
+  }
   record_run_scale(c, params);
   if (choice) *choice = std::move(c);
   return params;

@@ -70,6 +70,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
   p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
   p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
+  p.area_orientation = true;  // Max's normal flips under strong noise: pipeline.h
   return p;
 }
 
@@ -100,6 +101,22 @@ void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Sali
 
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
+
+// ExtractParams::area_orientation: the sum of the faces' area-weighted normals at each vertex
+// (kept where it vanishes). Only a sign is taken from it; a vertex's faces would have to fold
+// over most of its ring's area to flip it.
+void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices(), 1 << 12), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (std::uint32_t f : mesh.faces_of(static_cast<std::uint32_t>(v)))
+        n += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
+      const double len = n.norm();
+      if (len > 0.0)
+        for (int k = 0; k < 3; ++k) orientation[3 * v + k] = n[k] / len;
+    }
+  });
+}
 
 // The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
 // reorder in, restore out, so that every stage sees only the renumbered mesh.
@@ -170,6 +187,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
+  if (params.smooth && params.smoothing.iterations > 0 && params.area_orientation)
+    area_weighted_orientation(mesh, faces, tensors.orientation);
   // Eq. (2) on the unsmoothed tensor. On the noisy path the smoothed tensor is only used for
   // normals, directions and curvatures: it integrates normals over about sqrt(t)·r rings, so
   // on a curved surface it is no longer rank one (the whole noisy torus would be "crease") and

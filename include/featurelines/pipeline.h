@@ -87,6 +87,23 @@ struct ExtractParams {
   //! raw tensor marks a fillet of radius 5 ē crease at one vertex in three, and its denoised
   //! 1-ring spreads by ~20° like a shallow crease; only the growth with the ring tells them apart.
   bool demote_continuous_turns = true;
+  //! Noisy path: E1's sign (the orientation of every denoised normal) follows the area-weighted
+  //! vertex normal instead of Max's normal (NormalTensorResult::orientation). Max's weights
+  //! favour short edges, and at 0.5 ē of noise a small face turned by the noise flips Max's
+  //! normal at 0.6 % of the vertices: their E1 points inwards, every 3-ring round them reads a
+  //! 180° spread (crease), and the curvature fits round them break (docs/method.md, "Strong
+  //! noise: flipped normals"). The CAD path keeps Max's normal (clean meshes agree anyway).
+  bool area_orientation = false;
+  //! Auto mode, noisy path: the crease confirm fraction rises with the noise estimate, from
+  //! crease_confirm_fraction at strong_noise_from (ē) to strong_noise_confirm_fraction at
+  //! strong_noise_to and above (apply_noise_rules(), auto_mode.h; an explicit
+  //! crease_confirm_fraction wins). Past 0.3 ē Eq. (2) on the raw tensor marks a fillet of
+  //! radius 4 ē crease along its whole middle, and Eq. (5) sharpens it until its denoised
+  //! 1-ring spreads by 25–40°, above φ/3 (docs/method.md, "Strong noise: a confirm fraction
+  //! from the noise"). strong_noise_confirm_fraction 0 = off.
+  double strong_noise_confirm_fraction = 0.7;
+  double strong_noise_from = 0.3;
+  double strong_noise_to = 0.5;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
