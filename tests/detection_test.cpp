@@ -773,5 +773,34 @@ TEST(Detection, NoGapLinesOnANoisyEllipticTube) {
   EXPECT_GT(gap_length(0.0), 20.0);
 }
 
+
+// ExtractParams::area_orientation: a planar fan (z = 0, faces counter-clockwise seen from +z)
+// whose one ring vertex the "noise" moved to 0.05 from the centre, behind it (at 200°). Its two
+// faces fold over (normal −z) and, with edges 0.05 long, carry Max's weights sin α / (|a||b|) of
+// 6.8 and 19.7 against 4 × sin 60° = 3.46 for the four unfolded faces, so Max's normal points
+// down; their areas are 0.009 and 0.025 against 4 × 0.433, so the area-weighted normal points
+// up. Every face normal is ±z: the denoised E1 is exactly ±z, its sign the orientation's.
+TEST(Detection, AreaOrientationKeepsTheNormalOfAFoldedFanOutward) {
+  std::vector<double> pos{0, 0, 0};
+  for (int i = 0; i < 6; ++i) {
+    const double a = (i == 1 ? 200.0 : 60.0 * i) * std::numbers::pi / 180.0, r = i == 1 ? 0.05 : 1.0;
+    pos.insert(pos.end(), {r * std::cos(a), r * std::sin(a), 0.0});
+  }
+  std::vector<std::uint32_t> tri;
+  for (std::uint32_t i = 0; i < 6; ++i) tri.insert(tri.end(), {0u, 1 + i, 1 + (i + 1) % 6});
+  const TriMesh m = build_mesh(pos, tri);
+  ASSERT_EQ(m.n_vertices(), 7u);
+  auto e1z = [&](bool area) {
+    ExtractParams p = ExtractParams::noisy();
+    p.outliers.distance = 0.0;  // the fold is what is tested, not its repair
+    p.area_orientation = area;
+    return extract(m, p).frames.e1[2];
+  };
+  EXPECT_TRUE(ExtractParams::noisy().area_orientation);
+  EXPECT_FALSE(ExtractParams{}.area_orientation);
+  EXPECT_NEAR(e1z(true), 1.0, 1e-9);
+  EXPECT_NEAR(e1z(false), -1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace fl

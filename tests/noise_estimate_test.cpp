@@ -113,5 +113,41 @@ TEST(AutoMode, ResolveParamsChoosesThePathAndKeepsExplicitOverrides) {
   EXPECT_THROW(resolve_params("auto", noisy, {{"ring", 9}}, &c), InvalidInput);
 }
 
+// apply_noise_rules(): crease_confirm_fraction is linear in the noise estimate between
+// strong_noise_from and strong_noise_to, constant outside, and left alone on the CAD path or
+// where it was given.
+TEST(AutoMode, ConfirmFractionRisesLinearlyWithTheNoiseEstimate) {
+  ModeChoice c;
+  c.path = "noisy";
+  c.estimated = true;
+  auto fraction = [&](double level, bool given = false) {
+    ExtractParams p = ExtractParams::noisy();
+    c.noise.level = level;
+    apply_noise_rules(c, p, given);
+    return p.crease_confirm_fraction;
+  };
+  const ExtractParams d = ExtractParams::noisy();
+  const double lo = d.crease_confirm_fraction, hi = d.strong_noise_confirm_fraction;
+  ASSERT_LT(lo, hi);
+  EXPECT_DOUBLE_EQ(fraction(0.1), lo);
+  EXPECT_DOUBLE_EQ(fraction(d.strong_noise_from), lo);
+  EXPECT_DOUBLE_EQ(fraction(0.5 * (d.strong_noise_from + d.strong_noise_to)), 0.5 * (lo + hi));
+  EXPECT_DOUBLE_EQ(fraction(d.strong_noise_to), hi);
+  EXPECT_DOUBLE_EQ(fraction(1.2), hi);
+  EXPECT_DOUBLE_EQ(fraction(1.2, true), lo);
+  c.path = "cad";
+  EXPECT_DOUBLE_EQ(fraction(1.2), lo);
+  // Through resolve_params(): the rule runs after the overrides, an explicit fraction wins.
+  const TriMesh noisy = part_mesh("cube", Tessellation::irregular, 0.5, 1);
+  ModeChoice rc;
+  ExtractParams p = resolve_params("auto", noisy, {}, &rc);
+  ASSERT_EQ(rc.path, "noisy");
+  EXPECT_GT(p.crease_confirm_fraction, lo);
+  p = resolve_params("auto", noisy, {{"crease_confirm_fraction", 0.25}}, &rc);
+  EXPECT_DOUBLE_EQ(p.crease_confirm_fraction, 0.25);
+  p = resolve_params("auto", noisy, {{"strong_noise_confirm_fraction", 0}}, &rc);
+  EXPECT_DOUBLE_EQ(p.crease_confirm_fraction, lo);
+}
+
 }  // namespace
 }  // namespace fl
