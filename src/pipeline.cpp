@@ -81,6 +81,22 @@ void ExtractParams::set_ring(int ring) {
   detection.ring = ring;
 }
 
+// ExtractParams::area_orientation: the sum of the faces' area-weighted normals at each vertex
+// (kept where it vanishes). Only a sign is taken from it; a vertex's faces would have to fold
+// over most of its ring's area to flip it.
+void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices(), 1 << 12), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (std::uint32_t f : mesh.faces_of(static_cast<std::uint32_t>(v)))
+        n += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
+      const double len = n.norm();
+      if (len > 0.0)
+        for (int k = 0; k < 3; ++k) orientation[3 * v + k] = n[k] / len;
+    }
+  });
+}
+
 namespace {
 
 // Round boundaries by face turns (round_boundaries(); CAD path): a surface vertex on a round's
@@ -102,21 +118,6 @@ void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Sali
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
 
-// ExtractParams::area_orientation: the sum of the faces' area-weighted normals at each vertex
-// (kept where it vanishes). Only a sign is taken from it; a vertex's faces would have to fold
-// over most of its ring's area to flip it.
-void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices(), 1 << 12), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (std::uint32_t f : mesh.faces_of(static_cast<std::uint32_t>(v)))
-        n += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
-      const double len = n.norm();
-      if (len > 0.0)
-        for (int k = 0; k < 3; ++k) orientation[3 * v + k] = n[k] / len;
-    }
-  });
-}
 
 // The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
 // reorder in, restore out, so that every stage sees only the renumbered mesh.

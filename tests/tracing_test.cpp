@@ -142,6 +142,7 @@ TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {
   const ExtractParams params = ExtractParams::noisy();
   const ExtractResult r = extract(m, params);
   NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
+  if (params.area_orientation) area_weighted_orientation(m, face_geometry(m), t.orientation);
   const RingAdjacency ring = ring_adjacency(m, params.curvature.ring);
   const NormalTensorResult unsmoothed = t;  // localisation_min_raw reads these too
   SmoothingParams sp = params.smoothing;

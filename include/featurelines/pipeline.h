@@ -147,6 +147,11 @@ struct ExtractResult {
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 
+//! ExtractParams::area_orientation: \p orientation (3·#V) becomes the unit sum of each vertex's
+//! faces' area-weighted normals (kept where that sum vanishes); extract() does this on the noisy
+//! path before Eq. (5).
+void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation);
+
 //! \brief Runs the method: outliers (outliers.h), face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
 //! detection and §3.3 lines. \param progress optional; called between and inside stages.
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params = {},
