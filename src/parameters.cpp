@@ -104,8 +104,8 @@ const ParameterInfo kParameters[] = {
      "not a jump) is surface",
      false, true, "", FL_FIELD(demote_continuous_turns)},
     {"area_orientation", "", T::boolean, 0, 1, false, false,
-     "Noisy path: the sign of every denoised normal follows the area-weighted vertex normal "
-     "(Max's normal flips under strong noise)",
+     "Noisy path: where Max's vertex normal points against the area-weighted one, the latter "
+     "gives the denoised normals their sign (Max's normal flips under strong noise)",
      false, true, "", FL_FIELD(area_orientation)},
     {"strong_noise_confirm_fraction", "", T::real, 0, 4, false, false,
      "Auto mode, noisy path: crease_confirm_fraction reaches this at noise strong_noise_to and "

@@ -81,9 +81,9 @@ void ExtractParams::set_ring(int ring) {
   detection.ring = ring;
 }
 
-// ExtractParams::area_orientation: the sum of the faces' area-weighted normals at each vertex
-// (kept where it vanishes). Only a sign is taken from it; a vertex's faces would have to fold
-// over most of its ring's area to flip it.
+// ExtractParams::area_orientation: Max's normal, unless it points against the sum of the faces'
+// area-weighted normals (a vertex's faces would have to fold over most of its ring's area to
+// flip that sum). Only a sign is taken from it.
 void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices(), 1 << 12), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
@@ -91,7 +91,8 @@ void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, s
       for (std::uint32_t f : mesh.faces_of(static_cast<std::uint32_t>(v)))
         n += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
       const double len = n.norm();
-      if (len > 0.0)
+      const Eigen::Vector3d max_normal(&orientation[3 * v]);
+      if (len > 0.0 && n.dot(max_normal) < 0.0)
         for (int k = 0; k < 3; ++k) orientation[3 * v + k] = n[k] / len;
     }
   });

@@ -87,12 +87,14 @@ struct ExtractParams {
   //! raw tensor marks a fillet of radius 5 ē crease at one vertex in three, and its denoised
   //! 1-ring spreads by ~20° like a shallow crease; only the growth with the ring tells them apart.
   bool demote_continuous_turns = true;
-  //! Noisy path: E1's sign (the orientation of every denoised normal) follows the area-weighted
-  //! vertex normal instead of Max's normal (NormalTensorResult::orientation). Max's weights
-  //! favour short edges, and at 0.5 ē of noise a small face turned by the noise flips Max's
+  //! Noisy path: where Max's normal (NormalTensorResult::orientation, which gives E1 its sign)
+  //! points against the area-weighted vertex normal, the latter orients E1. Max's weights favour
+  //! short edges, and at 0.5 ē of noise a small face turned over by the noise flips Max's
   //! normal at 0.6 % of the vertices: their E1 points inwards, every 3-ring round them reads a
   //! 180° spread (crease), and the curvature fits round them break (docs/method.md, "Strong
-  //! noise: flipped normals"). The CAD path keeps Max's normal (clean meshes agree anyway).
+  //! noise: flipped normals"). Elsewhere Max's normal is kept: on a knife ridge E1 is nearly
+  //! perpendicular to both, and taking the area normal everywhere changed the sign of such E1s
+  //! (sharpsphere_noisy0.3's ridges turned concave). The CAD path keeps Max's normal.
   bool area_orientation = false;
   //! Auto mode, noisy path: the crease confirm fraction rises with the noise estimate, from
   //! crease_confirm_fraction at strong_noise_from (ē) to strong_noise_confirm_fraction at
@@ -147,9 +149,9 @@ struct ExtractResult {
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 
-//! ExtractParams::area_orientation: \p orientation (3·#V) becomes the unit sum of each vertex's
-//! faces' area-weighted normals (kept where that sum vanishes); extract() does this on the noisy
-//! path before Eq. (5).
+//! ExtractParams::area_orientation: where a vertex's \p orientation (3·#V, Max's normal) points
+//! against the sum of its faces' area-weighted normals, it becomes that sum, normalised (kept
+//! elsewhere, and where the sum vanishes); extract() does this on the noisy path before Eq. (5).
 void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation);
 
 //! \brief Runs the method: outliers (outliers.h), face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
