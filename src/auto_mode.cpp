@@ -25,14 +25,17 @@ ExtractParams mode_choice_params(const ModeChoice& choice) {
   return choice.path == "noisy" ? ExtractParams::noisy() : ExtractParams{};
 }
 
-void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, bool confirm_given) {
-  if (choice.path != "noisy" || !params.smooth || confirm_given) return;
-  const double strong = params.strong_noise_confirm_fraction;
-  if (!(strong > params.crease_confirm_fraction) || !(params.crease_confirm_fraction > 0.0)) return;
+void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const NoiseRuleOverrides& given) {
+  if (choice.path != "noisy" || !params.smooth) return;
   const double from = params.strong_noise_from, to = params.strong_noise_to;
   const double level = choice.noise.level;
   const double t = to > from ? std::clamp((level - from) / (to - from), 0.0, 1.0) : (level >= to ? 1.0 : 0.0);
-  params.crease_confirm_fraction += t * (strong - params.crease_confirm_fraction);
+  const double strong = params.strong_noise_confirm_fraction;
+  if (!given.confirm_fraction && strong > params.crease_confirm_fraction && params.crease_confirm_fraction > 0.0)
+    params.crease_confirm_fraction += t * (strong - params.crease_confirm_fraction);
+  double& side = params.tracing.min_side_ratio;
+  const double side_strong = params.strong_noise_side_ratio;
+  if (!given.side_ratio && side_strong > 0.0 && side > side_strong) side += t * (side_strong - side);
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

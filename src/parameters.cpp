@@ -117,6 +117,10 @@ const ParameterInfo kParameters[] = {
     {"strong_noise_to", "", T::real, 0, 100, false, false,
      "Auto mode: noise estimate (mean edge lengths) where the strong-noise confirm fraction is reached",
      false, true, "", FL_FIELD(strong_noise_to)},
+    {"strong_noise_side_ratio", "", T::real, 0, 1000, false, false,
+     "Auto mode, noisy path: min_side_ratio falls to this at noise strong_noise_to and above, "
+     "from strong_noise_from (0 = off)",
+     false, true, "", FL_FIELD(strong_noise_side_ratio)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -509,9 +513,12 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
   }
   ExtractParams params = apply_overrides(std::move(base), overrides);
   if (c.estimated) {
-    bool confirm_given = false;
-    for (const auto& o : overrides) confirm_given |= o.first == "crease_confirm_fraction";
-    apply_noise_rules(c, params, confirm_given);
+    NoiseRuleOverrides given;
+    for (const auto& o : overrides) {
+      given.confirm_fraction |= o.first == "crease_confirm_fraction";
+      given.side_ratio |= o.first == "min_side_ratio";
+    }
+    apply_noise_rules(c, params, given);
   }
   record_run_scale(c, params);
   if (choice) *choice = std::move(c);

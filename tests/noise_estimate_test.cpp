@@ -113,18 +113,24 @@ TEST(AutoMode, ResolveParamsChoosesThePathAndKeepsExplicitOverrides) {
   EXPECT_THROW(resolve_params("auto", noisy, {{"ring", 9}}, &c), InvalidInput);
 }
 
-// apply_noise_rules(): crease_confirm_fraction is linear in the noise estimate between
+// apply_noise_rules(): crease_confirm_fraction and min_side_ratio are linear in the noise estimate between
 // strong_noise_from and strong_noise_to, constant outside, and left alone on the CAD path or
 // where it was given.
-TEST(AutoMode, ConfirmFractionRisesLinearlyWithTheNoiseEstimate) {
+TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   ModeChoice c;
   c.path = "noisy";
   c.estimated = true;
   auto fraction = [&](double level, bool given = false) {
     ExtractParams p = ExtractParams::noisy();
     c.noise.level = level;
-    apply_noise_rules(c, p, given);
+    apply_noise_rules(c, p, {given, false});
     return p.crease_confirm_fraction;
+  };
+  auto side_ratio = [&](double level, bool given = false) {
+    ExtractParams p = ExtractParams::noisy();
+    c.noise.level = level;
+    apply_noise_rules(c, p, {false, given});
+    return p.tracing.min_side_ratio;
   };
   const ExtractParams d = ExtractParams::noisy();
   const double lo = d.crease_confirm_fraction, hi = d.strong_noise_confirm_fraction;
@@ -135,8 +141,16 @@ TEST(AutoMode, ConfirmFractionRisesLinearlyWithTheNoiseEstimate) {
   EXPECT_DOUBLE_EQ(fraction(d.strong_noise_to), hi);
   EXPECT_DOUBLE_EQ(fraction(1.2), hi);
   EXPECT_DOUBLE_EQ(fraction(1.2, true), lo);
+  // min_side_ratio falls over the same ramp.
+  const double side = d.tracing.min_side_ratio, side_strong = d.strong_noise_side_ratio;
+  ASSERT_GT(side, side_strong);
+  EXPECT_DOUBLE_EQ(side_ratio(0.2), side);
+  EXPECT_DOUBLE_EQ(side_ratio(0.5 * (d.strong_noise_from + d.strong_noise_to)), 0.5 * (side + side_strong));
+  EXPECT_DOUBLE_EQ(side_ratio(0.9), side_strong);
+  EXPECT_DOUBLE_EQ(side_ratio(0.9, true), side);
   c.path = "cad";
   EXPECT_DOUBLE_EQ(fraction(1.2), lo);
+  EXPECT_DOUBLE_EQ(side_ratio(1.2), side);
   // Through resolve_params(): the rule runs after the overrides, an explicit fraction wins.
   const TriMesh noisy = part_mesh("cube", Tessellation::irregular, 0.5, 1);
   ModeChoice rc;
@@ -147,6 +161,8 @@ TEST(AutoMode, ConfirmFractionRisesLinearlyWithTheNoiseEstimate) {
   EXPECT_DOUBLE_EQ(p.crease_confirm_fraction, 0.25);
   p = resolve_params("auto", noisy, {{"strong_noise_confirm_fraction", 0}}, &rc);
   EXPECT_DOUBLE_EQ(p.crease_confirm_fraction, lo);
+  p = resolve_params("auto", noisy, {{"min_side_ratio", 3}}, &rc);
+  EXPECT_DOUBLE_EQ(p.tracing.min_side_ratio, 3.0);
 }
 
 }  // namespace

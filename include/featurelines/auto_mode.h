@@ -45,11 +45,18 @@ ModeChoice choose_mode(const NoiseEstimate& noise, const AutoModeParams& params 
 //! The parameters of \p choice's path and scale (before any explicit override).
 ExtractParams mode_choice_params(const ModeChoice& choice);
 
-//! \brief The noisy path's rules on the measured noise level (auto mode, after the overrides):
-//! crease_confirm_fraction rises linearly from its value at strong_noise_from to
-//! strong_noise_confirm_fraction at strong_noise_to and stays there above (never lowered;
-//! kept where \p confirm_given or on the CAD path).
-void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, bool confirm_given);
+//! Which of the parameters apply_noise_rules() sets were given explicitly (those are kept).
+struct NoiseRuleOverrides {
+  bool confirm_fraction = false;  //!< crease_confirm_fraction
+  bool side_ratio = false;        //!< min_side_ratio
+};
+
+//! \brief The noisy path's rules on the measured noise level (auto mode, after the overrides),
+//! linear in the level from strong_noise_from to strong_noise_to and constant above:
+//! crease_confirm_fraction rises from its value to strong_noise_confirm_fraction (never
+//! lowered), tracing.min_side_ratio falls from its value to strong_noise_side_ratio (never
+//! raised). Nothing on the CAD path, nor for a parameter in \p given.
+void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const NoiseRuleOverrides& given = {});
 
 //! Fills smoothing_iterations and ring of \p choice from the parameters that will run (after
 //! the overrides), so that what is recorded is what ran; the path stays the one chosen.

@@ -106,6 +106,12 @@ struct ExtractParams {
   double strong_noise_confirm_fraction = 0.7;
   double strong_noise_from = 0.3;
   double strong_noise_to = 0.5;
+  //! Auto mode, noisy path: over the same ramp tracing.min_side_ratio falls from its value to
+  //! this (an explicit min_side_ratio wins; 0 = off). At 0.5 ē the flat side of a fillet
+  //! boundary reads |k1|·ē ≈ 0.05 after smoothing and the sharpened fillet's median is within
+  //! e of it, so whole boundaries found by C1 were dropped (rounded box 0.5 ē seed 2: recall
+  //! 0.52 → 0.66 without the test). 1 = no line is dropped by it (docs/method.md).
+  double strong_noise_side_ratio = 1.0;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
