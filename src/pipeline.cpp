@@ -73,6 +73,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.corner_direction_agreement = 0.85;  // noise "corners" on creases: tracing.h  // a crease's kind from the surface, not the 1-ring: tracing.h
   p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
   p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
+  p.area_orientation = true;  // Max's normal flips under strong noise: pipeline.h
   return p;
 }
 
@@ -81,6 +82,23 @@ void ExtractParams::set_ring(int ring) {
   smoothing.ring = ring;
   curvature.ring = ring;
   detection.ring = ring;
+}
+
+// ExtractParams::area_orientation: Max's normal, unless it points against the sum of the faces'
+// area-weighted normals (a vertex's faces would have to fold over most of its ring's area to
+// flip that sum). Only a sign is taken from it.
+void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices(), 1 << 12), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (std::uint32_t f : mesh.faces_of(static_cast<std::uint32_t>(v)))
+        n += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
+      const double len = n.norm();
+      const Eigen::Vector3d max_normal(&orientation[3 * v]);
+      if (len > 0.0 && n.dot(max_normal) < 0.0)
+        for (int k = 0; k < 3; ++k) orientation[3 * v + k] = n[k] / len;
+    }
+  });
 }
 
 namespace {
@@ -103,6 +121,7 @@ void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Sali
 
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
+
 
 // The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
 // reorder in, restore out, so that every stage sees only the renumbered mesh.
@@ -173,6 +192,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   FaceGeometry faces = timer.run("face_geometry", [&] { return face_geometry(mesh); });
   NormalTensorResult tensors =
       timer.run("normal_tensor", [&] { return normal_tensors(mesh, faces.normals); });
+  if (params.smooth && params.smoothing.iterations > 0 && params.area_orientation)
+    area_weighted_orientation(mesh, faces, tensors.orientation);
   // Eq. (2) on the unsmoothed tensor. On the noisy path the smoothed tensor is only used for
   // normals, directions and curvatures: it integrates normals over about sqrt(t)·r rings, so
   // on a curved surface it is no longer rank one (the whole noisy torus would be "crease") and

@@ -87,6 +87,31 @@ struct ExtractParams {
   //! raw tensor marks a fillet of radius 5 ē crease at one vertex in three, and its denoised
   //! 1-ring spreads by ~20° like a shallow crease; only the growth with the ring tells them apart.
   bool demote_continuous_turns = true;
+  //! Noisy path: where Max's normal (NormalTensorResult::orientation, which gives E1 its sign)
+  //! points against the area-weighted vertex normal, the latter orients E1. Max's weights favour
+  //! short edges, and at 0.5 ē of noise a small face turned over by the noise flips Max's
+  //! normal at 0.6 % of the vertices: their E1 points inwards, every 3-ring round them reads a
+  //! 180° spread (crease), and the curvature fits round them break (docs/method.md, "Strong
+  //! noise: flipped normals"). Elsewhere Max's normal is kept: on a knife ridge E1 is nearly
+  //! perpendicular to both, and taking the area normal everywhere changed the sign of such E1s
+  //! (sharpsphere_noisy0.3's ridges turned concave). The CAD path keeps Max's normal.
+  bool area_orientation = false;
+  //! Auto mode, noisy path: the crease confirm fraction rises with the noise estimate, from
+  //! crease_confirm_fraction at strong_noise_from (ē) to strong_noise_confirm_fraction at
+  //! strong_noise_to and above (apply_noise_rules(), auto_mode.h; an explicit
+  //! crease_confirm_fraction wins). Past 0.3 ē Eq. (2) on the raw tensor marks a fillet of
+  //! radius 4 ē crease along its whole middle, and Eq. (5) sharpens it until its denoised
+  //! 1-ring spreads by 25–40°, above φ/3 (docs/method.md, "Strong noise: a confirm fraction
+  //! from the noise"). strong_noise_confirm_fraction 0 = off.
+  double strong_noise_confirm_fraction = 0.7;
+  double strong_noise_from = 0.3;
+  double strong_noise_to = 0.5;
+  //! Auto mode, noisy path: over the same ramp tracing.min_side_ratio falls from its value to
+  //! this (an explicit min_side_ratio wins; 0 = off). At 0.5 ē the flat side of a fillet
+  //! boundary reads |k1|·ē ≈ 0.05 after smoothing and the sharpened fillet's median is within
+  //! e of it, so whole boundaries found by C1 were dropped (rounded box 0.5 ē seed 2: recall
+  //! 0.52 → 0.66 without the test). 1 = no line is dropped by it (docs/method.md).
+  double strong_noise_side_ratio = 1.0;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
@@ -129,6 +154,11 @@ struct ExtractResult {
   //! Stage name and wall time in milliseconds, in run order.
   std::vector<std::pair<std::string, double>> timings_ms;
 };
+
+//! ExtractParams::area_orientation: where a vertex's \p orientation (3·#V, Max's normal) points
+//! against the sum of its faces' area-weighted normals, it becomes that sum, normalised (kept
+//! elsewhere, and where the sum vanishes); extract() does this on the noisy path before Eq. (5).
+void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, std::vector<double>& orientation);
 
 //! \brief Runs the method: outliers (outliers.h), face geometry, Eq. (1), (optionally) Eq. (5), Eq. (2), Eq. (4), §3.2
 //! detection and §3.3 lines. \param progress optional; called between and inside stages.
