@@ -13,6 +13,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -396,6 +397,7 @@ Vector3d primitive_normal(const Primitive& p, const Vector3d& x) {
 struct GrowStamps {
   std::vector<std::uint64_t> bits;
   std::vector<std::uint32_t> queue;
+  std::vector<std::vector<std::uint32_t>> candidates;  // per chunk of a level (grow, below)
 };
 using ThreadStamps = tbb::enumerable_thread_specific<GrowStamps>;
 
@@ -580,47 +582,99 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
   std::vector<std::vector<std::uint32_t>> parts;
   std::vector<std::uint32_t> remaining = faces;
-  // BFS over unclaimed faces (scratch is only read here: the seeds of one round grow in
-  // parallel, each thread flagging its visits in its own stamps).
+  // BFS over unclaimed faces (scratch is only read here). Whether a face joins depends on that
+  // face alone (its distance and normal to prim, or its normal against the seed's), so a grow
+  // can go level by level: the faces a level reaches are tested in parallel chunks and queued
+  // in the order of the level, each at its first arrival — the queue of the one-face-at-a-time
+  // BFS, face for face. The big grows of a split (a 300 K-face cylinder, twice per seed) were
+  // most of its time, one thread each.
   auto grow = [&](std::uint32_t seed, const Primitive& prim, double tol, std::size_t limit,
                   std::vector<std::uint32_t>& out) {
     GrowStamps& st = stamps.local();
     const Vector3d seed_normal = face_normal(mesh, seed);
     if (st.bits.size() != (scratch.size() + 63) / 64) st.bits.assign((scratch.size() + 63) / 64, 0);
-    auto seen = [&](std::size_t f) { return st.bits[f / 64] >> (f % 64) & 1; };
-    auto flag = [&](std::size_t f) { st.bits[f / 64] ^= std::uint64_t(1) << (f % 64); };  // set or clear
+    std::uint64_t* const bits = st.bits.data();
+    auto seen = [bits](std::size_t f) { return bits[f / 64] >> (f % 64) & 1; };
+    auto flag = [bits](std::size_t f) { bits[f / 64] ^= std::uint64_t(1) << (f % 64); };  // set or clear
+    // Whether unflagged neighbour g of a queued face joins.
+    auto joins = [&](std::int32_t g) {
+      if (g < 0 || owner[g] != own || scratch[g] != -2) return false;
+      if (prim.type != PrimitiveType::freeform) {
+        // face_cost and face_centroid on one load of the corners (the same sums, the same bits).
+        const Vector3d x0 = vpos(mesh, mesh.corner(g, 0)), x1 = vpos(mesh, mesh.corner(g, 1)),
+                       x2 = vpos(mesh, mesh.corner(g, 2));
+        const Vector3d c = ((Vector3d::Zero() + x0) + x1) + x2;
+        const double cost = ((((0.0 + detail::primitive_distance_inline(prim, x0)) +
+                               detail::primitive_distance_inline(prim, x1)) +
+                              detail::primitive_distance_inline(prim, x2)) +
+                             detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
+        if ((std::isfinite(cost) ? cost : 1e9) > tol) return false;
+        const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
+        // face_normal(mesh, g) from the corners already loaded
+        const Vector3d cr = (x1 - x0).cross(x2 - x0);
+        const double len = cr.norm();
+        const Vector3d ng = len > 0 ? Vector3d(cr / len) : Vector3d::Zero();
+        return std::abs(n.dot(ng)) >= cos_max;
+      }
+      return face_normal(mesh, g).dot(seed_normal) >= cos_patch;  // one side of a sharp edge (cos_patch)
+    };
     out.clear();
     std::vector<std::uint32_t>& queue = st.queue;
     queue.assign(1, seed);
     flag(seed);
-    for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
-      const std::uint32_t f = queue[i];
-      out.push_back(f);
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || owner[g] != own || scratch[g] != -2 || seen(static_cast<std::size_t>(g))) continue;
-        if (prim.type != PrimitiveType::freeform) {
-          // face_cost and face_centroid on one load of the corners (the same sums, the same bits).
-          const Vector3d x0 = vpos(mesh, mesh.corner(g, 0)), x1 = vpos(mesh, mesh.corner(g, 1)),
-                         x2 = vpos(mesh, mesh.corner(g, 2));
-          const Vector3d c = ((Vector3d::Zero() + x0) + x1) + x2;
-          const double cost = ((((0.0 + detail::primitive_distance_inline(prim, x0)) +
-                                 detail::primitive_distance_inline(prim, x1)) +
-                                detail::primitive_distance_inline(prim, x2)) +
-                               detail::primitive_distance_inline(prim, c / 3.0)) / 4.0 / ebar;
-          if ((std::isfinite(cost) ? cost : 1e9) > tol) continue;
-          const Vector3d n = primitive_normal(prim, (x0 + x1 + x2) / 3.0);
-          // face_normal(mesh, g) from the corners already loaded
-          const Vector3d cr = (x1 - x0).cross(x2 - x0);
-          const double len = cr.norm();
-          const Vector3d ng = len > 0 ? Vector3d(cr / len) : Vector3d::Zero();
-          if (std::abs(n.dot(ng)) < cos_max) continue;
-        } else if (face_normal(mesh, g).dot(seed_normal) < cos_patch) {
-          continue;  // the seed patch stays on one side of a sharp edge (see cos_patch)
+    if (limit < faces.size()) {  // a seed patch: a few dozen faces, one at a time
+      for (std::size_t i = 0; i < queue.size() && out.size() < limit; ++i) {
+        const std::uint32_t f = queue[i];
+        out.push_back(f);
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t g = adj[3 * f + k];
+          if (g < 0 || seen(static_cast<std::size_t>(g)) || !joins(g)) continue;
+          flag(static_cast<std::size_t>(g));
+          queue.push_back(static_cast<std::uint32_t>(g));
         }
-        flag(static_cast<std::size_t>(g));
-        queue.push_back(static_cast<std::uint32_t>(g));
       }
+    } else {  // the whole region may join (out.size() never reaches the limit before the end)
+      constexpr std::size_t kChunk = 1024;
+      std::vector<std::vector<std::uint32_t>>& cand = st.candidates;
+      for (std::size_t begin = 0; begin < queue.size();) {
+        const std::size_t end = queue.size();
+        if (end - begin < 2 * kChunk) {
+          // A small level: one at a time (the same queue; the next level's first faces may be
+          // flagged before the rest of this level is scanned, as in the plain BFS).
+          for (std::size_t i = begin; i < end; ++i) {
+            const std::uint32_t f = queue[i];
+            for (int k = 0; k < 3; ++k) {
+              const std::int32_t g = adj[3 * f + k];
+              if (g < 0 || seen(static_cast<std::size_t>(g)) || !joins(g)) continue;
+              flag(static_cast<std::size_t>(g));
+              queue.push_back(static_cast<std::uint32_t>(g));
+            }
+          }
+        } else {
+          const std::size_t n_chunks = (end - begin + kChunk - 1) / kChunk;
+          if (cand.size() < n_chunks) cand.resize(n_chunks);
+          // Isolated: this thread holds its stamps, so it must not pick up another region's
+          // split (which would use the same stamps) while it waits for the chunks.
+          tbb::this_task_arena::isolate([&] {
+            tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
+              std::vector<std::uint32_t>& v = cand[c];
+              v.clear();
+              for (std::size_t i = begin + c * kChunk; i < std::min(end, begin + (c + 1) * kChunk); ++i) {
+                const std::uint32_t f = queue[i];
+                for (int k = 0; k < 3; ++k) {
+                  const std::int32_t g = adj[3 * f + k];
+                  if (g >= 0 && !seen(static_cast<std::size_t>(g)) && joins(g)) v.push_back(static_cast<std::uint32_t>(g));
+                }
+              }
+            });
+          });
+          for (std::size_t c = 0; c < n_chunks; ++c)
+            for (const std::uint32_t g : cand[c])
+              if (!seen(g)) flag(g), queue.push_back(g);
+        }
+        begin = end;
+      }
+      out = queue;
     }
     for (const std::uint32_t f : queue) flag(f);  // every queued face was flagged once
   };
@@ -639,12 +693,12 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     for (auto f : remaining) area_left += geo.areas[f];
     if (area_left < min_area) break;
     const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
-    // Seeds go in waves of two, grown in parallel within a wave. A seed that lies in a part
-    // an earlier wave grew, or in a candidate carried over from an earlier round (pool, above),
-    // is skipped: it would grow that surface again (the greedy loop's cost was ~3 full-region
-    // grows per seed). The largest candidate is kept (the oldest on ties); waves have a fixed
-    // size, so the parts do not depend on the thread count.
-    constexpr std::size_t kWave = 2;
+    // Seeds go one at a time (each grow is parallel inside). A seed that lies in a part an
+    // earlier seed grew, or in a candidate carried over from an earlier round (pool, above), is
+    // skipped: it would grow that surface again (the greedy loop's cost was ~3 full-region grows
+    // per seed). The largest candidate is kept (the oldest on ties). Until session 9 the seeds
+    // went in parallel waves of two, and a seed was skipped only for the parts of earlier waves:
+    // both seeds of the sample part's first wave grew the same 307 K-face cylinder.
     std::vector<std::vector<std::uint32_t>> grown(n_seeds);
     std::vector<double> grown_area(n_seeds, 0.0);
     std::vector<std::vector<std::uint32_t>> touched(n_seeds);
@@ -669,21 +723,20 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     std::vector<std::uint32_t> holds(n_seeds, 0);  // seeds held by this round's parts
     auto in_earlier_part = [&](std::size_t si) {
       if (in_pool >> si & 1) return true;
-      for (std::size_t sj = 0; sj < si - si % kWave; ++sj)
+      for (std::size_t sj = 0; sj < si; ++sj)
         if (holds[sj] >> si & 1) return true;
       return false;
     };
-    for (std::size_t w0 = 0; w0 < n_seeds; w0 += kWave)
-    tbb::parallel_for(w0, std::min(n_seeds, w0 + kWave), [&](std::size_t si) {
-      if (in_earlier_part(si)) return;
+    for (std::size_t si = 0; si < n_seeds; ++si) {
+      if (in_earlier_part(si)) continue;
       const std::uint32_t seed = seeds[si];
       std::vector<std::uint32_t> patch;
       grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch);
-      if (patch.size() < 8) return;
+      if (patch.size() < 8) continue;
       PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
       // A patch straddling two surfaces (a cylinder and its corner sphere) fits some third
       // type loosely; such a start would grow across both, so only clean patches start parts.
-      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) return;
+      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) continue;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       touched[si] = patch;
@@ -692,13 +745,13 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit);
       if (fit.primitive.type == PrimitiveType::freeform) {
         grown[si].clear();
-        return;
+        continue;
       }
       tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       for (auto f : grown[si]) grown_area[si] += geo.areas[f];
       holds[si] = seeds_in(grown[si]);  // for in_earlier_part
-    });
+    }
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > 0)
         pool.push_back({std::move(grown[si]), std::move(touched[si]), grown_area[si]});
