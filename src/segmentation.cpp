@@ -1112,6 +1112,17 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       push_neighbours(f);
     }
   };
+  // The faces the floods hand out (band and slivers), for step 6a.
+  std::vector<std::uint32_t> flooded;
+  {
+    constexpr std::size_t kChunk = 65536;
+    std::vector<std::vector<std::uint32_t>> chunk((nf + kChunk - 1) / kChunk);
+    tbb::parallel_for(std::size_t(0), chunk.size(), [&](std::size_t c) {
+      for (std::size_t f = c * kChunk; f < std::min(nf, (c + 1) * kChunk); ++f)
+        if (label[f] < 0) chunk[c].push_back(static_cast<std::uint32_t>(f));
+    });
+    for (const auto& v : chunk) flooded.insert(flooded.end(), v.begin(), v.end());
+  }
   flood(join_max);
   // The faces no neighbour took are faces of their own: connected groups of them (not across
   // a normal turn of more than split_normal_deg, so that the walls of a slot, which meet at
@@ -1148,6 +1159,87 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     }
   }
   flood(kInf);
+  // 6a. A surface narrower than the band has no core (the revolved part's flange wall, 2.2 ē
+  // high between its C0 edge and a C1 line, at resolution 12: every face is within band_width
+  // of a line), so its faces went to a neighbour within join_max — the flange's round, whose
+  // fit then came out freeform. Flooded faces whose median corner lies farther than peel_min
+  // from their region's core primitive are not on it: the median, because a face straddling a
+  // sharp edge into the side it mostly lies on has two corners on that side. Connected groups
+  // of them (not across a normal turn of more than split_normal_deg) of at least
+  // min_region_area that fit a primitive as cleanly as a split's seed patch become regions,
+  // and the flooded faces of the regions they came from are handed out again, the new regions
+  // taking part as cores.
+  if (!lines.empty() && !flooded.empty()) {
+    const auto n_fit = static_cast<std::int32_t>(core.size());
+    const double peel_min = std::max(0.15 * ebar, 6.0 * noise);
+    std::vector<std::uint8_t> peel(flooded.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, flooded.size(), 1024), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::uint32_t f = flooded[i];
+        const std::int32_t l = label[f];
+        if (l < 0 || l >= n_fit || core[l].type == PrimitiveType::freeform) continue;
+        std::array<double, 3> d;
+        for (int k = 0; k < 3; ++k) d[k] = detail::primitive_distance_inline(core[l], vpos(mesh, mesh.corner(f, k)));
+        peel[i] = (d[0] + d[1] + d[2]) / 3.0 > peel_min;
+      }
+    });
+    std::vector<std::uint32_t> peeled;
+    for (std::size_t i = 0; i < flooded.size(); ++i)
+      if (peel[i]) peeled.push_back(flooded[i]);
+    if (!peeled.empty()) {
+      // Groups by a search over the peeled faces (a sorted list: membership by binary search).
+      const double cos_turn = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
+      auto is_peeled = [&](std::int32_t g) { return g >= 0 && std::binary_search(peeled.begin(), peeled.end(), static_cast<std::uint32_t>(g)); };
+      std::vector<std::uint8_t> taken(peeled.size(), 0);
+      std::vector<std::vector<std::uint32_t>> groups;
+      std::vector<std::uint32_t> stack;
+      for (std::size_t i0 = 0; i0 < peeled.size(); ++i0) {
+        if (taken[i0]) continue;
+        taken[i0] = 1;
+        std::vector<std::uint32_t> group;
+        stack.assign(1, peeled[i0]);
+        double area = 0;
+        while (!stack.empty()) {
+          const std::uint32_t f = stack.back();
+          stack.pop_back();
+          group.push_back(f);
+          area += geo.areas[f];
+          for (int k = 0; k < 3; ++k) {
+            const std::int32_t g = adj[3 * f + k];
+            if (!is_peeled(g)) continue;
+            const auto j = static_cast<std::size_t>(std::lower_bound(peeled.begin(), peeled.end(), static_cast<std::uint32_t>(g)) - peeled.begin());
+            if (taken[j] || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
+            taken[j] = 1;
+            stack.push_back(static_cast<std::uint32_t>(g));
+          }
+        }
+        if (area >= min_area) groups.push_back(std::move(group));
+      }
+      const double clean_rms = std::max(0.5 * params.split_tolerance * ebar, 1.5 * noise);
+      std::vector<PrimitiveFit> gfit(groups.size());
+      tbb::parallel_for(std::size_t(0), groups.size(), [&](std::size_t g) {
+        gfit[g] = fit_primitive(region_points(mesh, geo, groups[g], max_pts), ebar, params.fit);
+      });
+      std::vector<std::uint8_t> affected(static_cast<std::size_t>(n_fit), 0);
+      bool any = false;
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        if (gfit[g].primitive.type == PrimitiveType::freeform || !(gfit[g].rms <= clean_rms)) continue;
+        const auto id = static_cast<std::int32_t>(comps.size());
+        for (auto f : groups[g]) affected[static_cast<std::size_t>(label[f])] = 1, label[f] = id;
+        comps.push_back(std::move(groups[g]));
+        core.push_back(gfit[g].primitive);
+        any = true;
+      }
+      if (any) {
+        for (auto f : flooded) {
+          const std::int32_t l = label[f];
+          if (l >= 0 && l < n_fit && affected[static_cast<std::size_t>(l)]) label[f] = -1;
+        }
+        flood(join_max);
+        flood(kInf);
+      }
+    }
+  }
   // Faces no region reached (a mesh entirely inside the band, an island of slivers): each
   // connected group becomes a region of its own.
   {

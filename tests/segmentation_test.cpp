@@ -287,6 +287,35 @@ TEST(Segmentation, TangentJunctionFacesGoToTheirCentroidsSide) {
   }
 }
 
+// At resolution 12 the revolved part's flange wall is 2.2 ē high between its C0 edge and the
+// round's C1 line, and its top plane 2.6 ē wide with a sign line along its middle and
+// (irregular) only pieces of the line where the concave round begins: every face of both is
+// within band_width of a line, so neither has a core, and their faces went to the rounds
+// beside them (aligned: wall, round and half the plane in one freeform region, purity 0.902,
+// type accuracy 0.83, 0 / 2 fillets; irregular: purity 0.942–0.946, worst radius 13 %). Step
+// 6a of segment_regions makes such band faces, far from the primitive of the region they
+// went to, regions of their own when they fit a primitive cleanly: the targets hold.
+TEST(Segmentation, NarrowSurfacesWithoutACoreBecomeRegions) {
+  for (int mode = 0; mode < 4; ++mode) {
+    fl::PartParams pp;
+    pp.resolution = 12;
+    pp.tess = mode == 0 ? fl::Tessellation::aligned : fl::Tessellation::irregular;
+    pp.seed = static_cast<std::uint64_t>(std::max(mode, 1));
+    const fl::GeneratedMesh g = fl::generate_part("revolved", pp);
+    const fl::TriMesh mesh = fl::test::mesh_of(g);
+    fl::ExtractParams params;
+    params.segment = true;
+    const fl::RegionEvaluation e = score(g, mesh, fl::extract(mesh, params).segmentation);
+    const std::string what = mode == 0 ? "aligned" : "irregular seed " + std::to_string(mode);
+    EXPECT_GE(e.purity, 0.97) << what;
+    EXPECT_GE(e.completeness, 0.97) << what;
+    EXPECT_GE(e.type_accuracy, 0.95) << what;
+    EXPECT_LE(e.radius_error_median, 0.01) << what;
+    EXPECT_LE(e.radius_error_max, 0.03) << what;
+    EXPECT_EQ(e.n_fillets_found, 2u) << what;
+  }
+}
+
 // The rounded box's corner spheres have no line around them: the split grows them after the
 // edge cylinders, which ran on into each sphere while it stayed within their growth tolerance
 // (a third of every sphere went to its cylinders). With the parts' boundaries settled by best
