@@ -424,17 +424,9 @@ Primitive to_primitive(PrimitiveType type, const VectorXd& q, const Vector3d& ce
 // centred and scaled. With fixed_frame the given centre and scale are used (a refit on more
 // points of the same set in the frame of its subsample, so that the subsample's parameter
 // vector is a start for it).
-// The stride is never a multiple of 3: the segmentation passes the corners of its faces in
-// threes, and a stride of 3 or 6 took corner 0 of every face only — on a strip one triangle
-// row wide (the revolved part's flange wall at resolution 12) all on one of its two boundary
-// circles, which every curved type fits alike, so the strip came out freeform.
-std::size_t point_stride(std::size_t n, int max_points) {
-  const std::size_t stride = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
-  return stride % 3 == 0 ? stride + 1 : stride;
-}
 Work prepare(const PointSet& pts, int max_points, Vector3d& centre, double& scale, bool fixed_frame = false) {
   const std::size_t n = pts.points.size();
-  const std::size_t stride = point_stride(n, max_points);
+  const std::size_t stride = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
   Work s;
   double wsum = 0;
   for (std::size_t i = 0; i < n; i += stride) {
@@ -687,7 +679,7 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   }
   // The chosen type on all (up to max_points) points, in the subsample's frame and from its
   // parameters; the other types keep their subsample fits (rms_per_type).
-  const std::size_t stride_full = point_stride(pts.points.size(), max_points);
+  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
   if ((pts.points.size() + stride_full - 1) / stride_full > sub.x.size()) {
     const Work full = prepare(pts, max_points, centre, scale, true);
     VectorXd qf = q[chosen];

@@ -1218,7 +1218,11 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       const double clean_rms = std::max(0.5 * params.split_tolerance * ebar, 1.5 * noise);
       std::vector<PrimitiveFit> gfit(groups.size());
       tbb::parallel_for(std::size_t(0), groups.size(), [&](std::size_t g) {
-        gfit[g] = fit_primitive(region_points(mesh, geo, groups[g], max_pts), ebar, params.fit);
+        // On at most choice_points points, all of them in the model choice: a group is often one
+        // row of triangles around a circle, and a stride of 3 over its corner triples (the
+        // choice's subsample of 600–900 points) would keep corner 0 of every face only — one
+        // of the row's two circles, which every curved type fits alike.
+        gfit[g] = fit_primitive(region_points(mesh, geo, groups[g], static_cast<std::size_t>(std::max(params.fit.choice_points, 50))), ebar, params.fit);
       });
       std::vector<std::uint8_t> affected(static_cast<std::size_t>(n_fit), 0);
       bool any = false;

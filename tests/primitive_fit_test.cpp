@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -128,35 +127,6 @@ TEST(PrimitiveFit, ShortCylinderRimIsNotASphere) {
   EXPECT_LT(sphere, 0.005 * unit) << "the sphere is within the slack: the case this test is about";
   ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder) << "sphere rms " << sphere;
   EXPECT_NEAR(f.primitive.radius, 2.6, 1e-6);
-}
-
-// The corners of one row of triangles around a cylinder, three points per face as the
-// segmentation passes them (corner 0 of every face on the lower circle). With 3 · 122 = 366
-// points the model choice's subsample (≤ 300) took a stride of 2, but at 244 faces (732
-// points) a stride of 3 — corner 0 of every face, one circle, which every curved type fits —
-// and the rim came out freeform (the revolved part's flange wall at resolution 12). The
-// stride now skips multiples of 3: the fit sees both circles.
-TEST(PrimitiveFit, OneTriangleRowIsACylinderWhateverItsLength) {
-  for (const int n : {122, 244, 488}) {
-    const int m = n / 2;  // lower vertices L_i at 2πi/m, upper U_i half a step on
-    auto lower = [&](int i) { const double a = 2 * kPi * i / m; return Vector3d(std::cos(a), std::sin(a), 0); };
-    auto upper = [&](int i) { const double a = 2 * kPi * (i + 0.5) / m; return Vector3d(std::cos(a), std::sin(a), 0.1); };
-    PointSet s;
-    for (int i = 0; i < m; ++i)
-      for (const auto& tri : {std::array<Vector3d, 3>{lower(i), upper(i), lower(i + 1)},
-                              std::array<Vector3d, 3>{lower(i + 1), upper(i), upper(i + 1)}})
-        for (const Vector3d& x : tri) {
-          const Vector3d radial(x.x(), x.y(), 0);
-          s.points.push_back(kFrame.p(2.6 * radial + Vector3d(0, 0, x.z())));
-          s.normals.push_back(kFrame.n(radial));
-          s.weights.push_back(1.0);
-        }
-    const double unit = 0.095;
-    const fl::PrimitiveFit f = fl::fit_primitive(s, unit);
-    ASSERT_EQ(f.primitive.type, PrimitiveType::cylinder) << n << " faces, plane rms " << f.rms_per_type[0];
-    EXPECT_NEAR(f.primitive.radius, 2.6, 1e-6) << n << " faces";
-    EXPECT_LT(angle_deg(f.primitive.axis, kFrame.n(Vector3d::UnitZ())), 1e-4) << n << " faces";
-  }
 }
 
 TEST(PrimitiveFit, ExactCone) {
