@@ -8,7 +8,9 @@
 //! triangles. Open line ends are extended along their tangent until they meet another line
 //! (closing the small gaps tracing leaves at corners). Regions grow over the remaining faces;
 //! slivers and band faces then join, best fit first, the adjacent region whose primitive they
-//! lie closest to.
+//! lie closest to. A surface narrower than the band has no core: band faces far from the
+//! primitive of the region they joined, in groups that fit a primitive cleanly, become regions
+//! of their own.
 #include <array>
 #include <cstdint>
 #include <filesystem>
