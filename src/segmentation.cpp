@@ -1162,9 +1162,14 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   // 6a. A surface narrower than the band has no core (the revolved part's flange wall, 2.2 ē
   // high between its C0 edge and a C1 line, at resolution 12: every face is within band_width
   // of a line), so its faces went to a neighbour within join_max — the flange's round, whose
-  // fit then came out freeform. Flooded faces whose median corner lies farther than peel_min
-  // from their region's core primitive are not on it: the median, because a face straddling a
-  // sharp edge into the side it mostly lies on has two corners on that side. Connected groups
+  // fit then came out freeform. Flooded faces whose corners lie on average farther than
+  // peel_min from their region's core primitive are not on it. The mean, because a face
+  // straddling a sharp edge into the side it mostly lies on has two corners on that side: it
+  // stays below the bound for a far corner up to 3 × peel_min (0.45 ē; farther ones, up to
+  // join_max, are peeled, but a chain of them along an edge lies on both surfaces and fits no
+  // primitive cleanly), while a face of a surface without a core has all three off (the median of the
+  // corners, tried first, found only every other face of the flange wall's row: not a
+  // connected group). Connected groups
   // of them (not across a normal turn of more than split_normal_deg) of at least
   // min_region_area that fit a primitive as cleanly as a split's seed patch become regions,
   // and the flooded faces of the regions they came from are handed out again, the new regions
