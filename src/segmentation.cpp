@@ -955,9 +955,15 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   detail::assign_huge(label, nf, -1);
   std::vector<std::vector<std::uint32_t>> comps;
   {
+    // Band faces are marked −2 in label for the search, so that it tests one array per face
+    // (the search is sequential, and its random reads are its time); they are −1 again after.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 65536), [&](const auto& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        if (band[f]) label[f] = -2;
+    });
     std::vector<std::uint32_t> stack;
     for (std::size_t f0 = 0; f0 < nf; ++f0) {
-      if (band[f0] || label[f0] >= 0) continue;
+      if (label[f0] != -1) continue;
       const auto id = static_cast<std::int32_t>(comps.size());
       comps.emplace_back();
       stack.assign(1, static_cast<std::uint32_t>(f0));
@@ -968,10 +974,14 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         comps[id].push_back(f);
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
-          if (g >= 0 && !band[g] && label[g] < 0) label[g] = id, stack.push_back(static_cast<std::uint32_t>(g));
+          if (g >= 0 && label[g] == -1) label[g] = id, stack.push_back(static_cast<std::uint32_t>(g));
         }
       }
     }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 65536), [&](const auto& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        if (label[f] == -2) label[f] = -1;
+    });
   }
   const double min_area = params.min_region_area * ebar * ebar;
   for (std::size_t c = 0; c < comps.size(); ++c) {
