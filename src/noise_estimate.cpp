@@ -1,5 +1,6 @@
 // The noise estimate of `--mode auto` (noise_estimate.h): quadric fits over sampled 2-rings, a low
-// quantile of their residual variances, corrected by the χ² law of pure noise.
+// quantile of their residual variances, corrected by the χ² law of pure noise; cubic fits over the
+// same points tell the surface's own third-order terms (a clean free-form tessellation) from noise.
 #include "featurelines/noise_estimate.h"
 
 #include <tbb/blocked_range.h>
@@ -21,7 +22,12 @@ struct Sample {
   int flat_edges = 0;  // 1-ring edges whose two faces are coplanar to within kCoplanar
   int interior_edges = 0;
   bool exact = false;  // the quadric fits to rounding: a clean tessellation of a smooth piece
+  double cubic_variance = -1.0;  // RSS / (n − 10) of the cubic fit, < 0 when it was not made
+  int cubic_dof = 0;             // n − 10
 };
+// Points a cubic fit needs at least: its 10 unknowns and 4 degrees of freedom (a valence-6
+// 2-ring has 19 points, 9 degrees of freedom).
+constexpr int kCubicPoints = 14;
 // Residual standard deviation below which a fit is exact, in local edge lengths: 6-digit
 // coordinates round at ~1e-4 ē, noise 0.01 ē (level 0.03) gives ~3e-3 ē.
 constexpr double kExact = 1e-3;
@@ -104,6 +110,39 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
   s.dof = n - 6;
   s.variance = rss / s.dof / (scale * scale);
   s.exact = rss / s.dof <= kExact * kExact;
+  // The cubic height field over the same points and frame: on a clean coarse tessellation of a
+  // free-form surface the quadric leaves the third-order terms (≈ κ′·(2ē)³, the 2-ring's reach)
+  // in its residual, which the cubic absorbs; on noise the two variances agree (both unbiased).
+  if (n < kCubicPoints) return s;
+  using Vector10 = Eigen::Matrix<double, 10, 1>;
+  Eigen::Matrix<double, 10, 10> ata3 = Eigen::Matrix<double, 10, 10>::Zero();
+  Vector10 atz3 = Vector10::Zero();
+  auto row3 = [&](std::uint32_t u, double& z) {
+    const Eigen::Vector3d d = (mesh.position(u) - c) * scale;
+    const double x = d.dot(nx), y = d.dot(ny);
+    z = d.dot(nz);
+    Vector10 r;
+    r << x * x * x, x * x * y, x * y * y, y * y * y, x * x, x * y, y * y, x, y, 1.0;
+    return r;
+  };
+  for (std::uint32_t u : ring) {
+    double z;
+    const Vector10 r = row3(u, z);
+    ata3.selfadjointView<Eigen::Lower>().rankUpdate(r);
+    atz3 += z * r;
+  }
+  ata3 = ata3.selfadjointView<Eigen::Lower>();
+  const Eigen::LDLT<Eigen::Matrix<double, 10, 10>> ldlt3(ata3);
+  if (ldlt3.info() != Eigen::Success || !ldlt3.isPositive() || ldlt3.rcond() < 1e-12) return s;
+  const Vector10 coef3 = ldlt3.solve(atz3);
+  double rss3 = 0.0;
+  for (std::uint32_t u : ring) {
+    double z;
+    const Vector10 r = row3(u, z);
+    rss3 += (r.dot(coef3) - z) * (r.dot(coef3) - z);
+  }
+  s.cubic_dof = n - 10;
+  s.cubic_variance = rss3 / s.cubic_dof / (scale * scale);
   return s;
 }
 
@@ -156,7 +195,39 @@ NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& par
   const auto at = variances.begin() + std::ptrdiff_t(q * double(variances.size() - 1));
   std::nth_element(variances.begin(), at, variances.end());
   std::nth_element(dofs.begin(), dofs.begin() + std::ptrdiff_t(dofs.size() / 2), dofs.end());
-  const double variance = *at / chi2_quantile_over_dof(q, dofs[dofs.size() / 2]);
+  double variance = *at / chi2_quantile_over_dof(q, dofs[dofs.size() / 2]);
+  // Is the quadrics' residual noise or the surface's third-order terms? Over the flattest
+  // quarter of the vertices (by quadric variance), the median of quadric / cubic variance at
+  // each: ≈ 1 for noise (0.93–1.02 on every generated part and noisy file), ≥ 3 on clean
+  // free-form tessellations (docs/method.md, "Mode auto"). A quarter, not the estimate's
+  // quantile: at 0.1 the sharp sphere's vertices nearest to quadrics read 2.8, at 0.25 6.0,
+  // while a scan's stay ≤ 1.8; above a half, features enter (a noisy coarse torus reads 3).
+  std::vector<double> flattest = variances;
+  const auto quarter = flattest.begin() + std::ptrdiff_t(0.25 * double(flattest.size() - 1));
+  std::nth_element(flattest.begin(), quarter, flattest.end());
+  std::vector<double> ratios, cubic;
+  std::vector<int> cubic_dofs;
+  for (const Sample& s : samples) {
+    if (s.cubic_variance < 0.0) continue;
+    cubic.push_back(s.cubic_variance);
+    cubic_dofs.push_back(s.cubic_dof);
+    if (s.variance >= 0.0 && s.variance <= *quarter && s.cubic_variance > 0.0)
+      ratios.push_back(s.variance / s.cubic_variance);
+  }
+  if (!ratios.empty()) {
+    const auto mid = ratios.begin() + std::ptrdiff_t(ratios.size() / 2);
+    std::nth_element(ratios.begin(), mid, ratios.end());
+    out.cubic_ratio = *mid;
+  }
+  if (out.cubic_ratio >= params.geometry_ratio && !cubic.empty()) {
+    // The residual is geometry: the cubics' own quantile, corrected for their ν = n − 10.
+    const auto at3 = cubic.begin() + std::ptrdiff_t(q * double(cubic.size() - 1));
+    std::nth_element(cubic.begin(), at3, cubic.end());
+    const auto mid3 = cubic_dofs.begin() + std::ptrdiff_t(cubic_dofs.size() / 2);
+    std::nth_element(cubic_dofs.begin(), mid3, cubic_dofs.end());
+    variance = std::min(variance, *at3 / chi2_quantile_over_dof(q, *mid3));
+    out.cubic = true;
+  }
   const double sigma_abs = std::sqrt(std::max(0.0, variance));
   // Isotropic noise of per-axis σ adds 6σ² to every squared edge length on average.
   double edges = 0.0;

@@ -2,6 +2,8 @@
 // known noise, and resolve_params() with explicit overrides.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "featurelines/auto_mode.h"
@@ -76,6 +78,45 @@ TEST(NoiseEstimate, FlatGridWithGaussianHeightsGivesItsSigma) {
   EXPECT_EQ(c.coplanar_fraction, 1.0);
 }
 
+// A clean free-form surface with no flat part and no quadric piece: an icosphere (4
+// subdivisions, 5120 faces) pushed radially to r = 1 + 0.2 sin 3θ sin 2φ. Its quadric fits
+// leave the third-order terms in every residual (level 0.035, as much as a scan's noise); the
+// cubic fits show the residual is geometry.
+GeneratedMesh bumpy_sphere(double noise, std::uint64_t seed) {
+  GeneratedMesh g = generate_sphere(1.0, 4);
+  for (std::size_t v = 0; v < g.positions.size(); v += 3) {
+    double* p = &g.positions[v];
+    const double theta = std::atan2(p[1], p[0]), phi = std::acos(std::clamp(p[2], -1.0, 1.0));
+    const double r = 1.0 + 0.2 * std::sin(3.0 * theta) * std::sin(2.0 * phi);
+    for (int k = 0; k < 3; ++k) p[k] *= r;
+  }
+  add_noise(g, noise, seed);
+  return g;
+}
+
+TEST(NoiseEstimate, CleanFreeFormSurfaceIsCadAndItsNoisyCopyIsNoisy) {
+  const GeneratedMesh clean = bumpy_sphere(0.0, 1);
+  NoiseEstimateParams quadric_only;
+  quadric_only.geometry_ratio = 1e300;
+  const NoiseEstimate q = estimate_noise(build_mesh(clean.positions, clean.triangles), quadric_only);
+  EXPECT_GT(q.level, 0.015);  // the quadrics alone would take it for a scan
+  EXPECT_LT(q.coplanar_fraction, 0.1);
+  EXPECT_LT(q.exact_fraction, 0.1);
+  const NoiseEstimate e = estimate_noise(build_mesh(clean.positions, clean.triangles));
+  EXPECT_GT(e.cubic_ratio, 10.0);
+  EXPECT_TRUE(e.cubic);
+  EXPECT_LT(e.level, 0.005);
+  EXPECT_EQ(choose_mode(e).path, "cad");
+  for (double f : {0.05, 0.1})
+    for (std::uint64_t seed : {1u, 2u}) {
+      const GeneratedMesh g = bumpy_sphere(f, seed);
+      const NoiseEstimate n = estimate_noise(build_mesh(g.positions, g.triangles));
+      EXPECT_LT(n.cubic_ratio, 1.5) << f;  // noise: the two fits' variances agree
+      EXPECT_NEAR(n.level, f, 0.25 * f) << "noise " << f << " seed " << seed;
+      EXPECT_EQ(choose_mode(n).path, "noisy") << f;
+    }
+}
+
 TEST(NoiseEstimate, SamplesAreCappedAndDeterministic) {
   const TriMesh m = part_mesh("rounded-box", Tessellation::irregular, 0.1, 3, 32.0);
   NoiseEstimateParams p;
@@ -115,3 +156,4 @@ TEST(AutoMode, ResolveParamsChoosesThePathAndKeepsExplicitOverrides) {
 
 }  // namespace
 }  // namespace fl
+

@@ -19,7 +19,9 @@ struct AutoModeParams {
   //! measure 0.2–0.96 (the ABC models, fandisk, the generated parts), noisy ones 0.00–0.04.
   double clean_signature = 0.1;
   //! Below this noise level (generator convention, ē) a mesh takes the CAD path even without
-  //! the signature: a freeform CAD surface tessellated without planar pairs measures < 0.01.
+  //! the signature: a freeform CAD surface tessellated without planar pairs measures < 0.01
+  //! (ABC 00000691 0.008; octa-flower 0.008 and sharp sphere 0.009 once the cubic fits read the
+  //! quadrics' residual as their shape, noise_estimate.h — 0.035 and 0.025 by quadrics alone).
   //! A smoothed or remeshed scan at 0.02–0.06 (hammer, sword, rocker arm) needs the noisy path:
   //! its 1-ring curvatures are noise.
   double cad_below = 0.015;

@@ -11,7 +11,11 @@
 //! are not quadrics and inflate the residual there, so the estimate is a low quantile of the
 //! per-vertex variances, divided by the quantile the χ² law gives for pure noise: features and
 //! a few outliers cover fewer vertices than the quantile leaves out (docs/method.md, "Mode
-//! auto").
+//! auto"). On a coarse clean tessellation of a free-form surface (no flat part, no quadric
+//! piece) the surface's third-order terms leak into every quadric's residual; a cubic fit over
+//! the same points absorbs them. Where the quadric residual is mostly such geometry (its
+//! variance ≥ geometry_ratio × the cubic's at the flattest vertices) the cubics' quantile is
+//! the estimate; noise leaves the two equal.
 #include <cstddef>
 #include <cstdint>
 
@@ -28,6 +32,12 @@ struct NoiseEstimateParams {
   //! curvature step; 0.25 overestimated noise 0.05 there by 35 %, 0.1 by 22 % (≤ 5 % from 12K
   //! faces up).
   double quantile = 0.1;
+  //! The median, over the vertices at or below that quantile, of quadric / cubic residual
+  //! variance at which the residual counts as the surface's own shape and the cubic fits give
+  //! the estimate. 2.5: noise measures 0.92–1.02 (every generated part, 0.05–0.5 ē, and the
+  //! noisy files), the scans 1.16–1.57 (hammer, sword, rocker arm), the clean free-form
+  //! tessellations 3.5–16 (sharp sphere 4.4, octa-flower 15.9, hex nut 3.6, crank 9.4).
+  double geometry_ratio = 2.5;
 };
 
 struct NoiseEstimate {
@@ -49,6 +59,11 @@ struct NoiseEstimate {
   //! the signature of a clean tessellation of planes (and of cylinders' planar quads), also
   //! where every vertex lies on a crease (a hex nut) and no quadric fits.
   double coplanar_fraction = 0.0;
+  //! Median quadric / cubic residual variance at the flattest vertices (1 when not measured):
+  //! ≈ 1 for noise, large where the quadrics' residual is the surface's third-order terms.
+  double cubic_ratio = 1.0;
+  //! The estimate is the cubic fits' (cubic_ratio ≥ NoiseEstimateParams::geometry_ratio).
+  bool cubic = false;
 };
 
 //! \brief Estimates the noise of \p mesh (see the file comment). Deterministic, parallel.
