@@ -114,6 +114,11 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
   // free-form surface the quadric leaves the third-order terms (≈ κ′·(2ē)³, the 2-ring's reach)
   // in its residual, which the cubic absorbs; on noise the two variances agree (both unbiased).
   if (n < kCubicPoints) return s;
+  if (s.exact) {  // the cubic cannot fit better than to rounding: no need to solve it
+    s.cubic_dof = n - 10;
+    s.cubic_variance = s.variance;
+    return s;
+  }
   using Vector10 = Eigen::Matrix<double, 10, 1>;
   Eigen::Matrix<double, 10, 10> ata3 = Eigen::Matrix<double, 10, 10>::Zero();
   Vector10 atz3 = Vector10::Zero();
