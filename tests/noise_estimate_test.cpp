@@ -80,7 +80,7 @@ TEST(NoiseEstimate, FlatGridWithGaussianHeightsGivesItsSigma) {
 
 // A clean free-form surface with no flat part and no quadric piece: an icosphere (4
 // subdivisions, 5120 faces) pushed radially to r = 1 + 0.2 sin 3θ sin 2φ. Its quadric fits
-// leave the third-order terms in every residual (level 0.035, as much as a scan's noise); the
+// leave the third-order terms in every residual (level 0.025, as much as a scan's noise); the
 // cubic fits show the residual is geometry.
 GeneratedMesh bumpy_sphere(double noise, std::uint64_t seed) {
   GeneratedMesh g = generate_sphere(1.0, 4);
