@@ -203,7 +203,7 @@ NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& par
   double variance = *at / chi2_quantile_over_dof(q, dofs[dofs.size() / 2]);
   // Is the quadrics' residual noise or the surface's third-order terms? Over the flattest
   // quarter of the vertices (by quadric variance), the median of quadric / cubic variance at
-  // each: ≈ 1 for noise (0.93–1.02 on every generated part and noisy file), ≥ 3 on clean
+  // each: ≈ 1 for noise (0.95–1.01 on every generated part and noisy file), ≥ 3 on clean
   // free-form tessellations (docs/method.md, "Mode auto"). A quarter, not the estimate's
   // quantile: at 0.1 the sharp sphere's vertices nearest to quadrics read 2.8, at 0.25 6.0,
   // while a scan's stay ≤ 1.8; above a half, features enter (a noisy coarse torus reads 3).

@@ -32,11 +32,11 @@ struct NoiseEstimateParams {
   //! curvature step; 0.25 overestimated noise 0.05 there by 35 %, 0.1 by 22 % (≤ 5 % from 12K
   //! faces up).
   double quantile = 0.1;
-  //! The median, over the vertices at or below that quantile, of quadric / cubic residual
+  //! The median, over the flattest quarter of the vertices, of quadric / cubic residual
   //! variance at which the residual counts as the surface's own shape and the cubic fits give
-  //! the estimate. 2.5: noise measures 0.92–1.02 (every generated part, 0.05–0.5 ē, and the
-  //! noisy files), the scans 1.16–1.57 (hammer, sword, rocker arm), the clean free-form
-  //! tessellations 3.5–16 (sharp sphere 4.4, octa-flower 15.9, hex nut 3.6, crank 9.4).
+  //! the estimate. 2.5: noise measures 0.95–1.01 (every generated part, 0.05–0.5 ē, and the
+  //! noisy files), the scans 1.15–1.79 (hammer, sword, rocker arm), the clean free-form
+  //! tessellations 3.2–17.5 (hex nut 3.2, sharp sphere 6.0, crank 11.5, octa-flower 17.5).
   double geometry_ratio = 2.5;
 };
 
