@@ -38,6 +38,7 @@ RunInfo::Mode run_info_mode(const ModeChoice& c) {
   m.noise_sigma = c.noise.sigma;
   m.exact_fraction = c.noise.exact_fraction;
   m.coplanar_fraction = c.noise.coplanar_fraction;
+  m.cubic_ratio = c.noise.cubic_ratio;
   m.smoothing_iterations = c.smoothing_iterations;
   m.ring = c.ring;
   return m;

@@ -481,6 +481,7 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
       mode["noise_sigma"] = round_to(m.noise_sigma, 1e6);
       mode["exact_fraction"] = round_to(m.exact_fraction, 1e6);
       mode["coplanar_fraction"] = round_to(m.coplanar_fraction, 1e6);
+      mode["cubic_ratio"] = round_to(m.cubic_ratio, 1e3);
     } else {
       mode["noise_estimate"] = nullptr;
     }

@@ -159,6 +159,7 @@ struct RunInfo {
     double noise_estimate = 0.0;  //!< NoiseEstimate::level, generator convention (ē)
     double noise_sigma = 0.0;     //!< NoiseEstimate::sigma
     double exact_fraction = 0.0, coplanar_fraction = 0.0;
+    double cubic_ratio = 1.0;  //!< NoiseEstimate::cubic_ratio (the estimate is the cubics' at ≥ 2.5)
     int smoothing_iterations = 0, ring = 1;
   } mode;
 };
