@@ -36,7 +36,7 @@ constexpr double kExact = 1e-3;
 // to rounding; noise of 0.01 ē already turns them by ~0.5°. 1e-3 rad = 0.057°.
 constexpr double kCoplanar = 1e-3;
 
-Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& ring) {
+Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& ring, bool with_cubic) {
   Sample s;
   if (mesh.is_isolated(v) || mesh.is_boundary[v]) return s;
   const Eigen::Vector3d pv = mesh.position(v);
@@ -113,7 +113,7 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
   // The cubic height field over the same points and frame: on a clean coarse tessellation of a
   // free-form surface the quadric leaves the third-order terms (≈ κ′·(2ē)³, the 2-ring's reach)
   // in its residual, which the cubic absorbs; on noise the two variances agree (both unbiased).
-  if (n < kCubicPoints) return s;
+  if (!with_cubic || n < kCubicPoints) return s;
   if (s.exact) {  // the cubic cannot fit better than to rounding: no need to solve it
     s.cubic_dof = n - 10;
     s.cubic_variance = s.variance;
@@ -178,7 +178,7 @@ NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& par
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_samples, 256), [&](const auto& range) {
     std::vector<std::uint32_t> ring;
     for (std::size_t i = range.begin(); i != range.end(); ++i)
-      samples[i] = fit_at(mesh, std::uint32_t(i * stride), ring);
+      samples[i] = fit_at(mesh, std::uint32_t(i * stride), ring, false);
   });
   std::vector<double> variances;
   std::vector<int> dofs;
@@ -210,21 +210,36 @@ NoiseEstimate estimate_noise(const TriMesh& mesh, const NoiseEstimateParams& par
   std::vector<double> flattest = variances;
   const auto quarter = flattest.begin() + std::ptrdiff_t(0.25 * double(flattest.size() - 1));
   std::nth_element(flattest.begin(), quarter, flattest.end());
-  std::vector<double> ratios, cubic;
-  std::vector<int> cubic_dofs;
-  for (const Sample& s : samples) {
-    if (s.cubic_variance < 0.0) continue;
-    cubic.push_back(s.cubic_variance);
-    cubic_dofs.push_back(s.cubic_dof);
+  // The cubics are fitted only where they are read: at the flattest quarter for the ratio, and
+  // at every sample only when the ratio makes them the estimate (a free-form mesh).
+  auto fit_cubics = [&](auto&& wanted) {
+    std::vector<std::size_t> todo;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (samples[i].variance >= 0.0 && samples[i].cubic_variance < 0.0 && wanted(samples[i])) todo.push_back(i);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 64), [&](const auto& range) {
+      std::vector<std::uint32_t> ring;
+      for (std::size_t k = range.begin(); k != range.end(); ++k)
+        samples[todo[k]] = fit_at(mesh, std::uint32_t(todo[k] * stride), ring, true);
+    });
+  };
+  fit_cubics([&](const Sample& s) { return s.variance <= *quarter; });
+  std::vector<double> ratios;
+  for (const Sample& s : samples)
     if (s.variance >= 0.0 && s.variance <= *quarter && s.cubic_variance > 0.0)
       ratios.push_back(s.variance / s.cubic_variance);
-  }
   if (!ratios.empty()) {
     const auto mid = ratios.begin() + std::ptrdiff_t(ratios.size() / 2);
     std::nth_element(ratios.begin(), mid, ratios.end());
     out.cubic_ratio = *mid;
   }
-  if (out.cubic_ratio >= params.geometry_ratio && !cubic.empty()) {
+  std::vector<double> cubic;
+  std::vector<int> cubic_dofs;
+  if (out.cubic_ratio >= params.geometry_ratio) {
+    fit_cubics([](const Sample&) { return true; });
+    for (const Sample& s : samples)
+      if (s.cubic_variance >= 0.0) cubic.push_back(s.cubic_variance), cubic_dofs.push_back(s.cubic_dof);
+  }
+  if (!cubic.empty()) {
     // The residual is geometry: the cubics' own quantile, corrected for their ν = n − 10.
     const auto at3 = cubic.begin() + std::ptrdiff_t(q * double(cubic.size() - 1));
     std::nth_element(cubic.begin(), at3, cubic.end());
