@@ -36,6 +36,34 @@ constexpr double kExact = 1e-3;
 // to rounding; noise of 0.01 ē already turns them by ~0.5°. 1e-3 rad = 0.057°.
 constexpr double kCoplanar = 1e-3;
 
+// Least squares of a height field z = coefficients · terms(x, y) over the points of `ring`
+// (`local` gives each one's (x, y, z)). Normal equations of fixed size N (no allocation per
+// vertex); the residuals are then summed point by point, not from the normal equations, so that
+// an exact fit reads 0. Returns the residual sum of squares, −1 where the system is singular.
+template <int N, class Local, class Terms>
+double height_field_rss(const std::vector<std::uint32_t>& ring, const Local& local, const Terms& terms) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  Eigen::Matrix<double, N, N> ata = Eigen::Matrix<double, N, N>::Zero();
+  Vector atz = Vector::Zero();
+  for (std::uint32_t u : ring) {
+    const Eigen::Vector3d p = local(u);
+    const Vector r = terms(p.x(), p.y());
+    ata.template selfadjointView<Eigen::Lower>().rankUpdate(r);
+    atz += p.z() * r;
+  }
+  ata = ata.template selfadjointView<Eigen::Lower>();
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(ata);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-12) return -1.0;
+  const Vector coef = ldlt.solve(atz);
+  double rss = 0.0;
+  for (std::uint32_t u : ring) {
+    const Eigen::Vector3d p = local(u);
+    const double e = terms(p.x(), p.y()).dot(coef) - p.z();
+    rss += e * e;
+  }
+  return rss;
+}
+
 Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& ring, bool with_cubic) {
   Sample s;
   if (mesh.is_isolated(v) || mesh.is_boundary[v]) return s;
@@ -77,36 +105,19 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
   const Eigen::Vector3d ny = nz.cross(nx);
   // Coordinates in units of the local edge length: the 6 columns stay of one magnitude.
   const double scale = s.edges > 0 && s.edge_sum > 0.0 ? s.edges / s.edge_sum : 1.0;
-  // Normal equations of the 6 unknowns, fixed size (no allocation per vertex); the residuals
-  // are then summed point by point, not from the normal equations, so that an exact fit reads 0.
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
-  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
-  Vector6 atz = Vector6::Zero();
-  auto row = [&](std::uint32_t u, double& z) {
+  // The height z over the frame's (x, y), in units of the local edge length: the columns stay
+  // of one magnitude.
+  auto local = [&](std::uint32_t u) {
     const Eigen::Vector3d d = (mesh.position(u) - c) * scale;
-    const double x = d.dot(nx), y = d.dot(ny);
-    z = d.dot(nz);
-    Vector6 r;
+    return Eigen::Vector3d(d.dot(nx), d.dot(ny), d.dot(nz));
+  };
+  const double rss = height_field_rss<6>(ring, local, [](double x, double y) {
+    Eigen::Matrix<double, 6, 1> r;
     r << x * x, x * y, y * y, x, y, 1.0;
     return r;
-  };
-  for (std::uint32_t u : ring) {
-    double z;
-    const Vector6 r = row(u, z);
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(r);
-    atz += z * r;
-  }
-  ata = ata.selfadjointView<Eigen::Lower>();
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
+  });
   // Points on a line or a conic leave no height field to fit.
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-12) return s;
-  const Vector6 coef = ldlt.solve(atz);
-  double rss = 0.0;
-  for (std::uint32_t u : ring) {
-    double z;
-    const Vector6 r = row(u, z);
-    rss += (r.dot(coef) - z) * (r.dot(coef) - z);
-  }
+  if (rss < 0.0) return s;
   s.dof = n - 6;
   s.variance = rss / s.dof / (scale * scale);
   s.exact = rss / s.dof <= kExact * kExact;
@@ -119,33 +130,12 @@ Sample fit_at(const TriMesh& mesh, std::uint32_t v, std::vector<std::uint32_t>& 
     s.cubic_variance = s.variance;
     return s;
   }
-  using Vector10 = Eigen::Matrix<double, 10, 1>;
-  Eigen::Matrix<double, 10, 10> ata3 = Eigen::Matrix<double, 10, 10>::Zero();
-  Vector10 atz3 = Vector10::Zero();
-  auto row3 = [&](std::uint32_t u, double& z) {
-    const Eigen::Vector3d d = (mesh.position(u) - c) * scale;
-    const double x = d.dot(nx), y = d.dot(ny);
-    z = d.dot(nz);
-    Vector10 r;
+  const double rss3 = height_field_rss<10>(ring, local, [](double x, double y) {
+    Eigen::Matrix<double, 10, 1> r;
     r << x * x * x, x * x * y, x * y * y, y * y * y, x * x, x * y, y * y, x, y, 1.0;
     return r;
-  };
-  for (std::uint32_t u : ring) {
-    double z;
-    const Vector10 r = row3(u, z);
-    ata3.selfadjointView<Eigen::Lower>().rankUpdate(r);
-    atz3 += z * r;
-  }
-  ata3 = ata3.selfadjointView<Eigen::Lower>();
-  const Eigen::LDLT<Eigen::Matrix<double, 10, 10>> ldlt3(ata3);
-  if (ldlt3.info() != Eigen::Success || !ldlt3.isPositive() || ldlt3.rcond() < 1e-12) return s;
-  const Vector10 coef3 = ldlt3.solve(atz3);
-  double rss3 = 0.0;
-  for (std::uint32_t u : ring) {
-    double z;
-    const Vector10 r = row3(u, z);
-    rss3 += (r.dot(coef3) - z) * (r.dot(coef3) - z);
-  }
+  });
+  if (rss3 < 0.0) return s;
   s.cubic_dof = n - 10;
   s.cubic_variance = rss3 / s.cubic_dof / (scale * scale);
   return s;

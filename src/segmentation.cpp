@@ -308,6 +308,31 @@ Vector3d face_normal(const TriMesh& mesh, std::size_t f) {
   return len > 0 ? Vector3d(n / len) : Vector3d::Zero();
 }
 
+// The faces reachable from `start` across edges where the faces turn by less than
+// acos(cos_turn), through faces `is_free` accepts; each face reached is `take`n. The group goes
+// to `group` (search order), its area is returned.
+template <class IsFree, class Take>
+double grow_smooth_group(const TriMesh& mesh, const std::vector<std::int32_t>& adj, const std::vector<double>& areas,
+                         std::uint32_t start, double cos_turn, IsFree&& is_free, Take&& take,
+                         std::vector<std::uint32_t>& stack, std::vector<std::uint32_t>& group) {
+  group.clear();
+  stack.assign(1, start);
+  double area = 0;
+  while (!stack.empty()) {
+    const std::uint32_t f = stack.back();
+    stack.pop_back();
+    group.push_back(f);
+    area += areas[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj[3 * f + k];
+      if (g < 0 || !is_free(g) || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
+      take(g);
+      stack.push_back(static_cast<std::uint32_t>(g));
+    }
+  }
+  return area;
+}
+
 // face_geometry() without the normals (face_normal() computes them on demand).
 FaceGeometry face_areas(const TriMesh& mesh) {
   const std::size_t nf = mesh.n_faces();
@@ -1145,22 +1170,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     detail::assign_huge(seen, nf, std::uint8_t(0));
     for (std::size_t f0 = 0; f0 < nf; ++f0) {
       if (label[f0] >= 0 || seen[f0]) continue;
-      group.clear();
-      stack.assign(1, static_cast<std::uint32_t>(f0));
       seen[f0] = 1;
-      double area = 0;
-      while (!stack.empty()) {
-        const std::uint32_t f = stack.back();
-        stack.pop_back();
-        group.push_back(f);
-        area += geo.areas[f];
-        for (int k = 0; k < 3; ++k) {
-          const std::int32_t g = adj[3 * f + k];
-          if (g < 0 || label[g] >= 0 || seen[g] || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
-          seen[g] = 1;
-          stack.push_back(static_cast<std::uint32_t>(g));
-        }
-      }
+      const double area = grow_smooth_group(
+          mesh, adj, geo.areas, static_cast<std::uint32_t>(f0), cos_turn,
+          [&](std::int32_t g) { return label[g] < 0 && !seen[g]; }, [&](std::int32_t g) { seen[g] = 1; }, stack, group);
       if (area < ebar * ebar) continue;
       const auto id = static_cast<std::int32_t>(comps.size());
       for (auto f : group) label[f] = id;
@@ -1212,22 +1225,12 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         if (taken[i0]) continue;
         taken[i0] = 1;
         std::vector<std::uint32_t> group;
-        stack.assign(1, peeled[i0]);
-        double area = 0;
-        while (!stack.empty()) {
-          const std::uint32_t f = stack.back();
-          stack.pop_back();
-          group.push_back(f);
-          area += geo.areas[f];
-          for (int k = 0; k < 3; ++k) {
-            const std::int32_t g = adj[3 * f + k];
-            if (!is_peeled(g)) continue;
-            const auto j = static_cast<std::size_t>(std::lower_bound(peeled.begin(), peeled.end(), static_cast<std::uint32_t>(g)) - peeled.begin());
-            if (taken[j] || face_normal(mesh, f).dot(face_normal(mesh, g)) < cos_turn) continue;
-            taken[j] = 1;
-            stack.push_back(static_cast<std::uint32_t>(g));
-          }
-        }
+        auto index = [&](std::int32_t g) {
+          return static_cast<std::size_t>(std::lower_bound(peeled.begin(), peeled.end(), static_cast<std::uint32_t>(g)) - peeled.begin());
+        };
+        const double area = grow_smooth_group(
+            mesh, adj, geo.areas, peeled[i0], cos_turn, [&](std::int32_t g) { return is_peeled(g) && !taken[index(g)]; },
+            [&](std::int32_t g) { taken[index(g)] = 1; }, stack, group);
         if (area >= min_area) groups.push_back(std::move(group));
       }
       const double clean_rms = std::max(0.5 * params.split_tolerance * ebar, 1.5 * noise);
