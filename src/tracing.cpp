@@ -4,10 +4,10 @@
 // end is the driver: it calls the named steps of tracing.h and line_steps.h in order.
 #include "featurelines/tracing.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/Cholesky>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <algorithm>
@@ -447,9 +447,7 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
       const std::uint8_t fb = detection.feature[u];
       // Only points of the same class and kind: parallel convex and concave boundaries of a
       // small fillet lie within one centroid ring of each other and must not average.
-      if (!fb || bool(fb & kFeatureSharp) != c0 ||
-          kind_of(fb, convexity(u)) != own_kind)
-        continue;
+      if (!fb || bool(fb & kFeatureSharp) != c0 || kind_of(fb, convexity(u)) != own_kind) continue;
       if (covered[u] && u != v) continue;
       // Two boundaries of one small fillet can lie within the centroid ring of each other;
       // after recentring they are apart, and a representative averages one of them only.
@@ -994,8 +992,12 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     // of connect_ends_to_lines()) is a fillet boundary between two sharp edges or junctions,
     // however short: kept down to short_c1_length.
     if (is_spur(pl, ebar, params.min_length, params.short_c1_length)) {
-      if (pl.sharp_edges_only) short_sharp.push_back(std::move(line)), short_sharp_vertices.push_back(pl.hints);
-      else ++spurs;
+      if (pl.sharp_edges_only) {
+        short_sharp.push_back(std::move(line));
+        short_sharp_vertices.push_back(pl.hints);
+      } else {
+        ++spurs;
+      }
       continue;
     }
     if (pl.points.size() < 2) {
@@ -1088,6 +1090,7 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   throw_if_cancelled();
   std::vector<Representative> reps = make_representatives(mesh, frames, saliency, curvature, detection, positions, params);
   result.n_representatives = reps.size();
+  // Noise "corners" on a single crease are crease points (noisy path; off on the CAD path).
   demote_crease_corners(reps, params.corner_direction_agreement, params.corner_check_radius, ebar);
   throw_if_cancelled();
 
@@ -1099,7 +1102,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   join_at_corners(mesh, reps, links.rep_of_vertex, chains, params);
   result.n_junctions = end_on_sharp_lines(reps, chains, params, ebar);
   add_untraversed_sharp_edges(links.sharp_edges, chains);
-  const std::vector<RepresentativeChain> pieces = split_by_kind(reps, chains, params.min_kind_run, params.crease_side_radius > 0.0 ? params.crease_evidence_window : 0);
+  const int evidence_window = params.crease_side_radius > 0.0 ? params.crease_evidence_window : 0;
+  const std::vector<RepresentativeChain> pieces = split_by_kind(reps, chains, params.min_kind_run, evidence_window);
 
   // Whole lines (line_steps.h): holes bridged by direction continuity, open ends connected to
   // the lines they run into, parallel duplicates cut out, featureless gap lines removed.
