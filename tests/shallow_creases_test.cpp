@@ -17,6 +17,14 @@
 namespace fl {
 namespace {
 
+// The extracted lines of one class: C0 (sharp) or C1 (every other).
+std::vector<FeatureLine> lines_of_class(const ExtractResult& r, bool c0) {
+  std::vector<FeatureLine> out;
+  for (const FeatureLine& l : r.tracing.lines)
+    if (l.c0 == c0) out.push_back(l);
+  return out;
+}
+
 constexpr double kPi = std::numbers::pi;
 
 // A grid over a profile curve (x(s), z(s)) swept along y in [0, 2]: rows along the profile,
@@ -99,10 +107,7 @@ TEST(ShallowCreases, ThirtyDegreeCreaseIsAC0Line) {
   auto c0_recall = [&](double min_angle) {
     ExtractParams p;
     p.shallow_creases.min_angle_deg = min_angle;
-    const ExtractResult r = extract(m, p);
-    std::vector<FeatureLine> c0;
-    for (const FeatureLine& l : r.tracing.lines)
-      if (l.c0) c0.push_back(l);
+    const std::vector<FeatureLine> c0 = lines_of_class(extract(m, p), true);
     return c0.empty() ? 0.0 : evaluate_lines({crease}, c0, m.mean_edge_length).recall;
   };
   EXPECT_GE(c0_recall(15.0), 0.95);
@@ -282,10 +287,7 @@ TEST(RoundBoundaries, AFilletOneVertexRowAcrossHasBothBoundariesAsC1Lines) {
   auto c1_recall = [&](double angle) {
     ExtractParams p;
     p.shallow_creases.boundary_min_angle_deg = angle;
-    const ExtractResult r = extract(m, p);
-    std::vector<FeatureLine> c1;
-    for (const FeatureLine& l : r.tracing.lines)
-      if (!l.c0) c1.push_back(l);
+    const std::vector<FeatureLine> c1 = lines_of_class(extract(m, p), false);
     if (c1.empty()) return std::array<double, 2>{0.0, 0.0};
     const EvaluationResult e = evaluate_lines({b0, b1}, c1, m.mean_edge_length);
     return std::array<double, 2>{e.recall, e.precision};
