@@ -10,6 +10,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "detail/neighbourhood.h"
 #include "featurelines/tracing.h"
 
 namespace fl {
@@ -271,7 +272,8 @@ namespace {
 // One pass of bridge_gaps(): every end is matched at most once, on the lengths the chains
 // had before the pass.
 std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
-                             const BridgeParams& params) {
+                             const BridgeParams& params, const std::vector<double>* normals,
+                             double max_normal_turn_deg) {
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
   std::vector<End> ends = open_ends(chains, params.tangent_length * ebar);
   if (ends.size() < 2) return 0;
@@ -316,6 +318,10 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
   const double cos_straight = std::cos(params.straight_angle_deg * kDeg);
   const double cos_bend = std::cos(std::max(params.bend_angle_deg, params.straight_angle_deg) * kDeg);
   const double cos_turn = std::cos(params.max_turn_deg * kDeg);
+  // C1 lines lie on a tangent-continuous surface: their normal turns smoothly along them
+  // (TracingParams::c1_normal_turn_deg).
+  const double cos_normal_turn =
+      normals && max_normal_turn_deg > 0.0 ? std::cos(max_normal_turn_deg * kDeg) : -1.0;
 
   struct Candidate {
     double score;
@@ -348,6 +354,9 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
       const LineChain& ca = chains[a.chain];
       const LineChain& cb = chains[b.chain];
       if (ca.c0 != cb.c0 || ca.kind != cb.kind || dominant_cause(ca) != dominant_cause(cb)) return;
+      if (!ca.c0 && cos_normal_turn > -1.0 &&
+          std::abs(detail::vec3(*normals, hint_of(a)).dot(detail::vec3(*normals, hint_of(b)))) < cos_normal_turn)
+        return;
       const Eigen::Vector3d gap = b.point - a.point;
       const double d = gap.norm();
       const double reach = (ca.c0 ? params.reach_c0 : params.reach_c1) * ebar;
@@ -597,14 +606,15 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
 }  // namespace
 
 std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
-                        const BridgeParams& params) {
+                        const BridgeParams& params, const std::vector<double>* normals,
+                        double max_normal_turn_deg) {
   // Passes until nothing more joins (at most max_passes): the rules that ask for a line of
   // some length at one end (the snaps, the corner bridges) read the chains' lengths before a
   // pass, so a run of short pieces in a hole (a noisy fillet loop's band: 43 ē, 1.8, 2.2, 7.3
   // ē, ends about 1 ē apart) joined only its outer pieces to the lines beside it.
   std::size_t n_bridges = 0;
   for (int pass = 0; pass < std::max(1, params.max_passes); ++pass) {
-    const std::size_t n = bridge_gaps_once(mesh, chains, mean_edge_length, params);
+    const std::size_t n = bridge_gaps_once(mesh, chains, mean_edge_length, params, normals, max_normal_turn_deg);
     n_bridges += n;
     if (n == 0) break;
   }

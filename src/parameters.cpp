@@ -212,6 +212,14 @@ const ParameterInfo kParameters[] = {
     {"link_angle_deg", "", T::real, 0, 90, true, false,
      "Half-angle of the cone around +-E3 searched for the next point, degrees", false, true, "",
      FL_FIELD(tracing.link_angle_deg)},
+    {"c1_normal_turn_deg", "", T::real, 0, 180, false, false,
+     "Largest turn of the surface normal between two C1 points linked or bridged into one line, "
+     "degrees (0 = off; the noisy path sets 45)",
+     false, true, "", FL_FIELD(tracing.c1_normal_turn_deg)},
+    {"round_crease_kink", "", T::real, 0, 1, false, false,
+     "A crease line whose profile across is more bend than kink (mean kink share under this) is the "
+     "middle of a round and dropped (0 = off; the noisy path sets 0.25)",
+     false, true, "", FL_FIELD(tracing.round_crease_kink)},
     {"min_length", "min-length", T::real, 0, 1e6, false, false,
      "Drop open lines shorter than this many mean edge lengths", true, true, "",
      FL_FIELD(tracing.min_length)},

@@ -195,12 +195,14 @@ void for_cells_around(const Cells& cells, const Eigen::Vector3d& p, double size,
 // The link reaches of TracingParams, in length units. C1 representatives may link farther
 // (max_link_c1); the grid's cells are as wide as the longest link, so that for_near() covers it.
 struct LinkReach {
-  double c0 = 0.0, c1 = 0.0, cell = 0.0, cos_link = 1.0;
+  double c0 = 0.0, c1 = 0.0, cell = 0.0, cos_link = 1.0, cos_c1_turn = -1.0;
   LinkReach(const TracingParams& params, double ebar)
       : c0(params.max_link * ebar),
         c1(std::max(params.max_link_c1 > 0.0 ? params.max_link_c1 : params.max_link, 0.0) * ebar),
         cell(std::max(c0, c1)),
-        cos_link(std::cos(params.link_angle_deg * std::numbers::pi / 180.0)) {}
+        cos_link(std::cos(params.link_angle_deg * std::numbers::pi / 180.0)),
+        cos_c1_turn(params.c1_normal_turn_deg > 0.0 ? std::cos(params.c1_normal_turn_deg * std::numbers::pi / 180.0)
+                                                     : -1.0) {}
 };
 
 // The representatives in a grid of LinkReach::cell cells; for_near(p, fn) visits (at least)
@@ -341,9 +343,10 @@ std::vector<Eigen::Vector3d> locate_points(const TriMesh& mesh, const TensorFram
 // crease_convexity() (tracing.h): the fit's why is there and in docs/method.md §3.3.
 std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& frames,
                                     const std::vector<Saliency>& saliency, const DetectionResult& detection,
-                                    double radius) {
+                                    double radius, std::vector<float>* kink_share) {
   const std::size_t nv = mesh.n_vertices();
   const double ebar = mean_edge_of(mesh), r = radius * ebar;
+  if (kink_share) kink_share->assign(nv, -1.0f);
   const int rings = std::max(1, static_cast<int>(std::ceil(1.5 * radius)));
   std::vector<float> out(nv, 0.0f);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 256), [&](const auto& range) {
@@ -388,6 +391,10 @@ std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& fra
       const double var_c = rss / (count - 4) * ldlt.solve(Eigen::Vector4d::Unit(2))[2];
       if (!std::isfinite(x[2]) || !(var_c > 0) || !std::isfinite(var_c)) continue;
       out[v] = static_cast<float>(std::clamp(-x[2] / std::sqrt(var_c), -1e3, 1e3));
+      if (kink_share) {
+        const double kink = std::abs(x[2]), bend = std::abs(x[3]) * radius;
+        if (kink + bend > 0.0) (*kink_share)[v] = static_cast<float>(kink / (kink + bend));
+      }
     }
   });
   return out;
@@ -406,8 +413,9 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
   // test), and the representative carries the summed evidence that split_by_kind() reads
   // along the chain.
   const bool fitted_kinds = params.crease_side_radius > 0.0;
+  std::vector<float> kink_share;
   const std::vector<float> crease_side =
-      fitted_kinds ? crease_convexity(mesh, frames, saliency, detection, params.crease_side_radius)
+      fitted_kinds ? crease_convexity(mesh, frames, saliency, detection, params.crease_side_radius, &kink_share)
                    : std::vector<float>{};
   auto convexity = [&](std::uint32_t u) -> std::int8_t {
     if (!fitted_kinds || !(detection.feature[u] & kFeatureSharp) || crease_side[u] == 0.0f)
@@ -424,9 +432,10 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
     if (c0 && params.sharp_on_vertices) {
       Representative r;
       r.position = mesh.position(v), r.direction = vec(frames.e3, v), r.vertex = v, r.c0 = true;
+      r.normal = vec(frames.e1, v);
       r.corner = saliency[v] == Saliency::corner;
       r.kind = kind_of(detection.feature[v], convexity(v));
-      if (fitted_kinds) r.crease_evidence = crease_side[v];
+      if (fitted_kinds) r.crease_evidence = crease_side[v], r.kink_share = kink_share[v];
       r.bits = detection.feature[v];
       reps.push_back(r);
       continue;
@@ -438,8 +447,8 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
     Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
     std::uint8_t bits = 0;
     int votes[3] = {0, 0, 0};
-    double evidence = 0.0;
-    int count = 0, from_detection = 0;
+    double evidence = 0.0, kink_sum = 0.0;
+    int count = 0, from_detection = 0, kink_count = 0;
     bool corner = false;
     gathered.clear();
     const LineKind own_kind = kind_of(detection.feature[v], convexity(v));
@@ -466,7 +475,10 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
       field.noalias() += d * d.transpose();
       bits |= fb;
       ++votes[int(kind_of(fb, convexity(u)))];
-      if (c0 && fitted_kinds) evidence += crease_side[u];
+      if (c0 && fitted_kinds) {
+        evidence += crease_side[u];
+        if (kink_share[u] >= 0.0f) kink_sum += kink_share[u], ++kink_count;
+      }
       corner = corner || saliency[u] == Saliency::corner;
       ++count;
     }
@@ -497,9 +509,11 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
     if (evidence != 0.0) kind = int(evidence > 0 ? LineKind::convex : LineKind::concave);
     Representative r;
     r.position = q, r.direction = solver.eigenvectors().col(2), r.vertex = near, r.c0 = c0;
+    r.normal = vec(frames.e1, near);
     r.corner = corner && c0;
     r.kind = static_cast<LineKind>(kind);
     r.crease_evidence = static_cast<float>(evidence);
+    if (kink_count > 0) r.kink_share = static_cast<float>(kink_sum / kink_count);
     r.bits = bits;
     reps.push_back(r);
   }
@@ -556,6 +570,7 @@ RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<
       if (len <= 1e-12 * ebar || len > (reps[i].c0 ? reach.c0 : reach.c1)) return;
       const double c = reps[i].direction.dot(d) / len;
       if (std::abs(reps[i].direction.dot(reps[j].direction)) < 0.5) return;  // crossing lines
+      if (!reps[i].c0 && std::abs(reps[i].normal.dot(reps[j].normal)) < reach.cos_c1_turn) return;
       const int s = c >= 0 ? 0 : 1;
       if (std::abs(c) < reach.cos_link) return;
       const double score = len * (1.0 + 2.0 * (1.0 - std::abs(c)));
@@ -774,6 +789,28 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
   chains.resize(kept);
 }
 
+std::size_t drop_round_creases(const std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               double min_kink_share) {
+  if (!(min_kink_share > 0.0)) return 0;
+  std::size_t n_removed = 0;
+  std::vector<RepresentativeChain> kept;
+  kept.reserve(chains.size());
+  for (RepresentativeChain& ch : chains) {
+    bool round = false;
+    if (ch.reps.size() >= 3 && reps[ch.reps.front()].c0) {
+      double sum = 0.0;
+      int count = 0;
+      for (std::uint32_t r : ch.reps)
+        if (reps[r].kink_share >= 0.0f) sum += reps[r].kink_share, ++count;
+      round = count > 0 && sum / count < min_kink_share;
+    }
+    if (round) ++n_removed;
+    else kept.push_back(std::move(ch));
+  }
+  chains = std::move(kept);
+  return n_removed;
+}
+
 std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
                                const TracingParams& params, double mean_edge_length) {
   if (!(params.junction_reach > 0.0)) return 0;
@@ -783,6 +820,34 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
   const std::size_t n_targets = reps.size();
   const double reach = params.junction_reach * mean_edge_length;
   const double cos_cone = std::cos(30.0 * std::numbers::pi / 180.0);
+  // A target is on a sharp line: a chain that will be one (closed, or at least a spur's length
+  // long), or a corner. Noise makes short crease chains in the middle of a fillet (a 90° turn
+  // over a few ē looks like a crease to the smoothed tensor; the rounded box at 0.3 ē), which
+  // emit_lines() drops as spurs; a fillet boundary bent onto one ended 3 ē off its feature,
+  // and bridging then carried the line onto the next face's loop.
+  std::vector<std::uint8_t> on_sharp_line(n_targets, 0), in_chain(n_targets, 0);
+  for (const RepresentativeChain& ch : chains) {
+    if (ch.reps.empty() || !reps[ch.reps.front()].c0) continue;
+    const bool line = ch.closed || polyline_length_of(reps, ch.reps) >= params.min_length * mean_edge_length;
+    for (std::uint32_t r : ch.reps) on_sharp_line[r] = line || reps[r].corner, in_chain[r] = 1;
+  }
+  // Or a crease's fragment: at least kMinSupport crease representatives within a spur's length
+  // (a sharp line that long holds about four at the representatives' spacing of 1-2 ē; noise
+  // splits the creases of fandisk_noisy0.3 into such fragments before bridging, and its fillet
+  // boundaries must still end on them: gap recall 0.75 → 0.64 with the chain length alone).
+  constexpr int kMinSupport = 4;
+  {
+    const double support_r = params.min_length * mean_edge_length;
+    const RepresentativeGrid support_grid(reps, support_r);
+    for (std::uint32_t i = 0; i < n_targets; ++i) {
+      if (on_sharp_line[i] || !in_chain[i]) continue;
+      int n = 0;
+      support_grid.for_near(reps[i].position, [&](std::uint32_t j) {
+        if (in_chain[j] && (reps[j].position - reps[i].position).norm() <= support_r) ++n;
+      });
+      on_sharp_line[i] = n >= kMinSupport;
+    }
+  }
   std::size_t n_extended = 0;
   for (RepresentativeChain& ch : chains) {
     // A lone C1 representative (a fillet boundary between two sharp lines closer than a
@@ -808,7 +873,7 @@ std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<Re
       for (int k = 0; k <= n_centres; ++k) {
         const Eigen::Vector3d centre = reps[end].position + (reach * k / n_centres) * out_dir;
         grid.for_near(centre, [&](std::uint32_t j) {
-          if (j >= n_targets || !reps[j].c0) return;
+          if (j >= n_targets || !reps[j].c0 || !on_sharp_line[j]) return;
           const Eigen::Vector3d d = reps[j].position - reps[end].position;
           const double len = d.norm();
           if (len <= 1e-12 * mean_edge_length || len >= best_d || out_dir.dot(d) < cos_cone * len) return;
@@ -1100,6 +1165,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   std::vector<RepresentativeChain> chains = chain_representatives(reps, links.links);
   close_gapped_loops(reps, chains, params, ebar);
   join_at_corners(mesh, reps, links.rep_of_vertex, chains, params);
+  if (params.crease_side_radius > 0.0)
+    result.n_round_creases = drop_round_creases(reps, chains, params.round_crease_kink);
   result.n_junctions = end_on_sharp_lines(reps, chains, params, ebar);
   add_untraversed_sharp_edges(links.sharp_edges, chains);
   const int evidence_window = params.crease_side_radius > 0.0 ? params.crease_evidence_window : 0;
@@ -1108,7 +1175,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   // Whole lines (line_steps.h): holes bridged by direction continuity, open ends connected to
   // the lines they run into, parallel duplicates cut out, featureless gap lines removed.
   std::vector<LineChain> polylines = to_line_chains(reps, pieces, links.sharp_edges, params.sharp_on_vertices);
-  if (params.bridge_gaps) result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge);
+  if (params.bridge_gaps)
+    result.n_bridges = bridge_gaps(mesh, polylines, ebar, params.bridge, &frames.e1, params.c1_normal_turn_deg);
   if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
   if (params.duplicate_distance > 0.0)
     result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance, 2.0, params.flank_distance);

@@ -57,6 +57,35 @@ TEST(LineSteps, ParallelOffsetPiecesAndFarPiecesAreNotBridged) {
   EXPECT_EQ(c.size(), 4u);
 }
 
+TEST(LineSteps, C1EndsWhoseSurfaceNormalsDifferAreNotBridged) {
+  // Two collinear C1 pieces across a 4 ē hole (bridged above). Where the normals at their ends
+  // differ by 90° (the loops of two faces of a rounded box meeting at a blended corner) they
+  // are two lines with c1_normal_turn_deg 45; by 30° (a boundary on a curved surface) one.
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto normals_turning_by = [&](double deg) {
+    std::vector<double> n(3 * m.n_vertices(), 0.0);
+    const double a = deg * std::numbers::pi / 180.0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+      const bool right = m.position(v).x() > 17.0;
+      n[3 * v] = right ? std::sin(a) : 0.0;
+      n[3 * v + 2] = right ? -std::cos(a) : 1.0;  // sign-free: the test takes |n·n'|
+    }
+    return n;
+  };
+  for (double turn : {90.0, 30.0}) {
+    const std::vector<double> normals = normals_turning_by(turn);
+    std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run({15 + 4 * e, 20}, {30, 20}))};
+    EXPECT_EQ(bridge_gaps(m, c, e, BridgeParams{}, &normals, 45.0), turn > 45.0 ? 0u : 1u) << turn;
+    c = {chain(run({5, 20}, {15, 20})), chain(run({15 + 4 * e, 20}, {30, 20}))};
+    EXPECT_EQ(bridge_gaps(m, c, e, BridgeParams{}, &normals, 0.0), 1u) << "off";  // 0 = off
+  }
+  // Sharp (C0) ends are not tested: a crease's normal is not continuous across it.
+  const std::vector<double> normals = normals_turning_by(90.0);
+  std::vector<LineChain> c = {chain(run({5, 20}, {15, 20}), true), chain(run({15 + 4 * e, 20}, {30, 20}), true)};
+  EXPECT_EQ(bridge_gaps(m, c, e, BridgeParams{}, &normals, 45.0), 1u);
+}
+
 TEST(LineSteps, ASharpLineBendingIntoAHoleIsBridgedToTheOneLookingAtIt) {
   // C0 pieces: one along +x ending at (15, 20), looking straight at the other's end 5 ē ahead;
   // the other leaves that end at 33° to the chord (a crease that bends across a detection hole,

@@ -552,6 +552,30 @@ TEST(TracingSteps, LinksFollowTheDirectionAndSkipCrossingsAndFarPoints) {
   EXPECT_TRUE(l.sharp_edges.empty());  // C1 only
 }
 
+TEST(TracingSteps, C1LinksNeedTheSurfaceNormalToTurnLittle) {
+  // A row of C1 representatives along x whose surface normal turns by 90° between the third and
+  // the fourth (two face loops of a rounded box passing each other at a blended corner): two
+  // chains with c1_normal_turn_deg 45, one without.
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  for (int i = 0; i < 6; ++i) {
+    reps.push_back(rep_at(5 + i, 10, kX));
+    reps.back().normal = i < 3 ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(0, 1, 0);
+  }
+  TracingParams params;
+  EXPECT_EQ(link_representatives(m, reps, params).links[2], (std::vector<std::uint32_t>{1, 3}));
+  params.c1_normal_turn_deg = 45.0;
+  const RepresentativeLinks l = link_representatives(m, reps, params);
+  EXPECT_EQ(l.links[2], (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(l.links[3], (std::vector<std::uint32_t>{4}));
+  // A turn of 30° (a boundary on a curved surface) links; so do sharp points, whatever theirs.
+  reps[3].normal = reps[4].normal = reps[5].normal = Eigen::Vector3d(0, std::sin(0.5236), std::cos(0.5236));
+  EXPECT_EQ(link_representatives(m, reps, params).links[2], (std::vector<std::uint32_t>{1, 3}));
+  for (Representative& r : reps) r.c0 = true, r.bits = kFeatureSharp;
+  reps[3].normal = reps[4].normal = reps[5].normal = Eigen::Vector3d(0, 1, 0);
+  EXPECT_EQ(link_representatives(m, reps, params).links[2], (std::vector<std::uint32_t>{1, 3}));
+}
+
 TEST(TracingSteps, SharpMeshEdgesLinkTheirVerticesWhateverTheirDirection) {
   // CAD path: two C0 representatives on the ends of one mesh edge are linked if its two faces
   // turn by more than sharp_edge_link_angle_deg, here a fold of the grid along x = 5 by 90°.
@@ -716,8 +740,11 @@ TEST(TracingSteps, AC1EndRunningIntoASharpLineEndsOnACopyOfItsPoint) {
   // junction_reach 6 ē) ends on it; one running parallel to it, 3 beside, does not.
   const TriMesh m = flat_grid(40);
   std::vector<Representative> reps;
-  for (int j = 5; j < 35; ++j) reps.push_back(rep_at(20, j, kY, true));
-  std::vector<RepresentativeChain> chains(2);
+  std::vector<RepresentativeChain> chains(3);
+  for (int j = 5; j < 35; ++j) {
+    chains[2].reps.push_back(static_cast<std::uint32_t>(reps.size()));  // the sharp line's chain
+    reps.push_back(rep_at(20, j, kY, true));
+  }
   for (int i = 8; i <= 17; ++i) {
     chains[0].reps.push_back(static_cast<std::uint32_t>(reps.size()));
     reps.push_back(rep_at(i, 12, kX));
@@ -740,6 +767,56 @@ TEST(TracingSteps, AC1EndRunningIntoASharpLineEndsOnACopyOfItsPoint) {
   chains[0].reps.pop_back();
   reps.pop_back();
   EXPECT_EQ(end_on_sharp_lines(reps, chains, params, m.mean_edge_length), 0u);
+}
+
+TEST(TracingSteps, AC1EndDoesNotEndOnAStrayCreaseBit) {
+  // A C1 chain along x pointing at a crease bit of two representatives 3 ahead (the middle of a
+  // noisy fillet, which emit_lines() drops as a spur): not extended. A crease fragment with four
+  // representatives within min_length, or a sharp line of min_length, is a target.
+  const TriMesh m = flat_grid(40);
+  for (int n_bit : {2, 4}) {
+    std::vector<Representative> reps;
+    std::vector<RepresentativeChain> chains(2);
+    for (int j = 0; j < n_bit; ++j) {
+      chains[0].reps.push_back(static_cast<std::uint32_t>(reps.size()));
+      reps.push_back(rep_at(20, 11 + j, kY, true));
+    }
+    for (int i = 8; i <= 17; ++i) {
+      chains[1].reps.push_back(static_cast<std::uint32_t>(reps.size()));
+      reps.push_back(rep_at(i, 12, kX));
+    }
+    const std::size_t expected = n_bit == 2 ? 0u : 1u;  // 4 bits 1 apart: 3 < min_length 4 ē
+    EXPECT_EQ(end_on_sharp_lines(reps, chains, TracingParams{}, m.mean_edge_length), expected) << n_bit;
+  }
+}
+
+TEST(TracingSteps, CreaseChainsThatBendRatherThanKinkAreRoundsAndDropped) {
+  // Crease chains of three representatives: kink shares 0.18 (the middle of a noisy fillet), 0.8
+  // (a crease) and none measured (kept); one of two at 0.1 (beside a corner: kept); a C1 chain
+  // with a low share (not a crease: kept).
+  std::vector<Representative> reps;
+  std::vector<RepresentativeChain> chains;
+  auto add_chain = [&](int n, float share, bool c0) {
+    RepresentativeChain ch;
+    for (int k = 0; k < n; ++k) {
+      ch.reps.push_back(static_cast<std::uint32_t>(reps.size()));
+      reps.push_back(rep_at(k, double(chains.size()), kX, c0));
+      reps.back().kink_share = share;
+    }
+    chains.push_back(ch);
+  };
+  add_chain(3, 0.18f, true);
+  add_chain(3, 0.8f, true);
+  add_chain(3, -1.0f, true);
+  add_chain(2, 0.1f, true);
+  add_chain(3, 0.1f, false);
+  std::vector<RepresentativeChain> off = chains;
+  EXPECT_EQ(drop_round_creases(reps, off, 0.0), 0u);  // 0 = off
+  EXPECT_EQ(off.size(), 5u);
+  EXPECT_EQ(drop_round_creases(reps, chains, 0.25), 1u);
+  ASSERT_EQ(chains.size(), 4u);
+  EXPECT_EQ(chains[0].reps.front(), 3u);  // the first chain went, the others kept their order
+  EXPECT_EQ(chains[3].reps.front(), 11u);
 }
 
 TEST(TracingSteps, SharpEdgesNoChainRunsAlongBecomeLinesOfTheirOwn) {
@@ -854,6 +931,39 @@ TEST(TracingSteps, CreaseKindsFromTheSurfaceFitHoldWhereTheOneRingTestReadsNoise
         }
       }
     }
+}
+
+TEST(TracingSteps, TheKinkShareTellsACreaseFromARound) {
+  // The folded strip (a V of ±45° slopes, noise 0.3 ē) against a round: the same strip bent to a
+  // circular arc of radius 4 (a fillet about four edges wide). Kink share |c| / (|c| + |d|·R):
+  // high on the V, low on the arc.
+  const double slope = 1.0;
+  for (std::uint64_t seed : {1u, 2u}) {
+    Fold v = folded_strip(slope, 0.3, seed);
+    std::vector<float> share;
+    crease_convexity(v.mesh, v.frames, v.saliency, v.detection, 4.0, &share);
+    double on_v = 0.0;
+    for (std::uint32_t u : v.crease) on_v += share[u];
+    on_v /= double(v.crease.size());
+    Fold r = folded_strip(slope, 0.0, seed);
+    std::vector<double> pos(3 * r.mesh.n_vertices());
+    for (std::uint32_t u = 0; u < r.mesh.n_vertices(); ++u) {
+      const Eigen::Vector3d p = r.mesh.position(u);
+      const double radius = 4.0, y = std::clamp(p.y(), -radius, radius);
+      pos[3 * u] = p.x(), pos[3 * u + 1] = p.y(), pos[3 * u + 2] = radius - std::sqrt(radius * radius - y * y);
+      if (std::abs(p.y()) > radius) pos[3 * u + 2] += std::abs(p.y()) - radius;  // tangent flanks (45° at the rim)
+    }
+    std::vector<std::uint32_t> tris;
+    for (std::uint32_t f = 0; f < r.mesh.n_faces(); ++f)
+      for (int k = 0; k < 3; ++k) tris.push_back(r.mesh.corner(f, k));
+    r.mesh = build_mesh(pos, tris);
+    crease_convexity(r.mesh, r.frames, r.saliency, r.detection, 4.0, &share);
+    double on_arc = 0.0;
+    for (std::uint32_t u : r.crease) on_arc += share[u];
+    on_arc /= double(r.crease.size());
+    EXPECT_GT(on_v, 0.5) << "seed " << seed;
+    EXPECT_LT(on_arc, 0.25) << "seed " << seed;
+  }
 }
 
 TEST(TracingSteps, CreaseEvidenceAlongTheChainDecidesItsKind) {

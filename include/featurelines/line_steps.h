@@ -81,9 +81,13 @@ struct BridgeParams {
 //! from the end cut back over up to 2.5 ē of its chain, which closes a loop whose end ran past
 //! its start), or within 3.5 ē where both ends look at each other and their angles to the chord
 //! add up to their turn (≤ 120°); no snap closes a loop under 16 ē (docs/method.md, §3.3 step 7).
+//! With \p normals (3·#V unit surface normals, sign-free) and \p max_normal_turn_deg > 0, two
+//! C1 ends are bridged only where the normals at their last points (LineChain::hints) differ
+//! by at most that angle (TracingParams::c1_normal_turn_deg).
 //! \return the number of bridges.
 std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
-                        const BridgeParams& params = {});
+                        const BridgeParams& params = {}, const std::vector<double>* normals = nullptr,
+                        double max_normal_turn_deg = 0.0);
 
 //! \brief An open end that runs into another line of its class (a T-junction, the third edge at
 //! a cube's corner) within \p reach ē ahead (30° cone) is extended onto that line's nearest point

@@ -30,6 +30,19 @@ struct TracingParams {
   double max_link_c1 = 0.0;
   //! Half-angle of the cone around ±E3 in which the next representative is searched, degrees.
   double link_angle_deg = 40.0;
+  //! Largest angle (degrees) between the surface normals (E1) of two C1 representatives that
+  //! are linked or bridged into one line. The surface is tangent-continuous across a C1
+  //! boundary, so its normal turns smoothly along the line, by little over a link; a larger
+  //! turn is a hop onto another boundary (a blended corner, where three face loops of a
+  //! rounded box pass within a few ē of each other). 0 = off; the noisy path sets 45.
+  double c1_normal_turn_deg = 0.0;
+  //! A crease chain whose profile across is more bend than kink — mean kink share (|c| over
+  //! |c| + |d|·crease_side_radius of crease_convexity()'s fit) under this — is the middle of a
+  //! round, not a crease (drop_round_creases()). 0 = off; needs crease_side_radius. The noisy
+  //! path sets 0.25 (the kink a third of the bend at the fit's rim): the middle of the 0.3 ē
+  //! rounded box's 4 ē fillets reads 0.16-0.19; real creases on curved surfaces (the sharp
+  //! sphere, fandisk's blends) go down to 0.3, and 0.35 cost them recall.
+  double round_crease_kink = 0.0;
   //! Chains shorter than this (in ē) are spurs and dropped; closed loops are always kept.
   double min_length = 4.0;
   //! Runs of fewer representative points than this take the kind of their neighbours before
@@ -122,6 +135,7 @@ struct TracingResult {
   std::size_t n_bridges = 0;    //!< holes bridged between chain ends
   std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
   std::size_t n_featureless_removed = 0;  //!< C1 gap lines whose two sides agree
+  std::size_t n_round_creases = 0;       //!< crease chains that were the middle of a round
   std::size_t n_joined = 0;  //!< pieces joined end to end (join_at_shared_ends())
 };
 
@@ -133,6 +147,7 @@ struct TracingResult {
 struct Representative {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d direction = Eigen::Vector3d::Zero();  //!< unit, sign-free line direction
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();     //!< unit surface normal (E1 at vertex)
   std::uint32_t vertex = 0;                             //!< nearest mesh vertex (projection hint)
   bool c0 = false;
   bool corner = false;  //!< a sharp corner (Saliency::corner): lines end or join there
@@ -142,6 +157,9 @@ struct Representative {
   //! With crease_side_radius: the summed convexity evidence of the C0 points gathered (> 0
   //! convex, < 0 concave; crease_convexity() in tracing.cpp); 0 = none.
   float crease_evidence = 0.0f;
+  //! With crease_side_radius: the mean kink share of the C0 points gathered that have a fit
+  //! (crease_convexity()'s kink_share), −1 = none.
+  float kink_share = -1.0f;
 };
 
 //! A chain of representatives (indices into the representative vector), in order.
@@ -157,9 +175,12 @@ struct RepresentativeChain {
 //! concave; 0 at other vertices, at corners (three sides: no V) and where the fit is degenerate.
 //! Detection's 1-ring side test reads the vertex's own noise; this fit's a absorbs it and its c
 //! averages tens of vertices (docs/method.md §3.3, "Crease kinds on noisy meshes").
+//! \param kink_share when given: #V, |c| / (|c| + |d|·radius) where there is a fit (−1
+//! elsewhere) — how much of the profile's turn is a kink rather than a bend: near 1 on a crease,
+//! near 0 on a round (a parabola has no kink).
 std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& frames,
                                     const std::vector<Saliency>& saliency, const DetectionResult& detection,
-                                    double radius);
+                                    double radius, std::vector<float>* kink_share = nullptr);
 
 //! \brief Noisy path: corner representatives that sit on a single crease become crease points.
 //! A corner is kept where the sharp (non-corner) representatives within \p radius ē of it run
@@ -227,9 +248,21 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
                      const std::vector<std::uint32_t>& rep_of_vertex, std::vector<RepresentativeChain>& chains,
                      const TracingParams& params);
 
+//! Step 6b (noisy path). A crease (C0) chain whose mean kink share (Representative::kink_share,
+//! over its representatives that have one) is under \p min_kink_share bends rather than kinks:
+//! it is the middle of a round, not a crease, and is removed. The smoothed tensor of a 90°
+//! fillet a few ē wide reads as a crease along its middle; across it the surface is a parabola,
+//! across a crease a V. Chains of fewer than three representatives are kept (a bit beside a
+//! corner fits the corner). 0 = off. \return the number of chains removed.
+std::size_t drop_round_creases(const std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
+                               double min_kink_share);
+
 //! Step 7. A C1 chain's open end that points at a C0 representative within junction_reach ē
 //! (30° cone, crossing the sharp line at more than 30°) ends on a copy of it (joint, with the
-//! chain's kind: the sharp line keeps its own). \return the number of ends extended.
+//! chain's kind: the sharp line keeps its own). Only representatives on a sharp line are
+//! targets: of a closed chain or one of min_length, a corner, or one with at least four crease
+//! representatives within min_length (a crease that noise split into fragments) — not a stray
+//! crease bit that emit_lines() will drop as a spur. \return the number of ends extended.
 std::size_t end_on_sharp_lines(std::vector<Representative>& reps, std::vector<RepresentativeChain>& chains,
                                const TracingParams& params, double mean_edge_length);
 
