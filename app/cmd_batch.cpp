@@ -164,11 +164,8 @@ nlohmann::json ok_record(const std::string& input, const std::string& stem, cons
                          const std::string& mode) {
   std::size_t c0 = 0;
   for (const FeatureLine& l : run.result.tracing.lines) c0 += l.c0;
-  nlohmann::json timings = nlohmann::json::object();
-  double total = 0.0;
-  for (const auto& [name, ms] : run.info.extra_timings_ms) timings[name] = std::round(ms * 1000) / 1000, total += ms;
-  for (const auto& [name, ms] : run.result.timings_ms) timings[name] = std::round(ms * 1000) / 1000, total += ms;
-  timings["total"] = std::round(total * 1000) / 1000;
+  nlohmann::json timings = nlohmann::json::object();  // lines.json's "timings_ms"
+  for (const auto& [name, ms] : run_timings_ms(run.result, run.info)) timings[name] = ms;
   return {{"input", input},
           {"status", "ok"},
           {"error", nullptr},

@@ -18,9 +18,20 @@ struct ExtractCommand {
   std::string input;
   std::string outdir;
   bool quiet = false;
+  bool timings = false;  // --timings: the stage table on stderr
   int threads = 0;
   std::shared_ptr<ExtractOptions> options = std::make_shared<ExtractOptions>();
 };
+
+// --timings: lines.json's "timings_ms" as a table in the order the stages ran, with each
+// stage's share of the total (the summary's one-line list is hard to read for a dozen stages).
+void print_timings(const ExtractRun& run) {
+  const auto timings = run_timings_ms(run.result, run.info);
+  const double total = timings.back().second;
+  std::fprintf(stderr, "%-22s %10s %6s\n", "stage", "ms", "share");
+  for (const auto& [name, ms] : timings)
+    std::fprintf(stderr, "%-22s %10.1f %5.1f%%\n", name.c_str(), ms, total > 0.0 ? 100.0 * ms / total : 0.0);
+}
 
 void run_extract(const ExtractCommand& c) {
   std::unique_ptr<tbb::global_control> threads;
@@ -31,13 +42,13 @@ void run_extract(const ExtractCommand& c) {
   const std::string stem = std::filesystem::path(c.input).stem().string();
   const ExtractRun run = extract_file(*c.options, c.input, c.outdir, stem, &progress);
   progress.done();
-  if (c.quiet) return;
+  if (c.quiet) {
+    if (c.timings) print_timings(run);
+    return;
+  }
 
   const ExtractResult& result = run.result;
   const RunInfo& info = run.info;
-  double total = 0.0, write_ms = 0.0;
-  for (const auto& [n, ms] : info.extra_timings_ms) total += ms, write_ms += n == "write" ? ms : 0.0;
-  for (const auto& [n, ms] : result.timings_ms) total += ms;
   const DetectionResult& d = result.detection;
   std::size_t kinds[3] = {0, 0, 0}, c0 = 0;
   for (const FeatureLine& l : result.tracing.lines) ++kinds[int(l.kind)], c0 += l.c0;
@@ -69,11 +80,14 @@ void run_extract(const ExtractCommand& c) {
                 fillets, chamfers);
   }
   std::printf("  timings ms:");
-  for (const auto& [n, ms] : info.extra_timings_ms) if (n != "write") std::printf(" %s %.1f", n.c_str(), ms);
-  for (const auto& [n, ms] : result.timings_ms) std::printf(" %s %.1f", n.c_str(), ms);
-  std::printf(" write %.1f total %.1f\n", write_ms, total);
+  for (const auto& [n, ms] : run_timings_ms(result, info)) std::printf(" %s %.1f", n.c_str(), ms);
+  std::printf("\n");
   std::printf("  wrote %s/%s.{vertices.ply,lines.json,lines.obj%s}\n", c.outdir.c_str(), stem.c_str(),
               run.params.segment ? ",regions.json" : "");
+  if (c.timings) {
+    std::fflush(stdout);  // the table comes after the summary when both go to one terminal
+    print_timings(run);
+  }
 }
 
 }  // namespace
@@ -94,6 +108,9 @@ void add_extract_command(CLI::App& app) {
   cmd->add_option("--threads", c->threads, "Worker threads [default: all cores]")
       ->check(CLI::Range(1, 1024));
   cmd->add_flag("-q,--quiet", c->quiet, "No progress and no summary");
+  cmd->add_flag("--timings", c->timings,
+                "After the summary, print the stage times (lines.json \"timings_ms\": read to write, "
+                "ms and share of the total) as a table on stderr; also with --quiet");
   cmd->callback([c] { run_extract(*c); });
 }
 

@@ -421,6 +421,19 @@ std::string ParameterInfo::flag_name() const {
 
 std::span<const ParameterInfo> parameters() { return kParameters; }
 
+// Read from the entry itself rather than from a list of names, so that a new segmentation
+// parameter cannot be missed: an entry is the segmentation's when putting back
+// ExtractParams::segmentation undoes a change of its value.
+bool is_segmentation_parameter(const ParameterInfo& p) {
+  const ExtractParams original;
+  const double v = p.get(original);
+  ExtractParams changed = original;
+  p.set(changed, p.type == ParameterType::boolean ? 1.0 - v : v + 1.0);
+  if (p.get(changed) == v) return false;  // not a field this probe can move
+  changed.segmentation = original.segmentation;
+  return p.get(changed) == v;
+}
+
 const ParameterInfo& parameter(std::string_view name) {
   for (const ParameterInfo& p : kParameters)
     if (p.name == name) return p;

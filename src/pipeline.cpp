@@ -466,12 +466,13 @@ std::vector<std::string> mesh_warnings(const MeshReport& m) {
 
 namespace {
 
-// Every recorded parameter of the table (parameters.h), bools as JSON booleans, integers as
-// integers, in the table's order.
+// Every recorded parameter of the table (parameters.h) that the run used, bools as JSON
+// booleans, integers as integers, in the table's order. The segmentation's parameters only
+// when it ran: listed otherwise they would read as if they had shaped the lines.
 nlohmann::json params_json(const ExtractParams& params) {
   nlohmann::json out = nlohmann::json::object();
   for (const ParameterInfo& p : parameters()) {
-    if (!p.dumped) continue;
+    if (!p.dumped || (!params.segment && is_segmentation_parameter(p))) continue;
     const double v = p.get(params);
     if (p.type == ParameterType::boolean) out[std::string(p.name)] = v != 0.0;
     else if (p.type == ParameterType::integer) out[std::string(p.name)] = static_cast<int>(v);
@@ -484,6 +485,27 @@ nlohmann::json params_json(const ExtractParams& params) {
 double round_to(double x, double scale) { return std::round(x * scale) / scale; }
 
 }  // namespace
+
+std::vector<std::pair<std::string, double>> run_timings_ms(const ExtractResult& result, const RunInfo& info) {
+  std::vector<std::pair<std::string, double>> out;
+  auto add = [&out](const std::string& name, double ms) {
+    for (auto& [n, t] : out)
+      if (n == name) return void(t += ms);
+    out.emplace_back(name, ms);
+  };
+  double total = 0.0, write = 0.0;
+  bool wrote = false;
+  for (const auto& [name, ms] : info.extra_timings_ms) {
+    total += ms;
+    if (name == "write") write += ms, wrote = true;
+    else add(name, ms);
+  }
+  for (const auto& [name, ms] : result.timings_ms) total += ms, add(name, ms);
+  if (wrote) add("write", write);
+  for (auto& entry : out) entry.second = round_to(entry.second, 1000);
+  out.emplace_back("total", round_to(total, 1000));
+  return out;
+}
 
 void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
                       const ExtractResult& result, const ExtractParams& params,
@@ -513,10 +535,7 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   doc["parameters"] = params_json(params);
   if (info.method == "dihedral") doc["parameters"]["dihedral_angle_deg"] = info.dihedral_angle_deg;
   nlohmann::json timings = nlohmann::json::object();
-  double total = 0.0;
-  for (const auto& [name, ms] : info.extra_timings_ms) timings[name] = round_to(ms, 1000), total += ms;
-  for (const auto& [name, ms] : result.timings_ms) timings[name] = round_to(ms, 1000), total += ms;
-  timings["total"] = round_to(total, 1000);
+  for (const auto& [name, ms] : run_timings_ms(result, info)) timings[name] = ms;
   doc["timings_ms"] = timings;
   doc["warnings"] = info.warnings;
   doc["outliers"] = result.n_outliers;

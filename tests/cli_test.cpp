@@ -12,6 +12,7 @@
 #include "featurelines/generate.h"
 #include "featurelines/io.h"
 #include "featurelines/lines.h"
+#include "featurelines/parameters.h"
 
 namespace fl {
 namespace {
@@ -82,6 +83,79 @@ TEST_F(CliTest, ExtractWritesAllThreeOutputsAndASummary) {
   int l_records = 0;
   for (std::string line; std::getline(obj, line);) l_records += line.rfind("l ", 0) == 0;
   EXPECT_EQ(l_records, 12);
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST_F(CliTest, ParametersListTheSegmentationsOnlyWhenItRan) {
+  const GeneratedMesh cube = generate_cube(2.0, 6);
+  write_mesh(dir_ / "cube.ply", cube.positions, cube.triangles);
+  ASSERT_EQ(run("extract " + (dir_ / "cube.ply").string() + " -q -o " + (dir_ / "plain").string()).code, 0);
+  ASSERT_EQ(run("extract " + (dir_ / "cube.ply").string() + " -q --segment -o " + (dir_ / "seg").string()).code, 0);
+  const nlohmann::json plain = read_json(dir_ / "plain/cube.lines.json")["parameters"];
+  const nlohmann::json seg = read_json(dir_ / "seg/cube.lines.json")["parameters"];
+  for (const char* name : {"segment_band_width", "chamfer_aspect", "split_freeform", "fit_huber_k"}) {
+    EXPECT_FALSE(plain.contains(name)) << name;
+    EXPECT_TRUE(seg.contains(name)) << name;
+  }
+  EXPECT_EQ(seg["segment_band_width"], 0.35);  // SegmentationParams' default
+  EXPECT_EQ(seg["chamfer_aspect"], 0.25);
+  // Everything else is listed either way, with the same values.
+  EXPECT_EQ(plain["crease_angle_deg"], 45.0);
+  for (const auto& [name, value] : plain.items()) EXPECT_EQ(seg[name], value) << name;
+  // The table's entries: the segmentation's ones only with --segment, the others always.
+  std::size_t n_segmentation = 0;
+  for (const ParameterInfo& p : parameters()) {
+    if (!p.dumped) continue;
+    const std::string name(p.name);
+    n_segmentation += is_segmentation_parameter(p);
+    EXPECT_EQ(plain.contains(name), !is_segmentation_parameter(p)) << name;
+    EXPECT_TRUE(seg.contains(name)) << name;
+  }
+  EXPECT_GE(n_segmentation, 4u);
+  EXPECT_EQ(seg.size(), plain.size() + n_segmentation);
+}
+
+// --timings: the stage table on stderr holds exactly lines.json's "timings_ms", in run order
+// (read first, write then total last), with or without --quiet.
+TEST_F(CliTest, TimingsPrintTheLinesJsonStagesOnStderr) {
+  const GeneratedMesh cube = generate_cube(2.0, 6);
+  write_mesh(dir_ / "cube.ply", cube.positions, cube.triangles);
+  int case_number = 0;
+  for (const std::string flags : {"--timings", "--timings -q", "--timings --segment"}) {
+    const fs::path out = dir_ / ("out" + std::to_string(case_number++));
+    const CliRun r = run("extract " + (dir_ / "cube.ply").string() + " " + flags + " -o " + out.string());
+    ASSERT_EQ(r.code, 0) << flags << ": " << r.err;
+    EXPECT_EQ(r.out.empty(), flags.find("-q") != std::string::npos) << flags << ": " << r.out;
+    const nlohmann::json timings = read_json(out / "cube.lines.json")["timings_ms"];
+    std::istringstream table(r.err);
+    std::string header;
+    std::getline(table, header);
+    EXPECT_EQ(header.rfind("stage", 0), 0u) << r.err;
+    std::vector<std::string> names;
+    for (std::string line; std::getline(table, line);) {
+      std::istringstream row(line);
+      std::string name, share;
+      double ms = -1.0;
+      row >> name >> ms >> share;
+      ASSERT_TRUE(timings.contains(name)) << flags << ": " << line;
+      EXPECT_NEAR(ms, timings[name].get<double>(), 0.051) << name;  // printed to 0.1 ms
+      EXPECT_EQ(share.back(), '%') << line;
+      names.push_back(name);
+    }
+    EXPECT_EQ(names.size(), timings.size()) << r.err;
+    ASSERT_GE(names.size(), 4u);
+    EXPECT_EQ(names.front(), "read");
+    EXPECT_EQ(names[names.size() - 2], "write");
+    EXPECT_EQ(names.back(), "total");
+    EXPECT_EQ(std::count(names.begin(), names.end(), "segment"), flags.find("--segment") != std::string::npos);
+  }
+  const CliRun plain = run("extract " + (dir_ / "cube.ply").string() + " -o " + (dir_ / "plain").string());
+  ASSERT_EQ(plain.code, 0);
+  EXPECT_EQ(plain.err.find("stage"), std::string::npos) << "no table without --timings: " << plain.err;
 }
 
 TEST_F(CliTest, BadInputGivesOneLineErrorExitOneAndNoOutput) {

@@ -53,6 +53,11 @@ struct ParameterInfo {
 //! that a field given explicitly wins over it whatever the order on the command line.
 std::span<const ParameterInfo> parameters();
 
+//! True for the parameters of the segmentation stage (`--segment`: the fields of
+//! ExtractParams::segmentation). lines.json's "parameters" and Python's Result.params list them
+//! only for a run that segmented.
+bool is_segmentation_parameter(const ParameterInfo& p);
+
 //! The entry of \p name. \throw InvalidInput "unknown parameter 'x'" (with the nearest names).
 const ParameterInfo& parameter(std::string_view name);
 

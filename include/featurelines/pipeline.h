@@ -194,6 +194,12 @@ struct RunInfo {
   } mode;
 };
 
+//! The stage times of a run as lines.json's "timings_ms" records them, in the order they ran:
+//! \p info's (read, adjacency, noise_estimate, ...) but "write", then \p result's, then "write"
+//! when recorded, then "total" (their sum); a name given twice is summed. Milliseconds, rounded
+//! to 1 µs.
+std::vector<std::pair<std::string, double>> run_timings_ms(const ExtractResult& result, const RunInfo& info);
+
 //! Writes STEM.lines.json ("featurelines.lines/1", docs/formats.md). Atomic.
 void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
                       const ExtractResult& result, const ExtractParams& params,

@@ -32,7 +32,9 @@ _PARAMETERS = {p["name"]: p for p in _core.parameters()}
 
 def parameters() -> list[dict[str, Any]]:
     """Every parameter of the method: name (the keyword of extract()), CLI flag, type, range,
-    meaning, default on the CAD path and with mode="noisy", and whether lines.json records it."""
+    meaning, default on the CAD path and with mode="noisy", whether lines.json records it
+    ("recorded") and whether it is the segmentation's ("segmentation": recorded only with
+    segment=True)."""
     return _core.parameters()
 
 

@@ -144,10 +144,12 @@ py::object parameter_value(const ParameterInfo& p, double v) {
   return py::float_(v);
 }
 
+// As lines.json's "parameters": the segmentation's only when the run segmented.
 py::dict params_dict(const ExtractParams& params) {
   py::dict d;
   for (const ParameterInfo& p : parameters())
-    if (p.dumped) d[py::str(std::string(p.name))] = parameter_value(p, p.get(params));
+    if (p.dumped && (params.segment || !is_segmentation_parameter(p)))
+      d[py::str(std::string(p.name))] = parameter_value(p, p.get(params));
   return d;
 }
 
@@ -346,7 +348,8 @@ PYBIND11_MODULE(_core, m) {
           "list with type, params, rms, area, faces, neighbours, fillet, chamfer; 'face_region' "
           "(m,) int32 array); None otherwise")
       .def_property_readonly("params", [](const Result& r) { return params_dict(r.params); },
-                             "Every parameter of the run (lines.json's \"parameters\")")
+                             "Every parameter of the run, the segmentation's only with segment=True (lines.json's "
+                             "\"parameters\")")
       .def_property_readonly(
           "mode",
           [](const Result& r) {
@@ -422,6 +425,7 @@ PYBIND11_MODULE(_core, m) {
       d["default"] = parameter_value(p, p.get(ExtractParams{}));
       d["noisy_default"] = parameter_value(p, p.get(ExtractParams::noisy()));
       d["recorded"] = p.dumped;
+      d["segmentation"] = is_segmentation_parameter(p);
       out.append(d);
     }
     return out;

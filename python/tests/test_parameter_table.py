@@ -70,21 +70,30 @@ def test_every_entry_is_a_flag_of_extract_and_batch(cli):
 
 def test_the_dump_holds_exactly_the_recorded_entries(cli, mesh, tmp_path):
     path, V, F = mesh
-    dumped = cli_params(cli, path, tmp_path / "cli")
     recorded = {p["name"] for p in PARAMS if p["recorded"]}
-    assert set(dumped) == recorded
-    ours = fl.extract(V, F, mode="cad").params
-    assert ours == dumped
+    segmentation = {p["name"] for p in PARAMS if p["segmentation"]}
+    assert {"segment_band_width", "chamfer_aspect", "fit_huber_k"} <= segmentation
+    assert "crease_angle_deg" not in segmentation and segmentation <= recorded
+    # Without --segment the segmentation's parameters did not run and are not listed.
+    dumped = cli_params(cli, path, tmp_path / "cli")
+    assert set(dumped) == recorded - segmentation
+    assert fl.extract(V, F, mode="cad").params == dumped
+    # With it, every recorded entry.
+    segmented = cli_params(cli, path, tmp_path / "seg", "--segment")
+    assert set(segmented) == recorded
+    assert fl.extract(V, F, mode="cad", segment=True).params == segmented
     # The CAD defaults of the table are what runs with no flags.
-    assert all(dumped[p["name"]] == p["default"] for p in PARAMS if p["recorded"])
+    assert all(segmented[p["name"]] == p["default"] for p in PARAMS if p["recorded"])
 
 
 @pytest.mark.parametrize("p", PARAMS, ids=[p["name"] for p in PARAMS])
 def test_flag_and_keyword_set_the_same_value(cli, mesh, tmp_path, p):
     path, V, F = mesh
     v = other_value(p)
-    dumped = cli_params(cli, path, tmp_path / "cli", p["flag"], text(p, v))
-    ours = fl.extract(V, F, mode="cad", **{p["name"]: v}).params
+    # A segmentation parameter is recorded where segmentation runs.
+    seg = ["--segment"] if p["segmentation"] else []
+    dumped = cli_params(cli, path, tmp_path / "cli", *seg, p["flag"], text(p, v))
+    ours = fl.extract(V, F, mode="cad", segment=p["segmentation"], **{p["name"]: v}).params
     assert ours == dumped
     if p["recorded"]:
         assert dumped[p["name"]] == v
