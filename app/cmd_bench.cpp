@@ -27,6 +27,7 @@
 
 #include "../bench/bench_common.h"
 #include "commands.h"
+#include "extract_run.h"
 #include "featurelines/curvature.h"
 #include "featurelines/errors.h"
 #include "featurelines/io.h"
@@ -229,49 +230,43 @@ void run_curvature(const CurvatureOptions& o) {
 // bench speed-one (child) and bench speed (parent)
 // ---------------------------------------------------------------------------------------------
 
-// The pipeline's stages come from ExtractResult::timings_ms, so a new stage shows up as a column
-// without a change here; read, adjacency, write and total are the CLI's own.
-const std::vector<std::string> kFixedFirst = {"read", "adjacency"};
-const std::vector<std::string> kFixedLast = {"write", "total"};
+// The stages come from run_timings_ms() (lines.json's "timings_ms": read, adjacency, the noise
+// estimate, the pipeline's stages, write), so a new stage shows up as a column without a change
+// here.
 
 struct SpeedOneOptions {
   std::string input;
   std::string outdir;
+  std::string mode = "auto";  // what `extract --mode` takes; --noisy is --mode noisy
   bool noisy = false;
   std::string reorder = "auto";  // ExtractParams::reorder: off, auto or on
   int runs = 3;
   int threads = 0;
 };
 
-// One whole CLI-like run: read, adjacency, extract, write. Returns stage → ms.
-std::map<std::string, double> one_run(const SpeedOneOptions& o, const ExtractParams& params,
-                                      std::uint64_t* hash, std::vector<std::string>* order) {
+// One whole run as `featurelines extract INPUT -o OUTDIR --mode MODE --reorder R` does it
+// (extract_file(): read, adjacency, the noise estimate in mode auto, the stages, the three
+// output files). Returns stage → ms as lines.json's "timings_ms" records them (write = the vertex
+// PLY and the OBJ; total = read to write).
+std::map<std::string, double> one_run(const SpeedOneOptions& o, std::uint64_t* hash,
+                                      std::vector<std::string>* order, json* mode) {
+  ExtractOptions eo;
+  eo.mode_name = o.noisy ? "noisy" : o.mode;
+  eo.overrides.emplace_back("reorder", o.reorder == "on"    ? double(ExtractParams::Reorder::on)
+                                       : o.reorder == "off" ? double(ExtractParams::Reorder::off)
+                                                            : double(ExtractParams::Reorder::automatic));
+  const ExtractRun run = extract_file(eo, o.input, o.outdir, "bench", nullptr);
   std::map<std::string, double> t;
-  RunInfo info;
-  info.input = o.input;
-  auto t0 = std::chrono::steady_clock::now();
-  MeshData data = read_mesh(o.input);
-  t["read"] = ms_since(t0);
-  info.extra_timings_ms.emplace_back("read", t["read"]);
-  t0 = std::chrono::steady_clock::now();
-  const TriMesh mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
-  t["adjacency"] = ms_since(t0);
-  info.extra_timings_ms.emplace_back("adjacency", t["adjacency"]);
-  const ExtractResult r = extract(mesh, params);
-  for (const auto& [name, ms] : r.timings_ms) {
-    t[name] += ms;
-    if (order) order->push_back(name);
+  for (const auto& [name, ms] : run_timings_ms(run.result, run.info)) {
+    t[name] = ms;
+    if (order && name != "total") order->push_back(name);
   }
-  t0 = std::chrono::steady_clock::now();
-  const fs::path dir(o.outdir);
-  write_vertex_ply(dir / "bench.vertices.ply", mesh, vertex_attributes(mesh, r));
-  write_lines_obj(dir / "bench.lines.obj", r.tracing.lines);
-  write_lines_json(dir / "bench.lines.json", mesh, r, params, info);
-  t["write"] = ms_since(t0);
-  double total = 0.0;
-  for (const auto& [name, ms] : t) total += ms;
-  t["total"] = total;
+  if (mode)
+    *mode = {{"requested", run.mode.requested}, {"path", run.mode.path},
+             {"noise_estimate", run.mode.estimated ? json(run.mode.noise.level) : json()},
+             {"smoothing_iterations", run.mode.smoothing_iterations}, {"ring", run.mode.ring}};
   if (hash) {
+    const ExtractResult& r = run.result;
     std::uint64_t h = bench::fnv1a(r.curvature.k1.data(), r.curvature.k1.size() * sizeof(double));
     h = bench::fnv1a(r.curvature.k2.data(), r.curvature.k2.size() * sizeof(double), h);
     h = bench::fnv1a(r.detection.feature.data(), r.detection.feature.size(), h);
@@ -286,16 +281,13 @@ void run_speed_one(const SpeedOneOptions& o) {
   if (o.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   std::size_t(o.threads));
-  ExtractParams params = o.noisy ? ExtractParams::noisy() : ExtractParams{};
-  params.reorder = o.reorder == "on"    ? ExtractParams::Reorder::on
-                   : o.reorder == "off" ? ExtractParams::Reorder::off
-                                        : ExtractParams::Reorder::automatic;
   std::map<std::string, std::vector<double>> samples;
   std::uint64_t hash = 0;
   std::vector<std::string> order;
+  json mode;
   for (int i = 0; i < o.runs; ++i) {
     std::uint64_t h = 0;
-    for (const auto& [name, ms] : one_run(o, params, &h, i == 0 ? &order : nullptr))
+    for (const auto& [name, ms] : one_run(o, &h, i == 0 ? &order : nullptr, i == 0 ? &mode : nullptr))
       samples[name].push_back(ms);
     if (i > 0 && h != hash) throw std::runtime_error("bench speed-one: outputs differ between runs");
     hash = h;
@@ -307,6 +299,7 @@ void run_speed_one(const SpeedOneOptions& o) {
   for (const auto& [name, v] : samples) medians[name] = median(v);
   doc["median_ms"] = medians;
   doc["stages"] = order;
+  doc["mode"] = mode;
   // CPU time is less sensitive than wall time to other jobs on a shared machine.
   const double cpu_ms = 1e3 * (double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
                                1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
@@ -443,6 +436,12 @@ double time_read(const fs::path& file, int runs) {
     if (d.triangles.empty()) throw std::runtime_error("empty read");
   }
   return median(v);
+}
+
+// "auto>cad": the mode asked for and, in mode auto, the path it chose.
+std::string mode_text(const json& mode) {
+  const std::string requested = mode["requested"], path = mode["path"];
+  return requested == "auto" ? "auto>" + path : path;
 }
 
 void run_speed(const SpeedOptions& o) {
@@ -591,9 +590,9 @@ void run_speed(const SpeedOptions& o) {
   std::printf("Table 3 style: part '%s', medians of %d runs, ms (read..write = the CLI's stages)\n",
               bench::speed_part_name().c_str(), o.runs);
   // Union of the rows' stage lists, each new name inserted after its predecessor in its row.
-  std::vector<std::string> stages = kFixedFirst;
+  std::vector<std::string> stages;
   for (const json& r : rows) {
-    std::size_t at = kFixedFirst.size();
+    std::size_t at = 0;
     for (const auto& j : r["stages"]) {
       const std::string name = j.get<std::string>();
       auto it = std::find(stages.begin(), stages.end(), name);
@@ -601,13 +600,13 @@ void run_speed(const SpeedOptions& o) {
       at = std::size_t(it - stages.begin()) + 1;
     }
   }
-  stages.insert(stages.end(), kFixedLast.begin(), kFixedLast.end());
-  std::printf("%-24s %9s %5s %5s", "model", "faces", "smth", "reord");
+  stages.push_back("total");
+  std::printf("%-24s %9s %9s %5s", "model", "faces", "mode", "reord");
   for (const auto& s : stages) std::printf(" %9.9s", s.c_str());
   std::printf(" %9s %9s %7s %4s\n", "ns/face", "cpu ms", "peakMB", "thr");
   for (const json& r : rows) {
-    std::printf("%-24s %9zu %5s %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
-                r["smoothing"].get<bool>() ? "yes" : "no", r.value("reorder", std::string("auto")).c_str());
+    std::printf("%-24s %9zu %9s %5s", r["model"].get<std::string>().c_str(), r["faces"].get<std::size_t>(),
+                mode_text(r["mode"]).c_str(), r.value("reorder", std::string("auto")).c_str());
     const json& m = r["median_ms"];
     for (const auto& s : stages) std::printf(" %9.1f", m.contains(s) ? m[s].get<double>() : 0.0);
     std::printf(" %9.0f %9.0f %7.0f %4d\n", 1e6 * m["total"].get<double>() / r["faces"].get<double>(),
@@ -623,7 +622,7 @@ void run_speed(const SpeedOptions& o) {
     // Ratios from the same run: off/on per alternated pair (median), and each mesh against the
     // generated sample in grid order with the same setting.
     std::printf("\nvertex orders (reorder on/off alternated, %d pairs; total ms, read to write):\n", o.runs);
-    std::printf("%-24s %5s %10s %10s %8s %12s %12s %9s %5s\n", "model", "smth", "on", "off", "off/on", "on/grid on",
+    std::printf("%-24s %9s %10s %10s %8s %12s %12s %9s %5s\n", "model", "mode", "on", "off", "off/on", "on/grid on",
                 "off/grid off", "far edges", "auto");
     for (const json& p : orders) {
       const json* grid = nullptr;  // the first row of each path is the sample in grid order
@@ -636,8 +635,8 @@ void run_speed(const SpeedOptions& o) {
       const double off = p["reorder_off"]["median_ms"]["total"].get<double>();
       const double gon = (*grid)["reorder_on"]["median_ms"]["total"].get<double>();
       const double goff = (*grid)["reorder_off"]["median_ms"]["total"].get<double>();
-      std::printf("%-24s %5s %10.0f %10.0f %8.2f %12.2f %12.2f %9.3f %5s\n", p["model"].get<std::string>().c_str(),
-                  p["smoothing"].get<bool>() ? "yes" : "no", on, off, p["off_over_on"].get<double>(), on / gon,
+      std::printf("%-24s %9s %10.0f %10.0f %8.2f %12.2f %12.2f %9.3f %5s\n", p["model"].get<std::string>().c_str(),
+                  mode_text(p["reorder_on"]["mode"]).c_str(), on, off, p["off_over_on"].get<double>(), on / gon,
                   off / goff, p["far_edge_fraction"].get<double>(), p["auto_reorders"].get<bool>() ? "on" : "off");
     }
   }
@@ -992,7 +991,11 @@ void add_bench_command(CLI::App& app) {
 
   auto so = std::make_shared<SpeedOptions>();
   CLI::App* speed = bench->add_subcommand(
-      "speed", "Table 3: per-stage times and peak memory of whole runs on generated parts.");
+      "speed",
+      "Table 3: per-stage times and peak memory of whole runs on generated parts. Each run is "
+      "`extract` in a fresh process (read to write, the stages of lines.json \"timings_ms\"): the "
+      "clean rows with no flags (mode auto: the noise estimate, then the path it chooses), the "
+      "noisy rows with --noisy.");
   speed->add_option("--sizes", so->sizes, "Comma-separated face counts [default 13k,120k,800k,3.3m]");
   speed->add_option("--runs", so->runs, "Runs per size; medians are reported [default 3]")
       ->check(CLI::Range(1, 100));
@@ -1053,10 +1056,15 @@ void add_bench_command(CLI::App& app) {
   outl->callback([oo] { run_outliers(*oo); });
 
   auto one = std::make_shared<SpeedOneOptions>();
-  CLI::App* sone = bench->add_subcommand("speed-one", "internal: one size in a fresh process");
+  CLI::App* sone = bench->add_subcommand(
+      "speed-one",
+      "internal: `extract INPUT -o OUTDIR --mode MODE --reorder R` (mode auto by default, as "
+      "extract with no flags: the noise estimate is timed) --runs times in this process; prints "
+      "the medians of lines.json's \"timings_ms\", CPU time and peak memory as JSON");
   sone->group("");
   sone->add_option("--input", one->input)->required();
   sone->add_option("--outdir", one->outdir)->required();
+  sone->add_option("--mode", one->mode)->check(CLI::IsMember({"auto", "cad", "noisy"}));
   sone->add_flag("--noisy", one->noisy);
   sone->add_option("--reorder", one->reorder)->check(CLI::IsMember({"off", "auto", "on"}));
   sone->add_option("--runs", one->runs)->check(CLI::Range(1, 100));

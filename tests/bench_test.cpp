@@ -2,13 +2,22 @@
 // analytic bounds, and midpoint subdivision keeping the geometry. CI runs only this.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 
 #include "../bench/bench_common.h"
 #include "featurelines/curvature.h"
 #include "featurelines/errors.h"
 #include "featurelines/generate.h"
+#include "featurelines/io.h"
 #include "featurelines/pipeline.h"
 
 namespace fl {
@@ -58,6 +67,50 @@ TEST(BenchSpeedMesh, HitsTheFaceCountRoughly) {
   EXPECT_EQ(bench::parse_count("13k"), 13000u);
   EXPECT_EQ(bench::parse_count("3.3M"), 3300000u);
   EXPECT_THROW(bench::parse_count("x"), InvalidInput);
+}
+
+// `bench speed` times `bench speed-one`: it must time what `extract` runs with the same flags,
+// stage for stage (with no flags: mode auto, the noise estimate included).
+TEST(BenchSpeedOne, TimesTheStagesOfExtract) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("fl_bench_speed_one_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const GeneratedMesh part = generate_part("rounded-box", {.resolution = 8.0});
+  write_mesh(dir / "part.ply", part.positions, part.triangles);
+  auto cli = [&](const std::string& args) {
+    std::ostringstream cmd;
+    cmd << FL_CLI_PATH << ' ' << args << " >" << (dir / "stdout").string() << " 2>" << (dir / "stderr").string();
+    const int status = std::system(cmd.str().c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << args;
+    std::ifstream in(dir / "stdout");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  auto read_json = [](const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+  };
+  for (const std::string flags : {"", "--noisy"}) {
+    const nlohmann::json one = nlohmann::json::parse(cli("bench speed-one --input " + (dir / "part.ply").string() +
+                                                         " --outdir " + (dir / "one").string() + " --runs 1 " + flags));
+    cli("extract " + (dir / "part.ply").string() + " -q -o " + (dir / "ext").string() + " " + flags);
+    const nlohmann::json lines = read_json(dir / "ext/part.lines.json");
+    std::vector<std::string> expected, stages, timed;
+    for (const auto& [name, ms] : lines["timings_ms"].items()) expected.push_back(name);
+    for (const auto& name : one["stages"]) stages.push_back(name);
+    stages.push_back("total");
+    for (const auto& [name, ms] : one["median_ms"].items()) timed.push_back(name);
+    std::sort(stages.begin(), stages.end());
+    EXPECT_EQ(stages, expected) << flags;  // both sorted: json objects keep their keys sorted
+    EXPECT_EQ(timed, expected) << flags;
+    EXPECT_EQ(one["mode"]["requested"], lines["mode"]["requested"]) << flags;
+    EXPECT_EQ(one["mode"]["path"], lines["mode"]["path"]) << flags;
+    EXPECT_EQ(one["median_ms"].contains("noise_estimate"), flags.empty()) << one.dump();
+    EXPECT_EQ(one["mode"]["requested"], flags.empty() ? "auto" : "noisy");
+    // The child wrote what extract writes.
+    EXPECT_EQ(read_json(dir / "one/bench.lines.json")["lines"], lines["lines"]) << flags;
+  }
+  fs::remove_all(dir);
 }
 
 TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
