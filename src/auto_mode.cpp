@@ -36,15 +36,6 @@ void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const No
   double& side = params.tracing.min_side_ratio;
   const double side_strong = params.strong_noise_side_ratio;
   if (!given.side_ratio && side_strong > 0.0 && side > side_strong) side += t * (side_strong - side);
-  // From about 0.3 ē the C3 test fires along the middle of a narrow flat strip between a convex
-  // and a concave fillet as densely as on a real inflection (0.45–0.74 of the strip's middle
-  // against 0.04–0.09 at 0.1–0.2 ē), and at the 10-iteration scale the two profiles are the same
-  // ramp through zero: the flank filter's evidence no longer tells them apart, and it removed the
-  // strip's real boundaries (docs/method.md, "Strong noise: the flank filter"). The switch sits
-  // below strong_noise_from (0.25 against 0.3) so that parts at 0.3 ē, whose estimates read
-  // 0.29–0.31, are all on one side of it and parts at 0.2 ē (≤ 0.21) on the other.
-  const double flank_off = params.strong_noise_flank_off;
-  if (!given.flank_filter && flank_off > 0.0 && level >= flank_off) params.detection.inflection_flank_filter = false;
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

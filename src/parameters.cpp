@@ -121,10 +121,6 @@ const ParameterInfo kParameters[] = {
      "Auto mode, noisy path: min_side_ratio falls to this at noise strong_noise_to and above, "
      "from strong_noise_from (0 = off)",
      false, true, "", FL_FIELD(strong_noise_side_ratio)},
-    {"strong_noise_flank_off", "", T::real, 0, 100, false, false,
-     "Auto mode, noisy path: from this noise estimate (mean edge lengths) on, inflection_flank_filter is "
-     "off (0 = never)",
-     false, true, "", FL_FIELD(strong_noise_flank_off)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -536,7 +532,6 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
     for (const auto& o : overrides) {
       given.confirm_fraction |= o.first == "crease_confirm_fraction";
       given.side_ratio |= o.first == "min_side_ratio";
-      given.flank_filter |= o.first == "inflection_flank_filter";
     }
     apply_noise_rules(c, params, given);
   }

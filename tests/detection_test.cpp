@@ -806,47 +806,31 @@ TEST(Detection, AreaOrientationKeepsTheNormalOfAFoldedFanOutward) {
 
 // Strong noise, the revolved flange (docs/method.md, "Strong noise: the flank filter"): between
 // the convex round (r 0.2) and the concave fillet (r 0.25) lies a flat strip 3.5 ē wide. From
-// about 0.3 ē the C3 test fires along its middle as it does on a real inflection, and the
-// inflection-flank filter then dropped the strip's real C1 boundaries. In auto mode
-// (apply_noise_rules(), strong_noise_flank_off) the filter is off from 0.25 ē of estimated noise.
+// about 0.3 ē the noise-driven flat floor lets C3 fire along its middle as on a real inflection,
+// and the inflection-flank filter, counting those C3 points, dropped the strip's real C1
+// boundaries (0.56 of the weaker one's length found). It now counts a C3 point only where C3
+// holds at the floor's lower clamp too; the inflection part's flanks are still removed.
 TEST(Detection, StrongNoiseKeepsTheBoundariesOfANarrowFlatStrip) {
-  const GeneratedMesh g = test::noisy_part("revolved", 0.3, 1);
-  const TriMesh m = test::mesh_of(g);
-  ModeChoice c;
-  const ExtractParams automatic = resolve_params("auto", m, {}, &c);
-  ASSERT_EQ(c.path, "noisy");
-  ASSERT_GT(c.noise.level, automatic.strong_noise_flank_off);
-  EXPECT_FALSE(automatic.detection.inflection_flank_filter);
+  auto run = [](const char* part, EvaluationResult* e) {
+    const GeneratedMesh g = test::noisy_part(part, 0.3, 1);
+    const TriMesh m = test::mesh_of(g);
+    ModeChoice c;
+    const ExtractParams p = resolve_params("auto", m, {}, &c);
+    EXPECT_EQ(c.path, "noisy") << part;
+    const ExtractResult r = extract(m, p);
+    *e = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+    return r.detection.n_flank_removed;
+  };
+  EvaluationResult revolved, inflection;
+  run("revolved", &revolved);
   // The strip's two boundaries: round – flange top (truth curve 3), flange top – concave
-  // fillet (4); docs/generator.md.
-  auto strip_recall = [&](bool flank_filter) {
-    ExtractParams p = automatic;
-    p.detection.inflection_flank_filter = flank_filter;
-    const EvaluationResult e = evaluate_lines(g.truth, extract(m, p).tracing.lines, m.mean_edge_length);
-    return std::min(e.per_curve.at(3).recall, e.per_curve.at(4).recall);
-  };
-  const double off = strip_recall(false), on = strip_recall(true);
-  // Measured: the weaker boundary's recall 0.82 without the filter, 0.56 with it.
-  EXPECT_GT(off, 0.75) << "with the filter " << on;
-  EXPECT_GT(off, on + 0.15) << "without the filter " << off;
-  // The rule itself: on below the switch, off from it, an explicit value wins, never on the CAD path.
-  auto filter = [&](const std::string& path, double level, bool given) {
-    ModeChoice choice;
-    choice.path = path;
-    choice.estimated = true;
-    choice.noise.level = level;
-    ExtractParams p = path == "noisy" ? ExtractParams::noisy() : ExtractParams{};
-    NoiseRuleOverrides o;
-    o.flank_filter = given;
-    apply_noise_rules(choice, p, o);
-    return p.detection.inflection_flank_filter;
-  };
-  const double at = ExtractParams{}.strong_noise_flank_off;
-  EXPECT_TRUE(filter("noisy", 0.2, false));
-  EXPECT_FALSE(filter("noisy", at, false));
-  EXPECT_FALSE(filter("noisy", 1.2, false));
-  EXPECT_TRUE(filter("noisy", 1.2, true));
-  EXPECT_TRUE(filter("cad", 1.2, false));
+  // fillet (4); docs/generator.md. Measured: 0.72 / 0.90 (the weaker 0.56 counting every C3
+  // point), recall 0.87 over the part.
+  EXPECT_GT(std::min(revolved.per_curve.at(3).recall, revolved.per_curve.at(4).recall), 0.68);
+  EXPECT_GT(revolved.recall, 0.85);
+  // Measured: 22 flank points removed on the inflection part, precision 0.985.
+  EXPECT_GT(run("inflection", &inflection), 10u);
+  EXPECT_GT(inflection.precision, 0.97);
 }
 
 }  // namespace

@@ -51,15 +51,13 @@ ExtractParams mode_choice_params(const ModeChoice& choice);
 struct NoiseRuleOverrides {
   bool confirm_fraction = false;  //!< crease_confirm_fraction
   bool side_ratio = false;        //!< min_side_ratio
-  bool flank_filter = false;      //!< detection.inflection_flank_filter
 };
 
 //! \brief The noisy path's rules on the measured noise level (auto mode, after the overrides),
 //! linear in the level from strong_noise_from to strong_noise_to and constant above:
 //! crease_confirm_fraction rises from its value to strong_noise_confirm_fraction (never
 //! lowered), tracing.min_side_ratio falls from its value to strong_noise_side_ratio (never
-//! raised); from strong_noise_flank_off on, detection.inflection_flank_filter is off. Nothing on
-//! the CAD path, nor for a parameter in \p given.
+//! raised). Nothing on the CAD path, nor for a parameter in \p given.
 void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const NoiseRuleOverrides& given = {});
 
 //! Fills smoothing_iterations and ring of \p choice from the parameters that will run (after

@@ -112,14 +112,6 @@ struct ExtractParams {
   //! e of it, so whole boundaries found by C1 were dropped (rounded box 0.5 ē seed 2: recall
   //! 0.52 → 0.66 without the test). 1 = no line is dropped by it (docs/method.md).
   double strong_noise_side_ratio = 1.0;
-  //! Auto mode, noisy path: from this noise estimate (ē) on, detection.inflection_flank_filter
-  //! is off (an explicit inflection_flank_filter wins; 0 = never). The filter drops a C1 point
-  //! whose profile's low side ends at a valley with C3 points; from about 0.3 ē the C3 test
-  //! also fires along the middle of a narrow flat strip between a convex and a concave fillet
-  //! (the noise-driven flat floor marks the strip flat, and the neighbours' field gives the
-  //! test its direction), so the filter removed the strip's real boundaries (revolved flange at
-  //! 0.3 ē: 0.6 of their length found; docs/method.md, "Strong noise: the flank filter").
-  double strong_noise_flank_off = 0.25;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
