@@ -734,7 +734,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   // the valley vertex and its 1-ring. Across a narrow flat strip between a convex and a concave
   // fillet the smoothed profile looks the same, but its zero crossing is not steep and only
   // scattered C3 points are found there: those gap points stay (docs/method.md).
-  // The C3 points count only where C3 holds with the flat floor at its lower clamp too: the
+  // And at least two of those C3 points hold with the flat floor at its lower clamp too: the
   // automatic floor grows with the noise, and from about 0.3 ē it makes the strip's middle flat
   // enough for C3 to fire along it as densely as on a real inflection (docs/method.md, "Strong
   // noise: the flank filter"); the smoothed profiles themselves do not change with the noise.
@@ -742,7 +742,7 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     Context quiet = ctx;
     quiet.floor = std::min(ctx.floor, params.flat_floor_min / ebar);
     const bool same_floor = quiet.floor == ctx.floor;
-    auto inflection_point = [&](std::uint32_t w) {
+    auto quiet_inflection_point = [&](std::uint32_t w) {
       if (!(r.feature[w] & kFeatureSign)) return false;
       if (same_floor) return true;
       if (!ctx.valid(w)) return false;
@@ -756,9 +756,12 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
         const std::uint32_t u = valley[vi];
         if (u == kNone || !(r.feature[vi] & kFeatureGap)) continue;
-        int signs = inflection_point(u);
-        for (std::uint32_t w : mesh.neighbours_of(u)) signs += inflection_point(w);
-        flank[vi] = signs >= 3;
+        int signs = (r.feature[u] & kFeatureSign) != 0, quiet_signs = quiet_inflection_point(u);
+        for (std::uint32_t w : mesh.neighbours_of(u)) {
+          signs += (r.feature[w] & kFeatureSign) != 0;
+          quiet_signs += quiet_inflection_point(w);
+        }
+        flank[vi] = signs >= 3 && quiet_signs >= 2;
       }
     });
     for (std::size_t v = 0; v < nv; ++v)
