@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "featurelines/errors.h"
 #include "featurelines/evaluate.h"
+#include "featurelines/parameters.h"
 #include "featurelines/pipeline.h"
 #include "test_util.h"
 
@@ -800,6 +802,35 @@ TEST(Detection, AreaOrientationKeepsTheNormalOfAFoldedFanOutward) {
   EXPECT_FALSE(ExtractParams{}.area_orientation);
   EXPECT_NEAR(e1z(true), 1.0, 1e-9);
   EXPECT_NEAR(e1z(false), -1.0, 1e-9);
+}
+
+// Strong noise, the revolved flange (docs/method.md, "Strong noise: the flank filter"): between
+// the convex round (r 0.2) and the concave fillet (r 0.25) lies a flat strip 3.5 ē wide. From
+// about 0.3 ē the noise-driven flat floor lets C3 fire along its middle as on a real inflection,
+// and the inflection-flank filter, counting those C3 points, dropped the strip's real C1
+// boundaries. It now also needs two of them to hold at the floor's lower clamp; the inflection
+// part's flanks are still removed.
+TEST(Detection, StrongNoiseKeepsTheBoundariesOfANarrowFlatStrip) {
+  auto run = [](const char* part, EvaluationResult* e) {
+    const GeneratedMesh g = test::noisy_part(part, 0.3, 2);
+    const TriMesh m = test::mesh_of(g);
+    ModeChoice c;
+    const ExtractParams p = resolve_params("auto", m, {}, &c);
+    EXPECT_EQ(c.path, "noisy") << part;
+    const ExtractResult r = extract(m, p);
+    *e = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+    return r.detection.n_flank_removed;
+  };
+  EvaluationResult revolved, inflection;
+  run("revolved", &revolved);
+  // The strip's two boundaries: round – flange top (truth curve 3), flange top – concave
+  // fillet (4); docs/generator.md. Measured: 0.84 / 0.83, recall 0.83 over the part; counting
+  // every C3 point (before) 0.67 / 0.60, recall 0.78.
+  EXPECT_GT(std::min(revolved.per_curve.at(3).recall, revolved.per_curve.at(4).recall), 0.75);
+  EXPECT_GT(revolved.recall, 0.8);
+  // Measured: precision 0.992, as before.
+  EXPECT_GT(run("inflection", &inflection), 10u);
+  EXPECT_GT(inflection.precision, 0.98);
 }
 
 }  // namespace
