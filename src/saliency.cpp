@@ -114,6 +114,48 @@ struct TurnScratch {
     return continuous_turn(ring_spreads(mesh, normals, v, rings, ring, ns), max_deg);
   }
 };
+
+// A crease's denoised jump a ring off the raw crease (confirm_creases(), jump_deg). A steady
+// turn's spread doubles from the 1-ring to the 2-ring (a blurred crease's: 24° → 40°); a jump a
+// ring away leaves the closed 1-ring on one side's plateau and the 2-ring spread by the whole
+// jump: three times the 1-ring's is clear of both.
+constexpr double kJumpGrowth = 3.0;
+// The spreads of the closed 1- and 2-ring as lines (the angle between ±n and ±n', at most
+// 90°): in the blurred band E1 may be the other side's normal on a vertex whose orientation
+// normal is nearly perpendicular to it, and then its sign is arbitrary (the cube at 0.3 ē: a
+// face vertex two rings from an edge with E1 = −(the other face's normal) spreads every 2-ring
+// round it by 180°).
+std::array<double, 2> line_spreads(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v,
+                                   TurnScratch& t) {
+  k_ring(mesh, v, 2, t.rings, t.ring);  // the 1-ring's members first
+  const std::size_t n1 = mesh.neighbours_of(v).size();
+  t.ns.assign(1, Eigen::Vector3d(&normals[3 * v]));
+  for (std::uint32_t u : t.ring) t.ns.emplace_back(&normals[3 * u]);
+  double c1 = 1.0, c2 = 1.0;
+  for (std::size_t i = 1; i < t.ns.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) {
+      const double c = std::abs(t.ns[i].dot(t.ns[j]));
+      c2 = std::min(c2, c);
+      if (i <= n1) c1 = std::min(c1, c);
+    }
+  auto deg = [](double c) { return std::acos(std::min(c, 1.0)) * 180.0 / std::numbers::pi; };
+  return {deg(c1), deg(c2)};
+}
+// v lies inside a run of raw creases: two crease or corner neighbours on opposite sides of it
+// (their edges more than 120° apart), as along a crease line; a crease the noise made alone
+// beside a real one is not (the consistency filter's test for crease points).
+bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& saliency, std::uint32_t v) {
+  const Eigen::Vector3d p = mesh.position(v);
+  const auto nb = mesh.neighbours_of(v);
+  for (std::size_t i = 0; i < nb.size(); ++i) {
+    if (saliency[nb[i]] == Saliency::surface) continue;
+    for (std::size_t j = i + 1; j < nb.size(); ++j)
+      if (saliency[nb[j]] != Saliency::surface &&
+          (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
+        return true;
+  }
+  return false;
+}
 }  // namespace
 
 std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double>& normals,
@@ -168,7 +210,7 @@ std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& norma
 
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
-                            double turn_max_deg) {
+                            double turn_max_deg, double jump_deg) {
   if (normals.size() != 3 * mesh.n_vertices() || saliency.size() != mesh.n_vertices())
     throw InvalidInput("confirm_creases: arrays do not match the mesh");
   if (!(min_spread_deg > 0.0)) return 0;
@@ -206,6 +248,16 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
       for (std::uint32_t u : mesh.neighbours_of(static_cast<std::uint32_t>(v)))
         beside_clear_crease |= spread_cos[u] <= strong_cos;
       demote[v] = !beside_clear_crease;
+      // The smoothing blurs a crease over about ±2 rings, and its denoised normals switch sides
+      // where the two sides' blended tensors balance, which need not be on the crease: beside a
+      // curved side the first row of that side can take the plane's normal (the inflection
+      // part's S edge at 0.1 ē, where the profile is steepest: a 1-ring spread of 2.5°, the
+      // 2-ring's 89.5°). Such a crease is kept where it continues a raw crease line and its
+      // 2-ring holds the whole jump, φ at least.
+      if (demote[v] && jump_deg > 0.0 && inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v))) {
+        const std::array<double, 2> s = line_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn);
+        demote[v] = !(s[1] >= jump_deg && s[1] >= kJumpGrowth * s[0]);
+      }
     }
   });
   std::size_t n = 0;

@@ -36,9 +36,13 @@ std::vector<Saliency> classify_saliency(const TensorFrames& frames, const Salien
 //! \param normals #V×3 smoothed normals (E1 after Eq. 5).
 //! \param turn_max_deg > 0: also demote a crease whose spread is below this angle and grows
 //! like a continuous turn (continuous_turn()), unless a 1-ring neighbour spreads by at least it.
+//! \param jump_deg > 0 (the pipeline passes φ): a crease whose 1-ring spreads too little is kept
+//! where the smoothing put its jump a ring off: it lies inside a run of raw creases (two crease
+//! or corner neighbours on opposite sides) and the denoised normals of its closed 2-ring, taken
+//! as lines (sign-free), spread by at least \p jump_deg and by three times its 1-ring's.
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
-                            double turn_max_deg = 0.0);
+                            double turn_max_deg = 0.0, double jump_deg = 0.0);
 
 //! The spreads (largest angle between any two, degrees) of the denoised normals of v with its
 //! 1-, 2- and 3-ring.
