@@ -244,6 +244,95 @@ TEST(Saliency, APieceOfCreasesOnASteadyTurnIsDemotedWhole) {
   EXPECT_THROW(demote_turning_pieces(m, std::vector<double>(3), s, 45.0), InvalidInput);
 }
 
+TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
+  // A column of raw creases at x = 0 whose denoised normals switch by 90° between the columns
+  // x = 1 and x = 2 (the smoothing put the jump a ring off, as beside the inflection part's
+  // curved side): every closed 1-ring lies on one side, every 2-ring holds the jump.
+  const TriMesh m = test::mesh_of(generate_plane(20, 20.0));
+  std::vector<double> n(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) (m.position(v).x() < 1.5 ? n[3 * v + 2] : n[3 * v]) = 1.0;
+  std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
+  std::size_t n_column = 0;
+  std::uint32_t centre = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const Eigen::Vector3d p = m.position(v);
+    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
+    if (p.norm() < m.position(centre).norm()) centre = std::uint32_t(v);
+  }
+  ASSERT_GE(n_column, 10u);
+  std::vector<Saliency> s = column;
+  EXPECT_EQ(confirm_creases(m, n, s, 15.0, 45.0), n_column);  // the 1-ring test alone: all go
+  s = column;
+  // All but the column's two ends, which continue no run (a crease neighbour on one side only).
+  EXPECT_EQ(confirm_creases(m, n, s, 15.0, 45.0, 45.0), 2u);
+  std::size_t kept = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    kept += s[v] == Saliency::crease;
+    if (s[v] == Saliency::crease) {
+      EXPECT_EQ(column[v], Saliency::crease);
+    }
+    if (column[v] == Saliency::crease && std::abs(m.position(v).y()) < 5.0) {
+      EXPECT_EQ(s[v], Saliency::crease);
+    }
+  }
+  EXPECT_EQ(kept, n_column - 2);
+  // A jump of less than the angle given is not a crease's.
+  std::vector<double> shallow(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double b = (m.position(v).x() < 1.5 ? 0.0 : 40.0) * std::numbers::pi / 180.0;
+    shallow[3 * v] = std::sin(b), shallow[3 * v + 2] = std::cos(b);
+  }
+  s = column;
+  EXPECT_EQ(confirm_creases(m, shallow, s, 15.0, 45.0, 45.0), n_column);
+  // A crease alone, not continuing a crease line, is the noise's even beside a real jump.
+  std::vector<Saliency> lone(m.n_vertices(), Saliency::surface);
+  lone[centre] = Saliency::crease;
+  EXPECT_EQ(confirm_creases(m, n, lone, 15.0, 45.0, 45.0), 1u);
+  // A slow steady turn spreads a 2-ring by far less than φ.
+  std::vector<double> slow(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double a = m.position(v).x() / (20.0 * m.mean_edge_length);
+    slow[3 * v] = std::sin(a), slow[3 * v + 2] = std::cos(a);
+  }
+  s = column;
+  EXPECT_EQ(confirm_creases(m, slow, s, 15.0, 45.0, 45.0), n_column);
+}
+
+TEST(Saliency, NoCreaseHoleWhereTheInflectionProfileIsSteepest) {
+  // Issue 10: the inflection part, noise 0.1 ē, seed 1. Where the S-profile is steepest the
+  // smoothing gives the S side's first row the front face's normal, the raw creases on the
+  // 90° front S edge see one side in their denoised 1-rings and the 1-ring confirm test made
+  // 7 ē of that edge surface (its line broke there: integrity 0.506). The jump a ring off
+  // keeps them.
+  // As `featurelines generate inflection --tess irregular --noise 0.1 --seed 1` makes it.
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  pp.seed = 1;
+  GeneratedMesh g = generate_part("inflection", pp);
+  add_noise(g, 0.1, std::uint64_t(1) ^ 0x9e3779b97f4a7c15ull);
+  const TriMesh m = test::mesh_of(g);
+  const FeatureLine* edge = nullptr;
+  for (const FeatureLine& c : g.truth)
+    if (c.cause == LineCause::sharp && std::abs(c.points.front().y()) < 1e-9 && std::abs(c.points.back().y()) < 1e-9 &&
+        std::abs(c.points.front().x() - c.points.back().x()) > 1.0 && std::abs(c.points.front().z() - c.points.back().z()) > 0.5)
+      edge = &c;
+  ASSERT_NE(edge, nullptr);
+  const ExtractResult r = extract(m, ExtractParams::noisy());
+  std::vector<Eigen::Vector3d> creases;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (r.saliency[v] != Saliency::surface) creases.push_back(m.position(v));
+  // The longest run of the edge (ē) with no crease vertex within 1 ē.
+  double hole = 0.0, run = 0.0;
+  for (std::size_t i = 0; i < edge->points.size(); ++i) {
+    double d = 1e300;
+    for (const Eigen::Vector3d& q : creases) d = std::min(d, (q - edge->points[i]).norm());
+    if (d < m.mean_edge_length) run = 0.0;
+    else if (i > 0) run += (edge->points[i] - edge->points[i - 1]).norm() / m.mean_edge_length;
+    hole = std::max(hole, run);
+  }
+  EXPECT_LT(hole, 1.0) << hole;  // 2.85 ē with the 1-ring test alone
+}
+
 TEST(Saliency, ContinuousTurnsKeepTheFilletsOfStrongNoise) {
   // At 0.3 ē the raw tensor marks a third of the rounded box's fillet vertices crease, and their
   // denoised 1-rings spread by ~20°, so confirm_creases() keeps them and the C1 boundaries
