@@ -120,37 +120,46 @@ struct TurnScratch {
 // ring away leaves the closed 1-ring on one side's plateau and the 2-ring spread by the whole
 // jump: three times the 1-ring's is clear of both.
 constexpr double kJumpGrowth = 3.0;
+constexpr double kAlongJumpCos = 0.866;  // cos 30°
 // The spreads of the closed 1- and 2-ring as lines (the angle between ±n and ±n', at most
 // 90°): in the blurred band E1 may be the other side's normal on a vertex whose orientation
 // normal is nearly perpendicular to it, and then its sign is arbitrary (the cube at 0.3 ē: a
 // face vertex two rings from an edge with E1 = −(the other face's normal) spreads every 2-ring
 // round it by 180°).
 std::array<double, 2> line_spreads(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v,
-                                   TurnScratch& t) {
+                                   TurnScratch& t, Eigen::Vector3d* jump_line = nullptr) {
   k_ring(mesh, v, 2, t.rings, t.ring);  // the 1-ring's members first
   const std::size_t n1 = mesh.neighbours_of(v).size();
   t.ns.assign(1, Eigen::Vector3d(&normals[3 * v]));
   for (std::uint32_t u : t.ring) t.ns.emplace_back(&normals[3 * u]);
   double c1 = 1.0, c2 = 1.0;
+  std::size_t a = 0, b = 0;
   for (std::size_t i = 1; i < t.ns.size(); ++i)
     for (std::size_t j = 0; j < i; ++j) {
       const double c = std::abs(t.ns[i].dot(t.ns[j]));
-      c2 = std::min(c2, c);
+      if (c < c2) c2 = c, a = i, b = j;
       if (i <= n1) c1 = std::min(c1, c);
     }
+  if (jump_line) *jump_line = t.ns[a].cross(t.ns[b]).normalized();
   auto deg = [](double c) { return std::acos(std::min(c, 1.0)) * 180.0 / std::numbers::pi; };
   return {deg(c1), deg(c2)};
 }
 // v lies inside a run of raw creases: two crease or corner neighbours on opposite sides of it
 // (their edges more than 120° apart), as along a crease line; a crease the noise made alone
-// beside a real one is not (the consistency filter's test for crease points).
-bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& saliency, std::uint32_t v) {
+// beside a real one is not (the consistency filter's test for crease points). With `along`,
+// both edges within 30° of that line.
+bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& saliency, std::uint32_t v,
+                       const Eigen::Vector3d* along = nullptr) {
   const Eigen::Vector3d p = mesh.position(v);
   const auto nb = mesh.neighbours_of(v);
+  auto ok = [&](std::uint32_t u) {
+    return saliency[u] != Saliency::surface &&
+           (!along || std::abs((mesh.position(u) - p).normalized().dot(*along)) >= kAlongJumpCos);
+  };
   for (std::size_t i = 0; i < nb.size(); ++i) {
-    if (saliency[nb[i]] == Saliency::surface) continue;
+    if (!ok(nb[i])) continue;
     for (std::size_t j = i + 1; j < nb.size(); ++j)
-      if (saliency[nb[j]] != Saliency::surface &&
+      if (ok(nb[j]) &&
           (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
         return true;
   }
@@ -252,11 +261,16 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
       // where the two sides' blended tensors balance, which need not be on the crease: beside a
       // curved side the first row of that side can take the plane's normal (the inflection
       // part's S edge at 0.1 ē, where the profile is steepest: a 1-ring spread of 2.5°, the
-      // 2-ring's 89.5°). Such a crease is kept where it continues a raw crease line and its
-      // 2-ring holds the whole jump, φ at least.
+      // 2-ring's 89.5°). Such a crease is kept where its 2-ring holds the whole jump, φ at
+      // least, and it continues a raw crease line running along that jump (n × n' of the
+      // 2-ring's widest pair). Under strong noise raw creases are dense enough to form runs of
+      // their own beside a real crease, in any direction: the cube at 0.5 ē kept one 2 ē off an
+      // edge, its line broke there (recall 0.974 → 0.962 without the direction).
       if (demote[v] && jump_deg > 0.0 && inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v))) {
-        const std::array<double, 2> s = line_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn);
-        demote[v] = !(s[1] >= jump_deg && s[1] >= kJumpGrowth * s[0]);
+        Eigen::Vector3d line;
+        const std::array<double, 2> s = line_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn, &line);
+        demote[v] = !(s[1] >= jump_deg && s[1] >= kJumpGrowth * s[0] &&
+                      inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v), &line));
       }
     }
   });

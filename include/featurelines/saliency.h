@@ -37,9 +37,10 @@ std::vector<Saliency> classify_saliency(const TensorFrames& frames, const Salien
 //! \param turn_max_deg > 0: also demote a crease whose spread is below this angle and grows
 //! like a continuous turn (continuous_turn()), unless a 1-ring neighbour spreads by at least it.
 //! \param jump_deg > 0 (the pipeline passes φ): a crease whose 1-ring spreads too little is kept
-//! where the smoothing put its jump a ring off: it lies inside a run of raw creases (two crease
-//! or corner neighbours on opposite sides) and the denoised normals of its closed 2-ring, taken
-//! as lines (sign-free), spread by at least \p jump_deg and by three times its 1-ring's.
+//! where the smoothing put its jump a ring off: the denoised normals of its closed 2-ring, taken
+//! as lines (sign-free), spread by at least \p jump_deg and by three times its 1-ring's, and it
+//! lies inside a run of raw creases along that jump (two crease or corner neighbours on opposite
+//! sides, their edges within 30° of n × n' of the 2-ring's widest pair).
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
                             double turn_max_deg = 0.0, double jump_deg = 0.0);
