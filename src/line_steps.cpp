@@ -17,10 +17,9 @@ namespace fl {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// The largest hole (ē) bridge_gaps() joins between two C1 ends whatever their tangents: the
-// small corner hole of its corner rule.
-constexpr double kSnapHole = 2.0;
-// ... and between two ends that look at each other (the representatives' link reach).
+// The largest hole (ē) bridge_gaps() joins between two C1 ends whatever their tangents, and the
+// small corner hole of its corner rule: BridgeParams::snap_hole.
+// Between two ends that look at each other (the representatives' link reach):
 constexpr double kSnapReach = 3.5;
 // ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
 // the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
@@ -330,7 +329,7 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
     Eigen::Vector3d corner_point = Eigen::Vector3d::Zero();  // where the two tangent rays meet
   };
   std::vector<Candidate> candidates;
-  // Snaps: two C1 ends at most kSnapHole apart that no straight or corner bridge joins (see
+  // Snaps: two C1 ends at most snap_hole apart that no straight or corner bridge joins (see
   // below), matched after those.
   std::vector<Candidate> snaps;
   PointGrid grid(reach_max);
@@ -373,7 +372,7 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
       const Eigen::Vector3d u = gap / d;
       const double ca_cos = a.tangent.dot(u), cb_cos = -b.tangent.dot(u);
       const double facing = -a.tangent.dot(b.tangent);
-      // A hole of at most kSnapHole between two C1 ends is a hole whatever the ends' tangents
+      // A hole of at most snap_hole between two C1 ends is a hole whatever the ends' tangents
       // say: at a fillet loop's blended corner the last points hook, overshoot or stop beside
       // the other line's end, and the tangents over 3 ē are the hook's (noisy rounded box: the
       // loops stayed in 2-5 pieces with ends 0.4-2 ē apart). Only where neither end turns back
@@ -385,7 +384,12 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
       // (within 25°: the two tangents and the chord make a corner, not two parallel lines side by
       // side): a corner whose rays miss each other because one line drifted off its plane onto
       // the blend (beyond the corner rule's 0.5 ē + 20 % tolerance).
-      const bool snap_near = d <= kSnapHole * ebar && (ca.points.size() < 2 || ca_cos > -0.5) &&
+      // Beyond 2 ē (snap_hole on the noisy path) not between two lines side by side (parallel
+      // tangents, the chord across both): two boundaries of one narrow fillet.
+      const bool side_by_side = ca.points.size() >= 2 && cb.points.size() >= 2 && std::abs(facing) > 0.9 &&
+                                std::abs(ca_cos) < 0.5 && std::abs(cb_cos) < 0.5;
+      const double snap_hole = (side_by_side ? std::min(params.snap_hole, 2.0) : params.snap_hole) * ebar;
+      const bool snap_near = d <= snap_hole && (ca.points.size() < 2 || ca_cos > -0.5) &&
                              (cb.points.size() < 2 || cb_cos > -0.5) &&
                              std::max(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
       auto angle = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)); };
@@ -446,7 +450,7 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
       // C1 only: on the CAD path the rule re-routed one sharp line of crank.off at a junction
       // into three pieces (375 → 377 lines) for no gain.
       const double sa = std::abs(s), ta = std::abs(t);
-      const double small_hole = ca.c0 ? 0.0 : kSnapHole * ebar;
+      const double small_hole = ca.c0 ? 0.0 : params.snap_hole * ebar;
       if (std::max(sa, ta) > std::max(3.0 * std::min(sa, ta) + 1.0 * ebar, small_hole)) return;
       const Eigen::Vector3d corner = 0.5 * (pa + pb);
       if (!on_surface(corner, hint_of(a), 0.5 * ebar + 0.1 * (sa + ta))) return;

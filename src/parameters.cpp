@@ -282,6 +282,10 @@ const ParameterInfo kParameters[] = {
     {"bridge_bend_angle_deg", "", T::real, 0, 180, false, false,
      "Bending bridge: one end straight at the other, the other's tangent within this angle, degrees", false, true, "",
      FL_FIELD(tracing.bridge.bend_angle_deg)},
+    {"bridge_snap_hole", "", T::real, 0, 1000, false, false,
+     "Largest hole between two C1 ends joined whatever their tangents, mean edge lengths (the noisy "
+     "path sets 2.5)",
+     false, true, "", FL_FIELD(tracing.bridge.snap_hole)},
     {"bridge_passes", "", T::integer, 1, 100, false, false,
      "Passes of the bridging: each joins what the chains' lengths before it allow", false, true, "",
      FL_FIELD(tracing.bridge.max_passes)},

@@ -70,6 +70,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.bridge.bend_angle_deg = 40.0;  // noisy creases bend across their holes: line_steps.h
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
   p.tracing.crease_side_radius = 4.0;
+  p.tracing.bridge.snap_hole = 2.5;  // with the normal test: the blended corners' holes: line_steps.h
   p.tracing.c1_normal_turn_deg = 45.0;  // no C1 hop onto the next face's loop at a blend: tracing.h
   p.tracing.round_crease_kink = 0.25;  // the middle of a narrow round is no crease: tracing.h
   p.tracing.corner_direction_agreement = 0.85;  // noise "corners" on creases: tracing.h  // a crease's kind from the surface, not the 1-ring: tracing.h

@@ -86,6 +86,24 @@ TEST(LineSteps, C1EndsWhoseSurfaceNormalsDifferAreNotBridged) {
   EXPECT_EQ(bridge_gaps(m, c, e, BridgeParams{}, &normals, 45.0), 1u);
 }
 
+TEST(LineSteps, TheSnapHoleJoinsHookedEndsButNotLinesSideBySide) {
+  // A C1 end at (15, 20) running along +x, and another end 2.6 above it (2.28 ē) arriving along
+  // (0.8, -0.6): the tangents turn by 143°, so no straight or corner bridge takes them (a noisy
+  // fillet loop's corner, where the last points hook). A snap does with snap_hole 2.5 ē (the
+  // noisy path), not with the default 2 ē. Two parallel lines side by side 2.4 apart (two
+  // boundaries of one narrow fillet, ends 2.1 and 2.28 ē apart) are not snapped either way.
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  for (double hole : {2.0, 2.5}) {
+    BridgeParams params;
+    params.snap_hole = hole;
+    std::vector<LineChain> c = {chain(run({5, 20}, {15, 20})), chain(run({7, 28.6}, {15, 22.6}))};
+    EXPECT_EQ(bridge_gaps(m, c, e, params), hole > 2.3 ? 1u : 0u) << hole;
+    c = {chain(run({5, 20}, {15, 20})), chain(run({5, 22.4}, {14, 22.4}))};
+    EXPECT_EQ(bridge_gaps(m, c, e, params), 0u) << hole;
+  }
+}
+
 TEST(LineSteps, ASharpLineBendingIntoAHoleIsBridgedToTheOneLookingAtIt) {
   // C0 pieces: one along +x ending at (15, 20), looking straight at the other's end 5 ē ahead;
   // the other leaves that end at 33° to the chord (a crease that bends across a detection hole,

@@ -64,6 +64,12 @@ struct BridgeParams {
   //! them (a line run on onto a blended corner patch) is also offered cut back to where it left
   //! that line, with the line's direction. 0 = off.
   double hook_length = 4.0;
+  //! Largest hole (ē) between two C1 ends joined whatever their tangents say, and the small
+  //! corner hole of the corner rule (a fillet loop's blended corner, where the last points hook
+  //! or stop beside the other end). The noisy path sets 2.5, where its C1 bridges also keep the
+  //! surface normal (TracingParams::c1_normal_turn_deg), which keeps them off the next face's
+  //! loop: the 0.3 ē rounded box's corners were left open 2.2-2.5 ē wide.
+  double snap_hole = 2.0;
   //! Passes over the ends: each pass joins what the chains' lengths before it allow, the next
   //! pass sees the joined chains. Stops early when a pass joins nothing.
   int max_passes = 4;
