@@ -101,6 +101,7 @@ class SampleGrid {
       coarse_ *= 1.25;
       for (int k = 0; k < 3; ++k) dims_[k] = static_cast<std::int64_t>(ext[k] / coarse_) + 1;
     }
+    inv_coarse_ = 1.0 / coarse_;
     bits_.assign(static_cast<std::size_t>((dims_[0] * dims_[1] * dims_[2] + 63) / 64), 0);
     for (const Sample& q : samples_) {
       const auto c = coarse_coords(q.p);
@@ -148,15 +149,21 @@ class SampleGrid {
   bool empty() const { return samples_.empty(); }
 
  private:
+  // The coarse cell of p, clamped to the grid. Any non-decreasing map of each coordinate does
+  // (a sample in [lo, hi] has its cell between those of lo and hi), so a multiplication and a
+  // truncation after the clamp rather than a division and std::floor: maybe_any() runs this
+  // twice per face, and the divisions were most of the band test's time away from the lines.
   std::array<std::int64_t, 3> coarse_coords(const Vector3d& p) const {
     std::array<std::int64_t, 3> c;
-    for (int k = 0; k < 3; ++k)
-      c[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((p[k] - box_lo_[k]) / coarse_)), 0,
-                                      dims_[k] - 1);
+    for (int k = 0; k < 3; ++k) {
+      const double t = (p[k] - box_lo_[k]) * inv_coarse_;
+      const auto top = static_cast<double>(dims_[k] - 1);
+      c[k] = !(t > 0) ? 0 : t >= top ? dims_[k] - 1 : static_cast<std::int64_t>(t);
+    }
     return c;
   }
   Vector3d box_lo_ = Vector3d::Zero(), box_hi_ = Vector3d::Zero();
-  double coarse_ = 1.0;
+  double coarse_ = 1.0, inv_coarse_ = 1.0;
   std::array<std::int64_t, 3> dims_{1, 1, 1};
   std::vector<std::uint64_t> bits_;
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);  // no cell_key has all 64 bits set
@@ -980,44 +987,59 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   detail::assign_huge(label, nf, -1);
   std::vector<std::vector<std::uint32_t>> comps;
   {
-    // Band faces are marked −2 in label for the search, so that it tests one array per face
-    // (the search is sequential, and its random reads are its time); they are −1 again after.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 65536), [&](const auto& r) {
-      for (std::size_t f = r.begin(); f != r.end(); ++f)
-        if (band[f]) label[f] = -2;
+    // The search is sequential and its random reads are its time: it reads one bit per face
+    // (set for band faces and for faces reached), 0.4 MB at 3.2M faces, which stays in cache
+    // where the labels (12.6 MB) did not; the labels are written afterwards, in parallel.
+    std::vector<std::uint64_t> reached((nf + 63) / 64, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, reached.size(), 1024), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        std::uint64_t word = 0;
+        for (std::size_t f = 64 * i; f < std::min(nf, 64 * i + 64); ++f) word |= std::uint64_t(band[f] != 0) << (f % 64);
+        reached[i] = word;
+      }
     });
+    auto is_reached = [&](std::size_t f) { return reached[f / 64] >> (f % 64) & 1; };
+    auto reach = [&](std::size_t f) { reached[f / 64] |= std::uint64_t(1) << (f % 64); };
     std::vector<std::uint32_t> stack;
     for (std::size_t f0 = 0; f0 < nf; ++f0) {
-      if (label[f0] != -1) continue;
-      const auto id = static_cast<std::int32_t>(comps.size());
+      if (reached[f0 / 64] == ~std::uint64_t(0)) {  // a word of faces done: skip to the next
+        f0 |= 63;
+        continue;
+      }
+      if (is_reached(f0)) continue;
       comps.emplace_back();
+      std::vector<std::uint32_t>& comp = comps.back();
       stack.assign(1, static_cast<std::uint32_t>(f0));
-      label[f0] = id;
+      reach(f0);
       while (!stack.empty()) {
         const std::uint32_t f = stack.back();
         stack.pop_back();
-        comps[id].push_back(f);
+        comp.push_back(f);
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
-          if (g >= 0 && label[g] == -1) label[g] = id, stack.push_back(static_cast<std::uint32_t>(g));
+          if (g >= 0 && !is_reached(static_cast<std::size_t>(g))) reach(static_cast<std::size_t>(g)), stack.push_back(static_cast<std::uint32_t>(g));
         }
       }
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 65536), [&](const auto& r) {
-      for (std::size_t f = r.begin(); f != r.end(); ++f)
-        if (label[f] == -2) label[f] = -1;
-    });
   }
   const double min_area = params.min_region_area * ebar * ebar;
+  std::vector<double> comp_area(comps.size(), 0.0);  // each summed in its face order, in parallel
+  tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+    for (auto f : comps[c]) comp_area[c] += geo.areas[f];
+  });
   for (std::size_t c = 0; c < comps.size(); ++c) {
-    double area = 0;
-    for (auto f : comps[c]) area += geo.areas[f];
-    if (area < min_area && !lines.empty()) {
-      for (auto f : comps[c]) label[f] = -1;
+    if (comp_area[c] < min_area && !lines.empty()) {
       comps[c].clear();
       ++out.n_slivers_merged;
     }
   }
+  // Labels of the components kept (band and sliver faces stay −1).
+  tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+    const auto id = static_cast<std::int32_t>(c);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, comps[c].size(), 16384), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) label[comps[c][i]] = id;
+    });
+  });
 
   // 5. A primitive per surviving component (the core, away from the lines).
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
@@ -1387,7 +1409,8 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
   // 7. Compact ids in order of first face; final fits on whole regions.
   // Labels are 0 .. next-1 here (every face has one): a flat table, not a hash map per face.
-  detail::resize_huge(out.face_region, nf);
+  // The ids are written over the labels, which become face_region (no second per-face array:
+  // its zero fill and first touch, one thread, were half of this step).
   std::vector<std::vector<std::uint32_t>> members;
   {
     // In parallel over fixed chunks of faces, merged in chunk order: the same ids and member
@@ -1431,20 +1454,20 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
         for (std::size_t f = c * kChunk; f < chunk_end(c); ++f) {
           const std::int32_t id = remap[static_cast<std::size_t>(label[f])];
-          out.face_region[f] = id;
+          label[f] = id;
           ++counts[c * n_regions + static_cast<std::size_t>(id)];
         }
       });
       std::vector<std::size_t> at(n_chunks * n_regions);
-      for (std::size_t r = 0; r < n_regions; ++r) {
+      tbb::parallel_for(std::size_t(0), n_regions, [&](std::size_t r) {  // the lists zero-filled in parallel
         std::size_t acc = 0;
         for (std::size_t c = 0; c < n_chunks; ++c) at[c * n_regions + r] = acc, acc += counts[c * n_regions + r];
         members[r].resize(acc);
-      }
+      });
       tbb::parallel_for(std::size_t(0), n_chunks, [&](std::size_t c) {
         std::size_t* pos = &at[c * n_regions];
         for (std::size_t f = c * kChunk; f < chunk_end(c); ++f) {
-          const auto id = static_cast<std::size_t>(out.face_region[f]);
+          const auto id = static_cast<std::size_t>(label[f]);
           members[id][pos[id]++] = static_cast<std::uint32_t>(f);
         }
       });
@@ -1452,13 +1475,14 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       std::vector<std::size_t> count(n_regions, 0);
       for (std::size_t f = 0; f < nf; ++f) {
         const std::int32_t id = remap[static_cast<std::size_t>(label[f])];
-        out.face_region[f] = id;
+        label[f] = id;
         ++count[static_cast<std::size_t>(id)];
       }
       for (std::size_t r = 0; r < n_regions; ++r) members[r].reserve(count[r]);
-      for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(out.face_region[f])].push_back(static_cast<std::uint32_t>(f));
+      for (std::size_t f = 0; f < nf; ++f) members[static_cast<std::size_t>(label[f])].push_back(static_cast<std::uint32_t>(f));
     }
   }
+  out.face_region = std::move(label);
   out.regions.resize(members.size());
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t r) {
     Region& reg = out.regions[r];
@@ -1605,25 +1629,39 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   };
   std::map<std::pair<int, int>, PairInfo> pairs;
   const double reach = w + ebar;
-  for (const auto& [f, k] : region_boundary_edges(adj, out.face_region)) {
+  {
+    // Each edge's line kind, length and normals in parallel (the sample search per edge was
+    // most of this step), summed in the edges' order below, so the sums keep their bits.
+    const auto edges = region_boundary_edges(adj, out.face_region);
+    std::vector<Across> across_of(edges.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 256), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const auto [f, k] = edges[i];
+        const Vector3d p = vpos(mesh, mesh.corner(f, k)), q = vpos(mesh, mesh.corner(f, (k + 1) % 3));
+        const Vector3d m = 0.5 * (p + q);
+        double best = reach * reach;
+        Across across = Across::none;
+        grid.visit(m - Vector3d::Constant(reach), m + Vector3d::Constant(reach), [&](const Sample& s) {
+          const double d = (s.p - m).squaredNorm();
+          if (d < best) best = d, across = lines[s.line].c0 ? Across::c0 : Across::c1;
+          return true;
+        });
+        across_of[i] = across;
+      }
+    });
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      const auto [f, k] = edges[i];
       const std::int32_t g = adj[3 * f + k];
       const int a = out.face_region[f], b = out.face_region[g];
       const Vector3d p = vpos(mesh, mesh.corner(f, k)), q = vpos(mesh, mesh.corner(f, (k + 1) % 3));
-      const Vector3d m = 0.5 * (p + q);
-      double best = reach * reach;
-      Across across = Across::none;
-      grid.visit(m - Vector3d::Constant(reach), m + Vector3d::Constant(reach), [&](const Sample& s) {
-        const double d = (s.p - m).squaredNorm();
-        if (d < best) best = d, across = lines[s.line].c0 ? Across::c0 : Across::c1;
-        return true;
-      });
       PairInfo& info = pairs[{std::min(a, b), std::max(a, b)}];
       const double len = (q - p).norm();
-      info.length[static_cast<int>(across)] += len;
+      info.length[static_cast<int>(across_of[i])] += len;
       const Vector3d nf_ = face_normal(mesh, f), ng = face_normal(mesh, g);
       (a < b ? info.normal_lo : info.normal_hi) += len * nf_;
       (a < b ? info.normal_hi : info.normal_lo) += len * ng;
     }
+  }
   // Per region: neighbour → (info, this region is the lower id).
   std::vector<std::vector<std::pair<int, const PairInfo*>>> around(out.regions.size());
   for (const auto& [key, info] : pairs) {
