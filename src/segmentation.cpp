@@ -384,14 +384,25 @@ double face_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, doubl
   return std::isfinite(d) ? d : 1e9;
 }
 
-// How far the farthest corner of face f lies from a primitive, in ē; 0 for freeform (a region
-// no primitive fits cannot tell its faces from others, and takes its band faces as before).
-double face_reach(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
-  if (p.type == PrimitiveType::freeform) return 0.0;
-  double d = 0;
-  for (int k = 0; k < 3; ++k) d = std::max(d, detail::primitive_distance_inline(p, vpos(mesh, mesh.corner(f, k))));
-  d /= ebar;
-  return std::isfinite(d) ? d : kInf;
+// How far the farthest corner of face f lies from a primitive, in ē (0 for freeform: a region
+// no primitive fits cannot tell its faces from others, and takes its band faces as before),
+// and face_cost(), on one evaluation of the corner distances (the same operations in the same
+// order as face_cost, so the same bits): the band floods ask both per item.
+std::pair<double, double> face_reach_cost(const TriMesh& mesh, std::uint32_t f, const Primitive& p, double ebar) {
+  if (p.type == PrimitiveType::freeform) return {0.0, 1.0};
+  Vector3d c = Vector3d::Zero();
+  double sum = 0, far = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vector3d x = vpos(mesh, mesh.corner(f, k));
+    c += x;
+    const double d = detail::primitive_distance_inline(p, x);
+    sum += d;
+    far = std::max(far, d);
+  }
+  sum += detail::primitive_distance_inline(p, c / 3.0);
+  const double cost = sum / 4.0 / ebar;
+  far /= ebar;
+  return {std::isfinite(far) ? far : kInf, std::isfinite(cost) ? cost : 1e9};
 }
 
 // Unit normal of a primitive at (near) x, up to sign; zero where undefined.
@@ -471,7 +482,8 @@ void settle_part_boundaries(const TriMesh& mesh, const FaceGeometry& geo,
         bool on_boundary = false;
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
-          if (in_region(g) && scratch[g] != scratch[f]) l.pairs.emplace_back(scratch[f], scratch[g]), on_boundary = true;
+          // scratch first: most neighbours are of the same part, and owner is a second random read
+          if (g >= 0 && scratch[g] != scratch[f] && in_region(g)) l.pairs.emplace_back(scratch[f], scratch[g]), on_boundary = true;
         }
         if (on_boundary) l.faces.push_back(f);
       }
@@ -1133,7 +1145,11 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
         if (g < 0 || label[g] >= 0) continue;
-        if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
+        if (limit < kInf) {
+          const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
+          if (reach <= limit) emit(Item{cost, static_cast<std::uint32_t>(g), reg});
+          continue;
+        }
         emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
       }
     };
@@ -1152,7 +1168,11 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
             const std::int32_t f = adj[3 * g + k];
             if (f < 0 || label[f] < 0) continue;
             const std::int32_t reg = label[f];
-            if (limit < kInf && face_reach(mesh, static_cast<std::uint32_t>(g), core[reg], ebar) > limit) continue;
+            if (limit < kInf) {
+              const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
+              if (reach <= limit) v.push_back(Item{cost, static_cast<std::uint32_t>(g), reg});
+              continue;
+            }
             v.push_back(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
           }
         }
