@@ -998,10 +998,16 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   std::vector<std::int32_t> label;
   detail::assign_huge(label, nf, -1);
   std::vector<std::vector<std::uint32_t>> comps;
+  const double min_area = params.min_region_area * ebar * ebar;
   {
     // The search is sequential and its random reads are its time: it reads one bit per face
     // (set for band faces and for faces reached), 0.4 MB at 3.2M faces, which stays in cache
-    // where the labels (12.6 MB) did not; the labels are written afterwards, in parallel.
+    // where the labels (12.6 MB) did not, and appends to one array of every component's faces
+    // in search order (growing a list per component reallocated the large ones several times);
+    // the lists and the labels are made afterwards, in parallel.
+    std::vector<std::uint32_t> order;
+    detail::reserve_huge(order, nf);
+    std::vector<std::size_t> start;  // component c: order[start[c] .. start[c + 1])
     std::vector<std::uint64_t> reached((nf + 63) / 64, 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, reached.size(), 1024), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -1019,39 +1025,42 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         continue;
       }
       if (is_reached(f0)) continue;
-      comps.emplace_back();
-      std::vector<std::uint32_t>& comp = comps.back();
+      start.push_back(order.size());
       stack.assign(1, static_cast<std::uint32_t>(f0));
       reach(f0);
       while (!stack.empty()) {
         const std::uint32_t f = stack.back();
         stack.pop_back();
-        comp.push_back(f);
+        order.push_back(f);
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = adj[3 * f + k];
           if (g >= 0 && !is_reached(static_cast<std::size_t>(g))) reach(static_cast<std::size_t>(g)), stack.push_back(static_cast<std::uint32_t>(g));
         }
       }
     }
-  }
-  const double min_area = params.min_region_area * ebar * ebar;
-  std::vector<double> comp_area(comps.size(), 0.0);  // each summed in its face order, in parallel
-  tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
-    for (auto f : comps[c]) comp_area[c] += geo.areas[f];
-  });
-  for (std::size_t c = 0; c < comps.size(); ++c) {
-    if (comp_area[c] < min_area && !lines.empty()) {
-      comps[c].clear();
-      ++out.n_slivers_merged;
-    }
-  }
-  // Labels of the components kept (band and sliver faces stay −1).
-  tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
-    const auto id = static_cast<std::int32_t>(c);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, comps[c].size(), 16384), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) label[comps[c][i]] = id;
+    start.push_back(order.size());
+    comps.resize(start.size() - 1);
+    std::vector<double> comp_area(comps.size(), 0.0);  // each summed in its face order, in parallel
+    tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+      for (std::size_t i = start[c]; i < start[c + 1]; ++i) comp_area[c] += geo.areas[order[i]];
     });
-  });
+    std::vector<std::uint8_t> kept(comps.size(), 1);
+    for (std::size_t c = 0; c < comps.size(); ++c) {
+      if (comp_area[c] < min_area && !lines.empty()) {
+        kept[c] = 0;
+        ++out.n_slivers_merged;
+      }
+    }
+    // Lists and labels of the components kept (band and sliver faces stay −1, their lists empty).
+    tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
+      if (!kept[c]) return;
+      comps[c].assign(order.begin() + static_cast<std::ptrdiff_t>(start[c]), order.begin() + static_cast<std::ptrdiff_t>(start[c + 1]));
+      const auto id = static_cast<std::int32_t>(c);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(start[c], start[c + 1], 16384), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) label[order[i]] = id;
+      });
+    });
+  }
 
   // 5. A primitive per surviving component (the core, away from the lines).
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
