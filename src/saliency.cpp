@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -121,13 +122,21 @@ struct TurnScratch {
 // jump: three times the 1-ring's is clear of both.
 constexpr double kJumpGrowth = 3.0;
 constexpr double kAlongJumpCos = 0.866;  // cos 30°
+// Such a crease lies on the crease: on its own side's plane and the other side's, whose line
+// meets its own within a ring of it (0 on the crease, 1 a ring off, the noise's strays beside
+// fandisk_noisy0.3's edges 1.6 rings); a raw crease two rings beside an edge whose denoised
+// switch came a ring early towards it sees the same jump, and that line 1.5–2 rings away.
+constexpr double kJumpOffsetRings = 1.5;
 // The spreads of the closed 1- and 2-ring as lines (the angle between ±n and ±n', at most
 // 90°): in the blurred band E1 may be the other side's normal on a vertex whose orientation
 // normal is nearly perpendicular to it, and then its sign is arbitrary (the cube at 0.3 ē: a
 // face vertex two rings from an edge with E1 = −(the other face's normal) spreads every 2-ring
 // round it by 180°).
+// With jump_line, also n × n' of the 2-ring's widest pair, and with far, that pair's member whose
+// normal is farther from v's (the other side's).
 std::array<double, 2> line_spreads(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v,
-                                   TurnScratch& t, Eigen::Vector3d* jump_line = nullptr) {
+                                   TurnScratch& t, Eigen::Vector3d* jump_line = nullptr,
+                                   std::uint32_t* far = nullptr) {
   k_ring(mesh, v, 2, t.rings, t.ring);  // the 1-ring's members first
   const std::size_t n1 = mesh.neighbours_of(v).size();
   t.ns.assign(1, Eigen::Vector3d(&normals[3 * v]));
@@ -141,8 +150,25 @@ std::array<double, 2> line_spreads(const TriMesh& mesh, const std::vector<double
       if (i <= n1) c1 = std::min(c1, c);
     }
   if (jump_line) *jump_line = t.ns[a].cross(t.ns[b]).normalized();
+  if (far) {
+    if (std::abs(t.ns[a].dot(t.ns[0])) > std::abs(t.ns[b].dot(t.ns[0]))) std::swap(a, b);
+    *far = a == 0 ? v : t.ring[a - 1];
+  }
   auto deg = [](double c) { return std::acos(std::min(c, 1.0)) * 180.0 / std::numbers::pi; };
   return {deg(c1), deg(c2)};
+}
+// How far v lies, in its 1-ring's mean edge lengths, from the line where its own tangent plane
+// (its denoised normal n) meets the plane through u with u's denoised normal n': within v's
+// plane, |(p − p_u)·n'| / sin∠(n, n'). Infinite where the two planes are parallel.
+double rings_off_jump(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v, std::uint32_t u) {
+  const Eigen::Vector3d p = mesh.position(v), n(&normals[3 * v]), m(&normals[3 * u]);
+  const double sin_jump = n.cross(m).norm();
+  double edge = 0.0;
+  const auto nb = mesh.neighbours_of(v);
+  for (std::uint32_t w : nb) edge += (mesh.position(w) - p).norm();
+  edge /= double(nb.size());
+  if (!(sin_jump > 1e-6) || !(edge > 0.0)) return std::numeric_limits<double>::infinity();
+  return std::abs((p - mesh.position(u)).dot(m)) / sin_jump / edge;
 }
 // v lies inside a run of raw creases: two crease or corner neighbours on opposite sides of it
 // (their edges more than 120° apart), as along a crease line; a crease the noise made alone
@@ -268,9 +294,12 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
       // edge, its line broke there (recall 0.974 → 0.962 without the direction).
       if (demote[v] && jump_deg > 0.0 && inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v))) {
         Eigen::Vector3d line;
-        const std::array<double, 2> s = line_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn, &line);
+        std::uint32_t far = 0;
+        const std::array<double, 2> s =
+            line_spreads(mesh, normals, static_cast<std::uint32_t>(v), turn, &line, &far);
         demote[v] = !(s[1] >= jump_deg && s[1] >= kJumpGrowth * s[0] &&
-                      inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v), &line));
+                      inside_crease_run(mesh, saliency, static_cast<std::uint32_t>(v), &line) &&
+                      rings_off_jump(mesh, normals, static_cast<std::uint32_t>(v), far) <= kJumpOffsetRings);
       }
     }
   });
