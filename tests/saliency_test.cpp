@@ -245,19 +245,23 @@ TEST(Saliency, APieceOfCreasesOnASteadyTurnIsDemotedWhole) {
 }
 
 TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
-  // A column of raw creases at x = 0 whose denoised normals switch by 90° between the columns
+  // The grid folded by 90° along x = 0 (the side x > 0 turned into the plane x = 0, normal x)
+  // and a column of raw creases on the fold whose denoised normals switch between the columns
   // x = 1 and x = 2 (the smoothing put the jump a ring off, as beside the inflection part's
   // curved side): every closed 1-ring lies on one side, every 2-ring holds the jump.
-  const TriMesh m = test::mesh_of(generate_plane(20, 20.0));
+  const TriMesh flat = test::mesh_of(generate_plane(20, 20.0));
+  TriMesh m = flat;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (flat.position(v).x() > 0.0) m.positions[3 * v + 2] = -flat.position(v).x(), m.positions[3 * v] = 0.0;
   std::vector<double> n(3 * m.n_vertices());
-  for (std::size_t v = 0; v < m.n_vertices(); ++v) (m.position(v).x() < 1.5 ? n[3 * v + 2] : n[3 * v]) = 1.0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) (flat.position(v).x() < 1.5 ? n[3 * v + 2] : n[3 * v]) = 1.0;
   std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
   std::size_t n_column = 0;
   std::uint32_t centre = 0;
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const Eigen::Vector3d p = m.position(v);
+    const Eigen::Vector3d p = flat.position(v);
     if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
-    if (p.norm() < m.position(centre).norm()) centre = std::uint32_t(v);
+    if (p.norm() < flat.position(centre).norm()) centre = std::uint32_t(v);
   }
   ASSERT_GE(n_column, 10u);
   std::vector<Saliency> s = column;
@@ -279,7 +283,7 @@ TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
   // A jump of less than the angle given is not a crease's.
   std::vector<double> shallow(3 * m.n_vertices());
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const double b = (m.position(v).x() < 1.5 ? 0.0 : 40.0) * std::numbers::pi / 180.0;
+    const double b = (flat.position(v).x() < 1.5 ? 0.0 : 40.0) * std::numbers::pi / 180.0;
     shallow[3 * v] = std::sin(b), shallow[3 * v + 2] = std::cos(b);
   }
   s = column;
@@ -291,11 +295,27 @@ TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
   // A slow steady turn spreads a 2-ring by far less than φ.
   std::vector<double> slow(3 * m.n_vertices());
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const double a = m.position(v).x() / (20.0 * m.mean_edge_length);
+    const double a = flat.position(v).x() / (20.0 * m.mean_edge_length);
     slow[3 * v] = std::sin(a), slow[3 * v + 2] = std::cos(a);
   }
   s = column;
   EXPECT_EQ(confirm_creases(m, slow, s, 15.0, 45.0, 45.0), n_column);
+  // A run of noise creases two rings beside the fold, on the flat side, whose 2-rings reach
+  // the other side's normal (here on the fold itself; beside fandisk_noisy0.3's edges a ring
+  // early, 0.6 ē before the edge): the same jump in its 2-ring, its 1-ring on one side, but it
+  // lies 2 rings off the line where the two sides' planes meet, not on it.
+  std::vector<double> on_fold(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) (flat.position(v).x() < -0.5 ? on_fold[3 * v + 2] : on_fold[3 * v]) = 1.0;
+  std::vector<Saliency> beside(m.n_vertices(), Saliency::surface);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const Eigen::Vector3d p = flat.position(v);
+    if (std::abs(p.x() + 2.0) < 1e-9 && std::abs(p.y()) < 6.0) beside[v] = Saliency::crease;
+  }
+  s = beside;
+  EXPECT_EQ(confirm_creases(m, on_fold, s, 15.0, 45.0, 45.0), n_column);  // n_column - 2 without the planes
+  // The fold's own column under that field: the 1-ring test keeps it.
+  s = column;
+  EXPECT_EQ(confirm_creases(m, on_fold, s, 15.0, 45.0, 45.0), 0u);
 }
 
 TEST(Saliency, NoCreaseHoleWhereTheInflectionProfileIsSteepest) {
