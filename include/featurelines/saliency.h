@@ -40,7 +40,9 @@ std::vector<Saliency> classify_saliency(const TensorFrames& frames, const Salien
 //! where the smoothing put its jump a ring off: the denoised normals of its closed 2-ring, taken
 //! as lines (sign-free), spread by at least \p jump_deg and by three times its 1-ring's, and it
 //! lies inside a run of raw creases along that jump (two crease or corner neighbours on opposite
-//! sides, their edges within 30° of n × n' of the 2-ring's widest pair).
+//! sides, their edges within 30° of n × n' of the 2-ring's widest pair), and it lies on the
+//! crease: within 1.5 of its 1-ring's mean edge lengths of the line where its own tangent plane
+//! meets the plane through that pair's other-side member with that member's normal.
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
                             double turn_max_deg = 0.0, double jump_deg = 0.0);
