@@ -122,10 +122,10 @@ struct TurnScratch {
 // jump: three times the 1-ring's is clear of both.
 constexpr double kJumpGrowth = 3.0;
 constexpr double kAlongJumpCos = 0.866;  // cos 30°
-// Such a crease lies on the crease: on its own side's plane and the other side's, whose line
-// meets its own within a ring of it (0 on the crease, 1 a ring off, the noise's strays beside
-// fandisk_noisy0.3's edges 1.6 rings); a raw crease two rings beside an edge whose denoised
-// switch came a ring early towards it sees the same jump, and that line 1.5–2 rings away.
+// And such a crease lies on the crease: the line where its own plane meets the other side's
+// passes within a ring of it (0 on the crease, 1 a ring off). A raw crease of a noise run two
+// rings beside an edge, whose denoised switch came a ring early towards it, sees the same jump
+// in its 2-ring, but that line 1.6 rings away (fandisk_noisy0.3's two strays).
 constexpr double kJumpOffsetRings = 1.5;
 // The spreads of the closed 1- and 2-ring as lines (the angle between ±n and ±n', at most
 // 90°): in the blurred band E1 may be the other side's normal on a vertex whose orientation
