@@ -1160,7 +1160,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   throw_if_cancelled();
 
   // Chains of representatives: linked along ±E3, closed where a link is missing, joined
-  // through corners, C1 ends on the sharp lines they run into, split where the kind changes.
+  // through corners, rounds read as creases dropped (noisy path), C1 ends on the sharp lines
+  // they run into, split where the kind changes.
   const RepresentativeLinks links = link_representatives(mesh, reps, params);
   std::vector<RepresentativeChain> chains = chain_representatives(reps, links.links);
   close_gapped_loops(reps, chains, params, ebar);
