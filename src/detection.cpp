@@ -579,14 +579,10 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
       if (!filter_sharp && (raw[v] & kFeatureSharp)) {
         // V lies inside a run of crease points, whatever E3 says: two crease neighbours on
         // opposite sides of it. Otherwise the ±E3 test below decides.
-        const Eigen::Vector3d p = mesh.position(v);
-        const auto nb = mesh.neighbours_of(v);
-        for (std::size_t i = 0; i < nb.size() && !kept[v]; ++i)
-          for (std::size_t j = i + 1; j < nb.size() && !kept[v]; ++j)
-            if ((raw[nb[i]] & kFeatureSharp) && (raw[nb[j]] & kFeatureSharp) &&
-                (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
-              kept[v] = raw[v];
-        if (kept[v]) continue;
+        if (detail::has_opposite_neighbours(mesh, v, [&](std::uint32_t u) { return (raw[u] & kFeatureSharp) != 0; })) {
+          kept[v] = raw[v];
+          continue;
+        }
       }
       const Eigen::Vector3d s = vec(line_direction, v);
       // At a crease E1 may be one side's normal: an edge straight across the crease projects to

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <string>
 
+#include "detail/neighbourhood.h"
 #include "featurelines/errors.h"
 
 namespace fl {
@@ -177,19 +178,10 @@ double rings_off_jump(const TriMesh& mesh, const std::vector<double>& normals, s
 bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& saliency, std::uint32_t v,
                        const Eigen::Vector3d* along = nullptr) {
   const Eigen::Vector3d p = mesh.position(v);
-  const auto nb = mesh.neighbours_of(v);
-  auto ok = [&](std::uint32_t u) {
+  return detail::has_opposite_neighbours(mesh, v, [&](std::uint32_t u) {
     return saliency[u] != Saliency::surface &&
            (!along || std::abs((mesh.position(u) - p).normalized().dot(*along)) >= kAlongJumpCos);
-  };
-  for (std::size_t i = 0; i < nb.size(); ++i) {
-    if (!ok(nb[i])) continue;
-    for (std::size_t j = i + 1; j < nb.size(); ++j)
-      if (ok(nb[j]) &&
-          (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
-        return true;
-  }
-  return false;
+  });
 }
 }  // namespace
 

@@ -18,6 +18,23 @@ inline Eigen::Vector3d vec3(const std::vector<double>& a, std::size_t v) {
   return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
 }
 
+//! Whether two neighbours of \p v that pass \p ok lie on opposite sides of it (their edges from
+//! v more than 120° apart): v is inside a run of such points, as along a crease line, not at
+//! its end or beside it. Used by the consistency filter (detection) and the crease confirm
+//! (saliency) for runs of crease points.
+template <class Ok>
+bool has_opposite_neighbours(const TriMesh& mesh, std::uint32_t v, Ok&& ok) {
+  const Eigen::Vector3d p = mesh.position(v);
+  const auto nb = mesh.neighbours_of(v);
+  for (std::size_t i = 0; i < nb.size(); ++i) {
+    if (!ok(nb[i])) continue;
+    for (std::size_t j = i + 1; j < nb.size(); ++j)
+      if (ok(nb[j]) && (mesh.position(nb[i]) - p).normalized().dot((mesh.position(nb[j]) - p).normalized()) < -0.5)
+        return true;
+  }
+  return false;
+}
+
 //! The candidate best aligned with \p dir within 60° (cos > 0.5), or kNoVertex. \p normals are
 //! the per-vertex unit normals (3·#V) giving V's tangent plane; isolated vertices are skipped.
 //! Candidates whose edge's projection keeps less than \p min_fraction of its 3-D length are
