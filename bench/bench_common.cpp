@@ -148,7 +148,10 @@ LineAccuracyRow line_accuracy(const LineAccuracyCase& c) {
   pp.tess = c.mode == "aligned" ? Tessellation::aligned : Tessellation::irregular;
   GeneratedMesh g = generate_part(c.part, pp);
   const bool noisy = c.mode == "noisy";
-  if (noisy) add_noise(g, 0.1, c.seed);
+  // The noise's seed as `featurelines generate` derives it: with the seed itself, add_noise()
+  // drew the same random numbers as the irregular tessellation's jitter, a noise that follows
+  // the jitter (and the CLI's meshes were not the bench's).
+  if (noisy) add_noise(g, 0.1, c.seed ^ 0x9e3779b97f4a7c15ull);
   const TriMesh mesh = build_mesh(g.positions, g.triangles);
   LineAccuracyRow row;
   row.c = c;
