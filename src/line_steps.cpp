@@ -1099,7 +1099,12 @@ std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineCh
     }
     if (chain.closed && dense.size() > 1) dense.pop_back();  // the first corner again
   }
-  std::uint32_t hint = chain.hints.empty() ? 0 : chain.hints.front();
+  // The descent starts from the vertex of the chain point the dense line starts at: a closed
+  // line with corners starts at its first corner, and a descent from point 0's vertex towards
+  // a point half a loop away can stop on another sheet (the revolved part's bore, 12 ē across
+  // the wall: a whole C2 circle drawn on it), every later point following it there.
+  const std::size_t first = chain.closed && !corners.empty() ? corners.front() : 0;
+  std::uint32_t hint = chain.hints.size() == n ? chain.hints[first] : (chain.hints.empty() ? 0 : chain.hints.front());
   for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
   return dense;
 }

@@ -403,6 +403,46 @@ TEST(LineSteps, SmoothingKeepsTheCornersOfASquareLoopAndRoundsNoCircle) {
   EXPECT_TRUE(line_corners(chain(circle).points, true, e, {}).empty());
 }
 
+TEST(LineSteps, AClosedLineWithCornersIsProjectedFromItsFirstCornersVertex) {
+  // The revolved part's body cylinder (ρ = 1.9, z ∈ [0.65, 1.3]) around its bore (ρ = 1): a
+  // loop at z = 1.25, by the fillet that turns inwards, with a notch down to z = 1.0 half a turn
+  // from its point 0. The dense line starts at the
+  // notch's first corner; projected from point 0's vertex, the descent towards a point across
+  // the hole stopped on the bore, and the whole loop followed it there (a noisy revolved
+  // part's C2 circle, drawn 12 ē inside the wall). The noisy mesh: on the clean one the
+  // descent happens to go round.
+  const GeneratedMesh g = test::noisy_part("revolved", 0.1, 4);
+  const TriMesh m = test::mesh_of(g);
+  const double e = m.mean_edge_length;
+  auto on_body = [](double theta, double z) {
+    return Eigen::Vector3d(1.9 * std::cos(theta), 1.9 * std::sin(theta), z);
+  };
+  const double step = e / 1.9, notch_from = std::numbers::pi - 0.2, notch_to = std::numbers::pi + 0.2;
+  std::vector<Eigen::Vector3d> pts;
+  for (double t = 0.0; t < notch_from; t += step) pts.push_back(on_body(t, 1.25));
+  for (double z = 1.25; z > 1.0; z -= e) pts.push_back(on_body(notch_from, z));
+  for (double t = notch_from; t < notch_to; t += step) pts.push_back(on_body(t, 1.0));
+  for (double z = 1.0; z < 1.25; z += e) pts.push_back(on_body(notch_to, z));
+  for (double t = notch_to; t < 2.0 * std::numbers::pi - 0.5 * step; t += step) pts.push_back(on_body(t, 1.25));
+  LineChain c;
+  c.closed = true;
+  c.points = pts;
+  for (const Eigen::Vector3d& p : pts) {
+    std::uint32_t nearest = 0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+      if ((m.position(v) - p).squaredNorm() < (m.position(nearest) - p).squaredNorm()) nearest = v;
+    c.hints.push_back(nearest);
+  }
+  const std::vector<std::size_t> corners = line_corners(c.points, true, e, {});
+  ASSERT_EQ(corners.size(), 4u);
+  EXPECT_GT(corners.front(), pts.size() / 3);  // the first corner is far from point 0
+  const std::vector<Eigen::Vector3d> out = smooth_on_surface(m, c);
+  ASSERT_GT(out.size(), pts.size() / 2);
+  double worst = 0.0;
+  for (const Eigen::Vector3d& p : out) worst = std::max(worst, std::abs(std::hypot(p.x(), p.y()) - 1.9));
+  EXPECT_LT(worst, 0.5 * e);  // on the body cylinder, not on the bore 0.9 away
+}
+
 TEST(LineSteps, AGapLineMustSeparateTwoCurvatures) {
   const TriMesh m = grid(40);
   std::vector<double> normals(3 * m.n_vertices(), 0.0), k1(m.n_vertices(), 0.0);
