@@ -21,6 +21,10 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // small corner hole of its corner rule: BridgeParams::snap_hole.
 // Between two ends that look at each other (the representatives' link reach):
 constexpr double kSnapReach = 3.5;
+// An offset bridge (BridgeParams::offset_lateral): tangents parallel within 20°, each end
+// looking at the other within 45°.
+const double kOffsetCosFacing = std::cos(20.0 * std::numbers::pi / 180.0);
+const double kOffsetCosAhead = std::cos(45.0 * std::numbers::pi / 180.0);
 // ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
 // the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
 constexpr double kSnapCosTurn = -0.5;
@@ -332,6 +336,8 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
   // Snaps: two C1 ends at most snap_hole apart that no straight or corner bridge joins (see
   // below), matched after those.
   std::vector<Candidate> snaps;
+  // Offset bridges (BridgeParams::offset_lateral), matched last.
+  std::vector<Candidate> offsets;
   PointGrid grid(reach_max);
   for (std::uint32_t i = 0; i < ends.size(); ++i) grid.insert(ends[i].point, i);
   std::vector<double> lengths(chains.size());
@@ -417,11 +423,24 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
       const bool bending = ca.c0 && params.bend_angle_deg > params.straight_angle_deg && facing >= cos_bend &&
                            ((ca_cos >= cos_straight && lateral_a <= lateral_max && cb_cos >= cos_bend) ||
                             (cb_cos >= cos_straight && lateral_b <= lateral_max && ca_cos >= cos_bend));
-      if (straight || bending) {
+      // Offset: two pieces of one C1 line in a band wider than the line, each drifted to its
+      // own side (noisy revolved part: the flange round's boundary in pieces 1-2 ē apart
+      // laterally, 4-8 ē end to end). The tangents parallel and each end ahead of the other
+      // keep apart two lines side by side, whose ends do not look at each other. Both pieces
+      // have a tangent and one is a line (two one-point sign chains 5.5 ē apart made a false
+      // piece).
+      const bool offset = !ca.c0 && params.offset_lateral > 0.0 && facing >= kOffsetCosFacing &&
+                          ca_cos >= kOffsetCosAhead && cb_cos >= kOffsetCosAhead &&
+                          std::max(lateral_a, lateral_b) <= params.offset_lateral * ebar &&
+                          ca.points.size() >= 2 && cb.points.size() >= 2 &&
+                          std::max(lengths[a.chain], lengths[b.chain]) >= params.corner_min_length * ebar;
+      if (straight || bending || offset) {
         if (on_surface(0.5 * (a.point + b.point), hint_of(a), 0.5 * ebar + 0.05 * d)) {
           const double score = d * (1.0 + 2.0 * (1.0 - ca_cos) + 2.0 * (1.0 - cb_cos));
-          candidates.push_back({score, ia, ib, false, Eigen::Vector3d::Zero()});
-          return;
+          // Offset bridges come last, after the snaps: an end that has its own piece's other
+          // half within a snap must not be taken by a parallel piece first.
+          (straight || bending ? candidates : offsets).push_back({score, ia, ib, false, Eigen::Vector3d::Zero()});
+          if (straight || bending) return;
         }
       }
       // Around a corner: the two tangent rays meet ahead of both ends. Only between chains of
@@ -498,6 +517,11 @@ std::size_t bridge_gaps_once(const TriMesh& mesh, std::vector<LineChain>& chains
   for (std::size_t k = 0; k < candidates.size(); ++k)
     if (partner[slot[candidates[k].a]] == candidates[k].b)
       unite(ends[candidates[k].a].chain, ends[candidates[k].b].chain, 0.0);
+  std::sort(offsets.begin(), offsets.end(), [](const Candidate& x, const Candidate& y) {
+    if (x.score != y.score) return x.score < y.score;
+    return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  });
+  snaps.insert(snaps.end(), offsets.begin(), offsets.end());
   for (const Candidate& c : snaps) {
     if (partner[slot[c.a]] >= 0 || partner[slot[c.b]] >= 0) continue;
     const std::uint32_t ra = find(ends[c.a].chain), rb = find(ends[c.b].chain);

@@ -282,6 +282,10 @@ const ParameterInfo kParameters[] = {
     {"bridge_bend_angle_deg", "", T::real, 0, 180, false, false,
      "Bending bridge: one end straight at the other, the other's tangent within this angle, degrees", false, true, "",
      FL_FIELD(tracing.bridge.bend_angle_deg)},
+    {"bridge_offset_lateral", "", T::real, 0, 1000, false, false,
+     "Offset bridge between C1 ends (parallel, each ahead of the other): largest lateral offset, mean "
+     "edge lengths (0 = off; the noisy path sets 2.5)",
+     false, true, "", FL_FIELD(tracing.bridge.offset_lateral)},
     {"bridge_snap_hole", "", T::real, 0, 1000, false, false,
      "Largest hole between two C1 ends joined whatever their tangents, mean edge lengths (the noisy "
      "path sets 2.5)",

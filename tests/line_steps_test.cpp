@@ -104,6 +104,36 @@ TEST(LineSteps, TheSnapHoleJoinsHookedEndsButNotLinesSideBySide) {
   }
 }
 
+TEST(LineSteps, AnOffsetBridgeJoinsPiecesDriftedApartButNotLinesSideBySide) {
+  // Two C1 pieces along +x, the second starting 4 ē beyond the first's end and 1.5 ē to its
+  // side (one noisy fillet boundary in a wide band, each piece drifted to one side): the lateral
+  // offset is beyond the straight rule's max(¾ ē, 15 % of the hole), so only the offset bridge
+  // joins them (the noisy path's 2.5 ē; off by default, the CAD path).
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto pieces = [&](double lateral) {
+    return std::vector<LineChain>{chain(run({5, 20}, {15, 20})),
+                                  chain(run({15 + 4 * e, 20 + lateral * e}, {32, 20 + lateral * e}))};
+  };
+  BridgeParams offset;
+  offset.offset_lateral = 2.5;
+  std::vector<LineChain> c = pieces(1.5);
+  EXPECT_EQ(bridge_gaps(m, c, e, offset), 1u);
+  EXPECT_EQ(c.size(), 1u);
+  std::vector<LineChain> d = pieces(1.5);
+  EXPECT_EQ(bridge_gaps(m, d, e), 0u);
+  std::vector<LineChain> far = pieces(3.0);  // beyond 2.5 ē to the side
+  EXPECT_EQ(bridge_gaps(m, far, e, offset), 0u);
+  // Two lines side by side 2 ē apart whose ends overlap (two boundaries of a narrow fillet):
+  // neither end looks at the other.
+  std::vector<LineChain> side = {chain(run({5, 20}, {15, 20})), chain(run({13, 20 + 2 * e}, {30, 20 + 2 * e}))};
+  EXPECT_EQ(bridge_gaps(m, side, e, offset), 0u);
+  // A piece with no tangent of its own (one point) is not joined by it.
+  std::vector<LineChain> dot = {chain(run({5, 20}, {15, 20})), chain({{15 + 4 * e, 20 + 1.5 * e}})};
+  dot[1].direction = Eigen::Vector3d::UnitX();
+  EXPECT_EQ(bridge_gaps(m, dot, e, offset), 0u);
+}
+
 TEST(LineSteps, ASharpLineBendingIntoAHoleIsBridgedToTheOneLookingAtIt) {
   // C0 pieces: one along +x ending at (15, 20), looking straight at the other's end 5 ē ahead;
   // the other leaves that end at 33° to the chord (a crease that bends across a detection hole,

@@ -51,6 +51,11 @@ struct BridgeParams {
   //! the first's. 0 = off (the CAD path: its sharp lines run on mesh edges, and on ABC 00000026
   //! the bends re-cut pieces into 6 more lines); the noisy path sets 40.
   double bend_angle_deg = 0.0;
+  //! An offset bridge between C1 ends: parallel tangents (within 20°), each end looking at the
+  //! other (within 45°), the other end up to this far (ē) off its tangent line — two pieces of
+  //! one noisy fillet boundary, each drifted to one side of the band. 0 = off (the CAD path);
+  //! the noisy path sets 2.5.
+  double offset_lateral = 0.0;
   //! Largest turn (degrees) between the two ends' tangents of a bridge around a corner (the
   //! rounded corner of a fillet loop turns by 90°: its isotropic patch has no points).
   double max_turn_deg = 100.0;
