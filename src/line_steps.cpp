@@ -724,11 +724,67 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
   return extensions.size();
 }
 
+namespace {
+
+//! A short sign line lying along a much longer gap line, inside its length, is a flank of that
+//! fillet boundary read as a sign change (a flat strip beside a round, whose noisy k1 changes
+//! sign), not an inflection: removed before remove_parallel_duplicates() would cut the gap line
+//! beside it (inflection lines go first there, for the opposite case: gap flanks beside a real
+//! inflection, which run beside it but not past both its ends). \return lines removed.
+std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, double dist, double ebar) {
+  std::vector<double> lengths(chains.size());
+  std::vector<Eigen::AlignedBox3d> boxes(chains.size());
+  for (std::size_t i = 0; i < chains.size(); ++i) {
+    lengths[i] = chain_length(chains[i]);
+    for (const Eigen::Vector3d& p : chains[i].points) boxes[i].extend(p);
+  }
+  std::vector<std::uint8_t> drop(chains.size(), 0);
+  for (std::size_t si = 0; si < chains.size(); ++si) {
+    const LineChain& sign = chains[si];
+    if (sign.c0 || dominant_cause(sign) != 3 || sign.points.size() < 2) continue;
+    for (std::size_t gi = 0; gi < chains.size() && !drop[si]; ++gi) {
+      const LineChain& gap = chains[gi];
+      if (gap.c0 || dominant_cause(gap) != 1 || gap.points.size() < 2 || lengths[gi] < 2.0 * lengths[si]) continue;
+      Eigen::AlignedBox3d near = boxes[gi];
+      near.extend(near.min() - Eigen::Vector3d::Constant(dist)).extend(near.max() + Eigen::Vector3d::Constant(dist));
+      if (!near.contains(boxes[si])) continue;
+      // Each sign point's distance to the gap line and arclength position along it.
+      const std::size_t n = gap.points.size(), m = gap.closed ? n : n - 1;
+      std::size_t within = 0;
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const Eigen::Vector3d& p : sign.points) {
+        double best = std::numeric_limits<double>::infinity(), at = 0.0, arc = 0.0;
+        for (std::size_t k = 0; k < m; ++k) {
+          const Eigen::Vector3d& a = gap.points[k];
+          const Eigen::Vector3d& b = gap.points[(k + 1) % n];
+          const Eigen::Vector3d q = closest_on_segment(p, a, b);
+          const double d = (q - p).norm();
+          if (d < best) best = d, at = arc + (q - a).norm();
+          arc += (b - a).norm();
+        }
+        if (best <= dist) ++within, lo = std::min(lo, at), hi = std::max(hi, at);
+      }
+      const bool inside = gap.closed || (lo >= 2.0 * ebar && hi <= lengths[gi] - 2.0 * ebar);
+      if (within >= 0.8 * double(sign.points.size()) && inside) drop[si] = 1;
+    }
+  }
+  std::size_t removed = 0;
+  std::vector<LineChain> kept;
+  for (std::size_t i = 0; i < chains.size(); ++i)
+    if (drop[i]) ++removed;
+    else kept.push_back(std::move(chains[i]));
+  chains = std::move(kept);
+  return removed;
+}
+
+}  // namespace
+
 std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
                                        double distance, double min_run, double flank_distance) {
   const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
   const double dist = distance * ebar;
   const double cos_parallel = std::cos(30.0 * kDeg);
+  std::size_t removed = drop_sign_lines_inside_gap_lines(chains, dist, ebar);
   std::vector<std::uint32_t> order(chains.size());
   std::vector<double> lengths(chains.size());
   for (std::uint32_t i = 0; i < chains.size(); ++i) order[i] = i, lengths[i] = chain_length(chains[i]);
@@ -761,7 +817,6 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
     }
   };
 
-  std::size_t removed = 0;
   std::vector<LineChain> out;
   for (std::uint32_t idx : order) {
     LineChain& c = chains[idx];

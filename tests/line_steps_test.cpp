@@ -296,6 +296,35 @@ TEST(LineSteps, AParallelDuplicateIsCutAndACrossingIsKept) {
   EXPECT_EQ(d.size(), 2u);
 }
 
+TEST(LineSteps, AShortSignLineAlongAGapLineGoesNotTheGapLine) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto sign = [](LineChain c) {
+    c.kind = LineKind::inflection;
+    c.votes = {0, 0, 0, c.points.size()};
+    return c;
+  };
+  // A 7-long sign line 0.6 ē beside a 25-long fillet boundary, inside its length (a flat strip's
+  // noisy sign change beside a round): the sign line goes, the boundary stays whole.
+  std::vector<LineChain> c = {chain(run({5, 20}, {30, 20})), sign(chain(run({15, 20 + 0.6 * e}, {22, 20 + 0.6 * e})))};
+  EXPECT_EQ(remove_parallel_duplicates(c, e), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].kind, LineKind::convex);
+  EXPECT_NEAR(chain_length(c[0]), 25.0, 1e-9);
+  // A gap piece beside a long sign line (the flank of a real inflection): the piece is cut, the
+  // sign line stays whole.
+  std::vector<LineChain> d = {sign(chain(run({5, 20}, {30, 20}))), chain(run({15, 20 + 0.6 * e}, {22, 20 + 0.6 * e}))};
+  EXPECT_EQ(remove_parallel_duplicates(d, e), 1u);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].kind, LineKind::inflection);
+  // A sign line that runs on past the boundary's end is not inside it: both stay in part.
+  std::vector<LineChain> f = {chain(run({5, 20}, {20, 20})), sign(chain(run({14, 20 + 0.6 * e}, {21, 20 + 0.6 * e})))};
+  remove_parallel_duplicates(f, e);
+  bool sign_kept = false;
+  for (const LineChain& x : f) sign_kept |= x.kind == LineKind::inflection;
+  EXPECT_TRUE(sign_kept);
+}
+
 TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;

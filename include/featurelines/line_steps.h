@@ -111,8 +111,9 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
 //! of representatives in one band become one line). Crossings are kept (not parallel).
 //! Chains are split around the removed runs; pieces shorter than 1 ē are dropped. A C1 gap
 //! line beside an inflection line within \p flank_distance ē is cut out the same way (the
-//! smoothed |k1| valley of an inflection reads as two fillet boundaries beside it).
-//! \return the number of runs removed.
+//! smoothed |k1| valley of an inflection reads as two fillet boundaries beside it). First, a
+//! sign line lying (≥ 80 %) along a gap line twice its length, inside that line's length, is
+//! removed: the flat side of a round read as a sign change. \return the runs and lines removed.
 std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
                                        double distance = 1.25, double min_run = 2.0,
                                        double flank_distance = 0.0);
