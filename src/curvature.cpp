@@ -9,6 +9,7 @@
 // M = Σ a aᵀ, C = Σ b aᵀ, a = (d̂·E2, d̂·E3), b = (ΔN̂·E2, ΔN̂·E3). That is Eq. (4) without
 // forming the 3×3 gradient.
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
@@ -32,9 +33,9 @@ void store(std::vector<double>& a, std::size_t v, const Eigen::Vector3d& x) {
 }
 
 // Eq. (4) at vertex v; writes only entry o of c. slot(u) is u's entry in frames (the identity
-// for the whole pass).
-template <class Slot>
-void curvature_at(const TriMesh& mesh, const RingAdjacency& ring, const TensorFrames& frames,
+// for the whole pass); ring.of(v) is v's ring (a RingAdjacency, or one gathered ring).
+template <class Ring, class Slot>
+void curvature_at(const TriMesh& mesh, const Ring& ring, const TensorFrames& frames,
                   Slot&& slot, const std::vector<Saliency>& saliency,
                   const CurvatureParams& params, std::size_t v, std::size_t o, Curvatures& c) {
   const std::size_t fv = slot(v);
@@ -117,6 +118,35 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v)
       curvature_at(mesh, ring, frames, [](std::size_t u) { return u; }, saliency, params, v, v, c);
+  });
+  for (std::size_t v = 0; v < nv; ++v) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
+  return c;
+}
+
+Curvatures principal_curvatures(const TriMesh& mesh, const TensorFrames& frames,
+                                const std::vector<Saliency>& saliency,
+                                const CurvatureParams& params) {
+  if (params.ring < 1 || params.ring > 4) throw InvalidInput("curvature ring must be in 1..4");
+  const std::size_t nv = mesh.n_vertices();
+  Curvatures c = zero_curvatures(nv);
+  // One ring buffer and one visit-stamp array per thread (a per-task stamp array would zero
+  // #V entries for every TBB task).
+  struct Local {
+    RingScratch scratch;
+    std::vector<std::uint32_t> members;
+  };
+  struct Gathered {
+    const std::vector<std::uint32_t>& members;
+    std::span<const std::uint32_t> of(std::size_t) const { return members; }
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    Local& local = locals.local();
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      k_ring(mesh, static_cast<std::uint32_t>(v), params.ring, local.scratch, local.members);
+      curvature_at(mesh, Gathered{local.members}, frames, [](std::size_t u) { return u; }, saliency,
+                   params, v, v, c);
+    }
   });
   for (std::size_t v = 0; v < nv; ++v) c.n_degenerate += c.degenerate[v] && !mesh.is_isolated(v);
   return c;

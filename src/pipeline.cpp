@@ -125,6 +125,26 @@ void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Sali
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
 
+// The k-rings of the listed vertices (sorted, unique) in ring_adjacency()'s form, every other
+// vertex's ring empty: what a pass over those vertices alone reads.
+RingAdjacency rings_of(const TriMesh& mesh, int k, std::span<const std::uint32_t> vertices) {
+  RingAdjacency ring;
+  ring.k = k;
+  ring.offsets.assign(mesh.n_vertices() + 1, 0);
+  RingScratch scratch;
+  std::vector<std::uint32_t> members;
+  std::size_t next = 0;
+  for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
+    ring.offsets[v] = static_cast<std::uint32_t>(ring.vertices.size());
+    if (next == vertices.size() || vertices[next] != v) continue;
+    ++next;
+    k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, members);
+    ring.vertices.insert(ring.vertices.end(), members.begin(), members.end());
+  }
+  ring.offsets[mesh.n_vertices()] = static_cast<std::uint32_t>(ring.vertices.size());
+  return ring;
+}
+
 
 // The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
 // reorder in, restore out, so that every stage sees only the renumbered mesh.
@@ -221,11 +241,13 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       // Eq. (5) runs in segments up to each snapshot: iterations are independent passes, so
       // the final tensors are those of one uninterrupted run.
       int done = 0;
+      SmoothingWorkspace workspace;  // one set of buffers for all segments
       auto advance = [&](int to) {
         if (to <= done) return;
         SmoothingParams segment = params.smoothing;
         segment.iterations = to - done;
-        smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, segment);
+        smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, segment,
+                       workspace);
         done = to;
       };
       auto snapshot = [&](std::vector<double>& out) {
@@ -243,6 +265,10 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       advance(total);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    // Only the reported estimate reads tensors again (its snapshot, or these when it has the full
+    // iteration count): freed now, 80 + 40 MB at 1.66M vertices.
+    if (!separate_output) tensors = NormalTensorResult{};
+    else if (!output_tensors.empty()) tensors.tensors = {};
     // Strong noise alone can spread a raw 1-ring's face normals by φ; the denoised normals
     // tell such "creases" from real ones (docs/method.md, "Saliency on the noisy path").
     if (params.crease_confirm_fraction > 0.0)
@@ -322,9 +348,16 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   auto compute_output_curvature = [&] {
     const TensorFrames frames = decompose_tensors(
         output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
+    // Nothing reads the tensors after this: freed before the curvatures are allocated.
+    output_tensors = {};
+    tensors = NormalTensorResult{};
     CurvatureParams cp = params.curvature;
     cp.ring = params.output_curvature_ring;
-    return principal_curvatures(mesh, ring(cp.ring), frames, r.saliency, cp);
+    // A ring no other stage stored (the 3-ring) is gathered vertex by vertex: the same values
+    // without its CSR (240 MB at 1.66M vertices).
+    const auto stored = rings.find(cp.ring);
+    return stored != rings.end() ? principal_curvatures(mesh, stored->second, frames, r.saliency, cp)
+                                 : principal_curvatures(mesh, frames, r.saliency, cp);
   };
   const bool gap_on_output = separate_output && params.gap_on_output_curvature && params.detection.gap_half_step;
   if (gap_on_output) output_curvature = timer.run("curvature_output", compute_output_curvature);
@@ -338,7 +371,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     return d;
   });
   Curvatures fine;
-  if (!fine_tensors.empty()) {
+  const bool have_fine = !fine_tensors.empty();
+  if (have_fine) {
     timer.run("curvature_fine", [&] {
       // Only the C1 profiles read this estimate (under 1% of the vertices at 3.3M faces): Eq. (4)
       // there, with the frames there and on their rings, gives the whole pass's values. Only
@@ -351,6 +385,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       std::sort(with_rings.begin(), with_rings.end());
       with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
+      fine_tensors = {};
       Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
       if (!raw_tensors.empty()) {
@@ -359,7 +394,12 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
           throw InvalidInput("localisation_raw_ring must be in 1..4");
         CurvatureParams raw_params = params.curvature;
         raw_params.ring = params.localisation_raw_ring;
-        const RingAdjacency& raw_ring = ring(raw_params.ring);
+        // Only the listed vertices' rings: unless a stage stored this depth, just theirs are
+        // gathered (the 3-ring's CSR would be 240 MB at 1.66M vertices for under 1 % of them).
+        const auto stored = rings.find(raw_params.ring);
+        const RingAdjacency sparse =
+            stored != rings.end() ? RingAdjacency{} : rings_of(mesh, raw_params.ring, at);
+        const RingAdjacency& raw_ring = stored != rings.end() ? stored->second : sparse;
         std::vector<std::uint32_t> raw_rings(at);
         for (std::uint32_t v : at) raw_rings.insert(raw_rings.end(), raw_ring.of(v).begin(), raw_ring.of(v).end());
         std::sort(raw_rings.begin(), raw_rings.end());
@@ -384,10 +424,12 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       }
     });
   }
+  rings.clear();  // no later stage reads a stored ring (the reported estimate gathers its own)
   r.tracing = timer.run("lines", [&] {
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
-                       fine_tensors.empty() ? nullptr : &fine);
+                       have_fine ? &fine : nullptr);
   });
+  fine = Curvatures{};
   if (separate_output)
     r.line_curvature = std::exchange(
         r.curvature, gap_on_output ? std::move(output_curvature)

@@ -88,11 +88,20 @@ double weight(const double* tv, const double* tu, const double* pu, double px, d
 
 void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
                     const std::vector<double>& orientation, const SmoothingParams& params) {
+  SmoothingWorkspace workspace;
+  smooth_tensors(mesh, ring, tensors, orientation, params, workspace);
+}
+
+void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
+                    const std::vector<double>& orientation, const SmoothingParams& params,
+                    SmoothingWorkspace& workspace) {
   if (params.iterations < 0) throw InvalidInput("smoothing iterations must be >= 0");
   if (params.ring < 1 || params.ring > 4) throw InvalidInput("smoothing ring must be in 1..4");
   if (!(params.min_anisotropic_ratio > 0.0)) throw InvalidInput("min_anisotropic_ratio must be > 0");
   const std::size_t nv = mesh.n_vertices();
-  std::vector<double> next, normals;
+  std::vector<double>& next = workspace.next;
+  std::vector<double>& normals = workspace.normals;
+  // Every entry of next is written before it is read: only its size matters.
   detail::resize_huge(next, tensors.size());
   // Refined each iteration and used for l⊥. In place: vertex v's normal is read and written
   // by v's own step only.

@@ -45,6 +45,14 @@ Curvatures principal_curvatures(const TriMesh& mesh, const RingAdjacency& ring,
                                 const std::vector<Saliency>& saliency,
                                 const CurvatureParams& params = {});
 
+//! \brief principal_curvatures() without a stored ring adjacency: each vertex's params.ring-ring
+//! is gathered by k_ring() when the pass reaches it (the members ring_adjacency() stores, in the
+//! same order), so the values are the same. For a ring no other stage reads, this saves its CSR
+//! (the 3-ring of the noisy path's reported estimate: ~240 MB at 1.66M vertices) and the two
+//! passes that build it.
+Curvatures principal_curvatures(const TriMesh& mesh, const TensorFrames& frames,
+                                const std::vector<Saliency>& saliency, const CurvatureParams& params);
+
 //! \brief principal_curvatures() on the listed vertices only, compactly: entry i of the result
 //! belongs to vertices[i] and holds the same values as the whole pass's entry vertices[i]. The
 //! frames are compact too: entry j belongs to frame_vertices[j] (sorted, unique; it must hold

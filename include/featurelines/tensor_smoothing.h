@@ -27,4 +27,17 @@ struct SmoothingParams {
 void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
                     const std::vector<double>& orientation, const SmoothingParams& params = {});
 
+//! The buffers smooth_tensors() works in (the next iterate and the refined normals: 9·#V
+//! doubles). A caller that smooths in segments keeps one, so that each segment reuses the
+//! memory instead of faulting in fresh pages (120 MB at 1.66M vertices).
+struct SmoothingWorkspace {
+  std::vector<double> next, normals;
+};
+
+//! \brief smooth_tensors() in \p workspace's buffers. The same result: every call starts its
+//! normals from \p orientation again.
+void smooth_tensors(const TriMesh& mesh, const RingAdjacency& ring, std::vector<double>& tensors,
+                    const std::vector<double>& orientation, const SmoothingParams& params,
+                    SmoothingWorkspace& workspace);
+
 }  // namespace fl
