@@ -160,9 +160,9 @@ ExtractResult extract_ordered(const TriMesh& mesh, const ExtractParams& params,
   timer.run("reorder", [&] {
     order = locality_order(mesh);
     local = reordered_mesh(mesh, order);
-    order.vertex_old = {};  // restoring needs only input → new; freed for the stages to reuse
-    order.face_old = {};
-    if (!params.segment) order.face_new = {};
+    detail::release(order.vertex_old);  // restoring needs only input → new; freed for the stages to reuse
+    detail::release(order.face_old);
+    if (!params.segment) detail::release(order.face_new);
   });
   r.timings_ms.push_back(timings.front());
   r = extract_stages(local, params, progress, std::move(r));
@@ -268,7 +268,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     // Only the reported estimate reads tensors again (its snapshot, or these when it has the full
     // iteration count): freed now, 80 + 40 MB at 1.66M vertices.
     if (!separate_output) tensors = NormalTensorResult{};
-    else if (!output_tensors.empty()) tensors.tensors = {};
+    else if (!output_tensors.empty()) detail::release(tensors.tensors);
     // Strong noise alone can spread a raw 1-ring's face normals by φ; the denoised normals
     // tell such "creases" from real ones (docs/method.md, "Saliency on the noisy path").
     if (params.crease_confirm_fraction > 0.0)
@@ -349,7 +349,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     const TensorFrames frames = decompose_tensors(
         output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
     // Nothing reads the tensors after this: freed before the curvatures are allocated.
-    output_tensors = {};
+    detail::release(output_tensors);
     tensors = NormalTensorResult{};
     CurvatureParams cp = params.curvature;
     cp.ring = params.output_curvature_ring;
@@ -385,7 +385,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       std::sort(with_rings.begin(), with_rings.end());
       with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
-      fine_tensors = {};
+      detail::release(fine_tensors);
       Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
       if (!raw_tensors.empty()) {
@@ -407,7 +407,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         const Curvatures raw_part = principal_curvatures(
             mesh, raw_ring, decompose_tensors(raw_tensors, r.frames.e1, raw_rings), raw_rings, r.saliency,
             raw_params, at);
-        raw_tensors = {};
+        detail::release(raw_tensors);
         for (std::size_t i = 0; i < at.size(); ++i) {
           if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];
           part.degenerate[i] |= raw_part.degenerate[i];

@@ -44,4 +44,11 @@ void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
   v.assign(n, value);
 }
 
+//! Frees a vector's memory. `v = {}` does not: it picks the initializer_list assignment, which
+//! only clears (the capacity stays allocated).
+template <typename T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+
 }  // namespace fl::detail
