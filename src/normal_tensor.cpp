@@ -13,51 +13,61 @@
 #include "detail/huge_pages.h"
 namespace fl {
 
+namespace {
+
+// Eq. (1) at vertex v into t (6 values) and, when weighted, its Max normal into o (3 values);
+// both left as they are (zero) for a vertex without weighted faces. normal(f) is f's unit normal.
+template <class FaceNormal>
+void tensor_at(const TriMesh& mesh, std::size_t v, FaceNormal&& normal, double* t, double* o) {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weight_sum = 0.0;
+  const Eigen::Vector3d p = mesh.position(v);
+  for (std::uint32_t f : mesh.faces_of(v)) {
+    int i = 0;
+    while (mesh.corner(f, i) != v) ++i;
+    const Eigen::Vector3d ea = mesh.position(mesh.corner(f, (i + 1) % 3)) - p;
+    const Eigen::Vector3d eb = mesh.position(mesh.corner(f, (i + 2) % 3)) - p;
+    const double la2 = ea.squaredNorm(), lb2 = eb.squaredNorm();
+    if (la2 == 0.0 || lb2 == 0.0) continue;
+    const double w = ea.cross(eb).norm() / (la2 * lb2);
+    const Eigen::Vector3d n = normal(f);
+    a.noalias() += w * n * n.transpose();
+    sum += w * n;
+    weight_sum += w;
+  }
+  if (weight_sum <= 0.0) return;
+  a /= weight_sum;
+  t[0] = a(0, 0), t[1] = a(0, 1), t[2] = a(0, 2), t[3] = a(1, 1), t[4] = a(1, 2), t[5] = a(2, 2);
+  const double len = sum.norm();
+  if (len > 0)
+    for (int k = 0; k < 3; ++k) o[k] = sum[k] / len;
+}
+
+}  // namespace
+
 NormalTensorResult normal_tensors(const TriMesh& mesh, const std::vector<double>& face_normals) {
   const std::size_t nv = mesh.n_vertices();
   NormalTensorResult r;
   detail::assign_huge(r.tensors, kTensorStride * nv, 0.0);
   detail::assign_huge(r.orientation, 3 * nv, 0.0);
+  auto normal = [&](std::uint32_t f) {
+    return Eigen::Vector3d(face_normals[3 * f], face_normals[3 * f + 1], face_normals[3 * f + 2]);
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-      double weight_sum = 0.0;
-      const Eigen::Vector3d p = mesh.position(v);
-      for (std::uint32_t f : mesh.faces_of(v)) {
-        int i = 0;
-        while (mesh.corner(f, i) != v) ++i;
-        const Eigen::Vector3d ea = mesh.position(mesh.corner(f, (i + 1) % 3)) - p;
-        const Eigen::Vector3d eb = mesh.position(mesh.corner(f, (i + 2) % 3)) - p;
-        const double la2 = ea.squaredNorm(), lb2 = eb.squaredNorm();
-        if (la2 == 0.0 || lb2 == 0.0) continue;
-        const double w = ea.cross(eb).norm() / (la2 * lb2);
-        const Eigen::Vector3d n(face_normals[3 * f], face_normals[3 * f + 1],
-                                face_normals[3 * f + 2]);
-        a.noalias() += w * n * n.transpose();
-        normal += w * n;
-        weight_sum += w;
-      }
-      if (weight_sum <= 0.0) continue;
-      a /= weight_sum;
-      double* t = &r.tensors[kTensorStride * v];
-      t[0] = a(0, 0), t[1] = a(0, 1), t[2] = a(0, 2), t[3] = a(1, 1), t[4] = a(1, 2), t[5] = a(2, 2);
-      const double len = normal.norm();
-      if (len > 0)
-        for (int k = 0; k < 3; ++k) r.orientation[3 * v + k] = normal[k] / len;
-    }
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      tensor_at(mesh, v, normal, &r.tensors[kTensorStride * v], &r.orientation[3 * v]);
   });
   return r;
 }
 
 namespace {
 
-// One vertex of decompose_tensors(), into entry `slot` of fr; the solver is passed in so that it is
+// One vertex of decompose_tensors() (tensor t, orientation entry v), into entry `slot` of fr; the solver is passed in so that it is
 // allocated once per task.
-void decompose_one(const std::vector<double>& tensors, const std::vector<double>& orientation,
+void decompose_one(const double* t, const std::vector<double>& orientation,
                    std::size_t v, std::size_t slot,
                    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver, TensorFrames& fr) {
-  const double* t = &tensors[kTensorStride * v];
   Eigen::Matrix3d a;
   a << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
   const Eigen::Vector3d o(orientation[3 * v], orientation[3 * v + 1], orientation[3 * v + 2]);
@@ -99,7 +109,7 @@ TensorFrames decompose_tensors(const std::vector<double>& tensors,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     for (std::size_t v = range.begin(); v != range.end(); ++v)
-      decompose_one(tensors, orientation, v, v, solver, fr);
+      decompose_one(&tensors[kTensorStride * v], orientation, v, v, solver, fr);
   });
   return fr;
 }
@@ -136,7 +146,27 @@ TensorFrames decompose_tensors(const std::vector<double>& tensors,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     for (std::size_t i = range.begin(); i != range.end(); ++i)
-      decompose_one(tensors, orientation, vertices[i], i, solver, fr);
+      decompose_one(&tensors[kTensorStride * vertices[i]], orientation, vertices[i], i, solver, fr);
+  });
+  return fr;
+}
+
+TensorFrames unsmoothed_frames(const TriMesh& mesh, const std::vector<double>& orientation,
+                               std::span<const std::uint32_t> vertices) {
+  TensorFrames fr = zero_frames(vertices.size());
+  // face_geometry()'s unit normal, by the same operations.
+  auto normal = [&](std::uint32_t f) {
+    const Eigen::Vector3d n = mesh.face_cross(f);
+    const double len = n.norm();
+    return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& range) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      double t[kTensorStride] = {}, unused[3];
+      tensor_at(mesh, vertices[i], normal, t, unused);
+      decompose_one(t, orientation, vertices[i], i, solver, fr);
+    }
   });
   return fr;
 }

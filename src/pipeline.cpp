@@ -196,7 +196,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r) {
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
-  std::vector<double> raw_tensors;   // and before any iteration (localisation_min_raw)
+  // And before any iteration (localisation_min_raw): recomputed where needed (unsmoothed_frames()).
+  bool raw_wanted = false;
   // Noisy path: the tensors the reported curvature is computed from (after
   // output_curvature_iterations; empty when that is the full count, i.e. the final tensors).
   std::vector<double> output_tensors;
@@ -255,7 +256,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         out.assign(tensors.tensors.begin(), tensors.tensors.end());
       };
       const bool fine_wanted = fine_iterations > 0 && fine_iterations < total;
-      if (fine_wanted && params.localisation_min_raw) snapshot(raw_tensors);
+      raw_wanted = fine_wanted && params.localisation_min_raw;
       const bool output_wanted = output_iterations < total;
       for (int mark : {std::min(fine_iterations, output_iterations), std::max(fine_iterations, output_iterations)}) {
         advance(mark);
@@ -388,7 +389,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       detail::release(fine_tensors);
       Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
-      if (!raw_tensors.empty()) {
+      if (raw_wanted) {
         // The unsmoothed estimate over its own (wider) ring: its noise is what limits it.
         if (params.localisation_raw_ring < 1 || params.localisation_raw_ring > 4)
           throw InvalidInput("localisation_raw_ring must be in 1..4");
@@ -405,9 +406,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         std::sort(raw_rings.begin(), raw_rings.end());
         raw_rings.erase(std::unique(raw_rings.begin(), raw_rings.end()), raw_rings.end());
         const Curvatures raw_part = principal_curvatures(
-            mesh, raw_ring, decompose_tensors(raw_tensors, r.frames.e1, raw_rings), raw_rings, r.saliency,
+            mesh, raw_ring, unsmoothed_frames(mesh, r.frames.e1, raw_rings), raw_rings, r.saliency,
             raw_params, at);
-        detail::release(raw_tensors);
         for (std::size_t i = 0; i < at.size(); ++i) {
           if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];
           part.degenerate[i] |= raw_part.degenerate[i];

@@ -29,6 +29,31 @@ TEST(NormalTensor, ClosedFormEigenvaluesMatchTheDecomposition) {
   }
 }
 
+TEST(NormalTensor, UnsmoothedFramesAtListedVerticesAreTheWholePassValues) {
+  // The noisy path recomputes the unsmoothed frames around its C1 points instead of keeping
+  // every tensor: the same bits as the whole mesh's tensors decomposed at those vertices.
+  GeneratedMesh noisy = generate_part("rounded-box", {});
+  add_noise(noisy, 0.3, 5);
+  for (const GeneratedMesh& g : {generate_cube(2.0, 6), noisy}) {
+    const TriMesh m = test::mesh_of(g);
+    const NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);
+    const TensorFrames whole = decompose_tensors(t.tensors, t.orientation);
+    std::vector<std::uint32_t> listed;
+    for (std::uint32_t v = 3; v < m.n_vertices(); v += 7) listed.push_back(v);
+    ASSERT_GT(listed.size(), 20u);
+    const TensorFrames part = unsmoothed_frames(m, t.orientation, listed);
+    ASSERT_EQ(part.e1.size(), 3 * listed.size());
+    for (std::size_t i = 0; i < listed.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t w = 3 * std::size_t(listed[i]) + k, p = 3 * i + k;
+        EXPECT_EQ(part.sigma[p], whole.sigma[w]);
+        EXPECT_EQ(part.e1[p], whole.e1[w]);
+        EXPECT_EQ(part.e2[p], whole.e2[w]);
+        EXPECT_EQ(part.e3[p], whole.e3[w]);
+      }
+  }
+}
+
 TEST(NormalTensor, PlaneIsRankOneAlongTheNormal) {
   const TriMesh m = test::mesh_of(generate_plane(8, 2.0));
   const NormalTensorResult t = normal_tensors(m, face_geometry(m).normals);

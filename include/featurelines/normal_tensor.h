@@ -52,4 +52,12 @@ TensorFrames decompose_tensors(const std::vector<double>& tensors,
                                const std::vector<double>& orientation,
                                std::span<const std::uint32_t> vertices);
 
+//! \brief decompose_tensors(normal_tensors(mesh, face_geometry(mesh).normals).tensors,
+//! orientation, vertices), the same values, without the whole mesh's tensors: each listed
+//! vertex's Eq. (1) tensor is computed from its faces' normals there. The noisy path reads the
+//! unsmoothed tensors only around the C1 points (localisation_min_raw); keeping them all for
+//! that would hold 6·#V doubles (80 MB at 1.66M vertices) through the smoothing and detection.
+TensorFrames unsmoothed_frames(const TriMesh& mesh, const std::vector<double>& orientation,
+                               std::span<const std::uint32_t> vertices);
+
 }  // namespace fl
