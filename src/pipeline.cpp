@@ -239,8 +239,10 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         throw InvalidInput("smoothing ring must be in 1..4");
       const int total = params.smoothing.iterations;
       const int fine_iterations = std::clamp(params.localisation_iterations, 0, total);
-      // Eq. (5) runs in segments up to each snapshot: iterations are independent passes, so
-      // the final tensors are those of one uninterrupted run.
+      // Eq. (5) runs in segments up to each snapshot. Each segment restarts its normals' power
+      // iteration from the orientation (smooth_tensors()), so the final tensors are those of
+      // these segments, not quite of one uninterrupted run (up to 3e-6 apart on a 0.3 ē rounded
+      // box, every component: measured in session 11); every output so far was made this way.
       int done = 0;
       SmoothingWorkspace workspace;  // one set of buffers for all segments
       auto advance = [&](int to) {
