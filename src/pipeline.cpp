@@ -126,6 +126,26 @@ void add_round_boundary_points(const RoundBoundaries& rb, const std::vector<Sali
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r);
 
+// The k-rings of the listed vertices (sorted, unique) in ring_adjacency()'s form, every other
+// vertex's ring empty: what a pass over those vertices alone reads.
+RingAdjacency rings_of(const TriMesh& mesh, int k, std::span<const std::uint32_t> vertices) {
+  RingAdjacency ring;
+  ring.k = k;
+  ring.offsets.assign(mesh.n_vertices() + 1, 0);
+  RingScratch scratch;
+  std::vector<std::uint32_t> members;
+  std::size_t next = 0;
+  for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
+    ring.offsets[v] = static_cast<std::uint32_t>(ring.vertices.size());
+    if (next == vertices.size() || vertices[next] != v) continue;
+    ++next;
+    k_ring(mesh, static_cast<std::uint32_t>(v), k, scratch, members);
+    ring.vertices.insert(ring.vertices.end(), members.begin(), members.end());
+  }
+  ring.offsets[mesh.n_vertices()] = static_cast<std::uint32_t>(ring.vertices.size());
+  return ring;
+}
+
 
 // The stages on a locality order of the mesh when its numbering is scrambled (reorder.h):
 // reorder in, restore out, so that every stage sees only the renumbered mesh.
@@ -141,9 +161,9 @@ ExtractResult extract_ordered(const TriMesh& mesh, const ExtractParams& params,
   timer.run("reorder", [&] {
     order = locality_order(mesh);
     local = reordered_mesh(mesh, order);
-    order.vertex_old = {};  // restoring needs only input → new; freed for the stages to reuse
-    order.face_old = {};
-    if (!params.segment) order.face_new = {};
+    detail::release(order.vertex_old);  // restoring needs only input → new; freed for the stages to reuse
+    detail::release(order.face_old);
+    if (!params.segment) detail::release(order.face_new);
   });
   r.timings_ms.push_back(timings.front());
   r = extract_stages(local, params, progress, std::move(r));
@@ -177,7 +197,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                              const ProgressFn& progress, ExtractResult r) {
   StageTimer timer(r.timings_ms, progress);
   std::vector<double> fine_tensors;  // noisy path: the tensors after localisation_iterations
-  std::vector<double> raw_tensors;   // and before any iteration (localisation_min_raw)
+  // And before any iteration (localisation_min_raw): recomputed where needed (unsmoothed_frames()).
+  bool raw_wanted = false;
   // Noisy path: the tensors the reported curvature is computed from (after
   // output_curvature_iterations; empty when that is the full count, i.e. the final tensors).
   std::vector<double> output_tensors;
@@ -219,14 +240,18 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         throw InvalidInput("smoothing ring must be in 1..4");
       const int total = params.smoothing.iterations;
       const int fine_iterations = std::clamp(params.localisation_iterations, 0, total);
-      // Eq. (5) runs in segments up to each snapshot: iterations are independent passes, so
-      // the final tensors are those of one uninterrupted run.
+      // Eq. (5) runs in segments up to each snapshot. Each segment restarts its normals' power
+      // iteration from the orientation (smooth_tensors()), so the final tensors are those of
+      // these segments, not quite of one uninterrupted run (up to 3e-6 apart on a 0.3 ē rounded
+      // box, every component: measured in session 11); every output so far was made this way.
       int done = 0;
+      SmoothingWorkspace workspace;  // one set of buffers for all segments
       auto advance = [&](int to) {
         if (to <= done) return;
         SmoothingParams segment = params.smoothing;
         segment.iterations = to - done;
-        smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, segment);
+        smooth_tensors(mesh, ring(params.smoothing.ring), tensors.tensors, tensors.orientation, segment,
+                       workspace);
         done = to;
       };
       auto snapshot = [&](std::vector<double>& out) {
@@ -234,7 +259,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         out.assign(tensors.tensors.begin(), tensors.tensors.end());
       };
       const bool fine_wanted = fine_iterations > 0 && fine_iterations < total;
-      if (fine_wanted && params.localisation_min_raw) snapshot(raw_tensors);
+      raw_wanted = fine_wanted && params.localisation_min_raw;
       const bool output_wanted = output_iterations < total;
       for (int mark : {std::min(fine_iterations, output_iterations), std::max(fine_iterations, output_iterations)}) {
         advance(mark);
@@ -244,6 +269,10 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       advance(total);
     });
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
+    // Only the reported estimate reads tensors again (its snapshot, or these when it has the full
+    // iteration count): freed now, 80 + 40 MB at 1.66M vertices.
+    if (!separate_output) tensors = NormalTensorResult{};
+    else if (!output_tensors.empty()) detail::release(tensors.tensors);
     // Strong noise alone can spread a raw 1-ring's face normals by φ; the denoised normals
     // tell such "creases" from real ones (docs/method.md, "Saliency on the noisy path").
     if (params.crease_confirm_fraction > 0.0)
@@ -323,9 +352,16 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   auto compute_output_curvature = [&] {
     const TensorFrames frames = decompose_tensors(
         output_tensors.empty() ? tensors.tensors : output_tensors, tensors.orientation);
+    // Nothing reads the tensors after this: freed before the curvatures are allocated.
+    detail::release(output_tensors);
+    tensors = NormalTensorResult{};
     CurvatureParams cp = params.curvature;
     cp.ring = params.output_curvature_ring;
-    return principal_curvatures(mesh, ring(cp.ring), frames, r.saliency, cp);
+    // A ring no other stage stored (the 3-ring) is gathered vertex by vertex: the same values
+    // without its CSR (240 MB at 1.66M vertices).
+    const auto stored = rings.find(cp.ring);
+    return stored != rings.end() ? principal_curvatures(mesh, stored->second, frames, r.saliency, cp)
+                                 : principal_curvatures(mesh, frames, r.saliency, cp);
   };
   const bool gap_on_output = separate_output && params.gap_on_output_curvature && params.detection.gap_half_step;
   if (gap_on_output) output_curvature = timer.run("curvature_output", compute_output_curvature);
@@ -339,7 +375,8 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     return d;
   });
   Curvatures fine;
-  if (!fine_tensors.empty()) {
+  const bool have_fine = !fine_tensors.empty();
+  if (have_fine) {
     timer.run("curvature_fine", [&] {
       // Only the C1 profiles read this estimate (under 1% of the vertices at 3.3M faces): Eq. (4)
       // there, with the frames there and on their rings, gives the whole pass's values. Only
@@ -352,23 +389,28 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       std::sort(with_rings.begin(), with_rings.end());
       with_rings.erase(std::unique(with_rings.begin(), with_rings.end()), with_rings.end());
       const TensorFrames frames = decompose_tensors(fine_tensors, r.frames.e1, with_rings);
+      detail::release(fine_tensors);
       Curvatures part =
           principal_curvatures(mesh, rg, frames, with_rings, r.saliency, params.curvature, at);
-      if (!raw_tensors.empty()) {
+      if (raw_wanted) {
         // The unsmoothed estimate over its own (wider) ring: its noise is what limits it.
         if (params.localisation_raw_ring < 1 || params.localisation_raw_ring > 4)
           throw InvalidInput("localisation_raw_ring must be in 1..4");
         CurvatureParams raw_params = params.curvature;
         raw_params.ring = params.localisation_raw_ring;
-        const RingAdjacency& raw_ring = ring(raw_params.ring);
+        // Only the listed vertices' rings: unless a stage stored this depth, just theirs are
+        // gathered (the 3-ring's CSR would be 240 MB at 1.66M vertices for under 1 % of them).
+        const auto stored = rings.find(raw_params.ring);
+        const RingAdjacency sparse =
+            stored != rings.end() ? RingAdjacency{} : rings_of(mesh, raw_params.ring, at);
+        const RingAdjacency& raw_ring = stored != rings.end() ? stored->second : sparse;
         std::vector<std::uint32_t> raw_rings(at);
         for (std::uint32_t v : at) raw_rings.insert(raw_rings.end(), raw_ring.of(v).begin(), raw_ring.of(v).end());
         std::sort(raw_rings.begin(), raw_rings.end());
         raw_rings.erase(std::unique(raw_rings.begin(), raw_rings.end()), raw_rings.end());
         const Curvatures raw_part = principal_curvatures(
-            mesh, raw_ring, decompose_tensors(raw_tensors, r.frames.e1, raw_rings), raw_rings, r.saliency,
+            mesh, raw_ring, unsmoothed_frames(mesh, r.frames.e1, raw_rings), raw_rings, r.saliency,
             raw_params, at);
-        raw_tensors = {};
         for (std::size_t i = 0; i < at.size(); ++i) {
           if (std::abs(raw_part.k1[i]) < std::abs(part.k1[i])) part.k1[i] = raw_part.k1[i];
           part.degenerate[i] |= raw_part.degenerate[i];
@@ -385,10 +427,12 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       }
     });
   }
+  rings.clear();  // no later stage reads a stored ring (the reported estimate gathers its own)
   r.tracing = timer.run("lines", [&] {
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
-                       fine_tensors.empty() ? nullptr : &fine);
+                       have_fine ? &fine : nullptr);
   });
+  fine = Curvatures{};
   if (separate_output)
     r.line_curvature = std::exchange(
         r.curvature, gap_on_output ? std::move(output_curvature)
