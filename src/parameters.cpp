@@ -107,6 +107,10 @@ const ParameterInfo kParameters[] = {
      "Noisy path: where Max's vertex normal points against the area-weighted one, the latter "
      "gives the denoised normals their sign (Max's normal flips under strong noise)",
      false, true, "", FL_FIELD(area_orientation)},
+    {"sharp_chain_length", "", T::real, 0, 1000, false, false,
+     "Noisy path: pieces of edges turning by more than phi and 6x the median edge's turn, at "
+     "least this many mean edge lengths long, are creases after the confirm (0 = off)",
+     false, true, "", FL_FIELD(sharp_chain_length)},
     {"strong_noise_confirm_fraction", "", T::real, 0, 4, false, false,
      "Auto mode, noisy path: crease_confirm_fraction reaches this at noise strong_noise_to and "
      "above, rising from strong_noise_from (0 = off)",

@@ -204,6 +204,14 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
   // test on the raw tensor is coarse enough to be robust to scan noise (docs/method.md).
   RoundBoundaries round_boundary;  // CAD path: C1 points by face turns (empty = none)
   if (params.smooth && params.smoothing.iterations > 0) {
+    // Sharp edges that stand out of the noise, read before the face normals are freed: their
+    // vertices are creases after the confirm (sharp_chain_vertices(), docs/method.md).
+    const std::vector<SharpChainVertex> sharp_chain =
+        params.sharp_chain_length > 0.0
+            ? timer.run("sharp_chains", [&] {
+                return sharp_chain_vertices(mesh, faces, params.saliency.crease_angle_deg, params.sharp_chain_length);
+              })
+            : std::vector<SharpChainVertex>{};
     faces = FaceGeometry{};  // 106 MB at 3.3M faces; only the CAD branch reads it again
     TensorFrames raw;  // Eq. (2) reads the eigenvalues only
     timer.run("eigen_raw", [&] { raw.sigma = tensor_eigenvalues(tensors.tensors); });
@@ -262,6 +270,20 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
       timer.run("turning_pieces", [&] {
         return demote_turning_pieces(mesh, r.frames.e1, r.saliency, params.saliency.crease_angle_deg);
       });
+    // After every demotion: the smoothing may have blended a narrow strip's sides or rounded a
+    // small edge, but these edges turn by φ and far above the noise in the input itself. Their
+    // crease tangent is the edges' direction, as on the CAD path (promote_sharp_edges).
+    for (const SharpChainVertex& c : sharp_chain) {
+      const std::size_t v = c.vertex;
+      if (r.saliency[v] == Saliency::surface) r.saliency[v] = Saliency::crease;
+      if (r.saliency[v] != Saliency::crease) continue;
+      const Eigen::Vector3d e1(&r.frames.e1[3 * v]);
+      Eigen::Vector3d e3 = c.direction - c.direction.dot(e1) * e1;
+      if (e3.norm() == 0.0) continue;
+      e3.normalize();
+      const Eigen::Vector3d e2 = e3.cross(e1);
+      for (int k = 0; k < 3; ++k) r.frames.e3[3 * v + k] = e3[k], r.frames.e2[3 * v + k] = e2[k];
+    }
   } else {
     r.frames = timer.run("eigen", [&] { return decompose_tensors(tensors.tensors, tensors.orientation); });
     // Nothing on this path reads the tensors again, nor the face geometry after the saliency:

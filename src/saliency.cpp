@@ -343,3 +343,108 @@ std::size_t demote_turning_pieces(const TriMesh& mesh, const std::vector<double>
 }
 
 }  // namespace fl
+
+namespace fl {
+
+// A sharp chain's edges must turn by this many times the median turning angle of the mesh's
+// edges (the noise's scale; most edges lie on smooth surface): the generated parts measure
+// median 3.5–4° at 0.1 ē, 11° at 0.3 ē and 19° at 0.5 ē; fandisk_noisy0.1 10°, fandisk_noisy0.3
+// 26°, sharpsphere_noisy0.3 28°, the rocker arm 6.6° and the hammer scan 2.2°. Six times keeps φ
+// at 0.1 ē and rises above any turn noise makes at 0.3 ē and more (docs/method.md).
+constexpr double kSharpChainNoiseFactor = 6.0;
+
+std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const FaceGeometry& faces,
+                                                   double angle_deg, double min_length) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<SharpChainVertex> out;
+  if (!(min_length > 0.0)) return out;
+  if (faces.normals.size() != 3 * mesh.n_faces())
+    throw InvalidInput("sharp_chain_vertices: face normals do not match the mesh");
+  // Each interior edge u < w once, in vertex order, with its faces' turning angle.
+  struct Edge {
+    std::uint32_t a, b;
+    double deg;
+    std::uint32_t f0, f1;
+  };
+  std::vector<std::vector<Edge>> per(nv);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      for (std::uint32_t u : mesh.neighbours_of(v)) {
+        if (u < v) continue;
+        std::uint32_t shared[2];
+        if (mesh.faces_of_edge(v, u, shared) != 2) continue;
+        const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
+        const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
+        per[v].push_back({v, u, std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) * 180.0 / std::numbers::pi,
+                          shared[0], shared[1]});
+      }
+    }
+  });
+  std::vector<Edge> edges;
+  for (auto& p : per) edges.insert(edges.end(), p.begin(), p.end());
+  per = {};
+  if (edges.empty()) return out;
+  std::vector<double> deg(edges.size());
+  for (std::size_t i = 0; i < edges.size(); ++i) deg[i] = edges[i].deg;
+  const auto mid = deg.begin() + static_cast<std::ptrdiff_t>(deg.size() / 2);
+  std::nth_element(deg.begin(), mid, deg.end());
+  const double high = std::max(angle_deg, kSharpChainNoiseFactor * *mid);
+  // And the edge's sides, each the area-weighted normal of the faces round its two ends on that
+  // side of it, turn by more than angle_deg too: averaging over a dozen faces cancels most of
+  // the noise, not a jump. Noise at 0.3–0.5 ē folds single faces by 70–120° and chains them
+  // (the rounded box, which has no sharp edge, at 0.3 ē: 7 pieces ≥ 3 ē; 0 with the sides).
+  const double side_cos = std::cos(angle_deg * std::numbers::pi / 180.0);
+  auto sides_turn = [&](const Edge& e) {
+    const Eigen::Vector3d pa = mesh.position(e.a), t = mesh.position(e.b) - pa;
+    const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(e.f0)]), n1(&faces.normals[3 * std::size_t(e.f1)]);
+    Eigen::Vector3d across = t.cross(n0 + n1);
+    auto centre = [&](std::uint32_t f) -> Eigen::Vector3d {
+      return (mesh.position(mesh.corner(f, 0)) + mesh.position(mesh.corner(f, 1)) + mesh.position(mesh.corner(f, 2))) / 3.0;
+    };
+    if ((centre(e.f0) - pa).dot(across) < 0) across = -across;  // f0's side positive
+    Eigen::Vector3d side[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    for (std::uint32_t v : {e.a, e.b})
+      for (std::uint32_t f : mesh.faces_of(v)) {
+        if (v == e.b && (mesh.corner(f, 0) == e.a || mesh.corner(f, 1) == e.a || mesh.corner(f, 2) == e.a))
+          continue;  // counted from e.a
+        const double s = (centre(f) - pa).dot(across);
+        if (s == 0.0) continue;
+        side[s > 0 ? 0 : 1] += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
+      }
+    if (!(side[0].norm() > 0.0 && side[1].norm() > 0.0)) return false;
+    return side[0].normalized().dot(side[1].normalized()) < side_cos;
+  };
+  for (Edge& e : edges)
+    if (e.deg > high && !sides_turn(e)) e.deg = 0.0;  // not sharp
+  // Connected pieces of sharp edges (union-find over their vertices; sequential, so the
+  // result does not depend on the thread count).
+  std::vector<std::uint32_t> parent(nv);
+  for (std::uint32_t v = 0; v < nv; ++v) parent[v] = v;
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Edge& e : edges)
+    if (e.deg > high) {
+      const std::uint32_t ra = find(e.a), rb = find(e.b);
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  std::vector<double> length(nv, 0.0);
+  for (const Edge& e : edges)
+    if (e.deg > high) length[find(e.a)] += (mesh.position(e.a) - mesh.position(e.b)).norm();
+  const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
+  // A vertex's direction: the sum of its kept edges as lines (oriented to agree), as
+  // sharp_edge_directions() does on the CAD path.
+  std::vector<Eigen::Vector3d> dir(nv, Eigen::Vector3d::Zero());
+  for (const Edge& e : edges)
+    if (e.deg > high && length[find(e.a)] >= min_length * ebar) {
+      const Eigen::Vector3d d = (mesh.position(e.b) - mesh.position(e.a)).normalized();
+      for (std::uint32_t v : {e.a, e.b}) dir[v] += d.dot(dir[v]) < 0 ? -d : d;
+    }
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (dir[v].squaredNorm() > 0) out.push_back({v, dir[v].normalized()});
+  return out;
+}
+
+}  // namespace fl

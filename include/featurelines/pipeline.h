@@ -87,6 +87,12 @@ struct ExtractParams {
   //! raw tensor marks a fillet of radius 5 ē crease at one vertex in three, and its denoised
   //! 1-ring spreads by ~20° like a shallow crease; only the growth with the ring tells them apart.
   bool demote_continuous_turns = true;
+  //! Noisy path: after the confirm, the vertices of connected pieces of sharp edges at least this
+  //! many mean edge lengths long are creases, with the edges' direction as crease tangent; an
+  //! edge is sharp where its faces turn by more than φ and 6 × the median edge's turn (the
+  //! noise's scale; sharp_chain_vertices(), docs/method.md "Sharp chains on the noisy path").
+  //! 0 = off.
+  double sharp_chain_length = 3.0;
   //! Noisy path: where Max's normal (NormalTensorResult::orientation, which gives E1 its sign)
   //! points against the area-weighted vertex normal, the latter orients E1. Max's weights favour
   //! short edges, and at 0.5 ē of noise a small face turned over by the noise flips Max's

@@ -5,6 +5,8 @@
 #include <array>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "featurelines/mesh.h"
 #include "featurelines/normal_tensor.h"
 
@@ -95,5 +97,22 @@ std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& norma
 //! demoted. Deterministic.
 std::size_t demote_turning_pieces(const TriMesh& mesh, const std::vector<double>& normals,
                                   std::vector<Saliency>& saliency, double max_deg);
+
+//! A vertex of a sharp chain (sharp_chain_vertices()).
+struct SharpChainVertex {
+  std::uint32_t vertex;
+  Eigen::Vector3d direction;  //!< unit: the chain's edges at the vertex, summed as lines
+};
+
+//! \brief Noisy path: the vertices of sharp edges that stand out of the noise. An edge is sharp
+//! where its two faces turn by more than max(\p angle_deg, 6 × the median turning angle of all
+//! interior edges — the noise's scale); a connected piece of sharp edges whose length is at
+//! least \p min_length mean edge lengths is a chain (noise turns single edges, a sharp edge turns
+//! a run of them). The smoothing that the confirm reads blends the two sides of a narrow strip
+//! (fandisk) and rounds small edges, where the input's face normals still show the jump.
+//! Returns the chains' vertices in index order with their edges' direction; none when
+//! \p min_length ≤ 0. Deterministic. \throw InvalidInput if the face normals do not match.
+std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const FaceGeometry& faces,
+                                                   double angle_deg, double min_length);
 
 }  // namespace fl
