@@ -377,5 +377,66 @@ TEST(Saliency, ContinuousTurnsKeepTheFilletsOfStrongNoise) {
   }
 }
 
+TEST(Saliency, SharpChainsFollowTheEdgesAboveTheNoise) {
+  // The noisy cube's edges turn by 90°: at 0.1 ē every edge vertex lies on a chain, with the
+  // edge's direction, and nothing off the edges does.
+  {
+    const TriMesh m = test::mesh_of(test::noisy_part("cube", 0.1, 2));
+    const std::vector<SharpChainVertex> c = sharp_chain_vertices(m, face_geometry(m), 45.0, 3.0);
+    std::vector<std::uint8_t> on(m.n_vertices(), 0);
+    std::size_t along = 0;
+    for (const SharpChainVertex& x : c) {
+      on[x.vertex] = 1;
+      const Eigen::Vector3d p = m.position(x.vertex);
+      EXPECT_LT(distance_to_cube_edge(p) / m.mean_edge_length, 1.5) << x.vertex;
+      // The edge's axis: the coordinate farthest from ±1.
+      int axis = 0;
+      for (int k = 1; k < 3; ++k)
+        if (std::abs(p[k]) < std::abs(p[axis])) axis = k;
+      along += std::abs(x.direction[axis]) > std::cos(30.0 * std::numbers::pi / 180.0);
+    }
+    std::size_t edge_vertices = 0, found = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (distance_to_cube_edge(m.position(v)) < 0.3 * m.mean_edge_length) ++edge_vertices, found += on[v];
+    EXPECT_GT(double(found), 0.97 * double(edge_vertices));
+    EXPECT_GT(double(along), 0.9 * double(c.size()));
+    EXPECT_TRUE(sharp_chain_vertices(m, face_geometry(m), 45.0, 0.0).empty());
+  }
+  // Strong noise folds single faces by 70–120° and chains them; the rounded box has no sharp
+  // edge at all. Without the sides' test it had pieces of 3 ē and more at 0.3 and 0.5 ē.
+  for (double noise : {0.3, 0.5})
+    for (std::uint64_t seed : {1, 2}) {
+      const TriMesh m = test::mesh_of(test::noisy_part("rounded-box", noise, seed));
+      EXPECT_TRUE(sharp_chain_vertices(m, face_geometry(m), 45.0, 3.0).empty()) << noise << " " << seed;
+    }
+  // The cube at 0.5 ē: its edges may be found (the threshold is 6 × the median turn, ~112°),
+  // but nothing away from them.
+  {
+    const TriMesh m = test::mesh_of(test::noisy_part("cube", 0.5, 1));
+    for (const SharpChainVertex& x : sharp_chain_vertices(m, face_geometry(m), 45.0, 3.0))
+      EXPECT_LT(distance_to_cube_edge(m.position(x.vertex)) / m.mean_edge_length, 2.0);
+  }
+}
+
+TEST(Saliency, SharpChainsCloseTheCubesCreaseHoles) {
+  // `featurelines generate cube --tess irregular --noise 0.1 --seed 1`: the confirm demoted a
+  // stretch of one edge's raw creases (worst curve integrity 0.852); the sharp chains keep them.
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  pp.seed = 1;
+  GeneratedMesh g = generate_part("cube", pp);
+  add_noise(g, 0.1, std::uint64_t(1) ^ 0x9e3779b97f4a7c15ull);
+  const TriMesh m = test::mesh_of(g);
+  ExtractParams p = ExtractParams::noisy();
+  p.sharp_chain_length = 0.0;
+  const EvaluationResult off = evaluate_lines(g.truth, extract(m, p).tracing.lines, g.mean_edge_length);
+  p.sharp_chain_length = ExtractParams{}.sharp_chain_length;
+  const EvaluationResult on = evaluate_lines(g.truth, extract(m, p).tracing.lines, g.mean_edge_length);
+  EXPECT_LT(off.integrity_worst, 0.88);  // the failure this guards against
+  EXPECT_GT(on.integrity_worst, 0.9);
+  EXPECT_GE(on.recall, off.recall);
+  EXPECT_GE(on.precision, 0.99);
+}
+
 }  // namespace
 }  // namespace fl
