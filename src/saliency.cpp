@@ -2,6 +2,7 @@
 #include "featurelines/saliency.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
@@ -360,36 +361,61 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
   if (!(min_length > 0.0)) return out;
   if (faces.normals.size() != 3 * mesh.n_faces())
     throw InvalidInput("sharp_chain_vertices: face normals do not match the mesh");
-  // Each interior edge u < w once, in vertex order, with its faces' turning angle.
+  // The turning angle of the interior edge v–u (its two faces in shared), or −1.
+  auto turn_of = [&](std::uint32_t v, std::uint32_t u, std::uint32_t shared[2]) {
+    if (mesh.faces_of_edge(v, u, shared) != 2) return -1.0;
+    const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
+    const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
+    return std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  };
+  // The median turn by a histogram of 0.01° bins: integer counts (the same for any thread
+  // count) and no array of every edge (10M at 3.3M faces).
+  constexpr std::size_t kBins = 18001;
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> histograms(
+      [] { return std::vector<std::uint64_t>(kBins, 0); });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+    std::vector<std::uint64_t>& h = histograms.local();
+    std::uint32_t shared[2];
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi)
+      for (std::uint32_t u : mesh.neighbours_of(vi)) {
+        if (u < vi) continue;
+        const double deg = turn_of(static_cast<std::uint32_t>(vi), u, shared);
+        if (deg >= 0.0) ++h[std::min(kBins - 1, static_cast<std::size_t>(deg * 100.0))];
+      }
+  });
+  std::vector<std::uint64_t> histogram(kBins, 0);
+  for (const std::vector<std::uint64_t>& h : histograms)
+    for (std::size_t b = 0; b < kBins; ++b) histogram[b] += h[b];
+  std::uint64_t total = 0;
+  for (std::uint64_t c : histogram) total += c;
+  if (total == 0) return out;
+  std::size_t median_bin = 0;
+  for (std::uint64_t seen = 0; median_bin < kBins; ++median_bin)
+    if ((seen += histogram[median_bin]) * 2 > total) break;
+  const double high = std::max(angle_deg, kSharpChainNoiseFactor * (double(median_bin) + 0.5) / 100.0);
+  // The edges above it (few), in vertex order.
   struct Edge {
     std::uint32_t a, b;
     double deg;
     std::uint32_t f0, f1;
   };
-  std::vector<std::vector<Edge>> per(nv);
+  std::vector<std::uint8_t> has(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
-    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
-      const auto v = static_cast<std::uint32_t>(vi);
-      for (std::uint32_t u : mesh.neighbours_of(v)) {
-        if (u < v) continue;
-        std::uint32_t shared[2];
-        if (mesh.faces_of_edge(v, u, shared) != 2) continue;
-        const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(shared[0])]);
-        const Eigen::Vector3d n1(&faces.normals[3 * std::size_t(shared[1])]);
-        per[v].push_back({v, u, std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) * 180.0 / std::numbers::pi,
-                          shared[0], shared[1]});
-      }
-    }
+    std::uint32_t shared[2];
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi)
+      for (std::uint32_t u : mesh.neighbours_of(vi))
+        if (u > vi && turn_of(static_cast<std::uint32_t>(vi), u, shared) > high) has[vi] = 1;
   });
   std::vector<Edge> edges;
-  for (auto& p : per) edges.insert(edges.end(), p.begin(), p.end());
-  per = {};
-  if (edges.empty()) return out;
-  std::vector<double> deg(edges.size());
-  for (std::size_t i = 0; i < edges.size(); ++i) deg[i] = edges[i].deg;
-  const auto mid = deg.begin() + static_cast<std::ptrdiff_t>(deg.size() / 2);
-  std::nth_element(deg.begin(), mid, deg.end());
-  const double high = std::max(angle_deg, kSharpChainNoiseFactor * *mid);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (!has[v]) continue;
+    std::uint32_t shared[2];
+    for (std::uint32_t u : mesh.neighbours_of(v)) {
+      if (u < v) continue;
+      const double deg = turn_of(v, u, shared);
+      if (deg > high) edges.push_back({v, u, deg, shared[0], shared[1]});
+    }
+  }
   // And the edge's sides, each the area-weighted normal of the faces round its two ends on that
   // side of it, turn by more than angle_deg too: averaging over a dozen faces cancels most of
   // the noise, not a jump. Noise at 0.3–0.5 ē folds single faces by 70–120° and chains them
@@ -416,34 +442,40 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
     return side[0].normalized().dot(side[1].normalized()) < side_cos;
   };
   for (Edge& e : edges)
-    if (e.deg > high && !sides_turn(e)) e.deg = 0.0;  // not sharp
-  // Connected pieces of sharp edges (union-find over their vertices; sequential, so the
-  // result does not depend on the thread count).
-  std::vector<std::uint32_t> parent(nv);
-  for (std::uint32_t v = 0; v < nv; ++v) parent[v] = v;
+    if (!sides_turn(e)) e.deg = 0.0;  // not sharp
+  std::erase_if(edges, [&](const Edge& e) { return !(e.deg > high); });
+  // Connected pieces of sharp edges: union-find over their vertices, indexed compactly
+  // (sequential, so the result does not depend on the thread count).
+  std::vector<std::uint32_t> verts;
+  for (const Edge& e : edges) verts.push_back(e.a), verts.push_back(e.b);
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  auto index = [&](std::uint32_t v) {
+    return static_cast<std::uint32_t>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
+  };
+  std::vector<std::uint32_t> parent(verts.size());
+  for (std::uint32_t k = 0; k < parent.size(); ++k) parent[k] = k;
   auto find = [&](std::uint32_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (const Edge& e : edges)
-    if (e.deg > high) {
-      const std::uint32_t ra = find(e.a), rb = find(e.b);
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-    }
-  std::vector<double> length(nv, 0.0);
-  for (const Edge& e : edges)
-    if (e.deg > high) length[find(e.a)] += (mesh.position(e.a) - mesh.position(e.b)).norm();
+  for (const Edge& e : edges) {
+    const std::uint32_t ra = find(index(e.a)), rb = find(index(e.b));
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  std::vector<double> length(verts.size(), 0.0);
+  for (const Edge& e : edges) length[find(index(e.a))] += (mesh.position(e.a) - mesh.position(e.b)).norm();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   // A vertex's direction: the sum of its kept edges as lines (oriented to agree), as
   // sharp_edge_directions() does on the CAD path.
-  std::vector<Eigen::Vector3d> dir(nv, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> dir(verts.size(), Eigen::Vector3d::Zero());
   for (const Edge& e : edges)
-    if (e.deg > high && length[find(e.a)] >= min_length * ebar) {
+    if (length[find(index(e.a))] >= min_length * ebar) {
       const Eigen::Vector3d d = (mesh.position(e.b) - mesh.position(e.a)).normalized();
-      for (std::uint32_t v : {e.a, e.b}) dir[v] += d.dot(dir[v]) < 0 ? -d : d;
+      for (std::uint32_t k : {index(e.a), index(e.b)}) dir[k] += d.dot(dir[k]) < 0 ? -d : d;
     }
-  for (std::uint32_t v = 0; v < nv; ++v)
-    if (dir[v].squaredNorm() > 0) out.push_back({v, dir[v].normalized()});
+  for (std::size_t k = 0; k < verts.size(); ++k)
+    if (dir[k].squaredNorm() > 0) out.push_back({verts[k], dir[k].normalized()});
   return out;
 }
 
