@@ -596,6 +596,43 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
   return kept;
 }
 
+namespace {
+
+// DetectionParams::gap_filter_cone_deg: the C1 bit of a surface vertex that the consistency
+// filter removed comes back where at least two other raw C1 points of V's ring lie within
+// cone_deg of ±line_direction (projected on V's tangent plane). Two, not one: with one, pairs
+// of noise points beside a real line became short lines of their own (fandisk_noisy0.3: 53 →
+// 58 lines, over issue 11's 1.5× the clean file's 37). Reads raw and kept as they were before
+// any vertex is restored, so the result does not depend on the order (or the threads).
+void keep_gap_runs(const TriMesh& mesh, const RingAdjacency& ring, const TensorFrames& frames,
+                   const std::vector<Saliency>& saliency, const std::vector<std::uint8_t>& raw,
+                   const std::vector<double>& line_direction, double cone_deg, std::vector<std::uint8_t>& kept) {
+  constexpr int kSupport = 2;
+  const std::size_t nv = mesh.n_vertices();
+  const double cos_cone = std::cos(cone_deg * std::numbers::pi / 180.0);
+  std::vector<std::uint8_t> restored(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      if (!(raw[v] & kFeatureGap) || (kept[v] & kFeatureGap) || saliency[v] != Saliency::surface) continue;
+      const Eigen::Vector3d s = vec(line_direction, v), n = vec(frames.e1, v), p = mesh.position(v);
+      int support = 0;
+      for (std::uint32_t u : ring.of(v)) {
+        if (u == v || !(raw[u] & kFeatureGap)) continue;
+        Eigen::Vector3d e = mesh.position(u) - p;
+        e -= e.dot(n) * n;
+        const double len = e.norm();
+        if (len > 0.0 && std::abs(e.dot(s)) >= cos_cone * len) ++support;
+      }
+      restored[v] = support >= kSupport;
+    }
+  });
+  for (std::size_t v = 0; v < nv; ++v)
+    if (restored[v]) kept[v] |= kFeatureGap;
+}
+
+}  // namespace
+
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
@@ -724,6 +761,15 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                   ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction,
                                        params.consistency_filter_sharp)
                   : raw;
+  // Half-step C1 points the filter dropped are kept where their line goes on within a cone
+  // (DetectionParams::gap_filter_cone_deg): at least two other C1 candidates of V's ring lie
+  // within the cone's angle of ±E3. The half-step points are a band one vertex wide, and on an
+  // irregular mesh the single ring vertex best aligned with E3 is often its neighbour beside the
+  // line, not along it, the more so as noise turns E3 (docs/method.md, "Strong noise: C1 runs
+  // through the consistency filter"). Before the flank filter, which reads the result.
+  if (params.gap_half_step && params.consistency_filter && params.gap_filter_cone_deg > 0.0)
+    keep_gap_runs(mesh, ring, frames, saliency, raw, along_e3, params.gap_filter_cone_deg, r.feature);
+
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
   // its valley is on a C3 line — at least three C3 points, after the consistency filter, among

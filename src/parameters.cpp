@@ -197,6 +197,10 @@ const ParameterInfo kParameters[] = {
     {"inflection_flank_filter", "", T::boolean, 0, 1, false, false,
      "With gap_half_step: drop C1 points on the flanks of an inflection", false, true, "",
      FL_FIELD(detection.inflection_flank_filter)},
+    {"gap_filter_cone_deg", "", T::real, 0, 90, false, false,
+     "With gap_half_step: a C1 point the consistency filter dropped is kept where at least two "
+     "other C1 candidates of its ring lie within this angle of +-E3, degrees (0 = off)",
+     false, true, "", FL_FIELD(detection.gap_filter_cone_deg)},
     {"centroid_ring", "", T::integer, 1, 4, false, false,
      "Ring of the centroids that make the representative points", false, true, "",
      FL_FIELD(tracing.centroid_ring)},

@@ -100,6 +100,13 @@ struct DetectionParams {
   //! crossing of an inflection (a valley on a C3 line): smoothing turns an inflection into a
   //! valley of |k1| and the half-step test drew C1 lines 2–3 ē on both sides of it.
   bool inflection_flank_filter = true;
+  //! With gap_half_step and the consistency filter: a C1 point the filter dropped is kept where
+  //! at least two other C1 candidates of its ring lie within this angle of ±E3 (projected on the
+  //! tangent plane), degrees; 0 = off. The paper's filter reads one vertex, the one best aligned
+  //! with E3, and beside a half-step band one vertex wide that is often off the line (noise
+  //! turns E3 too): at 0.5 ē it removed about a third of the rounded box's C1 points, nearly all
+  //! on its boundaries (docs/method.md, "Strong noise: C1 runs through the consistency filter").
+  double gap_filter_cone_deg = 30.0;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
   //! its ring's dominant line field) for gap_reach steps each way; V is a point where A changes
