@@ -833,5 +833,41 @@ TEST(Detection, StrongNoiseKeepsTheBoundariesOfANarrowFlatStrip) {
   EXPECT_GT(inflection.precision, 0.98);
 }
 
+TEST(Detection, StrongNoiseKeepsC1RunsTheConsistencyFilterBroke) {
+  // At 0.5 ē the paper's consistency filter (the one ring vertex best aligned with E3 must be a
+  // point) dropped about a third of the C1 points, nearly all on the boundaries: beside a
+  // half-step band one vertex wide that vertex is often beside the line. gap_filter_cone_deg
+  // keeps a dropped point with two C1 candidates of its ring within 30° of ±E3.
+  auto run = [](const char* part, double cone, std::size_t* near, std::size_t* far) {
+    const GeneratedMesh g = test::noisy_part(part, 0.5, 1);
+    const TriMesh m = test::mesh_of(g);
+    ModeChoice c;
+    ExtractParams p = resolve_params("auto", m, {}, &c);
+    EXPECT_EQ(c.path, "noisy") << part;
+    p.detection.gap_filter_cone_deg = cone;
+    const ExtractResult r = extract(m, p);
+    *near = *far = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      if (!(r.detection.feature[v] & kFeatureGap)) continue;
+      const double d = distance_to_truth(g.truth, m.position(v)) / m.mean_edge_length;
+      *near += d < 3.5;
+      *far += d > 5.0;
+    }
+    return evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+  };
+  for (const char* part : {"rounded-box", "revolved"}) {
+    std::size_t near_on = 0, far_on = 0, near_off = 0, far_off = 0;
+    const EvaluationResult on = run(part, ExtractParams::noisy().detection.gap_filter_cone_deg, &near_on, &far_on);
+    const EvaluationResult off = run(part, 0.0, &near_off, &far_off);
+    // Measured (seed 1): rounded box 414 / 344 points within 3.5 ē, none beyond 5 ē either way,
+    // recall 0.734 / 0.649, precision 0.802 / 0.840; revolved 590 / 505, recall 0.754 / 0.723,
+    // precision 0.899 / 0.890.
+    EXPECT_GT(double(near_on), 1.1 * double(near_off)) << part;
+    EXPECT_LE(far_on, far_off + 5) << part;
+    EXPECT_GT(on.recall, off.recall + 0.02) << part;
+    EXPECT_GT(on.precision, 0.75) << part;
+  }
+}
+
 }  // namespace
 }  // namespace fl
