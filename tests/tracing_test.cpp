@@ -277,6 +277,9 @@ TEST(Tracing, NoisyC1BandsWithHolesStayOneLine) {
   auto run = [&](double reach, std::size_t* n_lines) {
     ExtractParams p = ExtractParams::noisy();
     p.tracing.max_link_c1 = reach;
+    // Without the C1 cone of the consistency filter, which fills most of these holes (with it
+    // both reaches cover the whole truth on this mesh, recall 1.000): the test is the reach's.
+    p.detection.gap_filter_cone_deg = 0.0;
     const ExtractResult r = extract(m, p);
     *n_lines = r.tracing.lines.size();
     return evaluate_lines(g.truth, r.tracing.lines, g.mean_edge_length);
