@@ -3,6 +3,7 @@
 #include "featurelines/auto_mode.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace fl {
 
@@ -36,6 +37,10 @@ void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const No
   double& side = params.tracing.min_side_ratio;
   const double side_strong = params.strong_noise_side_ratio;
   if (!given.side_ratio && side_strong > 0.0 && side > side_strong) side += t * (side_strong - side);
+  int& piece = params.detection.gap_crease_min_piece;
+  const int piece_strong = params.strong_noise_crease_min_piece;
+  if (!given.crease_min_piece && piece > 1 && piece_strong > piece)
+    piece += static_cast<int>(std::lround(t * (piece_strong - piece)));
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

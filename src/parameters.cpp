@@ -121,6 +121,10 @@ const ParameterInfo kParameters[] = {
      "Auto mode, noisy path: min_side_ratio falls to this at noise strong_noise_to and above, "
      "from strong_noise_from (0 = off)",
      false, true, "", FL_FIELD(strong_noise_side_ratio)},
+    {"strong_noise_crease_min_piece", "", T::integer, 0, 1000000, false, false,
+     "Auto mode, noisy path: gap_crease_min_piece rises to this at noise strong_noise_to and "
+     "above, from strong_noise_from (0 = off)",
+     false, true, "", FL_FIELD(strong_noise_crease_min_piece)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -561,6 +565,7 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
     for (const auto& o : overrides) {
       given.confirm_fraction |= o.first == "crease_confirm_fraction";
       given.side_ratio |= o.first == "min_side_ratio";
+      given.crease_min_piece |= o.first == "gap_crease_min_piece";
     }
     apply_noise_rules(c, params, given);
   }

@@ -189,9 +189,25 @@ TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   EXPECT_DOUBLE_EQ(side_ratio(0.5 * (d.strong_noise_from + d.strong_noise_to)), 0.5 * (side + side_strong));
   EXPECT_DOUBLE_EQ(side_ratio(0.9), side_strong);
   EXPECT_DOUBLE_EQ(side_ratio(0.9, true), side);
+  // gap_crease_min_piece rises over the same ramp (an integer: rounded).
+  auto piece = [&](double level, bool given = false) {
+    ExtractParams p = ExtractParams::noisy();
+    c.noise.level = level;
+    NoiseRuleOverrides g;
+    g.crease_min_piece = given;
+    apply_noise_rules(c, p, g);
+    return p.detection.gap_crease_min_piece;
+  };
+  const int piece_lo = d.detection.gap_crease_min_piece, piece_hi = d.strong_noise_crease_min_piece;
+  ASSERT_LT(piece_lo, piece_hi);
+  EXPECT_EQ(piece(0.2), piece_lo);
+  EXPECT_EQ(piece(0.5 * (d.strong_noise_from + d.strong_noise_to)), (piece_lo + piece_hi + 1) / 2);
+  EXPECT_EQ(piece(0.9), piece_hi);
+  EXPECT_EQ(piece(0.9, true), piece_lo);
   c.path = "cad";
   EXPECT_DOUBLE_EQ(fraction(1.2), lo);
   EXPECT_DOUBLE_EQ(side_ratio(1.2), side);
+  EXPECT_EQ(piece(1.2), piece_lo);
   // Through resolve_params(): the rule runs after the overrides, an explicit fraction wins.
   const TriMesh noisy = part_mesh("cube", Tessellation::irregular, 0.5, 1);
   ModeChoice rc;
@@ -204,6 +220,8 @@ TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   EXPECT_DOUBLE_EQ(p.crease_confirm_fraction, lo);
   p = resolve_params("auto", noisy, {{"min_side_ratio", 3}}, &rc);
   EXPECT_DOUBLE_EQ(p.tracing.min_side_ratio, 3.0);
+  p = resolve_params("auto", noisy, {{"gap_crease_min_piece", 5}}, &rc);
+  EXPECT_EQ(p.detection.gap_crease_min_piece, 5);
 }
 
 }  // namespace

@@ -51,13 +51,15 @@ ExtractParams mode_choice_params(const ModeChoice& choice);
 struct NoiseRuleOverrides {
   bool confirm_fraction = false;  //!< crease_confirm_fraction
   bool side_ratio = false;        //!< min_side_ratio
+  bool crease_min_piece = false;  //!< gap_crease_min_piece
 };
 
 //! \brief The noisy path's rules on the measured noise level (auto mode, after the overrides),
 //! linear in the level from strong_noise_from to strong_noise_to and constant above:
 //! crease_confirm_fraction rises from its value to strong_noise_confirm_fraction (never
 //! lowered), tracing.min_side_ratio falls from its value to strong_noise_side_ratio (never
-//! raised). Nothing on the CAD path, nor for a parameter in \p given.
+//! raised), detection.gap_crease_min_piece rises to strong_noise_crease_min_piece (never
+//! lowered, rounded). Nothing on the CAD path, nor for a parameter in \p given.
 void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const NoiseRuleOverrides& given = {});
 
 //! Fills smoothing_iterations and ring of \p choice from the parameters that will run (after
