@@ -114,9 +114,10 @@ struct ExtractParams {
   double strong_noise_side_ratio = 1.0;
   //! Auto mode, noisy path: over the same ramp detection.gap_crease_min_piece rises from its
   //! value to this (never lowered; an explicit gap_crease_min_piece wins; 0 = off). At 0.5 ē the
-  //! noise creases left on a fillet join into pieces of 8–15 vertices, which veto the C1
-  //! profiles that run into them as a crease's leak (rounded box 0.5 ē recall 0.722 → 0.780 with
-  //! 16; docs/method.md, "Strong noise: crease pieces that veto C1").
+  //! noise creases left on a fillet join into pieces of 8–16 vertices (5–8 a run on the rounded
+  //! box; none at 0.3 ē), which veto the C1 profiles that run into them as a crease's leak
+  //! (rounded box 0.5 ē recall 0.722 → 0.780; docs/method.md, "Strong noise: crease pieces that
+  //! veto C1").
   int strong_noise_crease_min_piece = 16;
   CurvatureParams curvature;
   DetectionParams detection;
