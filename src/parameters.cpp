@@ -125,6 +125,10 @@ const ParameterInfo kParameters[] = {
      "Auto mode, noisy path: min_side_ratio falls to this at noise strong_noise_to and above, "
      "from strong_noise_from (0 = off)",
      false, true, "", FL_FIELD(strong_noise_side_ratio)},
+    {"strong_noise_crease_min_piece", "", T::integer, 0, 1000000, false, false,
+     "Auto mode, noisy path: gap_crease_min_piece rises to this at noise strong_noise_to and "
+     "above, from strong_noise_from (0 = off)",
+     false, true, "", FL_FIELD(strong_noise_crease_min_piece)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -201,6 +205,10 @@ const ParameterInfo kParameters[] = {
     {"inflection_flank_filter", "", T::boolean, 0, 1, false, false,
      "With gap_half_step: drop C1 points on the flanks of an inflection", false, true, "",
      FL_FIELD(detection.inflection_flank_filter)},
+    {"gap_filter_cone_deg", "", T::real, 0, 90, false, false,
+     "With gap_half_step: a C1 point the consistency filter dropped is kept where at least two "
+     "other C1 candidates of its ring lie within this angle of +-E3, degrees (0 = off)",
+     false, true, "", FL_FIELD(detection.gap_filter_cone_deg)},
     {"centroid_ring", "", T::integer, 1, 4, false, false,
      "Ring of the centroids that make the representative points", false, true, "",
      FL_FIELD(tracing.centroid_ring)},
@@ -565,6 +573,7 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
     for (const auto& o : overrides) {
       given.confirm_fraction |= o.first == "crease_confirm_fraction";
       given.side_ratio |= o.first == "min_side_ratio";
+      given.crease_min_piece |= o.first == "gap_crease_min_piece";
     }
     apply_noise_rules(c, params, given);
   }
