@@ -596,6 +596,28 @@ std::vector<std::uint8_t> consistency_filter(const TriMesh& mesh, const RingAdja
   return kept;
 }
 
+namespace {
+
+// Runs of C3 points (DetectionParams::sign_run_length): the C3 points of `bits` grouped into
+// pieces connected by mesh edges, sequentially in vertex order (a fixed result for any thread
+// count); each C3 point gets its piece's size, every other vertex 0.
+std::vector<std::uint32_t> sign_run_sizes(const TriMesh& mesh, const std::vector<std::uint8_t>& bits) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint32_t> piece(nv, kNone), size(nv, 0), members;
+  for (std::uint32_t s = 0; s < nv; ++s) {
+    if (!(bits[s] & kFeatureSign) || piece[s] != kNone) continue;
+    members.assign(1, s);
+    piece[s] = s;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      for (std::uint32_t u : mesh.neighbours_of(members[i]))
+        if ((bits[u] & kFeatureSign) && piece[u] == kNone) piece[u] = s, members.push_back(u);
+    for (std::uint32_t u : members) size[u] = static_cast<std::uint32_t>(members.size());
+  }
+  return size;
+}
+
+}  // namespace
+
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
                                       const TensorFrames& frames,
                                       const std::vector<Saliency>& saliency,
@@ -724,6 +746,50 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                   ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction,
                                        params.consistency_filter_sharp)
                   : raw;
+  // C3 at the lower floor (the flank filter below, sign_run_length): the automatic floor grows
+  // with the noise, and from about 0.3 ē it makes a narrow flat strip's middle flat enough for
+  // C3 to fire along it as densely as on a real inflection (docs/method.md, "Strong noise: the
+  // flank filter"); the smoothed profiles themselves do not change with the noise.
+  Context quiet = ctx;
+  quiet.floor = std::min(ctx.floor, params.flat_floor_min / ebar);
+  const bool same_floor = quiet.floor == ctx.floor;
+  auto holds_quietly = [&](std::uint32_t w) {
+    if (same_floor) return true;
+    if (!ctx.valid(w)) return false;
+    const Eigen::Vector3d t = quiet.across(w);
+    if (t.squaredNorm() == 0.0) return false;
+    const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
+    return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
+  };
+  // The C3 points of `bits` that hold at the lower floor too, as kFeatureSign bits.
+  auto quiet_signs_of = [&](const std::vector<std::uint8_t>& bits) {
+    std::vector<std::uint8_t> q(nv, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
+      for (std::size_t v = range.begin(); v != range.end(); ++v)
+        if ((bits[v] & kFeatureSign) && holds_quietly(static_cast<std::uint32_t>(v))) q[v] = kFeatureSign;
+    });
+    return q;
+  };
+  // C3 points on runs (sign_run_length, with gap_half_step). A C3 point is one vertex wide and
+  // drifts across its rows with the noise; over the 2-ring the vertex best aligned with ±E3 is
+  // often two rows on and just off the chain although the next row's point is there, and the
+  // filter dropped points all along the noisy inflection part's line (one row in three near its
+  // ends, where the rest of the line did not reach them). A dropped C3 point is kept where it
+  // lies on a run of at least sign_run_length C3 points connected by mesh edges (those that
+  // hold at the lower floor too). Across a narrow flat strip between a convex and a concave
+  // fillet C3 fires in runs of one to seven (the noisy revolved part at 0.1 ē): those stay
+  // dropped. Only where the automatic floor is at its lower clamp: under stronger noise (0.3 ē)
+  // the strip's C3 points run as long as an inflection's, 11 to 37 on the revolved part, even
+  // at the lower floor (docs/method.md).
+  const bool sign_runs = params.gap_half_step && params.sign_run_length > 0 && same_floor;
+  const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
+  if (sign_runs && params.consistency_filter) {
+    const std::vector<std::uint8_t> q = quiet_signs_of(raw);
+    const std::vector<std::uint32_t> run = sign_run_sizes(mesh, q);
+    for (std::size_t v = 0; v < nv; ++v)
+      if (q[v] && !r.feature[v] && run[v] >= min_run) r.feature[v] = raw[v];
+  }
+
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
   // its valley is on a C3 line — at least three C3 points, after the consistency filter, among
@@ -735,29 +801,28 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   // enough for C3 to fire along it as densely as on a real inflection (docs/method.md, "Strong
   // noise: the flank filter"); the smoothed profiles themselves do not change with the noise.
   if (params.gap_half_step && params.inflection_flank_filter) {
-    Context quiet = ctx;
-    quiet.floor = std::min(ctx.floor, params.flat_floor_min / ebar);
-    const bool same_floor = quiet.floor == ctx.floor;
-    auto quiet_inflection_point = [&](std::uint32_t w) {
-      if (!(r.feature[w] & kFeatureSign)) return false;
-      if (same_floor) return true;
-      if (!ctx.valid(w)) return false;
-      const Eigen::Vector3d t = quiet.across(w);
-      if (t.squaredNorm() == 0.0) return false;
-      const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
-      return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
-    };
+    auto quiet_inflection_point = [&](std::uint32_t w) { return (r.feature[w] & kFeatureSign) && holds_quietly(w); };
+    // With sign_run_length: or the valley vertex or a 1-ring member is a C3 point (holding at
+    // the lower floor too) on a run of at least that many C3 points. Where the line has a hole
+    // or drifts off its rows (the noisy inflection part near its end walls) three C3 points
+    // rarely meet in one 1-ring, and the flank points left there linked into the C3 line,
+    // which the kind split then cut (docs/method.md).
+    const std::vector<std::uint32_t> run =
+        sign_runs ? sign_run_sizes(mesh, quiet_signs_of(r.feature)) : std::vector<std::uint32_t>{};
+    auto on_run = [&](std::uint32_t w) { return sign_runs && run[w] >= min_run; };
     std::vector<std::uint8_t> flank(nv, 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
       for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
         const std::uint32_t u = valley[vi];
         if (u == kNone || !(r.feature[vi] & kFeatureGap)) continue;
         int signs = (r.feature[u] & kFeatureSign) != 0, quiet_signs = quiet_inflection_point(u);
+        bool run_beside = on_run(u);
         for (std::uint32_t w : mesh.neighbours_of(u)) {
           signs += (r.feature[w] & kFeatureSign) != 0;
           quiet_signs += quiet_inflection_point(w);
+          run_beside = run_beside || on_run(w);
         }
-        flank[vi] = signs >= 3 && quiet_signs >= 2;
+        flank[vi] = (signs >= 3 && quiet_signs >= 2) || run_beside;
       }
     });
     for (std::size_t v = 0; v < nv; ++v)
