@@ -746,50 +746,24 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                   ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction,
                                        params.consistency_filter_sharp)
                   : raw;
-  // C3 at the lower floor (the flank filter below, sign_run_length): the automatic floor grows
-  // with the noise, and from about 0.3 ē it makes a narrow flat strip's middle flat enough for
-  // C3 to fire along it as densely as on a real inflection (docs/method.md, "Strong noise: the
-  // flank filter"); the smoothed profiles themselves do not change with the noise.
-  Context quiet = ctx;
-  quiet.floor = std::min(ctx.floor, params.flat_floor_min / ebar);
-  const bool same_floor = quiet.floor == ctx.floor;
-  auto holds_quietly = [&](std::uint32_t w) {
-    if (same_floor) return true;
-    if (!ctx.valid(w)) return false;
-    const Eigen::Vector3d t = quiet.across(w);
-    if (t.squaredNorm() == 0.0) return false;
-    const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
-    return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
-  };
-  // The C3 points of `bits` that hold at the lower floor too, as kFeatureSign bits.
-  auto quiet_signs_of = [&](const std::vector<std::uint8_t>& bits) {
-    std::vector<std::uint8_t> q(nv, 0);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
-      for (std::size_t v = range.begin(); v != range.end(); ++v)
-        if ((bits[v] & kFeatureSign) && holds_quietly(static_cast<std::uint32_t>(v))) q[v] = kFeatureSign;
-    });
-    return q;
-  };
   // C3 points on runs (sign_run_length, with gap_half_step). A C3 point is one vertex wide and
   // drifts across its rows with the noise; over the 2-ring the vertex best aligned with ±E3 is
   // often two rows on and just off the chain although the next row's point is there, and the
   // filter dropped points all along the noisy inflection part's line (one row in three near its
   // ends, where the rest of the line did not reach them). A dropped C3 point is kept where it
-  // lies on a run of at least sign_run_length C3 points connected by mesh edges (those that
-  // hold at the lower floor too). Across a narrow flat strip between a convex and a concave
-  // fillet C3 fires in runs of one to seven (the noisy revolved part at 0.1 ē): those stay
-  // dropped. Only where the automatic floor is at its lower clamp: under stronger noise (0.3 ē)
-  // the strip's C3 points run as long as an inflection's, 11 to 37 on the revolved part, even
-  // at the lower floor (docs/method.md).
-  const bool sign_runs = params.gap_half_step && params.sign_run_length > 0 && same_floor;
+  // lies on a run of at least sign_run_length C3 points connected by mesh edges. Across a
+  // narrow flat strip between a convex and a concave fillet C3 fires in runs of one to seven
+  // (the noisy revolved part at 0.1 ē): those stay dropped. Only where the flat floor is at
+  // most its lower clamp: above it (the revolved part at 0.3 ē) the strip's C3 points run as
+  // long as an inflection's, 11 to 37 (docs/method.md, "C3 runs").
   const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
+  const bool sign_runs =
+      params.gap_half_step && min_run > 0 && ctx.floor <= params.flat_floor_min / ebar;
   if (sign_runs && params.consistency_filter) {
-    const std::vector<std::uint8_t> q = quiet_signs_of(raw);
-    const std::vector<std::uint32_t> run = sign_run_sizes(mesh, q);
+    const std::vector<std::uint32_t> run = sign_run_sizes(mesh, raw);
     for (std::size_t v = 0; v < nv; ++v)
-      if (q[v] && !r.feature[v] && run[v] >= min_run) r.feature[v] = raw[v];
+      if ((raw[v] & kFeatureSign) && !r.feature[v] && run[v] >= min_run) r.feature[v] = raw[v];
   }
-
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
   // its valley is on a C3 line — at least three C3 points, after the consistency filter, among
@@ -801,14 +775,23 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
   // enough for C3 to fire along it as densely as on a real inflection (docs/method.md, "Strong
   // noise: the flank filter"); the smoothed profiles themselves do not change with the noise.
   if (params.gap_half_step && params.inflection_flank_filter) {
-    auto quiet_inflection_point = [&](std::uint32_t w) { return (r.feature[w] & kFeatureSign) && holds_quietly(w); };
-    // With sign_run_length: or the valley vertex or a 1-ring member is a C3 point (holding at
-    // the lower floor too) on a run of at least that many C3 points. Where the line has a hole
-    // or drifts off its rows (the noisy inflection part near its end walls) three C3 points
-    // rarely meet in one 1-ring, and the flank points left there linked into the C3 line,
-    // which the kind split then cut (docs/method.md).
-    const std::vector<std::uint32_t> run =
-        sign_runs ? sign_run_sizes(mesh, quiet_signs_of(r.feature)) : std::vector<std::uint32_t>{};
+    Context quiet = ctx;
+    quiet.floor = std::min(ctx.floor, params.flat_floor_min / ebar);
+    const bool same_floor = quiet.floor == ctx.floor;
+    auto quiet_inflection_point = [&](std::uint32_t w) {
+      if (!(r.feature[w] & kFeatureSign)) return false;
+      if (same_floor) return true;
+      if (!ctx.valid(w)) return false;
+      const Eigen::Vector3d t = quiet.across(w);
+      if (t.squaredNorm() == 0.0) return false;
+      const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
+      return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
+    };
+    // Or, with sign_run_length, the valley vertex or a 1-ring member of it is a C3 point on a
+    // run of at least that many: where the line has a hole or drifts off its rows (the noisy
+    // inflection part near its end walls) three C3 points rarely meet in one 1-ring, and the
+    // flank points left there linked into the C3 line, which the kind split then cut.
+    const std::vector<std::uint32_t> run = sign_runs ? sign_run_sizes(mesh, r.feature) : std::vector<std::uint32_t>{};
     auto on_run = [&](std::uint32_t w) { return sign_runs && run[w] >= min_run; };
     std::vector<std::uint8_t> flank(nv, 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {

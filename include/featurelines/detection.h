@@ -104,7 +104,8 @@ struct DetectionParams {
   //! of at least this many C3 points connected by mesh edges, and (inflection_flank_filter) a
   //! C1 point whose valley vertex or a 1-ring member of it is on such a run is a flank point.
   //! Over the 2-ring the filter's best-aligned vertex is often two rows on and just off a noisy
-  //! C3 chain; a narrow flat strip's C3 points come in runs of one to three. 0 = off.
+  //! C3 chain; a narrow flat strip's C3 points come in runs of one to seven. Only where the flat
+  //! floor is at most flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
   int sign_run_length = 8;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
