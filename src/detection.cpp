@@ -746,24 +746,6 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
                   ? consistency_filter(mesh, ring, frames, saliency, raw, along_e3, params.crease_neighbour_fraction,
                                        params.consistency_filter_sharp)
                   : raw;
-  // C3 points on runs (sign_run_length, with gap_half_step). A C3 point is one vertex wide and
-  // drifts across its rows with the noise; over the 2-ring the vertex best aligned with ±E3 is
-  // often two rows on and just off the chain although the next row's point is there, and the
-  // filter dropped points all along the noisy inflection part's line (one row in three near its
-  // ends, where the rest of the line did not reach them). A dropped C3 point is kept where it
-  // lies on a run of at least sign_run_length C3 points connected by mesh edges. Across a
-  // narrow flat strip between a convex and a concave fillet C3 fires in runs of one to seven
-  // (the noisy revolved part at 0.1 ē): those stay dropped. Only where the flat floor is at
-  // most its lower clamp: above it (the revolved part at 0.3 ē) the strip's C3 points run as
-  // long as an inflection's, 11 to 37 (docs/method.md, "C3 runs").
-  const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
-  const bool sign_runs =
-      params.gap_half_step && min_run > 0 && ctx.floor <= params.flat_floor_min / ebar;
-  if (sign_runs && params.consistency_filter) {
-    const std::vector<std::uint32_t> run = sign_run_sizes(mesh, raw);
-    for (std::size_t v = 0; v < nv; ++v)
-      if ((raw[v] & kFeatureSign) && !r.feature[v] && run[v] >= min_run) r.feature[v] = raw[v];
-  }
   // A half-step C1 point whose profile fell into an inflection is the inflection's blurred flank
   // (|k1| dips to zero there, and the point sits 2–3 ē beside the inflection line): no gap if
   // its valley is on a C3 line — at least three C3 points, after the consistency filter, among
@@ -787,10 +769,17 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
       return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
     };
-    // Or, with sign_run_length, the valley vertex or a 1-ring member of it is a C3 point on a
-    // run of at least that many: where the line has a hole or drifts off its rows (the noisy
-    // inflection part near its end walls) three C3 points rarely meet in one 1-ring, and the
-    // flank points left there linked into the C3 line, which the kind split then cut.
+    // Or (sign_run_length) the valley vertex or a 1-ring member of it is a C3 point on a run of
+    // at least that many C3 points connected by mesh edges. Where the line has a hole or drifts
+    // off its rows (the noisy inflection part near its end walls, where the smoothed zero
+    // crossing moves up to 1.3 ē towards the convex side) three C3 points rarely meet in one
+    // 1-ring, and the flank points left there linked into the C3 line, which the kind split
+    // then cut into C1 pieces. A narrow flat strip between a convex and a concave fillet has
+    // C3 points in runs of one to seven (the noisy revolved part at 0.1 ē), and its boundaries
+    // stay. Only where the flat floor is at most its lower clamp: above it the strip's runs are
+    // as long as a line's (11 to 37 on the revolved part at 0.3 ē; docs/method.md, "C3 runs").
+    const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
+    const bool sign_runs = min_run > 0 && same_floor;
     const std::vector<std::uint32_t> run = sign_runs ? sign_run_sizes(mesh, r.feature) : std::vector<std::uint32_t>{};
     auto on_run = [&](std::uint32_t w) { return sign_runs && run[w] >= min_run; };
     std::vector<std::uint8_t> flank(nv, 0);

@@ -198,9 +198,8 @@ const ParameterInfo kParameters[] = {
      "With gap_half_step: drop C1 points on the flanks of an inflection", false, true, "",
      FL_FIELD(detection.inflection_flank_filter)},
     {"sign_run_length", "", T::integer, 0, 1000000, false, false,
-     "With gap_half_step: C3 points on a run of at least this many C3 points connected by mesh "
-     "edges survive the consistency filter and mark the C1 points beside them as inflection "
-     "flanks (0 = off)",
+     "Inflection flank filter: a C1 point whose profile valley touches a run of at least this "
+     "many C3 points connected by mesh edges is a flank point (low noise only; 0 = off)",
      false, true, "", FL_FIELD(detection.sign_run_length)},
     {"centroid_ring", "", T::integer, 1, 4, false, false,
      "Ring of the centroids that make the representative points", false, true, "",

@@ -833,5 +833,56 @@ TEST(Detection, StrongNoiseKeepsTheBoundariesOfANarrowFlatStrip) {
   EXPECT_GT(inflection.precision, 0.98);
 }
 
+// C3 runs (sign_run_length, docs/method.md "C3 runs"): near the end walls of the noisy
+// inflection part the C3 line has holes and drifts, three C3 points rarely meet in one 1-ring,
+// and the C1 flank points left there linked into the inflection line, which the kind split then
+// cut. A valley touching a run of C3 points marks them as flanks too: the sign curve is one line
+// over more of its length. Across the revolved part's narrow flat strip (runs of one to seven C3
+// points at 0.1 ē) nothing changes.
+TEST(Detection, NoisyInflectionLineStaysWholeWithSignRuns) {
+  auto run = [](const TriMesh& m, int run_length, EvaluationResult* e, const std::vector<FeatureLine>& truth) {
+    ModeChoice c;
+    ExtractParams p = resolve_params("auto", m, {}, &c);
+    EXPECT_EQ(c.path, "noisy");
+    p.detection.sign_run_length = run_length;
+    ExtractResult r = extract(m, p);
+    if (e) *e = evaluate_lines(truth, r.tracing.lines, m.mean_edge_length);
+    return r;
+  };
+  // As `featurelines generate inflection --tess irregular --noise 0.1 --seed S` (docs/accuracy.md).
+  auto part = [](const char* name, std::uint64_t seed) {
+    PartParams pp;
+    pp.tess = Tessellation::irregular;
+    pp.seed = seed;
+    GeneratedMesh g = generate_part(name, pp);
+    add_noise(g, 0.1, seed ^ 0x9e3779b97f4a7c15ull);
+    return g;
+  };
+  double with_runs = 0.0, without = 0.0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const GeneratedMesh g = part("inflection", seed);
+    const TriMesh m = test::mesh_of(g);
+    std::size_t sign_curve = 0;
+    while (g.truth[sign_curve].cause != LineCause::sign) ++sign_curve;
+    EvaluationResult a, b;
+    const ExtractResult ra = run(m, 8, &a, g.truth), rb = run(m, 0, &b, g.truth);
+    std::printf("seed %d: sign curve integrity %.3f with runs, %.3f without\n", int(seed),
+                a.per_curve.at(sign_curve).integrity, b.per_curve.at(sign_curve).integrity);
+    with_runs += a.per_curve.at(sign_curve).integrity / 3.0;
+    without += b.per_curve.at(sign_curve).integrity / 3.0;
+    EXPECT_GE(ra.detection.n_flank_removed, rb.detection.n_flank_removed) << seed;
+    EXPECT_GE(a.precision, b.precision) << seed;  // measured 1.000 on every seed, as before
+  }
+  RecordProperty("sign_integrity_with_runs", std::to_string(with_runs));
+  RecordProperty("sign_integrity_without", std::to_string(without));
+  std::printf("sign curve integrity, mean of 3 seeds: %.3f with runs, %.3f without\n", with_runs, without);
+  // Measured: 0.578 / 0.844 / 0.565 → 0.578 / 0.844 / 1.000 (mean 0.662 → 0.807).
+  EXPECT_GT(with_runs, without + 0.1);
+  EXPECT_GT(with_runs, 0.78);
+  const GeneratedMesh g = part("revolved", 3);
+  const TriMesh m = test::mesh_of(g);
+  EXPECT_EQ(run(m, 8, nullptr, g.truth).detection.feature, run(m, 0, nullptr, g.truth).detection.feature);
+}
+
 }  // namespace
 }  // namespace fl

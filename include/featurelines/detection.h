@@ -100,12 +100,12 @@ struct DetectionParams {
   //! crossing of an inflection (a valley on a C3 line): smoothing turns an inflection into a
   //! valley of |k1| and the half-step test drew C1 lines 2–3 ē on both sides of it.
   bool inflection_flank_filter = true;
-  //! With gap_half_step: a C3 point the consistency filter drops is kept where it lies on a run
-  //! of at least this many C3 points connected by mesh edges, and (inflection_flank_filter) a
-  //! C1 point whose valley vertex or a 1-ring member of it is on such a run is a flank point.
-  //! Over the 2-ring the filter's best-aligned vertex is often two rows on and just off a noisy
-  //! C3 chain; a narrow flat strip's C3 points come in runs of one to seven. Only where the flat
-  //! floor is at most flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
+  //! With inflection_flank_filter: a C1 point whose valley vertex or a 1-ring member of it is
+  //! a C3 point on a run of at least this many C3 points connected by mesh edges is a flank
+  //! point too (besides three C3 points in the valley's 1-ring): near the ends of a noisy
+  //! inflection line, where it has holes and drifts, three rarely meet. A narrow flat strip's
+  //! C3 points come in runs of one to seven. Only where the flat floor is at most
+  //! flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
   int sign_run_length = 8;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
