@@ -776,8 +776,10 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     // 1-ring, and the flank points left there linked into the C3 line, which the kind split
     // then cut into C1 pieces. A narrow flat strip between a convex and a concave fillet has
     // C3 points in runs of one to seven (the noisy revolved part at 0.1 ē), and its boundaries
-    // stay. Only where the flat floor is at most its lower clamp: above it the strip's runs are
-    // as long as a line's (11 to 37 on the revolved part at 0.3 ē; docs/method.md, "C3 runs").
+    // stay; a wider strip has longer runs (14 on fandisk_noisy0.1's, 6 ē wide), but its
+    // boundaries' valleys are 4–5 ē off, an inflection's flanks 1.7–2.5 ē. Only where the flat
+    // floor is at most its lower clamp: above it the strip's runs are as long as a line's (11 to
+    // 37 on the revolved part at 0.3 ē; docs/method.md, "C3 runs").
     const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
     const bool sign_runs = min_run > 0 && same_floor;
     const std::vector<std::uint32_t> run = sign_runs ? sign_run_sizes(mesh, r.feature) : std::vector<std::uint32_t>{};
@@ -788,11 +790,12 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
         const std::uint32_t u = valley[vi];
         if (u == kNone || !(r.feature[vi] & kFeatureGap)) continue;
         int signs = (r.feature[u] & kFeatureSign) != 0, quiet_signs = quiet_inflection_point(u);
-        bool run_beside = on_run(u);
+        const bool near_valley = (mesh.position(u) - mesh.position(static_cast<std::uint32_t>(vi))).norm() <= 4.0 * ebar;
+        bool run_beside = near_valley && on_run(u);
         for (std::uint32_t w : mesh.neighbours_of(u)) {
           signs += (r.feature[w] & kFeatureSign) != 0;
           quiet_signs += quiet_inflection_point(w);
-          run_beside = run_beside || on_run(w);
+          run_beside = run_beside || (near_valley && on_run(w));
         }
         flank[vi] = (signs >= 3 && quiet_signs >= 2) || run_beside;
       }

@@ -101,8 +101,9 @@ struct DetectionParams {
   //! valley of |k1| and the half-step test drew C1 lines 2–3 ē on both sides of it.
   bool inflection_flank_filter = true;
   //! With inflection_flank_filter: a C1 point whose valley vertex or a 1-ring member of it is
-  //! a C3 point on a run of at least this many C3 points connected by mesh edges is a flank
-  //! point too (besides three C3 points in the valley's 1-ring): near the ends of a noisy
+  //! a C3 point on a run of at least this many C3 points connected by mesh edges, and the
+  //! valley is within 4 ē, is a flank point too (besides three C3 points in the valley's
+  //! 1-ring): near the ends of a noisy
   //! inflection line, where it has holes and drifts, three rarely meet. A narrow flat strip's
   //! C3 points come in runs of one to seven. Only where the flat floor is at most
   //! flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
