@@ -631,6 +631,24 @@ void keep_gap_runs(const TriMesh& mesh, const RingAdjacency& ring, const TensorF
     if (restored[v]) kept[v] |= kFeatureGap;
 }
 
+// Runs of C3 points (DetectionParams::sign_run_length): the C3 points of `bits` grouped into
+// pieces connected by mesh edges, sequentially in vertex order (a fixed result for any thread
+// count); each C3 point gets its piece's size, every other vertex 0.
+std::vector<std::uint32_t> sign_run_sizes(const TriMesh& mesh, const std::vector<std::uint8_t>& bits) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint32_t> piece(nv, kNone), size(nv, 0), members;
+  for (std::uint32_t s = 0; s < nv; ++s) {
+    if (!(bits[s] & kFeatureSign) || piece[s] != kNone) continue;
+    members.assign(1, s);
+    piece[s] = s;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      for (std::uint32_t u : mesh.neighbours_of(members[i]))
+        if ((bits[u] & kFeatureSign) && piece[u] == kNone) piece[u] = s, members.push_back(u);
+    for (std::uint32_t u : members) size[u] = static_cast<std::uint32_t>(members.size());
+  }
+  return size;
+}
+
 }  // namespace
 
 DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& ring,
@@ -793,17 +811,35 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
       const std::uint32_t f = quiet.along(w, t), b = quiet.along(w, -t);
       return f != kNone && b != kNone && sign_condition(quiet, w, t, f, b);
     };
+    // Or (sign_run_length) the valley vertex or a 1-ring member of it is a C3 point on a run of
+    // at least that many C3 points connected by mesh edges. Where the line has a hole or drifts
+    // off its rows (the noisy inflection part near its end walls, where the smoothed zero
+    // crossing moves up to 1.3 ē towards the convex side) three C3 points rarely meet in one
+    // 1-ring, and the flank points left there linked into the C3 line, which the kind split
+    // then cut into C1 pieces. A narrow flat strip between a convex and a concave fillet has
+    // C3 points in runs of one to seven (the noisy revolved part at 0.1 ē), and its boundaries
+    // stay; a wider strip has longer runs (14 on fandisk_noisy0.1's, 6 ē wide), but its
+    // boundaries' valleys are 4–5 ē off, an inflection's flanks 1.7–2.5 ē. Only where the flat
+    // floor is at most its lower clamp: above it the strip's runs are as long as a line's (11 to
+    // 37 on the revolved part at 0.3 ē; docs/method.md, "C3 runs").
+    const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
+    const bool sign_runs = min_run > 0 && same_floor;
+    const std::vector<std::uint32_t> run = sign_runs ? sign_run_sizes(mesh, r.feature) : std::vector<std::uint32_t>{};
+    auto on_run = [&](std::uint32_t w) { return sign_runs && run[w] >= min_run; };
     std::vector<std::uint8_t> flank(nv, 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
       for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
         const std::uint32_t u = valley[vi];
         if (u == kNone || !(r.feature[vi] & kFeatureGap)) continue;
         int signs = (r.feature[u] & kFeatureSign) != 0, quiet_signs = quiet_inflection_point(u);
+        const bool near_valley = (mesh.position(u) - mesh.position(static_cast<std::uint32_t>(vi))).norm() <= 4.0 * ebar;
+        bool run_beside = near_valley && on_run(u);
         for (std::uint32_t w : mesh.neighbours_of(u)) {
           signs += (r.feature[w] & kFeatureSign) != 0;
           quiet_signs += quiet_inflection_point(w);
+          run_beside = run_beside || (near_valley && on_run(w));
         }
-        flank[vi] = signs >= 3 && quiet_signs >= 2;
+        flank[vi] = (signs >= 3 && quiet_signs >= 2) || run_beside;
       }
     });
     for (std::size_t v = 0; v < nv; ++v)

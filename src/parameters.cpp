@@ -209,6 +209,10 @@ const ParameterInfo kParameters[] = {
      "With gap_half_step: a C1 point the consistency filter dropped is kept where at least two "
      "other C1 candidates of its ring lie within this angle of +-E3, degrees (0 = off)",
      false, true, "", FL_FIELD(detection.gap_filter_cone_deg)},
+    {"sign_run_length", "", T::integer, 0, 1000000, false, false,
+     "Inflection flank filter: a C1 point whose profile valley touches a run of at least this "
+     "many C3 points connected by mesh edges is a flank point (low noise only; 0 = off)",
+     false, true, "", FL_FIELD(detection.sign_run_length)},
     {"centroid_ring", "", T::integer, 1, 4, false, false,
      "Ring of the centroids that make the representative points", false, true, "",
      FL_FIELD(tracing.centroid_ring)},

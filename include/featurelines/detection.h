@@ -107,6 +107,14 @@ struct DetectionParams {
   //! turns E3 too): at 0.5 ē it removed about a third of the rounded box's C1 points, nearly all
   //! on its boundaries (docs/method.md, "Strong noise: C1 runs through the consistency filter").
   double gap_filter_cone_deg = 30.0;
+  //! With inflection_flank_filter: a C1 point whose valley vertex or a 1-ring member of it is
+  //! a C3 point on a run of at least this many C3 points connected by mesh edges, and the
+  //! valley is within 4 ē, is a flank point too (besides three C3 points in the valley's
+  //! 1-ring): near the ends of a noisy
+  //! inflection line, where it has holes and drifts, three rarely meet. A narrow flat strip's
+  //! C3 points come in runs of one to seven. Only where the flat floor is at most
+  //! flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
+  int sign_run_length = 8;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
   //! its ring's dominant line field) for gap_reach steps each way; V is a point where A changes
