@@ -35,8 +35,11 @@ struct FitParams {
   //! up to max_points from the subsample's parameters. [50, max_points]; 300.
   int choice_points = 300;
   //! Levenberg–Marquardt iterations per robust reweighting round (≥ 1; the loop stops earlier
-  //! when the cost no longer falls).
-  int iterations = 20;
+  //! when the cost no longer falls). 10 (was 20 until session 11): fits of the right type
+  //! converge in a few; the rounds that ran to 20 were the wrong types on surfaces no type fits
+  //! exactly (a subdivided fandisk: half its 3.3M-face segmentation time), whose RMS only has to
+  //! lose the choice (docs/method.md, "Speed").
+  int iterations = 10;
   //! Huber threshold in robust standard deviations (1.4826·MAD of the residuals). > 0.
   double huber_k = 2.0;
 };
