@@ -43,8 +43,8 @@ INSTANTIATE_TEST_SUITE_P(
         Target{"inflection", "aligned", 0.98, 0.98}, Target{"cube", "irregular", 0.90, 0.90},
         Target{"rounded-box", "irregular", 0.90, 0.90}, Target{"inflection", "irregular", 0.90, 0.90},
         Target{"cube", "noisy", 0.85, 0.85},
-        // Below target: the sign (C3) line at 0.1 ē, 0.815 on seed 1 since the bench's noise
-        // was drawn independently of the tessellation's jitter (docs/accuracy.md, session 11).
+        // Below target: the sign (C3) line at 0.1 ē on seed 1, 0.81 since the bench's noise is
+        // drawn independently of the tessellation's jitter (docs/accuracy.md, session 11).
         Target{"inflection", "noisy", 0.80, 0.85},
         Target{"rounded-box", "noisy", 0.85, 0.85}, Target{"revolved", "aligned", 0.98, 0.98},
         Target{"revolved", "irregular", 0.90, 0.90}, Target{"revolved", "noisy", 0.85, 0.85}),
@@ -144,9 +144,7 @@ TEST(LineAccuracyKinds, InflectionsAndFlatStripsAreToldApart) {
     // Noisy: the bridging of holes (issue 10) joins the short false gap pieces beside the
     // inflection line into lines long enough to keep (0.98 → 0.975); a flank filter in tracing
     // recovered 0.98 but cut real boundaries elsewhere (docs/method.md, §3.3 lines).
-    // (Noisy 0.970 on the noise realization correlated with the jitter, 0.9697 on an independent
-    // one: the floor is 0.965.)
-    EXPECT_GE(r.e.kind_accuracy, std::string(mode) == "noisy" ? 0.965 : 0.98) << mode;
+    EXPECT_GE(r.e.kind_accuracy, std::string(mode) == "noisy" ? 0.97 : 0.98) << mode;
   }
   // The sample part's flange: a concave fillet, a 3.5-edge flat strip, a convex round. Two C1
   // lines, not an inflection between them (kind accuracy was 0.87); its body cylinder meets the
