@@ -150,7 +150,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
           if (big[j][0] == big[j - 1][0] && big[j][1] == big[j - 1][1]) drop[big[j][2]] = kDuplicate;
       }
     });
-    bucket_faces = {};
+    detail::release(bucket_faces);  // `= {}` would only clear it (initializer_list)
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf_in; ++f) {
       if (drop[f] == kDegenerate) {

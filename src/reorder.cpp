@@ -122,7 +122,7 @@ MeshOrder locality_order(const TriMesh& mesh) {
       order.vertex_new[keys[i].second] = static_cast<std::uint32_t>(i);
     }
   });
-  keys = {};
+  detail::release(keys);
 
   // Faces by their corners' new indices, rotated so that the smallest comes first (the face's
   // cyclic order is kept, so two orientations of one triangle differ): bucketed by that smallest
@@ -347,7 +347,7 @@ void restore_input_order(ExtractResult& r, const MeshOrder& order) {
     restore_through(c->k1, d, order, 1);
     restore_through(c->k2, d, order, 1);
   }
-  d = {};
+  detail::release(d);
   std::vector<std::uint8_t> b;
   for (Curvatures* c : {&r.curvature, &r.line_curvature}) {  // empty arrays are skipped
     restore_through(c->degenerate, b, order, 1);

@@ -17,6 +17,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "detail/huge_pages.h"
+
 namespace fl {
 namespace {
 
@@ -315,7 +317,7 @@ std::vector<double> edge_directions(const TriMesh& mesh, const FaceGeometry& fac
   for (std::size_t v = 0, i = 0; v < nv && i < at.size(); ++v)
     for (std::size_t s = mesh.vv_offsets[v]; s < mesh.vv_offsets[v + 1]; ++s)
       if (half[s]) at[i++] = {mesh.vertex_vertices[s], std::uint8_t(half[s] & kClassMask), (half[s] & kConvex) != 0};
-  half = {};
+  detail::release(half);
   // One line, one verdict: the in-range edges that continue each other (sharing a vertex,
   // within parallel_angle_deg, the same sense) form a line; where a fifth or more of a line's
   // edges are facets of a round (round_share), its crease-like edges are the round's too. A fillet
