@@ -1619,6 +1619,16 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       // instead of up to five; only candidates that pass get the full choice.
       const PointSet union_points = region_points(mesh, geo, both, max_pts);
       double rms_t = kInf;
+      // A pre-test on the choice subsample first (session 11): a pair whose union fits type t
+      // on choice_points points no better than twice the allowed RMS is out, at a fifth of the
+      // full fit's cost; the factor 2 is margin for the subsample's RMS differing from the full
+      // set's (docs/method.md, "Speed").
+      if (union_points.points.size() > static_cast<std::size_t>(params.fit.choice_points)) {
+        FitParams pre = params.fit;
+        pre.max_points = std::max(params.fit.choice_points, 50);
+        fit_primitive_type(union_points, t, ebar, rms_t, pre);
+        if (!(rms_t <= 2.0 * allowed)) continue;
+      }
       fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
       if (!(rms_t <= allowed)) continue;
       const PrimitiveFit fu = fit_primitive(union_points, ebar, params.fit);
