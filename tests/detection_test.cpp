@@ -886,14 +886,7 @@ TEST(Detection, NoisyInflectionLineStaysWholeWithSignRuns) {
     return r;
   };
   // As `featurelines generate inflection --tess irregular --noise 0.1 --seed S` (docs/accuracy.md).
-  auto part = [](const char* name, std::uint64_t seed) {
-    PartParams pp;
-    pp.tess = Tessellation::irregular;
-    pp.seed = seed;
-    GeneratedMesh g = generate_part(name, pp);
-    add_noise(g, 0.1, seed ^ 0x9e3779b97f4a7c15ull);
-    return g;
-  };
+  auto part = [](const char* name, std::uint64_t seed) { return test::cli_part(name, 0.1, seed); };
   double with_runs = 0.0, without = 0.0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     const GeneratedMesh g = part("inflection", seed);

@@ -325,11 +325,7 @@ TEST(Saliency, NoCreaseHoleWhereTheInflectionProfileIsSteepest) {
   // 7 ē of that edge surface (its line broke there: integrity 0.506). The jump a ring off
   // keeps them.
   // As `featurelines generate inflection --tess irregular --noise 0.1 --seed 1` makes it.
-  PartParams pp;
-  pp.tess = Tessellation::irregular;
-  pp.seed = 1;
-  GeneratedMesh g = generate_part("inflection", pp);
-  add_noise(g, 0.1, std::uint64_t(1) ^ 0x9e3779b97f4a7c15ull);
+  const GeneratedMesh g = test::cli_part("inflection", 0.1, 1);
   const TriMesh m = test::mesh_of(g);
   const FeatureLine* edge = nullptr;
   for (const FeatureLine& c : g.truth)
@@ -421,11 +417,7 @@ TEST(Saliency, SharpChainsFollowTheEdgesAboveTheNoise) {
 TEST(Saliency, SharpChainsCloseTheCubesCreaseHoles) {
   // `featurelines generate cube --tess irregular --noise 0.1 --seed 1`: the confirm demoted a
   // stretch of one edge's raw creases (worst curve integrity 0.852); the sharp chains keep them.
-  PartParams pp;
-  pp.tess = Tessellation::irregular;
-  pp.seed = 1;
-  GeneratedMesh g = generate_part("cube", pp);
-  add_noise(g, 0.1, std::uint64_t(1) ^ 0x9e3779b97f4a7c15ull);
+  const GeneratedMesh g = test::cli_part("cube", 0.1, 1);
   const TriMesh m = test::mesh_of(g);
   ExtractParams p = ExtractParams::noisy();
   p.sharp_chain_length = 0.0;

@@ -21,6 +21,18 @@ inline GeneratedMesh noisy_part(const char* name, double noise, std::uint64_t se
   return g;
 }
 
+//! A part as `featurelines generate NAME --tess irregular --noise NOISE --seed SEED` makes it:
+//! the noise's seed derived from the tessellation's (the same seed would repeat the jitter's
+//! random numbers as noise).
+inline GeneratedMesh cli_part(const char* name, double noise, std::uint64_t seed) {
+  PartParams pp;
+  pp.tess = Tessellation::irregular;
+  pp.seed = seed;
+  GeneratedMesh g = generate_part(name, pp);
+  if (noise > 0) add_noise(g, noise, seed ^ 0x9e3779b97f4a7c15ull);
+  return g;
+}
+
 inline Eigen::Vector3d at(const std::vector<double>& a, std::size_t v) {
   return {a[3 * v], a[3 * v + 1], a[3 * v + 2]};
 }
