@@ -732,40 +732,63 @@ namespace {
 //! beside it (inflection lines go first there, for the opposite case: gap flanks beside a real
 //! inflection, which run beside it but not past both its ends). \return lines removed.
 std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, double dist, double ebar) {
+  auto is_sign = [](const LineChain& c) { return !c.c0 && dominant_cause(c) == 3 && c.points.size() >= 2; };
+  auto is_gap = [](const LineChain& c) { return !c.c0 && dominant_cause(c) == 1 && c.points.size() >= 2; };
+  if (!(dist > 0.0) || std::none_of(chains.begin(), chains.end(), is_sign)) return 0;
   std::vector<double> lengths(chains.size());
-  std::vector<Eigen::AlignedBox3d> boxes(chains.size());
-  for (std::size_t i = 0; i < chains.size(); ++i) {
-    lengths[i] = chain_length(chains[i]);
-    for (const Eigen::Vector3d& p : chains[i].points) boxes[i].extend(p);
+  for (std::size_t i = 0; i < chains.size(); ++i) lengths[i] = chain_length(chains[i]);
+  // The gap lines' segments with their arclength from the line's start, found near a point by
+  // a grid as in the duplicate cut (a segment within dist of a query is reported).
+  struct GapSegment {
+    std::uint32_t chain;
+    Eigen::Vector3d a, b;
+    double arc;
+  };
+  std::vector<GapSegment> segments;
+  const double cell = dist / 0.75;
+  PointGrid grid(cell);
+  for (std::uint32_t g = 0; g < chains.size(); ++g) {
+    if (!is_gap(chains[g])) continue;
+    const LineChain& c = chains[g];
+    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
+    double arc = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3d& a = c.points[k];
+      const Eigen::Vector3d& b = c.points[(k + 1) % n];
+      insert_segment(grid, a, b, cell, static_cast<std::uint32_t>(segments.size()));
+      segments.push_back({g, a, b, arc});
+      arc += (b - a).norm();
+    }
   }
   std::vector<std::uint8_t> drop(chains.size(), 0);
+  struct Along {
+    std::size_t within = 0;
+    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  };
+  std::unordered_map<std::uint32_t, Along> along;                     // per gap line, for one sign line
+  std::unordered_map<std::uint32_t, std::pair<double, double>> nearest;  // per gap line: distance, arclength
   for (std::size_t si = 0; si < chains.size(); ++si) {
-    const LineChain& sign = chains[si];
-    if (sign.c0 || dominant_cause(sign) != 3 || sign.points.size() < 2) continue;
-    for (std::size_t gi = 0; gi < chains.size() && !drop[si]; ++gi) {
-      const LineChain& gap = chains[gi];
-      if (gap.c0 || dominant_cause(gap) != 1 || gap.points.size() < 2 || lengths[gi] < 2.0 * lengths[si]) continue;
-      Eigen::AlignedBox3d near = boxes[gi];
-      near.extend(near.min() - Eigen::Vector3d::Constant(dist)).extend(near.max() + Eigen::Vector3d::Constant(dist));
-      if (!near.contains(boxes[si])) continue;
-      // Each sign point's distance to the gap line and arclength position along it.
-      const std::size_t n = gap.points.size(), m = gap.closed ? n : n - 1;
-      std::size_t within = 0;
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const Eigen::Vector3d& p : sign.points) {
-        double best = std::numeric_limits<double>::infinity(), at = 0.0, arc = 0.0;
-        for (std::size_t k = 0; k < m; ++k) {
-          const Eigen::Vector3d& a = gap.points[k];
-          const Eigen::Vector3d& b = gap.points[(k + 1) % n];
-          const Eigen::Vector3d q = closest_on_segment(p, a, b);
-          const double d = (q - p).norm();
-          if (d < best) best = d, at = arc + (q - a).norm();
-          arc += (b - a).norm();
+    if (!is_sign(chains[si])) continue;
+    along.clear();
+    for (const Eigen::Vector3d& p : chains[si].points) {
+      nearest.clear();
+      grid.for_near(p, [&](std::uint32_t id) {
+        const GapSegment& s = segments[id];
+        if (lengths[s.chain] < 2.0 * lengths[si]) return;
+        const Eigen::Vector3d q = closest_on_segment(p, s.a, s.b);
+        const double d = (q - p).norm();
+        auto [it, fresh] = nearest.try_emplace(s.chain, std::numeric_limits<double>::infinity(), 0.0);
+        if (d < it->second.first) it->second = {d, s.arc + (q - s.a).norm()};
+      });
+      for (const auto& [g, at] : nearest)
+        if (at.first <= dist) {
+          Along& x = along[g];
+          ++x.within, x.lo = std::min(x.lo, at.second), x.hi = std::max(x.hi, at.second);
         }
-        if (best <= dist) ++within, lo = std::min(lo, at), hi = std::max(hi, at);
-      }
-      const bool inside = gap.closed || (lo >= 2.0 * ebar && hi <= lengths[gi] - 2.0 * ebar);
-      if (within >= 0.8 * double(sign.points.size()) && inside) drop[si] = 1;
+    }
+    for (const auto& [g, x] : along) {
+      const bool inside = chains[g].closed || (x.lo >= 2.0 * ebar && x.hi <= lengths[g] - 2.0 * ebar);
+      if (x.within >= 0.8 * double(chains[si].points.size()) && inside) drop[si] = 1;
     }
   }
   std::size_t removed = 0;
