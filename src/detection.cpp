@@ -506,6 +506,25 @@ bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& 
   return false;
 }
 
+// Sizes of the pieces, connected by mesh edges, of the vertices where in_piece(v) holds: each
+// such vertex gets its piece's size, every other vertex 0. Grouped sequentially in vertex order
+// (a fixed result for any thread count).
+template <typename InPiece>
+std::vector<std::uint32_t> piece_sizes(const TriMesh& mesh, InPiece in_piece) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint32_t> piece(nv, kNone), size(nv, 0), members;
+  for (std::uint32_t s = 0; s < nv; ++s) {
+    if (!in_piece(s) || piece[s] != kNone) continue;
+    members.assign(1, s);
+    piece[s] = s;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      for (std::uint32_t u : mesh.neighbours_of(members[i]))
+        if (in_piece(u) && piece[u] == kNone) piece[u] = s, members.push_back(u);
+    for (std::uint32_t u : members) size[u] = static_cast<std::uint32_t>(members.size());
+  }
+  return size;
+}
+
 }  // namespace
 
 // The crease and corner vertices are grouped into pieces connected by
@@ -513,23 +532,14 @@ bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& 
 std::vector<std::uint8_t> near_crease_lines(const TriMesh& mesh, const RingAdjacency& ring,
                                             const std::vector<Saliency>& saliency, int min_piece) {
   const std::size_t nv = mesh.n_vertices();
-  std::vector<std::uint32_t> piece(nv, kNone), members;
-  std::vector<std::uint8_t> line(nv, 0);
-  for (std::uint32_t s = 0; s < nv; ++s) {
-    if (saliency[s] == Saliency::surface || piece[s] != kNone) continue;
-    members.assign(1, s);
-    piece[s] = s;
-    for (std::size_t i = 0; i < members.size(); ++i)
-      for (std::uint32_t u : mesh.neighbours_of(members[i]))
-        if (saliency[u] != Saliency::surface && piece[u] == kNone) piece[u] = s, members.push_back(u);
-    if (members.size() >= static_cast<std::size_t>(min_piece))
-      for (std::uint32_t u : members) line[u] = 1;
-  }
+  const std::vector<std::uint32_t> size =
+      piece_sizes(mesh, [&](std::uint32_t v) { return saliency[v] != Saliency::surface; });
+  const auto line = [&](std::uint32_t v) { return size[v] > 0 && size[v] >= static_cast<std::uint32_t>(min_piece); };
   std::vector<std::uint8_t> near(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      bool any = line[v] != 0;
-      for (std::uint32_t u : ring.of(static_cast<std::uint32_t>(v))) any = any || line[u];
+      bool any = line(static_cast<std::uint32_t>(v));
+      for (std::uint32_t u : ring.of(static_cast<std::uint32_t>(v))) any = any || line(u);
       near[v] = any;
     }
   });
@@ -629,24 +639,6 @@ void keep_gap_runs(const TriMesh& mesh, const RingAdjacency& ring, const TensorF
   });
   for (std::size_t v = 0; v < nv; ++v)
     if (restored[v]) kept[v] |= kFeatureGap;
-}
-
-// Runs of C3 points (DetectionParams::sign_run_length): the C3 points of `bits` grouped into
-// pieces connected by mesh edges, sequentially in vertex order (a fixed result for any thread
-// count); each C3 point gets its piece's size, every other vertex 0.
-std::vector<std::uint32_t> sign_run_sizes(const TriMesh& mesh, const std::vector<std::uint8_t>& bits) {
-  const std::size_t nv = mesh.n_vertices();
-  std::vector<std::uint32_t> piece(nv, kNone), size(nv, 0), members;
-  for (std::uint32_t s = 0; s < nv; ++s) {
-    if (!(bits[s] & kFeatureSign) || piece[s] != kNone) continue;
-    members.assign(1, s);
-    piece[s] = s;
-    for (std::size_t i = 0; i < members.size(); ++i)
-      for (std::uint32_t u : mesh.neighbours_of(members[i]))
-        if ((bits[u] & kFeatureSign) && piece[u] == kNone) piece[u] = s, members.push_back(u);
-    for (std::uint32_t u : members) size[u] = static_cast<std::uint32_t>(members.size());
-  }
-  return size;
 }
 
 }  // namespace
@@ -824,7 +816,10 @@ DetectionResult detect_feature_points(const TriMesh& mesh, const RingAdjacency& 
     // 37 on the revolved part at 0.3 ē; docs/method.md, "C3 runs").
     const auto min_run = static_cast<std::uint32_t>(std::max(params.sign_run_length, 0));
     const bool sign_runs = min_run > 0 && same_floor;
-    const std::vector<std::uint32_t> run = sign_runs ? sign_run_sizes(mesh, r.feature) : std::vector<std::uint32_t>{};
+    // Each C3 point's run: its piece of C3 points connected by mesh edges.
+    const std::vector<std::uint32_t> run =
+        sign_runs ? piece_sizes(mesh, [&](std::uint32_t v) { return (r.feature[v] & kFeatureSign) != 0; })
+                  : std::vector<std::uint32_t>{};
     auto on_run = [&](std::uint32_t w) { return sign_runs && run[w] >= min_run; };
     std::vector<std::uint8_t> flank(nv, 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const auto& range) {
