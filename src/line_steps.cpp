@@ -25,6 +25,11 @@ constexpr double kSnapReach = 3.5;
 // looking at the other within 45°.
 const double kOffsetCosFacing = std::cos(20.0 * std::numbers::pi / 180.0);
 const double kOffsetCosAhead = std::cos(45.0 * std::numbers::pi / 180.0);
+// A sign line between a convex and a concave gap line (drop_sign_lines_inside_gap_lines()):
+// the farthest either boundary may lie, ē (a strip up to about twice as wide), and the share
+// of the sign line's points that must lie between the two.
+constexpr double kSandwichDistance = 2.5;
+constexpr double kSandwichShare = 0.3;
 // ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
 // the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
 constexpr double kSnapCosTurn = -0.5;
@@ -730,7 +735,16 @@ namespace {
 //! fillet boundary read as a sign change (a flat strip beside a round, whose noisy k1 changes
 //! sign), not an inflection: removed before remove_parallel_duplicates() would cut the gap line
 //! beside it (inflection lines go first there, for the opposite case: gap flanks beside a real
-//! inflection, which run beside it but not past both its ends). \return lines removed.
+//! inflection, which run beside it but not past both its ends).
+//! A sign line *between* a convex and a concave gap line is removed too: where at least
+//! kSandwichShare of its points have a parallel convex gap line within kSandwichDistance on one
+//! side and a parallel concave one on the other, both farther than \p dist (nearer, a gap line
+//! is the sign line's flank, which remove_parallel_duplicates() cuts). That is a flat strip between a convex round
+//! and a concave fillet: the two boundaries bound it, and the sign line is the smoothed
+//! curvature's zero crossing in the strip's middle, a boundary no surface has (noisy revolved
+//! part at 0.3 ē, the flange's strip between its round and its fillet). A real inflection has
+//! no pair of opposite gap lines beside it (its flanks are detection's flank filter's matter).
+//! \return lines removed.
 std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, double dist, double ebar) {
   auto is_sign = [](const LineChain& c) { return !c.c0 && dominant_cause(c) == 3 && c.points.size() >= 2; };
   auto is_gap = [](const LineChain& c) { return !c.c0 && dominant_cause(c) == 1 && c.points.size() >= 2; };
@@ -745,7 +759,8 @@ std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, dou
     double arc;
   };
   std::vector<GapSegment> segments;
-  const double cell = dist / 0.75;
+  const double sandwich = kSandwichDistance * ebar;
+  const double cell = std::max(dist, sandwich) / 0.75;
   PointGrid grid(cell);
   for (std::uint32_t g = 0; g < chains.size(); ++g) {
     if (!is_gap(chains[g])) continue;
@@ -767,19 +782,35 @@ std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, dou
   };
   std::unordered_map<std::uint32_t, Along> along;                     // per gap line, for one sign line
   std::unordered_map<std::uint32_t, std::pair<double, double>> nearest;  // per gap line: distance, arclength
+  const double cos_parallel = std::cos(30.0 * kDeg);
   for (std::size_t si = 0; si < chains.size(); ++si) {
     if (!is_sign(chains[si])) continue;
     along.clear();
-    for (const Eigen::Vector3d& p : chains[si].points) {
+    const std::vector<Eigen::Vector3d>& pts = chains[si].points;
+    const std::size_t n = pts.size();
+    std::size_t sandwiched = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d& p = pts[k];
+      const Eigen::Vector3d t = (pts[std::min(k + 1, n - 1)] - pts[k > 0 ? k - 1 : 0]).normalized();
       nearest.clear();
+      // The nearest parallel convex [0] and concave [1] gap segment within the sandwich distance.
+      std::array<Eigen::Vector3d, 2> side{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+      std::array<double, 2> side_d{sandwich, sandwich};
       grid.for_near(p, [&](std::uint32_t id) {
         const GapSegment& s = segments[id];
-        if (lengths[s.chain] < 2.0 * lengths[si]) return;
         const Eigen::Vector3d q = closest_on_segment(p, s.a, s.b);
         const double d = (q - p).norm();
+        const Eigen::Vector3d sd = s.b - s.a;
+        const LineKind kind = chains[s.chain].kind;
+        const int k2 = kind == LineKind::convex ? 0 : (kind == LineKind::concave ? 1 : -1);
+        if (k2 >= 0 && d <= side_d[k2] && std::abs(t.dot(sd)) >= cos_parallel * sd.norm())
+          side_d[k2] = d, side[k2] = q - p;
+        if (lengths[s.chain] < 2.0 * lengths[si]) return;
         auto [it, fresh] = nearest.try_emplace(s.chain, std::numeric_limits<double>::infinity(), 0.0);
         if (d < it->second.first) it->second = {d, s.arc + (q - s.a).norm()};
       });
+      // Both found, on opposite sides, and neither a flank.
+      if (side[0].dot(side[1]) < 0.0 && side_d[0] > dist && side_d[1] > dist) ++sandwiched;
       for (const auto& [g, at] : nearest)
         if (at.first <= dist) {
           Along& x = along[g];
@@ -788,8 +819,9 @@ std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, dou
     }
     for (const auto& [g, x] : along) {
       const bool inside = chains[g].closed || (x.lo >= 2.0 * ebar && x.hi <= lengths[g] - 2.0 * ebar);
-      if (x.within >= 0.8 * double(chains[si].points.size()) && inside) drop[si] = 1;
+      if (x.within >= 0.8 * double(n) && inside) drop[si] = 1;
     }
+    if (double(sandwiched) >= kSandwichShare * double(n)) drop[si] = 1;
   }
   std::size_t removed = 0;
   std::vector<LineChain> kept;

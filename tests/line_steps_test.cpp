@@ -325,6 +325,51 @@ TEST(LineSteps, AShortSignLineAlongAGapLineGoesNotTheGapLine) {
   EXPECT_TRUE(sign_kept);
 }
 
+TEST(LineSteps, ASignLineBetweenAConvexAndAConcaveBoundaryGoes) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  auto kind = [](LineChain c, LineKind k) {
+    c.kind = k;
+    if (k == LineKind::inflection) c.votes = {0, 0, 0, c.points.size()};
+    return c;
+  };
+  auto has_sign = [](const std::vector<LineChain>& lines) {
+    return std::any_of(lines.begin(), lines.end(), [](const LineChain& x) { return x.kind == LineKind::inflection; });
+  };
+  // A flat strip 3.5 ē wide between a convex round's boundary and a concave fillet's: the sign
+  // line in its middle (1.75 ē from each, beyond the 1.25 ē duplicate distance) goes, both
+  // boundaries stay whole.
+  const double h = 1.75 * e;
+  std::vector<LineChain> c = {kind(chain(run({5, 20 - h}, {30, 20 - h})), LineKind::convex),
+                              kind(chain(run({5, 20 + h}, {30, 20 + h})), LineKind::concave),
+                              kind(chain(run({8, 20}, {27, 20})), LineKind::inflection)};
+  EXPECT_EQ(remove_parallel_duplicates(c, e), 1u);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_FALSE(has_sign(c));
+  EXPECT_NEAR(chain_length(c[0]) + chain_length(c[1]), 50.0, 1e-9);
+  // Both boundaries on the same side: no strip between them, the sign line stays.
+  std::vector<LineChain> d = {kind(chain(run({5, 20 + h}, {30, 20 + h})), LineKind::convex),
+                              kind(chain(run({5, 20 + 3.2 * e}, {30, 20 + 3.2 * e})), LineKind::concave),
+                              kind(chain(run({8, 20}, {27, 20})), LineKind::inflection)};
+  remove_parallel_duplicates(d, e);
+  EXPECT_TRUE(has_sign(d));
+  // Two convex boundaries either side (a round's two boundaries): no sign change, it stays.
+  std::vector<LineChain> f = {kind(chain(run({5, 20 - h}, {30, 20 - h})), LineKind::convex),
+                              kind(chain(run({5, 20 + h}, {30, 20 + h})), LineKind::convex),
+                              kind(chain(run({8, 20}, {27, 20})), LineKind::inflection)};
+  remove_parallel_duplicates(f, e);
+  EXPECT_TRUE(has_sign(f));
+  // A real inflection's flanks, 0.9 ē either side (within the duplicate distance): the flanks
+  // are cut and the sign line stays whole.
+  std::vector<LineChain> g = {kind(chain(run({10, 20 - 0.9 * e}, {25, 20 - 0.9 * e})), LineKind::convex),
+                              kind(chain(run({10, 20 + 0.9 * e}, {25, 20 + 0.9 * e})), LineKind::concave),
+                              kind(chain(run({8, 20}, {27, 20})), LineKind::inflection)};
+  remove_parallel_duplicates(g, e);
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].kind, LineKind::inflection);
+  EXPECT_NEAR(chain_length(g[0]), 19.0, 1e-9);
+}
+
 TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;
