@@ -30,6 +30,9 @@ const double kOffsetCosAhead = std::cos(45.0 * std::numbers::pi / 180.0);
 // of the sign line's points that must lie between the two.
 constexpr double kSandwichDistance = 2.5;
 constexpr double kSandwichShare = 0.3;
+// merge_unresolved_bands(): the longer line's points beyond the shorter one's ends or holes
+// take the nearest moved point's offset up to this far along it (ē).
+constexpr double kBandCarry = 10.0;
 // ... turning by at most 120° (a right-angle corner reads up to ~105° on a noisy fillet loop;
 // the corner rule of bridge_gaps() stops at max_turn_deg = 100°).
 constexpr double kSnapCosTurn = -0.5;
@@ -833,6 +836,176 @@ std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, dou
 }
 
 }  // namespace
+
+std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                                   double min_separation, double max_separation) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  const double lo = min_separation * ebar, hi = max_separation * ebar;
+  if (!(hi > lo)) return 0;
+  const double cos_parallel = std::cos(30.0 * kDeg);
+  std::vector<double> lengths(chains.size());
+  for (std::size_t i = 0; i < chains.size(); ++i) lengths[i] = chain_length(chains[i]);
+  auto eligible = [&](std::size_t i) {
+    const LineChain& c = chains[i];
+    return !c.c0 && !c.on_vertices && dominant_cause(c) == 1 && c.points.size() >= 3 && lengths[i] >= 10.0 * ebar;
+  };
+  struct Segment {
+    std::uint32_t chain;
+    Eigen::Vector3d a, b;
+  };
+  std::vector<Segment> segments;
+  const double cell = hi / 0.75;
+  PointGrid grid(cell);
+  for (std::uint32_t g = 0; g < chains.size(); ++g) {
+    if (!eligible(g)) continue;
+    const LineChain& c = chains[g];
+    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
+    for (std::size_t k = 0; k < m; ++k) {
+      insert_segment(grid, c.points[k], c.points[(k + 1) % n], cell, static_cast<std::uint32_t>(segments.size()));
+      segments.push_back({g, c.points[k], c.points[(k + 1) % n]});
+    }
+  }
+  if (segments.empty()) return 0;
+  // The nearest parallel point of each other eligible line of the same kind, within hi.
+  auto nearest_on_others = [&](std::uint32_t self, std::size_t k, std::unordered_map<std::uint32_t, Eigen::Vector3d>& out,
+                               std::unordered_map<std::uint32_t, double>& dist_out) {
+    const LineChain& c = chains[self];
+    const std::size_t n = c.points.size();
+    const Eigen::Vector3d& p = c.points[k];
+    const std::size_t kp = k > 0 ? k - 1 : (c.closed ? n - 1 : 0), kn = k + 1 < n ? k + 1 : (c.closed ? 0 : n - 1);
+    const Eigen::Vector3d t = (c.points[kn] - c.points[kp]).normalized();
+    out.clear(), dist_out.clear();
+    grid.for_near(p, [&](std::uint32_t id) {
+      const Segment& s = segments[id];
+      if (s.chain == self || chains[s.chain].kind != c.kind) return;
+      const Eigen::Vector3d sd = s.b - s.a;
+      if (std::abs(t.dot(sd)) < cos_parallel * sd.norm()) return;
+      const Eigen::Vector3d q = closest_on_segment(p, s.a, s.b);
+      const double d = (q - p).norm();
+      if (d > hi) return;
+      auto it = dist_out.find(s.chain);
+      if (it == dist_out.end() || d < it->second) dist_out[s.chain] = d, out[s.chain] = q;
+    });
+  };
+  // Pairs (shorter, longer), longest shorter line first; each line in one pair at most.
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t i = 0; i < chains.size(); ++i)
+    if (eligible(i)) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return lengths[a] > lengths[b]; });
+  std::vector<std::uint8_t> taken(chains.size(), 0);
+  std::unordered_map<std::uint32_t, Eigen::Vector3d> q_of;
+  std::unordered_map<std::uint32_t, double> d_of;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> bands;
+  for (std::uint32_t s : order) {
+    if (taken[s]) continue;
+    std::unordered_map<std::uint32_t, std::size_t> beside;
+    for (std::size_t k = 0; k < chains[s].points.size(); ++k) {
+      nearest_on_others(s, k, q_of, d_of);
+      for (const auto& [g, d] : d_of)
+        if (d > lo && !taken[g] && lengths[g] >= lengths[s] && lengths[s] >= 0.5 * lengths[g]) ++beside[g];
+    }
+    std::int64_t best = -1;
+    std::size_t best_count = 0;
+    for (const auto& [g, count] : beside)
+      if (count > best_count || (count == best_count && best >= 0 && g < std::uint32_t(best))) best = g, best_count = count;
+    if (best < 0 || double(best_count) < 0.6 * double(chains[s].points.size())) continue;
+    taken[s] = taken[best] = 1;
+    bands.emplace_back(s, static_cast<std::uint32_t>(best));
+  }
+  if (bands.empty()) return 0;
+  std::vector<std::uint8_t> drop(chains.size(), 0);
+  std::vector<LineChain> extra;
+  for (const auto& [s, l] : bands) {
+    // The shorter line's points beside the longer one (before it moves) go.
+    std::vector<std::uint8_t> beside(chains[s].points.size(), 0);
+    for (std::size_t k = 0; k < chains[s].points.size(); ++k) {
+      nearest_on_others(s, k, q_of, d_of);
+      beside[k] = d_of.count(l) ? 1 : 0;
+    }
+    // The longer line moves halfway to the shorter one where that one runs beside it.
+    LineChain& c = chains[l];
+    const std::size_t n = c.points.size();
+    std::vector<Eigen::Vector3d> offset(n, Eigen::Vector3d::Zero());
+    std::vector<std::uint8_t> has(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      nearest_on_others(l, k, q_of, d_of);
+      const auto it = q_of.find(s);
+      if (it == q_of.end()) continue;
+      // Across the line only: the nearest point past the shorter line's end lies ahead.
+      const std::size_t kp = k > 0 ? k - 1 : (c.closed ? n - 1 : 0), kn = k + 1 < n ? k + 1 : (c.closed ? 0 : n - 1);
+      const Eigen::Vector3d t = (c.points[kn] - c.points[kp]).normalized();
+      const Eigen::Vector3d v = it->second - c.points[k];
+      offset[k] = 0.5 * (v - v.dot(t) * t), has[k] = 1;
+    }
+    // Where the shorter line has a hole (or has ended) the band goes on: the longer line's
+    // points there take the offset of the nearest moved point within kBandCarry ē along it.
+    std::vector<Eigen::Vector3d> carried = offset;
+    std::vector<double> carried_run(n, std::numeric_limits<double>::infinity());
+    for (int pass = 0; pass < 2; ++pass) {  // forward, then backward
+      double run = std::numeric_limits<double>::infinity();
+      Eigen::Vector3d last = Eigen::Vector3d::Zero();
+      const std::size_t laps = c.closed ? 2 : 1;  // a loop carries across its seam
+      for (std::size_t step = 0; step < laps * n; ++step) {
+        const std::size_t k = pass == 0 ? step % n : n - 1 - step % n;
+        if (step > 0) {
+          const std::size_t prev = pass == 0 ? (k + n - 1) % n : (k + 1) % n;
+          run += (c.points[k] - c.points[prev]).norm();
+        }
+        if (has[k]) {
+          run = 0.0, last = offset[k];
+          continue;
+        }
+        if (run < carried_run[k] && run <= kBandCarry * ebar) carried_run[k] = run, carried[k] = last;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!has[k] && !(carried_run[k] <= kBandCarry * ebar)) continue;
+      std::uint32_t hint = c.hints[k];
+      c.points[k] = project_to_mesh(mesh, c.points[k] + carried[k], hint, &hint);
+      c.hints[k] = hint;
+    }
+    for (int v = 0; v < 4; ++v) c.votes[v] += chains[s].votes[v];
+    // ... and the shorter line's points beside the moved line (where the carried offset moved
+    // it beside the shorter line's pieces beyond the first run).
+    {
+      const LineChain& sc = chains[s];
+      const std::size_t m = c.closed ? n : n - 1;
+      for (std::size_t k = 0; k < sc.points.size(); ++k)
+        for (std::size_t j = 0; j < m && !beside[k]; ++j)
+          if ((closest_on_segment(sc.points[k], c.points[j], c.points[(j + 1) % n]) - sc.points[k]).norm() <= hi)
+            beside[k] = 1;
+    }
+    // The shorter line's pieces beyond the band stay (≥ 2 ē).
+    const LineChain& sc = chains[s];
+    LineChain piece;
+    auto flush = [&]() {
+      if (piece.points.size() >= 2 && chain_length(piece) >= 2.0 * ebar) extra.push_back(piece);
+      piece.points.clear(), piece.hints.clear();
+    };
+    auto fresh = [&]() {
+      piece = LineChain{};
+      piece.c0 = sc.c0, piece.kind = sc.kind, piece.votes = sc.votes, piece.direction = sc.direction;
+    };
+    fresh();
+    for (std::size_t k = 0; k < sc.points.size(); ++k) {
+      if (beside[k]) {
+        flush();
+        fresh();
+        continue;
+      }
+      piece.points.push_back(sc.points[k]);
+      piece.hints.push_back(sc.hints[k]);
+    }
+    flush();
+    drop[s] = 1;
+  }
+  std::vector<LineChain> kept;
+  for (std::size_t i = 0; i < chains.size(); ++i)
+    if (!drop[i]) kept.push_back(std::move(chains[i]));
+  for (LineChain& p : extra) kept.push_back(std::move(p));
+  chains = std::move(kept);
+  return bands.size();
+}
 
 std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double mean_edge_length,
                                        double distance, double min_run, double flank_distance) {

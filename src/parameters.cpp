@@ -339,6 +339,11 @@ const ParameterInfo kParameters[] = {
      "A C1 gap line beside an inflection line within this distance is cut out, mean edge "
      "lengths (0 = off)",
      false, true, "", FL_FIELD(tracing.flank_distance)},
+    {"unresolved_band", "", T::real, 0, 1000, false, false,
+     "Two parallel C1 gap lines of one kind more than duplicate_distance and at most this far "
+     "apart are one band's flanks and become one line on its middle, mean edge lengths (0 = off; "
+     "the noisy path sets 2.5)",
+     false, true, "", FL_FIELD(tracing.unresolved_band)},
     {"min_side_ratio", "", T::real, 0, 1000, false, false,
      "A C1 gap line whose two sides' median |k1| differ by less than this factor is dropped "
      "(0 = off; the noisy path sets 2 = e)",

@@ -1184,6 +1184,9 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   if (params.min_side_ratio > 0.0)
     result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
                                                           params.min_side_ratio, 0.02 / ebar);
+  // After the side test: a band's middle has the same curvature on both sides.
+  if (params.unresolved_band > 0.0)
+    merge_unresolved_bands(mesh, polylines, ebar, params.duplicate_distance, params.unresolved_band);
 
   // Pieces meeting end to end where nothing else does are one line (a corner or junction
   // whose third piece is a spur); spurs dropped; the rest smoothed, resampled and projected.

@@ -370,6 +370,35 @@ TEST(LineSteps, ASignLineBetweenAConvexAndAConcaveBoundaryGoes) {
   EXPECT_NEAR(chain_length(g[0]), 19.0, 1e-9);
 }
 
+TEST(LineSteps, TwoFlanksOfAnUnresolvedBandBecomeOneLineOnItsMiddle) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  // Two convex fillet-boundary lines 2.3 ē apart (a noisy crease read as its band's two flanks),
+  // 24 and 16 long: one line on the middle, as long as the longer one, its part beyond the
+  // shorter one's end carried over by the same offset.
+  const double h = 1.15 * e;
+  std::vector<LineChain> c = {chain(run({5, 20 - h}, {29, 20 - h})), chain(run({8, 20 + h}, {24, 20 + h}))};
+  EXPECT_EQ(merge_unresolved_bands(m, c, e, 1.25, 2.5), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(chain_length(c[0]), 24.0, 1e-6);
+  for (const Eigen::Vector3d& p : c[0].points) {
+    EXPECT_NEAR(p.y(), 20.0, 1e-6);
+    EXPECT_NEAR(p.z(), 0.0, 1e-9);
+  }
+  // Farther apart than 2.5 ē: two boundaries of a fillet, both stay where they are.
+  std::vector<LineChain> d = {chain(run({5, 20 - 1.6 * e}, {29, 20 - 1.6 * e})), chain(run({8, 20 + 1.6 * e}, {24, 20 + 1.6 * e}))};
+  EXPECT_EQ(merge_unresolved_bands(m, d, e, 1.25, 2.5), 0u);
+  EXPECT_EQ(d.size(), 2u);
+  EXPECT_NEAR(d[0].points.front().y(), 20 - 1.6 * e, 1e-12);
+  // A short piece beside a long line (under half its length) and a line of the other kind are
+  // not a band's two flanks.
+  std::vector<LineChain> f = {chain(run({5, 20 - h}, {29, 20 - h})), chain(run({12, 20 + h}, {22, 20 + h}))};
+  EXPECT_EQ(merge_unresolved_bands(m, f, e, 1.25, 2.5), 0u);
+  std::vector<LineChain> g = {chain(run({5, 20 - h}, {29, 20 - h})), chain(run({8, 20 + h}, {24, 20 + h}))};
+  g[1].kind = LineKind::concave;
+  EXPECT_EQ(merge_unresolved_bands(m, g, e, 1.25, 2.5), 0u);
+}
+
 TEST(LineSteps, ASharpEndRunningIntoASharpLineEndsOnIt) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;

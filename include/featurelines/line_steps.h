@@ -106,6 +106,17 @@ std::size_t bridge_gaps(const TriMesh& mesh, std::vector<LineChain>& chains, dou
 std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
                                   double reach = 4.0);
 
+//! \brief An unresolved band: two C1 gap lines of one kind, each at least 10 ē long and the
+//! shorter at least half the longer, running parallel (30°) at more than \p min_separation and
+//! at most \p max_separation ē apart along at least 60 % of the shorter, are the two flanks of
+//! one band narrower than the smoothing blur (at 0.3 ē, the noisy revolved part's 45° rim
+//! reads as two fillet boundaries 2.3 ē apart, one on either side of it): they become one line
+//! on the band's middle — the longer line's points moved halfway to the shorter one and
+//! projected onto the surface, the shorter one's run beside it removed (its pieces beyond
+//! kept when ≥ 2 ē). \return the bands merged.
+std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
+                                   double min_separation, double max_separation);
+
 //! \brief Parallel duplicates: a run of a chain that lies within \p distance ē of a longer chain
 //! of the same class and runs parallel to it (30°) for at least \p min_run ē is cut out (two rows
 //! of representatives in one band become one line). Crossings are kept (not parallel).

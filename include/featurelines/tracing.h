@@ -119,6 +119,11 @@ struct TracingParams {
   //! boundaries beside a spurious sign line (revolved part, resolution 12: recall 1.00 → 0.86),
   //! and on the noisy inflection part 2 ē cost sign recall 0.85 → 0.83 for kind 0.975 → 0.98.
   double flank_distance = 0.0;
+  //! Two C1 gap lines of one kind running parallel more than duplicate_distance and at most
+  //! this far apart (ē) are the flanks of one band too narrow to resolve and become one line on
+  //! its middle (merge_unresolved_bands(), line_steps.h). 0 = off (the CAD path, where two
+  //! fillet boundaries 2 ē apart are a narrow fillet); the noisy path sets 2.5.
+  double unresolved_band = 0.0;
   //! A C1 gap line whose two sides' median |k1| differ by less than this factor is removed
   //! (drop_featureless_lines()). 0 = off (the CAD path: its estimates are noise-free); the
   //! noisy path sets 2 (= e, the gap ratio of C1).
