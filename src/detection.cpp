@@ -137,6 +137,17 @@ struct Context {
 // which the curvature across the line has the other sign (the zero of a blurred inflection, or a
 // narrow flat strip between a convex and a concave fillet, which smoothing makes alike); the
 // caller drops the point if that valley is a C3 point (a steep zero crossing, i.e. an inflection).
+// DetectionParams::gap_profile_beside_crease: a surface vertex beside a crease line (near_sharp,
+// within the ring of a crease piece that counts, Context::crease_counts()) that the half-step
+// profile may read. Its fit leaves the crease out (exclude_sharp_neighbours), so it reads the
+// surface between the crease and the boundary; where the crease's turn leaks into it the profile
+// rises towards the crease, which ends that side (past a valley) or, on the high side, rejects
+// the point (at_crease). Beside a scattered noise crease the side still ends there.
+bool beside_crease_line(const Context& ctx, std::uint32_t w) {
+  return ctx.params.gap_profile_beside_crease && ctx.saliency[w] == Saliency::surface && !ctx.curv.degenerate[w] &&
+         !ctx.mesh.is_isolated(w) && ctx.crease_counts(w);
+}
+
 bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t* valley) {
   *valley = kNone;
   const TriMesh& mesh = ctx.mesh;
@@ -147,7 +158,7 @@ bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t
     const std::uint32_t w = detail::best_aligned(mesh, ctx.frames.e1, u, mesh.neighbours_of(u), dir);
     if (w != kNone && (curv.near_sharp[w] || ctx.saliency[w] != Saliency::surface) && ctx.crease_counts(w))
       at_crease[current_side] = true;
-    return w != kNone && ctx.valid(w) ? w : kNone;
+    return w != kNone && (ctx.valid(w) || beside_crease_line(ctx, w)) ? w : kNone;
   };
   const int reach = std::clamp(ctx.params.gap_reach, 1, 16);
   double lo = ctx.profile_magnitude(v), hi = lo;

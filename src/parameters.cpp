@@ -213,6 +213,10 @@ const ParameterInfo kParameters[] = {
      "Inflection flank filter: a C1 point whose profile valley touches a run of at least this "
      "many C3 points connected by mesh edges is a flank point (low noise only; 0 = off)",
      false, true, "", FL_FIELD(detection.sign_run_length)},
+    {"gap_profile_beside_crease", "", T::boolean, 0, 1, false, false,
+     "With gap_half_step: the C1 profile also reads the surface vertices beside a crease line "
+     "(their fits leave the crease out) instead of ending there",
+     false, true, "", FL_FIELD(detection.gap_profile_beside_crease)},
     {"centroid_ring", "", T::integer, 1, 4, false, false,
      "Ring of the centroids that make the representative points", false, true, "",
      FL_FIELD(tracing.centroid_ring)},

@@ -115,6 +115,13 @@ struct DetectionParams {
   //! C3 points come in runs of one to seven. Only where the flat floor is at most
   //! flat_floor_min (above it a strip's C3 runs are as long as a line's). 0 = off.
   int sign_run_length = 8;
+  //! With gap_half_step: the |k1| profile also reads the surface vertices beside a crease line
+  //! (Curvatures::near_sharp, within the ring of a crease piece of gap_crease_min_piece): their
+  //! fits leave the crease out. Without it a side ended at the first of them, and a fillet
+  //! boundary within about 3 ē of a crease (the near_sharp band is two rings wide on the noisy
+  //! path) had no low side at all: no C1 point (docs/method.md, "C1 profiles beside creases").
+  //! Beside scattered noise creases a side still ends there.
+  bool gap_profile_beside_crease = true;
   //! C2 as a zero crossing: instead of comparing the dominant directions of V's two 1-ring
   //! sides, follow the dominance A(u) = |κ_u(t)| − |κ_u(s)| in a frame (t, s) at V (the axes of
   //! its ring's dominant line field) for gap_reach steps each way; V is a point where A changes
