@@ -913,5 +913,51 @@ TEST(Detection, NoisyInflectionLineStaysWholeWithSignRuns) {
   EXPECT_EQ(run(m, 8, nullptr, g.truth).detection.feature, run(m, 0, nullptr, g.truth).detection.feature);
 }
 
+// C1 profiles beside creases (gap_profile_beside_crease, docs/method.md): the revolved part's
+// rim cylinder is 0.2 tall, so its boundary with the flange round (truth curve 2) lies 2.6 ē
+// above the sharp bottom rim. On the noisy path the near_sharp band reaches two rings from the
+// crease band, and the half-step profile ended at its first vertex: the boundary's low side
+// (the cylinder) was never read and most of the boundary had no C1 point. The profile now reads
+// those one-sided fits; rising into the crease's leak still ends a side, and a high side running
+// into a crease still rejects the point.
+TEST(Detection, NoisyFilletBoundaryBesideACreaseHasItsPoints) {
+  auto run = [](const GeneratedMesh& g, bool beside, std::size_t* near, std::size_t* far) {
+    const TriMesh m = test::mesh_of(g);
+    ModeChoice c;
+    ExtractParams p = resolve_params("auto", m, {}, &c);
+    EXPECT_EQ(c.path, "noisy");
+    EXPECT_TRUE(p.detection.gap_profile_beside_crease);  // the default
+    p.detection.gap_profile_beside_crease = beside;
+    const ExtractResult r = extract(m, p);
+    *near = *far = 0;
+    const std::vector<FeatureLine> boundary{g.truth.at(2)};
+    for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+      if (!(r.detection.feature[v] & kFeatureGap)) continue;
+      *near += distance_to_truth(boundary, m.position(v)) < 1.5 * m.mean_edge_length;
+      *far += distance_to_truth(g.truth, m.position(v)) > 5.0 * m.mean_edge_length;
+    }
+    return evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+  };
+  // As `featurelines generate revolved --tess irregular --noise 0.5 --seed S`.
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const GeneratedMesh g = test::cli_part("revolved", 0.5, seed);
+    ASSERT_EQ(g.truth.at(2).cause, LineCause::gap);
+    std::size_t near_on = 0, far_on = 0, near_off = 0, far_off = 0;
+    const EvaluationResult on = run(g, true, &near_on, &far_on);
+    const EvaluationResult off = run(g, false, &near_off, &far_off);
+    std::printf("seed %d: boundary points %zu / %zu, recall %.3f / %.3f, part recall %.3f / %.3f, precision %.3f / %.3f\n",
+                int(seed), near_on, near_off, on.per_curve.at(2).recall, off.per_curve.at(2).recall, on.recall,
+                off.recall, on.precision, off.precision);
+    // Measured (seeds 1, 2): C1 points within 1.5 ē of the boundary 117 / 117 (67 / 77 before),
+    // its recall 0.83 / 0.84 (0.34 / 0.38); the part's recall 0.83 / 0.81 (0.75 / 0.74),
+    // precision 0.89 / 0.88 (0.89 / 0.87).
+    EXPECT_GT(double(near_on), 1.4 * double(near_off)) << seed;
+    EXPECT_LE(far_on, far_off + 5) << seed;
+    EXPECT_GT(on.per_curve.at(2).recall, 0.75) << seed;
+    EXPECT_GT(on.recall, off.recall + 0.03) << seed;
+    EXPECT_GT(on.precision, off.precision - 0.02) << seed;
+  }
+}
+
 }  // namespace
 }  // namespace fl
