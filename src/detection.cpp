@@ -125,6 +125,17 @@ struct Context {
   }
 };
 
+// DetectionParams::gap_profile_beside_crease: a surface vertex beside a crease line (near_sharp,
+// within the ring of a crease piece that counts, Context::crease_counts()) that the half-step
+// profile may read. Its fit leaves the crease out (exclude_sharp_neighbours), so it reads the
+// surface between the crease and the boundary; where the crease's turn leaks into it the profile
+// rises towards the crease, which ends that side (past a valley) or, on the high side, rejects
+// the point (at_crease). Beside a scattered noise crease the side still ends there.
+bool beside_crease_line(const Context& ctx, std::uint32_t w) {
+  return ctx.params.gap_profile_beside_crease && ctx.saliency[w] == Saliency::surface && !ctx.curv.degenerate[w] &&
+         !ctx.mesh.is_isolated(w) && ctx.crease_counts(w);
+}
+
 // C1 on a smoothed estimate (DetectionParams::gap_half_step). The |k1| profile through v along
 // ±t, gap_reach 1-ring steps each way, each side cut where it passes a peak or a valley (the
 // next feature begins there); where its lowest and highest (floored) values differ by
@@ -137,17 +148,6 @@ struct Context {
 // which the curvature across the line has the other sign (the zero of a blurred inflection, or a
 // narrow flat strip between a convex and a concave fillet, which smoothing makes alike); the
 // caller drops the point if that valley is a C3 point (a steep zero crossing, i.e. an inflection).
-// DetectionParams::gap_profile_beside_crease: a surface vertex beside a crease line (near_sharp,
-// within the ring of a crease piece that counts, Context::crease_counts()) that the half-step
-// profile may read. Its fit leaves the crease out (exclude_sharp_neighbours), so it reads the
-// surface between the crease and the boundary; where the crease's turn leaks into it the profile
-// rises towards the crease, which ends that side (past a valley) or, on the high side, rejects
-// the point (at_crease). Beside a scattered noise crease the side still ends there.
-bool beside_crease_line(const Context& ctx, std::uint32_t w) {
-  return ctx.params.gap_profile_beside_crease && ctx.saliency[w] == Saliency::surface && !ctx.curv.degenerate[w] &&
-         !ctx.mesh.is_isolated(w) && ctx.crease_counts(w);
-}
-
 bool half_step_gap(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& t, std::uint32_t* valley) {
   *valley = kNone;
   const TriMesh& mesh = ctx.mesh;
