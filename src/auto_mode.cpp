@@ -41,6 +41,8 @@ void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const No
   const int piece_strong = params.strong_noise_crease_min_piece;
   if (!given.crease_min_piece && piece > 1 && piece_strong > piece)
     piece += static_cast<int>(std::lround(t * (piece_strong - piece)));
+  if (!given.flank_filter && params.flank_filter_max_noise > 0.0 && level >= params.flank_filter_max_noise)
+    params.detection.inflection_flank_filter = false;
 }
 
 void record_run_scale(ModeChoice& choice, const ExtractParams& params) {

@@ -129,6 +129,10 @@ const ParameterInfo kParameters[] = {
      "Auto mode, noisy path: gap_crease_min_piece rises to this at noise strong_noise_to and "
      "above, from strong_noise_from (0 = off)",
      false, true, "", FL_FIELD(strong_noise_crease_min_piece)},
+    {"flank_filter_max_noise", "", T::real, 0, 100, false, false,
+     "Auto mode, noisy path: the inflection flank filter runs only below this noise estimate, "
+     "mean edge lengths (0 = at every level)",
+     false, true, "", FL_FIELD(flank_filter_max_noise)},
     {"min_anisotropic_ratio", "", T::real, 0, 1, true, false,
      "Floor of Eq. (5)'s anisotropic length, as a fraction of the edge length", false, true, "",
      FL_FIELD(smoothing.min_anisotropic_ratio)},
@@ -587,6 +591,7 @@ ExtractParams resolve_params(std::string_view mode, const TriMesh& mesh,
       given.confirm_fraction |= o.first == "crease_confirm_fraction";
       given.side_ratio |= o.first == "min_side_ratio";
       given.crease_min_piece |= o.first == "gap_crease_min_piece";
+      given.flank_filter |= o.first == "inflection_flank_filter";
     }
     apply_noise_rules(c, params, given);
   }

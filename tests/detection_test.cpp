@@ -961,3 +961,17 @@ TEST(Detection, NoisyFilletBoundaryBesideACreaseHasItsPoints) {
 
 }  // namespace
 }  // namespace fl
+namespace fl { namespace {
+TEST(TmpProbe, Strip) {
+  for (bool flank : {true, false}) {
+    const GeneratedMesh g = test::noisy_part("revolved", 0.3, 2);
+    const TriMesh m = test::mesh_of(g);
+    ModeChoice c;
+    ExtractParams p = resolve_params("auto", m, {}, &c);
+    p.detection.inflection_flank_filter = flank;
+    const ExtractResult r = extract(m, p);
+    const EvaluationResult e = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+    std::printf("flank %d: c3 %.3f c4 %.3f recall %.3f precision %.3f\n", flank, e.per_curve.at(3).recall, e.per_curve.at(4).recall, e.recall, e.precision);
+  }
+}
+}}

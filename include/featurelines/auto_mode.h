@@ -52,6 +52,7 @@ struct NoiseRuleOverrides {
   bool confirm_fraction = false;  //!< crease_confirm_fraction
   bool side_ratio = false;        //!< min_side_ratio
   bool crease_min_piece = false;  //!< gap_crease_min_piece
+  bool flank_filter = false;      //!< inflection_flank_filter
 };
 
 //! \brief The noisy path's rules on the measured noise level (auto mode, after the overrides),
@@ -59,7 +60,8 @@ struct NoiseRuleOverrides {
 //! crease_confirm_fraction rises from its value to strong_noise_confirm_fraction (never
 //! lowered), tracing.min_side_ratio falls from its value to strong_noise_side_ratio (never
 //! raised), detection.gap_crease_min_piece rises to strong_noise_crease_min_piece (never
-//! lowered, rounded). Nothing on the CAD path, nor for a parameter in \p given.
+//! lowered, rounded). And detection.inflection_flank_filter is off from flank_filter_max_noise
+//! up. Nothing on the CAD path, nor for a parameter in \p given.
 void apply_noise_rules(const ModeChoice& choice, ExtractParams& params, const NoiseRuleOverrides& given = {});
 
 //! Fills smoothing_iterations and ring of \p choice from the parameters that will run (after

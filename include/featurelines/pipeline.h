@@ -125,6 +125,15 @@ struct ExtractParams {
   //! (rounded box 0.5 ē recall 0.722 → 0.780; docs/method.md, "Strong noise: crease pieces that
   //! veto C1").
   int strong_noise_crease_min_piece = 16;
+  //! Auto mode, noisy path: the inflection flank filter (detection.inflection_flank_filter)
+  //! runs only below this noise estimate (ē; an explicit inflection_flank_filter wins; 0 = at
+  //! every level). From about 0.3 ē the smoothed curvature of a narrow flat strip between a
+  //! convex and a concave fillet looks like an inflection's: the filter dropped the strip's
+  //! two real boundaries as its flanks (noisy revolved part at 0.3 ē, the flange's strip:
+  //! boundary recall 0.69 against 0.95 without it), while at that noise the line stage tells
+  //! the two apart with whole lines (remove_parallel_duplicates(), line_steps.h; docs/method.md,
+  //! "Strong noise: the flank filter off").
+  double flank_filter_max_noise = 0.2;
   CurvatureParams curvature;
   DetectionParams detection;
   TracingParams tracing;
