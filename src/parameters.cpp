@@ -356,6 +356,10 @@ const ParameterInfo kParameters[] = {
     {"line_corner_reach", "", T::real, 0, 1000, true, false,
      "Reach of the corner test of the emitted polylines, mean edge lengths", false, true, "",
      FL_FIELD(tracing.smoothing.corner_reach)},
+    {"crease_tree_links", "", T::boolean, 0, 1, false, false,
+     "Link crease points along the paths of their spanning forest instead of mutual nearest neighbours (noisy crease bands "
+     "several points wide; needs sharp_on_vertices off)",
+     false, true, "", FL_FIELD(tracing.crease_tree_links)},
     // Segmentation (--segment; segmentation.h, primitive_fit.h).
     {"segment_band_width", "", T::real, 0, 3, true, false,
      "Segmentation: triangles within this of a line are its barrier band, mean edge lengths",

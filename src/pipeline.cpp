@@ -76,6 +76,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.round_crease_kink = 0.25;  // the middle of a narrow round is no crease: tracing.h
   p.tracing.corner_direction_agreement = 0.85;  // noise "corners" on creases: tracing.h  // a crease's kind from the surface, not the 1-ring: tracing.h
   p.tracing.orient_gap_profile = true;  // one noisy value must not turn the C1 profile: tracing.h
+  p.tracing.crease_tree_links = true;  // noisy crease bands are several points wide: tracing.h
   p.localisation_min_raw = true;  // Eq. (5)'s bias on narrow fillets: pipeline.h
   p.area_orientation = true;  // Max's normal flips under strong noise: pipeline.h
   return p;

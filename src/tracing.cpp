@@ -23,10 +23,16 @@
 #include "featurelines/errors.h"
 #include "featurelines/line_steps.h"
 
+
 namespace fl {
 namespace {
 
 constexpr std::uint32_t kNone = detail::kNoVertex;
+// crease_tree_links(): branches shallower than kTreeTwig (ē) are a wide band's side points; a
+// branch's direction is read over kTreeArm (ē, past the band's zig-zag).
+constexpr double kTreeTwig = 2.0, kTreeArm = 3.0;
+// With crease_tree_links: demote_crease_corners() runs until a round demotes none (bounded).
+constexpr int kDemoteRounds = 8;
 static_assert(kNone == kNoRepresentative);
 Eigen::Vector3d vec(const std::vector<double>& a, std::size_t v) { return detail::vec3(a, v); }
 
@@ -521,35 +527,173 @@ std::vector<Representative> make_representatives(const TriMesh& mesh, const Tens
 }
 
 std::size_t demote_crease_corners(std::vector<Representative>& reps, double agreement, double radius,
-                                  double mean_edge_length) {
+                                  double mean_edge_length, int rounds) {
   if (!(agreement > 0.0) || !(radius > 0.0)) return 0;
   const double r = radius * mean_edge_length;
   const RepresentativeGrid grid(reps, r);
-  std::vector<std::uint32_t> demoted;
-  std::vector<Eigen::Vector3d> directions;
-  for (std::uint32_t i = 0; i < reps.size(); ++i) {
-    if (!reps[i].corner || !reps[i].c0) continue;
-    Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
-    int count = 0;
-    grid.for_near(reps[i].position, [&](std::uint32_t j) {
-      if (j == i || reps[j].corner || !reps[j].c0) return;
-      if ((reps[j].position - reps[i].position).norm() > r) return;
-      field.noalias() += reps[j].direction * reps[j].direction.transpose();
-      ++count;
-    });
-    if (count < 2) continue;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
-    if (solver.eigenvalues()[2] < agreement * solver.eigenvalues().sum()) continue;
-    demoted.push_back(i);
-    directions.push_back(solver.eigenvectors().col(2));
+  std::size_t n_demoted = 0;
+  for (int round = 0; round < std::max(rounds, 1); ++round) {
+    std::vector<std::uint32_t> demoted;
+    std::vector<Eigen::Vector3d> directions;
+    for (std::uint32_t i = 0; i < reps.size(); ++i) {
+      if (!reps[i].corner || !reps[i].c0) continue;
+      Eigen::Matrix3d field = Eigen::Matrix3d::Zero();
+      int count = 0;
+      grid.for_near(reps[i].position, [&](std::uint32_t j) {
+        if (j == i || reps[j].corner || !reps[j].c0) return;
+        if ((reps[j].position - reps[i].position).norm() > r) return;
+        field.noalias() += reps[j].direction * reps[j].direction.transpose();
+        ++count;
+      });
+      if (count < 2) continue;
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(field);
+      if (solver.eigenvalues()[2] < agreement * solver.eigenvalues().sum()) continue;
+      demoted.push_back(i);
+      directions.push_back(solver.eigenvectors().col(2));
+    }
+    // Demoted after the scan, so that a round reads the corners as the round before left them.
+    for (std::size_t k = 0; k < demoted.size(); ++k) {
+      reps[demoted[k]].corner = false;
+      reps[demoted[k]].direction = directions[k];
+    }
+    n_demoted += demoted.size();
+    if (demoted.empty()) break;
   }
-  // Demoted after the scan, so that the test reads the corners as detection left them.
-  for (std::size_t k = 0; k < demoted.size(); ++k) {
-    reps[demoted[k]].corner = false;
-    reps[demoted[k]].direction = directions[k];
-  }
-  return demoted.size();
+  return n_demoted;
 }
+
+namespace {
+
+// TracingParams::crease_tree_links (noisy path): the links of the crease representatives are
+// the paths of their spanning forest, not mutual nearest neighbours. tracing.h says why.
+void crease_tree_links(const std::vector<Representative>& reps, double reach, double cos_link, double ebar,
+                       std::vector<std::vector<std::uint32_t>>& links) {
+  const std::size_t n = reps.size();
+  auto usable = [&](std::uint32_t i) { return reps[i].c0 && !reps[i].corner; };
+  auto len = [&](std::uint32_t a, std::uint32_t b) { return (reps[a].position - reps[b].position).norm(); };
+  // 1. Candidate links: within reach, roughly parallel (not crossing lines), along the pair's
+  //    mean direction within the link cone; weighed like link_representatives()' score.
+  struct Edge {
+    double w;
+    std::uint32_t a, b;
+  };
+  std::vector<Edge> edges;
+  const RepresentativeGrid grid(reps, reach);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (!usable(i)) continue;
+    grid.for_near(reps[i].position, [&](std::uint32_t j) {
+      if (j <= i || !usable(j)) return;
+      const Eigen::Vector3d d = reps[j].position - reps[i].position;
+      const double l = d.norm();
+      if (l <= 1e-12 * ebar || l > reach) return;
+      const double dd = reps[i].direction.dot(reps[j].direction);
+      if (std::abs(dd) < 0.5) return;
+      const Eigen::Vector3d m = (reps[i].direction + (dd < 0 ? -1.0 : 1.0) * reps[j].direction).normalized();
+      const double c = std::abs(m.dot(d)) / l;
+      if (c < cos_link) return;
+      edges.push_back({l * (1.0 + 2.0 * (1.0 - c)), i, j});
+    });
+  }
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    return x.w != y.w ? x.w < y.w : (x.a != y.a ? x.a < y.a : x.b < y.b);
+  });
+  // 2. The minimum spanning forest (Kruskal).
+  std::vector<std::uint32_t> root_of(n);
+  for (std::uint32_t i = 0; i < n; ++i) root_of[i] = i;
+  auto root = [&](std::uint32_t x) {
+    while (root_of[x] != x) x = root_of[x] = root_of[root_of[x]];
+    return x;
+  };
+  std::vector<std::vector<std::uint32_t>> tree(n);
+  for (const Edge& e : edges) {
+    const std::uint32_t ra = root(e.a), rb = root(e.b);
+    if (ra == rb) continue;
+    root_of[ra] = rb;
+    tree[e.a].push_back(e.b);
+    tree[e.b].push_back(e.a);
+  }
+  // 3. The depth of every branch: for x and a tree neighbour y, the longest way from x into
+  //    the part of the tree behind y (rooted order; down through the children, up through the
+  //    parent).
+  std::vector<std::uint32_t> par(n, kNone), order, stack;
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::uint32_t s = 0; s < n; ++s) {
+    if (seen[s] || tree[s].empty()) continue;
+    seen[s] = 1;
+    stack.assign(1, s);
+    while (!stack.empty()) {
+      const std::uint32_t x = stack.back();
+      stack.pop_back();
+      order.push_back(x);
+      for (std::uint32_t y : tree[x])
+        if (!seen[y]) seen[y] = 1, par[y] = x, stack.push_back(y);
+    }
+  }
+  std::vector<double> down(n, 0.0), up(n, 0.0);
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if (par[*it] != kNone) down[par[*it]] = std::max(down[par[*it]], len(*it, par[*it]) + down[*it]);
+  for (std::uint32_t x : order)
+    for (std::uint32_t y : tree[x]) {
+      if (y == par[x]) continue;
+      double other = up[x];
+      for (std::uint32_t z : tree[x])
+        if (z != par[x] && z != y) other = std::max(other, len(x, z) + down[z]);
+      up[y] = len(x, y) + other;
+    }
+  auto depth = [&](std::uint32_t x, std::uint32_t y) { return par[y] == x ? len(x, y) + down[y] : up[x]; };
+  // The direction of branch x → y: to the point kArm along its deepest way.
+  const double arm = kTreeArm * ebar;
+  auto branch_direction = [&](std::uint32_t x, std::uint32_t y) {
+    std::uint32_t prev = x, cur = y;
+    for (double run = len(x, y); run < arm;) {
+      std::uint32_t next = kNone;
+      double deepest = -1.0;
+      for (std::uint32_t z : tree[cur])
+        if (z != prev && depth(cur, z) > deepest) deepest = depth(cur, z), next = z;
+      if (next == kNone) break;
+      run += len(cur, next);
+      prev = cur, cur = next;
+    }
+    return Eigen::Vector3d((reps[cur].position - reps[x].position).normalized());
+  };
+  // 4. Paths: a node of three or more branches keeps two — the straightest pair of those at
+  //    least kTreeTwig deep (a crossing or T keeps its through line, a wide band's side
+  //    points are twigs), or the two deepest; a link stays where both its ends keep it.
+  std::vector<std::array<std::uint32_t, 2>> keep(n, {kNone, kNone});
+  for (std::uint32_t x = 0; x < n; ++x) {
+    if (tree[x].size() <= 2) {
+      for (std::size_t k = 0; k < tree[x].size(); ++k) keep[x][k] = tree[x][k];
+      continue;
+    }
+    std::vector<std::uint32_t> deep;
+    for (std::uint32_t y : tree[x])
+      if (depth(x, y) >= kTreeTwig * ebar) deep.push_back(y);
+    if (deep.size() >= 2) {
+      double straightest = 2.0;
+      for (std::size_t i = 0; i < deep.size(); ++i)
+        for (std::size_t j = i + 1; j < deep.size(); ++j) {
+          const double c = branch_direction(x, deep[i]).dot(branch_direction(x, deep[j]));  // −1: straight on
+          if (c < straightest) straightest = c, keep[x] = {deep[i], deep[j]};
+        }
+    } else {
+      std::vector<std::uint32_t> all = tree[x];
+      std::sort(all.begin(), all.end(), [&](std::uint32_t a, std::uint32_t b) {
+        const double da = depth(x, a), db = depth(x, b);
+        return da != db ? da > db : a < b;
+      });
+      keep[x] = {all[0], all[1]};
+    }
+  }
+  std::vector<std::vector<std::uint32_t>> path_links(n);
+  for (std::uint32_t x = 0; x < n; ++x)
+    for (std::uint32_t y : keep[x])
+      if (y != kNone && x < y && (keep[y][0] == x || keep[y][1] == x))
+        path_links[x].push_back(y), path_links[y].push_back(x);
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (usable(i)) links[i] = path_links[i];
+}
+
+}  // namespace
 
 RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<Representative>& reps,
                                          const TracingParams& params) {
@@ -588,6 +732,7 @@ RepresentativeLinks link_representatives(const TriMesh& mesh, const std::vector<
         links[j].push_back(i);
       }
     }
+  if (params.crease_tree_links && !params.sharp_on_vertices) crease_tree_links(reps, reach.c0, reach.cos_link, ebar, links);
   // CAD path: two sharp vertices joined by a sharp mesh edge (its faces turn by more than φ)
   // are linked along it, whatever its length and their E3. The search above misses such edges
   // where they are longer than the link reach (long thin CAD triangles: on crank.off half the
@@ -1156,7 +1301,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   std::vector<Representative> reps = make_representatives(mesh, frames, saliency, curvature, detection, positions, params);
   result.n_representatives = reps.size();
   // Noise "corners" on a single crease are crease points (noisy path; off on the CAD path).
-  demote_crease_corners(reps, params.corner_direction_agreement, params.corner_check_radius, ebar);
+  demote_crease_corners(reps, params.corner_direction_agreement, params.corner_check_radius, ebar,
+                        params.crease_tree_links ? kDemoteRounds : 1);
   throw_if_cancelled();
 
   // Chains of representatives: linked along ±E3, closed where a link is missing, joined

@@ -62,6 +62,15 @@ struct TracingParams {
   //! exact); the noisy path sets 0.85, where noise makes "corners" of a few vertices on creases.
   double corner_direction_agreement = 0.0;
   double corner_check_radius = 3.0;
+  //! Crease (C0) representatives are linked along the paths of their minimum spanning forest
+  //! (links within max_link along the pair's direction, within link_angle_deg), not to mutual
+  //! nearest neighbours: a noisy crease is a band two or three representatives wide whose
+  //! kind and direction flicker, and mutual nearest neighbours cut it into pieces shorter than
+  //! min_length, side by side (sharpsphere_noisy0.3's slot rims). At a node of three or more
+  //! branches the straightest pair of branches at least 2 ē deep goes on (their directions read
+  //! over 3 ē), and demote_crease_corners() runs until a round demotes none. Needs
+  //! sharp_on_vertices off; the noisy path sets it (docs/method.md §3.3, step 3).
+  bool crease_tree_links = false;
   //! Spacing of the interpolated C1 lines (centripetal Catmull–Rom), in ē (> 0).
   double resample_spacing = 1.0;
   //! Move C1 gap points across the band to where |k1| reaches half of the fillet's plateau
@@ -188,7 +197,7 @@ std::vector<float> crease_convexity(const TriMesh& mesh, const TensorFrames& fra
 //! are fewer than two; otherwise it gets their main direction and links like a crease point.
 //! \return the number demoted. \p agreement ≤ 0 = off.
 std::size_t demote_crease_corners(std::vector<Representative>& reps, double agreement, double radius,
-                                  double mean_edge_length);
+                                  double mean_edge_length, int rounds = 1);
 
 //! Step 1. Where each detected point lies: its vertex, except C1 gap points (with
 //! recentre_gap_points), which move across their band to where |k1| of \p fine reaches half
