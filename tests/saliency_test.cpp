@@ -420,6 +420,9 @@ TEST(Saliency, SharpChainsCloseTheCubesCreaseHoles) {
   const GeneratedMesh g = test::cli_part("cube", 0.1, 1);
   const TriMesh m = test::mesh_of(g);
   ExtractParams p = ExtractParams::noisy();
+  // Linked by mutual nearest neighbours: crease_tree_links alone bridges part of this hole
+  // (worst curve 0.909 without the sharp chains), and this test is the chains'.
+  p.tracing.crease_tree_links = false;
   p.sharp_chain_length = 0.0;
   const EvaluationResult off = evaluate_lines(g.truth, extract(m, p).tracing.lines, g.mean_edge_length);
   p.sharp_chain_length = ExtractParams{}.sharp_chain_length;

@@ -295,6 +295,29 @@ TEST(Tracing, NoisyC1BandsWithHolesStayOneLine) {
   EXPECT_GE(long_reach.precision, 0.95);
 }
 
+TEST(Tracing, NoisyCubeEdgesComeOutAsWholeLines) {
+  // The generated cube, irregular, at 0.3 ē of noise (as `generate cube --tess irregular --noise
+  // 0.3 --seed S`): its crease bands are two or three points wide, and mutual nearest
+  // neighbours left pieces of some edges side by side (worst edge covered 0.85 / 0.78 by its
+  // best line on seeds 1 / 2 with no flags). Linked along their spanning tree, every edge's
+  // best line covers at least 0.9 of it.
+  for (std::uint64_t seed : {1u, 2u}) {
+    const GeneratedMesh g = test::cli_part("cube", 0.3, seed);
+    const TriMesh m = test::mesh_of(g);
+    auto run = [&](bool tree) {
+      ExtractParams p = ExtractParams::noisy();
+      p.tracing.crease_tree_links = tree;
+      return evaluate_lines(g.truth, extract(m, p).tracing.lines, g.mean_edge_length);
+    };
+    EXPECT_TRUE(ExtractParams::noisy().tracing.crease_tree_links);
+    const EvaluationResult mutual = run(false), tree = run(true);
+    EXPECT_GE(tree.integrity_worst, 0.9) << "seed " << seed;
+    EXPECT_GT(tree.integrity_worst, mutual.integrity_worst) << "seed " << seed;
+    EXPECT_GE(tree.recall, 0.99) << "seed " << seed;
+    EXPECT_GE(tree.precision, 0.99) << "seed " << seed;
+  }
+}
+
 TEST(Tracing, ProjectionLandsOnTheSurface) {
   const GeneratedMesh g = generate_sphere(1.0, 4);
   const TriMesh m = test::mesh_of(g);
@@ -1026,6 +1049,103 @@ TEST(TracingSteps, CornersOnASingleCreaseBecomeCreasePoints) {
   EXPECT_NEAR(std::abs(reps[on_crease].direction.dot(x)), 1.0, 1e-12);  // the crease's direction
   EXPECT_TRUE(reps[three].corner);
   EXPECT_TRUE(reps[l_corner].corner);
+}
+
+TEST(TracingSteps, NoiseCornersAmongCornersAreDemotedRoundByRound) {
+  // A crease along x, points every ½, with a run of five "corners" from 0 to 2 (noise). Within
+  // 1.2 the inner ones see fewer than two crease points at first: one round demotes the run's
+  // two ends only, the rounds of crease_tree_links the whole run.
+  auto crease = [] {
+    std::vector<Representative> reps;
+    for (int i = -8; i <= 12; ++i) {
+      Representative r;
+      r.position = {0.5 * i, 0, 0}, r.direction = Eigen::Vector3d::UnitX(), r.c0 = true, r.bits = kFeatureSharp;
+      r.corner = i >= 0 && i <= 4;
+      if (r.corner) r.direction = Eigen::Vector3d::UnitY();  // a corner's own direction is noise
+      reps.push_back(r);
+    }
+    return reps;
+  };
+  std::vector<Representative> one = crease(), rounds = crease();
+  EXPECT_EQ(demote_crease_corners(one, 0.85, 1.2, 1.0), 2u);
+  EXPECT_TRUE(one[8 + 1].corner && one[8 + 2].corner && one[8 + 3].corner);
+  EXPECT_EQ(demote_crease_corners(rounds, 0.85, 1.2, 1.0, 8), 5u);
+  for (const Representative& r : rounds) {
+    EXPECT_FALSE(r.corner);
+    EXPECT_NEAR(std::abs(r.direction.x()), 1.0, 1e-9);
+  }
+}
+
+// A noisy crease band along x from 0 to `length`: representatives about 1 apart, scattered
+// over three rows 0.6 apart, their directions off x by up to 30° (a rim at 0.3 ē of noise).
+std::vector<Representative> noisy_crease_band(double length, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> along(-0.3, 0.3), turn(-30.0, 30.0);
+  std::uniform_int_distribution<int> row(-1, 1);
+  std::vector<Representative> reps;
+  for (double x = 0.0; x <= length; x += 1.0) {
+    const double a = turn(rng) * std::numbers::pi / 180.0;
+    reps.push_back(rep_at(x + along(rng), 10.0 + 0.6 * row(rng), Eigen::Vector3d(std::cos(a), std::sin(a), 0), true));
+  }
+  return reps;
+}
+
+double longest_chain_length(const std::vector<Representative>& reps, const std::vector<RepresentativeChain>& chains) {
+  double longest = 0.0;
+  for (const RepresentativeChain& ch : chains) {
+    double l = 0.0;
+    for (std::size_t k = 0; k + 1 < ch.reps.size(); ++k) l += (reps[ch.reps[k + 1]].position - reps[ch.reps[k]].position).norm();
+    longest = std::max(longest, l);
+  }
+  return longest;
+}
+
+TEST(TracingSteps, ANoisyCreaseBandSeveralPointsWideIsOneChainAlongItsTree) {
+  // Mutual nearest neighbours cut such a band into pieces side by side; the paths of its
+  // spanning tree run along the whole band (30 long) in one chain, the side points as twigs.
+  const TriMesh m = flat_grid(40);
+  TracingParams mutual;
+  mutual.sharp_on_vertices = false;
+  TracingParams tree = mutual;
+  tree.crease_tree_links = true;
+  double mutual_sum = 0.0;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const std::vector<Representative> reps = noisy_crease_band(30.0, seed);
+    const auto by_tree = chain_representatives(reps, link_representatives(m, reps, tree).links);
+    EXPECT_GE(longest_chain_length(reps, by_tree), 0.9 * 30.0) << "seed " << seed;
+    const auto by_mutual = chain_representatives(reps, link_representatives(m, reps, mutual).links);
+    mutual_sum += longest_chain_length(reps, by_mutual);
+  }
+  EXPECT_LT(mutual_sum / 5.0, 0.9 * 30.0);  // what the tree is for
+}
+
+TEST(TracingSteps, TreeLinksKeepTheThroughLineOfAJunction) {
+  // A crease along x (every ½ from 0 to 20) and a second one leaving it at x = 10 at 35°, 12
+  // long: the longest way through the tree runs from x = 0 onto the branch, but the x line
+  // stays one chain through the junction and the branch is a chain of its own.
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  for (int i = 0; i <= 40; ++i) reps.push_back(rep_at(0.5 * i, 10.0, kX, true));
+  const double c = std::cos(35.0 * std::numbers::pi / 180.0), s = std::sin(35.0 * std::numbers::pi / 180.0);
+  for (int j = 1; j <= 24; ++j) reps.push_back(rep_at(10.0 + 0.5 * j * c, 10.0 + 0.5 * j * s, Eigen::Vector3d(c, s, 0), true));
+  TracingParams params;
+  params.sharp_on_vertices = false;
+  params.crease_tree_links = true;
+  const auto chains = chain_representatives(reps, link_representatives(m, reps, params).links);
+  std::size_t on_x = 0, longest_y = 0;
+  for (const RepresentativeChain& ch : chains) {
+    std::size_t xs = 0;
+    for (std::uint32_t r : ch.reps) xs += r <= 40;
+    if (xs > 0) {
+      ++on_x;
+      EXPECT_EQ(xs, 41u);
+      EXPECT_EQ(ch.reps.size(), 41u);  // no turn onto the branch
+    } else {
+      longest_y = std::max(longest_y, ch.reps.size());
+    }
+  }
+  EXPECT_EQ(on_x, 1u);
+  EXPECT_GE(longest_y, 23u);
 }
 
 TEST(TracingSteps, LineChainsCarryVotesFixedEndsAndSharpEdges) {
