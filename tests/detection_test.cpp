@@ -822,15 +822,21 @@ TEST(Detection, StrongNoiseKeepsTheBoundariesOfANarrowFlatStrip) {
     return r.detection.n_flank_removed;
   };
   EvaluationResult revolved, inflection;
-  run("revolved", &revolved);
+  // From flank_filter_max_noise (0.2 ē) auto mode runs no flank filter: at 0.3 ē it dropped
+  // the strip's boundaries as an inflection's flanks once the sign line between them, which
+  // had been credited to both, was removed at the line stage (session 12; docs/method.md,
+  // "Strong noise: the flank filter off").
+  EXPECT_EQ(run("revolved", &revolved), 0u);
   // The strip's two boundaries: round – flange top (truth curve 3), flange top – concave
-  // fillet (4); docs/generator.md. Measured: 0.84 / 0.83, recall 0.83 over the part; counting
-  // every C3 point (before) 0.67 / 0.60, recall 0.78.
-  EXPECT_GT(std::min(revolved.per_curve.at(3).recall, revolved.per_curve.at(4).recall), 0.75);
-  EXPECT_GT(revolved.recall, 0.8);
-  // Measured: precision 0.992, as before.
-  EXPECT_GT(run("inflection", &inflection), 10u);
-  EXPECT_GT(inflection.precision, 0.98);
+  // fillet (4); docs/generator.md. Measured: 0.953 / 0.964, recall 0.922 over the part; with
+  // the flank filter (session 11's rule) 0.687 / 0.911, recall 0.879.
+  EXPECT_GT(std::min(revolved.per_curve.at(3).recall, revolved.per_curve.at(4).recall), 0.9);
+  EXPECT_GT(revolved.recall, 0.9);
+  // The price on the inflection part: one flank line beside its sign line. Measured: precision
+  // 0.937 (0.992 with the filter), recall unchanged.
+  EXPECT_EQ(run("inflection", &inflection), 0u);
+  EXPECT_GT(inflection.precision, 0.9);
+  EXPECT_GT(inflection.recall, 0.95);
 }
 
 TEST(Detection, StrongNoiseKeepsC1RunsTheConsistencyFilterBroke) {
@@ -961,17 +967,3 @@ TEST(Detection, NoisyFilletBoundaryBesideACreaseHasItsPoints) {
 
 }  // namespace
 }  // namespace fl
-namespace fl { namespace {
-TEST(TmpProbe, Strip) {
-  for (bool flank : {true, false}) {
-    const GeneratedMesh g = test::noisy_part("revolved", 0.3, 2);
-    const TriMesh m = test::mesh_of(g);
-    ModeChoice c;
-    ExtractParams p = resolve_params("auto", m, {}, &c);
-    p.detection.inflection_flank_filter = flank;
-    const ExtractResult r = extract(m, p);
-    const EvaluationResult e = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
-    std::printf("flank %d: c3 %.3f c4 %.3f recall %.3f precision %.3f\n", flank, e.per_curve.at(3).recall, e.per_curve.at(4).recall, e.recall, e.precision);
-  }
-}
-}}

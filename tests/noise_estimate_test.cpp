@@ -204,7 +204,23 @@ TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   EXPECT_EQ(piece(0.5 * (d.strong_noise_from + d.strong_noise_to)), (piece_lo + piece_hi + 1) / 2);
   EXPECT_EQ(piece(0.9), piece_hi);
   EXPECT_EQ(piece(0.9, true), piece_lo);
+  // The inflection flank filter stops at flank_filter_max_noise (a step, not a ramp).
+  auto flank = [&](double level, bool given = false) {
+    ExtractParams p = ExtractParams::noisy();
+    c.noise.level = level;
+    NoiseRuleOverrides g;
+    g.flank_filter = given;
+    apply_noise_rules(c, p, g);
+    return p.detection.inflection_flank_filter;
+  };
+  ASSERT_TRUE(d.detection.inflection_flank_filter);
+  EXPECT_TRUE(flank(0.1));
+  EXPECT_TRUE(flank(0.99 * d.flank_filter_max_noise));
+  EXPECT_FALSE(flank(d.flank_filter_max_noise));
+  EXPECT_FALSE(flank(0.5));
+  EXPECT_TRUE(flank(0.5, true));
   c.path = "cad";
+  EXPECT_TRUE(flank(0.5));
   EXPECT_DOUBLE_EQ(fraction(1.2), lo);
   EXPECT_DOUBLE_EQ(side_ratio(1.2), side);
   EXPECT_EQ(piece(1.2), piece_lo);
