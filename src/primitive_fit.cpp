@@ -51,6 +51,7 @@ struct PlaneModel {
   Vector3d n;
   double m, d;
   explicit PlaneModel(const VectorXd& q) : n(q.head<3>()), m(std::max(n.norm(), 1e-300)), d(q[3]) {}
+  static VectorXd retract(const VectorXd& q, const Eigen::Matrix<double, K, 1>& d) { return q + d; }
   double r(const Vector3d& x) const { return (n.dot(x) - d) / m; }
   double rg(const Vector3d& x, Grad& g) const {
     const double res = (n.dot(x) - d) / m;
@@ -60,23 +61,46 @@ struct PlaneModel {
   }
 };
 
+// Curved types with a radius that may be large against the points' extent (a gently curved
+// patch) are parametrised by curvature, not by centre and radius: a foot point f on the
+// surface near the points, the unit normal u there pointing to the centre (or axis), and the
+// signed curvature k, with the residual in the form (k·|y|² − 2·u·y) / (1 + |k·y − u|), y = x − f
+// (the distance to the sphere of centre f + u/k, radius 1/|k|), which tends to the plane
+// distance −u·y as k → 0. With centre and radius the fit of such a patch crawls along the
+// valley where centre and radius run off together (on the subdivided fandisk, 94 % of the
+// cylinder and 98 % of the sphere rounds ran to the iteration cap with relative gains of
+// 1e-3–1e-6 per step at radii of 10–80 patch sizes). The step is a minimal local perturbation
+// of (f, u, k) (retract), so no gauge freedom is left.
 struct SphereModel {
-  static constexpr int K = 4;  // centre (3), radius
-  Vector3d c;
-  double radius;
-  explicit SphereModel(const VectorXd& q) : c(q.head<3>()), radius(q[3]) {}
-  double r(const Vector3d& x) const { return (x - c).norm() - radius; }
+  static constexpr int K = 4;  // step: foot point (3), curvature; state q: f (3), u (3), k
+  Vector3d f, u;
+  double k;
+  explicit SphereModel(const VectorXd& q) : f(q.head<3>()), u(q.segment<3>(3)), k(q[6]) {}
+  double r(const Vector3d& x) const {
+    const Vector3d y = x - f;
+    return (k * y.squaredNorm() - 2 * u.dot(y)) / (1 + (k * y - u).norm());
+  }
   double rg(const Vector3d& x, Grad& g) const {
-    const Vector3d v = x - c;
-    const double d = v.norm();
-    g.head<3>() = d > 0 ? Vector3d(-v / d) : Vector3d::Zero();
-    g[3] = -1.0;
-    return d - radius;
+    const Vector3d y = x - f, z = k * y - u;
+    const double zn = z.norm(), D = 1 + zn, res = (k * y.squaredNorm() - 2 * u.dot(y)) / D;
+    const double t = zn > 0 ? res / zn : 0.0;  // r · ∂|z| = t · (z · ∂z)
+    // ∂y/∂f = −I: ∂N = 2(u − k·y), z·∂z = −k·z.
+    g.head<3>() = (2 * (u - k * y) + t * k * z) / D;
+    g[3] = (y.squaredNorm() - t * z.dot(y)) / D;
+    return res;
+  }
+  static VectorXd retract(const VectorXd& q, const Eigen::Matrix<double, K, 1>& d) {
+    VectorXd p = q;
+    p.head<3>() += d.head<3>();
+    p[6] += d[3];
+    return p;
   }
 };
 
 // The models with an axis: point p, unit axis a from the unnormalised a·m.
 struct AxisModel {
+  template <int K>
+  static VectorXd retract(const VectorXd& q, const Eigen::Matrix<double, K, 1>& d) { return q + d; }
   Vector3d p, a;
   double m;
   explicit AxisModel(const VectorXd& q)
@@ -85,17 +109,54 @@ struct AxisModel {
   }
 };
 
-struct CylinderModel : AxisModel {
-  static constexpr int K = 7;  // axis point (3), axis (3), radius
-  double radius;
-  explicit CylinderModel(const VectorXd& q) : AxisModel(q), radius(q[6]) {}
-  double r(const Vector3d& x) const { return (x - p).cross(a).norm() - radius; }
+// The cylinder by curvature (see SphereModel) in the plane across the axis: foot point f, unit
+// axis a, unit normal u ⊥ a at f towards the axis, signed curvature k. The step: f moves across
+// the axis (along u and v = a × u), a and u turn together about f (about u and v), and k.
+struct CylinderModel {
+  static constexpr int K = 5;  // step: shift (u, v), turn (about u, about v), curvature
+  Vector3d f, a, u, v;         // state q: f (3), a (3), u (3), k
+  double k;
+  explicit CylinderModel(const VectorXd& q)
+      : f(q.head<3>()), a(q.segment<3>(3)), u(q.segment<3>(6)), v(a.cross(u)), k(q[9]) {}
+  double r(const Vector3d& x) const {
+    const Vector3d y = x - f, yp = y - y.dot(a) * a;
+    return (k * yp.squaredNorm() - 2 * u.dot(yp)) / (1 + (k * yp - u).norm());
+  }
   double rg(const Vector3d& x, Grad& g) const {
-    const AxisFrame f = axis_frame(x - p, a);
-    g.head<3>() = -f.e;
-    g.segment<3>(3) = -f.h / m * f.e;
-    g[6] = -1.0;
-    return f.rho - radius;
+    const Vector3d y = x - f;
+    const double h = y.dot(a);
+    const Vector3d yp = y - h * a, z = k * yp - u;
+    const double zn = z.norm(), D = 1 + zn, yy = yp.squaredNorm();
+    const double res = (k * yy - 2 * u.dot(yp)) / D;
+    const double t = zn > 0 ? res / zn : 0.0;
+    const double su = yp.dot(u), sv = yp.dot(v), s = 1 - k * su;
+    // ∂N for the four rigid moves; z·∂z is k/2 of each (derivation: docs/method.md).
+    const double c = (1 - 0.5 * t * k) / D;
+    g[0] = 2 * s * c;
+    g[1] = -2 * k * sv * c;
+    g[2] = 2 * k * h * sv * c;
+    g[3] = 2 * h * s * c;
+    g[4] = (yy - t * (k * yy - su)) / D;
+    return res;
+  }
+  static VectorXd retract(const VectorXd& q, const Eigen::Matrix<double, K, 1>& d) {
+    const CylinderModel m(q);
+    VectorXd p = q;
+    p.head<3>() = m.f + d[0] * m.u + d[1] * m.v;
+    const Vector3d w = d[2] * m.u + d[3] * m.v;
+    const double angle = w.norm();
+    Vector3d a = m.a, u = m.u;
+    if (angle > 0) {
+      const Eigen::AngleAxisd R(angle, w / angle);
+      a = R * a;
+      u = R * u;
+    }
+    a.normalize();
+    u = (u - u.dot(a) * a).normalized();  // keep u ⊥ a against rounding drift
+    p.segment<3>(3) = a;
+    p.segment<3>(6) = u;
+    p[9] = m.k + d[4];
+    return p;
   }
 };
 
@@ -158,6 +219,12 @@ double weighted_rms(const Work& s, const VectorXd& q) {
   return std::sqrt(sum);
 }
 
+template <typename M>
+VectorXd retract_of(const VectorXd& q, const Eigen::Matrix<double, M::K, 1>& d) {
+  if constexpr (requires { M::template retract<M::K>(q, d); }) return M::template retract<M::K>(q, d);
+  else return M::retract(q, d);
+}
+
 // Levenberg–Marquardt with the analytic Jacobian on weights w (fixed during the call); the
 // normal equations are accumulated point by point (K ≤ 8), no n × K matrix is formed.
 template <typename M>
@@ -198,7 +265,7 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
         lambda *= 10;
         continue;
       }
-      const VectorXd p = q + d;
+      const VectorXd p = retract_of<M>(q, d);
       const double c = cost_of(p);
       if (std::isfinite(c) && c < cost) {
         const double gain = cost - c;
@@ -276,6 +343,22 @@ void frame_of(const Vector3d& a, Vector3d& u, Vector3d& v) {
   v = a.cross(u);
 }
 
+// The curvature state (SphereModel, CylinderModel) of the sphere or cylinder of centre (axis
+// point) c and radius R: the foot point nearest the points' centroid (the origin of the fit's
+// frame) and the normal there towards c. axis: the cylinder's unit axis, or zero for a sphere.
+void foot_state(const Vector3d& c, const Vector3d& axis, double R, Vector3d& f, Vector3d& u) {
+  Vector3d w = -c;
+  w -= w.dot(axis) * axis;
+  if (w.norm() > 1e-12 * std::max(R, 1.0)) {
+    w.normalize();
+  } else {  // the centroid on the axis (a closed surface): any direction across the axis
+    Vector3d t;
+    frame_of(axis.squaredNorm() > 0 ? axis : Vector3d::UnitZ(), w, t);
+  }
+  f = c + R * w;
+  u = -w;
+}
+
 // The starts. Each returns false when the data show no such surface.
 bool start_plane(const Work& s, VectorXd& q) {
   const Vector3d c = weighted_mean(s.x, s.w);
@@ -301,8 +384,11 @@ bool start_sphere(const Work& s, VectorXd& q) {
   const Vector3d c = sol.head<3>();
   const double r2 = sol[3] + c.squaredNorm();
   if (!(r2 > 0)) return false;
-  q.resize(4);
-  q << c, std::sqrt(r2);
+  const double R = std::sqrt(r2);
+  Vector3d f, u;
+  foot_state(c, Vector3d::Zero(), R, f, u);
+  q.resize(7);
+  q << f, u, 1.0 / R;
   return true;
 }
 
@@ -319,8 +405,10 @@ bool start_cylinder(const Work& s, VectorXd& q) {
   Eigen::Vector2d c;
   double r = 0;
   if (!circle_fit(p, s.w, c, r)) return false;
-  q.resize(7);
-  q << c.x() * u + c.y() * v, a, r;
+  Vector3d f, n;
+  foot_state(c.x() * u + c.y() * v, a, r, f, n);
+  q.resize(10);
+  q << f, a, n, 1.0 / r;
   return true;
 }
 
@@ -392,16 +480,17 @@ Primitive to_primitive(PrimitiveType type, const VectorXd& q, const Vector3d& ce
       break;
     }
     case PrimitiveType::sphere:
-      p.point = centre + scale * q.head<3>();
-      p.radius = scale * std::abs(q[3]);
+      p.point = centre + scale * (q.head<3>() + q.segment<3>(3) / q[6]);
+      p.radius = scale / std::abs(q[6]);
       break;
     case PrimitiveType::cylinder: {
       const Vector3d a = q.segment<3>(3).normalized();
       // The axis point nearest the data centroid (the origin of the scaled frame).
-      const Vector3d x0 = q.head<3>() - q.head<3>().dot(a) * a;
+      const Vector3d c = q.head<3>() + q.segment<3>(6) / q[9];
+      const Vector3d x0 = c - c.dot(a) * a;
       p.axis = a;
       p.point = centre + scale * x0;
-      p.radius = scale * std::abs(q[6]);
+      p.radius = scale / std::abs(q[9]);
       break;
     }
     case PrimitiveType::cone:
@@ -478,7 +567,10 @@ double refine_type(const Work& s, PrimitiveType type, double unit, double scale,
     case PrimitiveType::freeform: break;
   }
   rms *= scale;
-  return std::isfinite(rms) && q.allFinite() ? rms : kInf;
+  // A curvature of (nearly) zero is a plane (the plane's own fit covers it) and has no centre.
+  const bool flat = (type == PrimitiveType::sphere && !(std::abs(q[6]) > 1e-9)) ||
+                    (type == PrimitiveType::cylinder && !(std::abs(q[9]) > 1e-9));
+  return std::isfinite(rms) && q.allFinite() && !flat ? rms : kInf;
 }
 
 // One type on a prepared set: the closed-form start, then the robust refinement. q is left

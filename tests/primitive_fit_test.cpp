@@ -129,6 +129,45 @@ TEST(PrimitiveFit, ShortCylinderRimIsNotASphere) {
   EXPECT_NEAR(f.primitive.radius, 2.6, 1e-6);
 }
 
+// Gently curved patches: a band of a cylinder and a cap of a sphere of radius 40, 1 wide, with
+// noise 1e-3. The least-squares fit can be no worse than the true surface; getting there means
+// walking the valley where centre and radius run off together (40 patch widths), which with
+// centre and radius as parameters took more steps than the iteration cap (radius 29.8 and
+// 34.9, RMS 12 % and 6 % above the true surface's).
+TEST(PrimitiveFit, GentlyCurvedPatchesReachTheLeastSquaresFit) {
+  const double R = 40.0;
+  auto band = [R](double u, double v, Vector3d& x, Vector3d& n) {
+    const double a = (u - 0.5) / R;
+    n = Vector3d(std::cos(a), std::sin(a), 0);
+    x = R * n + Vector3d(0, 0, v);
+  };
+  auto cap = [R](double u, double v, Vector3d& x, Vector3d& n) {
+    n = Vector3d(u - 0.5, v - 0.5, R).normalized();
+    x = R * n;
+  };
+  auto true_rms = [](const PointSet& s, const fl::Primitive& p) {
+    double sum = 0;
+    for (const auto& x : s.points) sum += std::pow(fl::primitive_distance(p, x), 2);
+    return std::sqrt(sum / static_cast<double>(s.points.size()));
+  };
+  fl::Primitive truth;
+  truth.type = PrimitiveType::cylinder;
+  truth.point = kFrame.t;
+  truth.axis = kFrame.n(Vector3d::UnitZ());
+  truth.radius = R;
+  const PointSet sb = sample(band, 30, 30, 1e-3, kFrame);
+  double rms = 0;
+  const fl::Primitive c = fl::fit_primitive_type(sb, PrimitiveType::cylinder, kUnit, rms);
+  EXPECT_LE(rms, true_rms(sb, truth) * (1 + 1e-3));
+  EXPECT_NEAR(c.radius, R, 0.05 * R);
+  EXPECT_LT(angle_deg(c.axis, truth.axis), 1.0);
+  truth.type = PrimitiveType::sphere;
+  const PointSet sc = sample(cap, 30, 30, 1e-3, kFrame);
+  const fl::Primitive s = fl::fit_primitive_type(sc, PrimitiveType::sphere, kUnit, rms);
+  EXPECT_LE(rms, true_rms(sc, truth) * (1 + 1e-3));
+  EXPECT_NEAR(s.radius, R, 0.05 * R);
+}
+
 TEST(PrimitiveFit, ExactCone) {
   const PointSet s = sample(cone_patch, 40, 20, 0.0, kFrame);
   const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
