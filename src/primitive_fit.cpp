@@ -14,8 +14,6 @@
 #include "detail/primitive_distance.h"
 #include "featurelines/errors.h"
 
-#include <tbb/parallel_invoke.h>
-
 namespace fl {
 
 namespace {
@@ -706,16 +704,12 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   const double slack = params.complexity_slack * unit;
   const double ceiling = params.freeform_rms * unit;
   auto rms_of = [&](PrimitiveType t) { return out.rms_per_type[static_cast<int>(t)]; };
-  auto fit_one = [&](int k) {
-    const int ti = static_cast<int>(kOrder[k]);
-    out.per_type[ti] = fit_type_on(sub, centre, scale, kOrder[k], unit, params, out.rms_per_type[ti], q[ti]);
-  };
-  // Whether, with the types kOrder[0..fitted] fitted, no type not yet fitted can change the
-  // choice (the comment above).
   double best = kInf;
-  auto settled_after = [&](int fitted) {
-    best = kInf;
-    for (int k = 0; k <= fitted; ++k) best = std::min(best, rms_of(kOrder[k]));
+  for (int fitted = 0; fitted < 5; ++fitted) {
+    const PrimitiveType t = kOrder[fitted];
+    const int ti = static_cast<int>(t);
+    out.per_type[ti] = fit_type_on(sub, centre, scale, t, unit, params, out.rms_per_type[ti], q[ti]);
+    best = std::min(best, rms_of(t));
     auto sure_in = [&](PrimitiveType x) { return rms_of(x) <= slack && rms_of(x) <= ceiling; };
     auto contains_sure = [&](PrimitiveType x) {
       for (int k = 0; k <= fitted; ++k)
@@ -743,27 +737,7 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
       if (k > fitted) settled = contains_sure(x);
       else settled = sure_in(x) || sure_out(x) || contains_sure(x) || outranked(x);
     }
-    return settled;
-  };
-  // The types go in order, but in pairs after the plane (sphere with cylinder, cone with
-  // torus), each pair's two fits in parallel: they are independent, and the second of a pair is
-  // rarely spared (never the cylinder: the settling after the sphere needs the plane within the
-  // slack, which settles at the plane already; the torus only on clean spheres). A second fit
-  // the sequential order would have spared is dropped, so the result is the same; the pairs
-  // halve the wall time of the fits made outside parallel loops (the split's seeds).
-  auto drop = [&](int k) {
-    const int ti = static_cast<int>(kOrder[k]);
-    out.per_type[ti] = Primitive{};
-    out.rms_per_type[ti] = std::numeric_limits<double>::quiet_NaN();
-  };
-  fit_one(0);
-  for (int k = 1; k < 5 && !settled_after(k - 1); k += 2) {
-    tbb::parallel_invoke([&] { fit_one(k); }, [&] { fit_one(k + 1); });
-    if (settled_after(k)) {  // best: over the types kept
-      drop(k + 1);
-      break;
-    }
-    settled_after(k + 1);
+    if (settled) break;
   }
   out.rms = best;
   if (!(best <= ceiling)) {
