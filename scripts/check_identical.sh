@@ -6,7 +6,8 @@
 # ../shared/data is there, fandisk, hammer, crank (duplicate faces, non-manifold edges) and four
 # ABC models; each in the default mode and with --noisy, with --segment (regions.json), and the
 # default mode with 1 thread as well as 2 (which must agree too). BIG_MESH files (e.g. fandisk
-# subdivided 4x) run in the default mode only, without --segment.
+# subdivided 4x) run in the default mode only, without --segment. A lines.json that differs only
+# in its "parameters" dump (a new parameter) is reported on one line, not as a difference.
 set -uo pipefail
 [ $# -ge 3 ] || { echo "usage: $0 OLD_BINARY NEW_BINARY WORKDIR [BIG_MESH...]" >&2; exit 2; }
 old=$(realpath "$1"); new=$(realpath "$2"); work=$3; shift 3
@@ -52,11 +53,20 @@ for side in old new; do
   done
 done
 
-n=0 bad=0
+# Same but for lines.json's parameter dump (a parameter added or changed by the new binary):
+# reported apart and not counted, so that only outputs that changed show as DIFF.
+same_but_parameters() {
+  case $1 in *.lines.json) ;; *) return 1 ;; esac
+  cmp -s <(sed '/"parameters": {/,/}/d' "$work/old/$1") <(sed '/"parameters": {/,/}/d' "$work/new/$1")
+}
+n=0 bad=0 params=0
 while IFS= read -r f; do
   n=$((n + 1))
-  cmp -s "$work/old/$f" "$work/new/$f" || { echo "DIFF old/new $f"; bad=$((bad + 1)); }
+  cmp -s "$work/old/$f" "$work/new/$f" && continue
+  if same_but_parameters "$f"; then params=$((params + 1)); continue; fi
+  echo "DIFF old/new $f"; bad=$((bad + 1))
 done < <(cd "$work/old" && find . -type f ! -name stderr | sort)
+[ $params -eq 0 ] || echo "check_identical: $params lines.json differ only in their parameter dump (not counted)"
 while IFS= read -r f; do
   n=$((n + 1))
   cmp -s "$work/new/$f" "$work/new/${f/auto_t1/auto_t2}" || { echo "DIFF 1/2 threads $f"; bad=$((bad + 1)); }
