@@ -508,8 +508,17 @@ bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& 
       for (const Eigen::Vector3d& dir : {t, Eigen::Vector3d(-t)}) {
         const std::uint32_t w = detail::best_aligned(ctx.mesh, ctx.frames.e1, v, ctx.mesh.neighbours_of(v), dir);
         if (w == kNone || !ctx.valid(w)) continue;
+        // CAD path: W's curvature across its own line, as W's own test reads it. Evaluated
+        // along V's t, the two vertices straddling the zero crossing could each read the other
+        // as the nearer to zero (clean irregular inflection part, seed 4: two rows lost their
+        // point, worst curve 0.846). Not on the noisy path: its smoothed neighbours' frames
+        // agree, and the own-frame reading only added sign pieces on the revolved part's flat
+        // strip (0.3 ē: lines per curve 1.67 → 1.78, p95 0.86 → 1.01 ē).
+        const Eigen::Vector3d tw = ctx.params.gap_half_step ? Eigen::Vector3d::Zero() : ctx.across(w);
+        const double kw_own = tw.squaredNorm() > 0.0 ? ctx.curvature_along(w, tw) : across_curvature(w);
+        const double kv_own = std::abs(kv);
         const double kw = across_curvature(w);
-        if ((kv > 0) != (kw > 0) && std::abs(kv) <= std::abs(kw)) on_crossing = true;
+        if ((kv > 0) != (kw > 0) && kv_own <= std::abs(kw_own)) on_crossing = true;
       }
     }
     return steep && !flat_between && on_crossing && std::min(pf, pb) >= ctx.params.gap_ratio * ctx.floor;

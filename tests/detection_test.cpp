@@ -875,6 +875,29 @@ TEST(Detection, StrongNoiseKeepsC1RunsTheConsistencyFilterBroke) {
   }
 }
 
+// The zero crossing of C3 on the CAD path: V is on it where κ across the line changes sign
+// between V and its neighbour W along ±t and V is the nearer to zero. Read along V's own t for
+// both, the two vertices straddling the crossing could each find the other nearer (their E2s
+// differ on an irregular mesh), and the row lost its point: on the clean irregular inflection
+// part, seed 4, rows 3 and 5 of the sign curve, which the consistency filter then broke
+// further (sign curve 0.846 of its length in one line). W is now read along its own line.
+TEST(Detection, CleanSignCurveKeepsEveryRowWhereTwoVerticesStraddleTheCrossing) {
+  const GeneratedMesh g = test::cli_part("inflection", 0.0, 4);
+  const TriMesh m = test::mesh_of(g);
+  ModeChoice c;
+  const ExtractParams p = resolve_params("auto", m, {}, &c);
+  ASSERT_EQ(c.path, "cad");
+  const ExtractResult r = extract(m, p);
+  const EvaluationResult e = evaluate_lines(g.truth, r.tracing.lines, m.mean_edge_length);
+  int sign_curve = -1;
+  for (std::size_t k = 0; k < g.truth.size(); ++k)
+    if (g.truth[k].cause == LineCause::sign) sign_curve = static_cast<int>(k);
+  ASSERT_GE(sign_curve, 0);
+  // Measured: integrity 1.000 (0.846 before), recall 1.000 over the part.
+  EXPECT_GE(e.per_curve.at(sign_curve).integrity, 0.99);
+  EXPECT_GE(e.recall, 0.999);
+}
+
 // C3 runs (sign_run_length, docs/method.md "C3 runs"): near the end walls of the noisy
 // inflection part the C3 line has holes and drifts, three C3 points rarely meet in one 1-ring,
 // and the C1 flank points left there linked into the inflection line, which the kind split then
