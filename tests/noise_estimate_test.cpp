@@ -189,14 +189,18 @@ TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   EXPECT_DOUBLE_EQ(side_ratio(0.5 * (d.strong_noise_from + d.strong_noise_to)), 0.5 * (side + side_strong));
   EXPECT_DOUBLE_EQ(side_ratio(0.9), side_strong);
   EXPECT_DOUBLE_EQ(side_ratio(0.9, true), side);
-  // gap_crease_min_piece rises over the same ramp (an integer: rounded).
-  auto piece = [&](double level, bool given = false) {
+  // The noisy path's parameters after the rules at a level, with the given overrides.
+  auto ruled = [&](double level, NoiseRuleOverrides given) {
     ExtractParams p = ExtractParams::noisy();
     c.noise.level = level;
+    apply_noise_rules(c, p, given);
+    return p;
+  };
+  // gap_crease_min_piece rises over the same ramp (an integer: rounded).
+  auto piece = [&](double level, bool given = false) {
     NoiseRuleOverrides g;
     g.crease_min_piece = given;
-    apply_noise_rules(c, p, g);
-    return p.detection.gap_crease_min_piece;
+    return ruled(level, g).detection.gap_crease_min_piece;
   };
   const int piece_lo = d.detection.gap_crease_min_piece, piece_hi = d.strong_noise_crease_min_piece;
   ASSERT_LT(piece_lo, piece_hi);
@@ -206,12 +210,9 @@ TEST(AutoMode, NoiseRulesAreLinearInTheNoiseEstimate) {
   EXPECT_EQ(piece(0.9, true), piece_lo);
   // The inflection flank filter stops at flank_filter_max_noise (a step, not a ramp).
   auto flank = [&](double level, bool given = false) {
-    ExtractParams p = ExtractParams::noisy();
-    c.noise.level = level;
     NoiseRuleOverrides g;
     g.flank_filter = given;
-    apply_noise_rules(c, p, g);
-    return p.detection.inflection_flank_filter;
+    return ruled(level, g).detection.inflection_flank_filter;
   };
   ASSERT_TRUE(d.detection.inflection_flank_filter);
   EXPECT_TRUE(flank(0.1));
