@@ -569,7 +569,11 @@ namespace {
 void crease_tree_links(const std::vector<Representative>& reps, double reach, double cos_link, double ebar,
                        std::vector<std::vector<std::uint32_t>>& links) {
   const std::size_t n = reps.size();
-  auto usable = [&](std::uint32_t i) { return reps[i].c0 && !reps[i].corner; };
+  // Corners are nodes too: a noise corner left on a crease (fandisk_noisy0.1: three within
+  // 3 ē on its 61 ē top edge, their neighbours' E3 agreeing to only 0.66–0.70) otherwise punches
+  // a hole the tree routes round along the band's side points, and the line breaks there. A
+  // real corner in a path is where join_at_corners() would have joined two chains anyway.
+  auto usable = [&](std::uint32_t i) { return reps[i].c0; };
   auto len = [&](std::uint32_t a, std::uint32_t b) { return (reps[a].position - reps[b].position).norm(); };
   // 1. Candidate links: within reach, roughly parallel (not crossing lines), along the pair's
   //    mean direction within the link cone; weighed like link_representatives()' score.
@@ -850,6 +854,8 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
                                                 : reps[end].direction;
       if (out_dir.norm() > 0) out_dir.normalize();
       const bool cone = inner != kNone || away;
+      // A chain that ends on a corner itself (crease_tree_links links corners) ends there.
+      if (reps[end].corner) return end;
       std::uint32_t best_corner = kNone;
       double best_d = reach.c0;
       auto consider = [&](std::uint32_t j, double within) {
@@ -903,8 +909,9 @@ void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& rep
   }
   // Add corner points to chain ends, then join pairs through corners.
   for (std::uint32_t c = 0; c < chains.size(); ++c) {
-    if (end_corner[c][0] != kNone) chains[c].reps.insert(chains[c].reps.begin(), end_corner[c][0]);
-    if (end_corner[c][1] != kNone) chains[c].reps.push_back(end_corner[c][1]);
+    if (end_corner[c][0] != kNone && end_corner[c][0] != chains[c].reps.front())
+      chains[c].reps.insert(chains[c].reps.begin(), end_corner[c][0]);
+    if (end_corner[c][1] != kNone && end_corner[c][1] != chains[c].reps.back()) chains[c].reps.push_back(end_corner[c][1]);
   }
   std::vector<std::uint8_t> merged(chains.size(), 0);
   for (std::uint32_t corner = 0; corner < reps.size(); ++corner) {
