@@ -1148,6 +1148,27 @@ TEST(TracingSteps, TreeLinksKeepTheThroughLineOfAJunction) {
   EXPECT_GE(longest_y, 23u);
 }
 
+TEST(TracingSteps, TreeLinksRunThroughANoiseCornerCluster) {
+  // A crease along x (every 1 from 0 to 30) with three noise corners at x = 14, 15, 16 that
+  // demote_crease_corners() left (fandisk_noisy0.1's top edge): without corners as tree nodes
+  // the 4-long hole exceeds the 3.5 reach and the crease is two chains; with them it is one.
+  const TriMesh m = flat_grid(40);
+  std::vector<Representative> reps;
+  for (int i = 0; i <= 30; ++i) reps.push_back(rep_at(i, 10.0, kX, true, i >= 14 && i <= 16));
+  TracingParams params;
+  params.sharp_on_vertices = false;
+  params.crease_tree_links = true;
+  std::vector<RepresentativeChain> chains = chain_representatives(reps, link_representatives(m, reps, params).links);
+  ASSERT_EQ(chains.size(), 1u);
+  EXPECT_EQ(chains[0].reps.size(), 31u);
+  // A chain that ends on a corner (the tree links corners) keeps it once, not twice.
+  chains[0].reps.resize(15);  // 0 … 14, ending on the corner at 14
+  join_at_corners(m, reps, {}, chains, params);
+  ASSERT_EQ(chains.size(), 1u);
+  EXPECT_EQ(chains[0].reps.size(), 15u);
+  EXPECT_EQ(chains[0].reps.back(), 14u);
+}
+
 TEST(TracingSteps, LineChainsCarryVotesFixedEndsAndSharpEdges) {
   std::vector<Representative> reps;
   reps.push_back(rep_at(1, 1, kX, true, true));  // a corner
