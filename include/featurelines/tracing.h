@@ -68,7 +68,8 @@ struct TracingParams {
   //! kind and direction flicker, and mutual nearest neighbours cut it into pieces shorter than
   //! min_length, side by side (sharpsphere_noisy0.3's slot rims). At a node of three or more
   //! branches the straightest pair of branches at least 2 ē deep goes on (their directions read
-  //! over 3 ē), and demote_crease_corners() runs until a round demotes none. Needs
+  //! over 3 ē), corners are nodes like the others (a cluster of noise corners is no hole in the
+  //! tree), and demote_crease_corners() runs until a round demotes none. Needs
   //! sharp_on_vertices off; the noisy path sets it (docs/method.md §3.3, step 3).
   bool crease_tree_links = false;
   //! Spacing of the interpolated C1 lines (centripetal Catmull–Rom), in ē (> 0).
@@ -255,7 +256,8 @@ std::size_t close_gapped_loops(const std::vector<Representative>& reps, std::vec
                                const TracingParams& params, double mean_edge_length);
 
 //! Step 6. An open C0 chain end pointing at a corner (60° cone) within max_link (or across one
-//! sharp mesh edge, \p rep_of_vertex non-empty) ends on it; a corner reached by exactly two
+//! sharp mesh edge, \p rep_of_vertex non-empty) ends on it (a chain ending on a corner itself,
+//! as crease_tree_links makes them, ends there); a corner reached by exactly two
 //! chains of one kind joins them into one line through it (closed if it comes round). Chains
 //! absorbed into another are removed, the order of the others kept.
 void join_at_corners(const TriMesh& mesh, const std::vector<Representative>& reps,
