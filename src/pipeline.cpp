@@ -290,7 +290,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
         return confirm_creases(mesh, r.frames.e1, r.saliency,
                                params.crease_confirm_fraction * params.saliency.crease_angle_deg,
                                params.demote_continuous_turns ? params.saliency.crease_angle_deg : 0.0,
-                               params.saliency.crease_angle_deg);
+                               params.saliency.crease_angle_deg, params.saliency.crease_angle_deg);
       });
     if (!weak_crease.empty())
       timer.run("extend_creases", [&] {

@@ -5,7 +5,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -108,11 +108,20 @@ std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double
 constexpr double kClearTurnGrowth = 4.0 / 3.0;
 constexpr double kLooseTurnGrowth = 1.25;
 constexpr double kTurnPieceFraction = 2.0 / 3.0;
+// The raw sides' turn a crease needs, as a fraction of φ: the split through a vertex a ring off
+// the crease puts the faces between it and the crease on the far side and reads less than the
+// whole jump (sharpsphere_noisy0.3: 0.9 φ recall 0.875 with 50 lines, φ 0.864 with 54, 0.7 φ
+// without the neighbour 0.874 with 60; docs/method.md).
+constexpr double kRawSidesFraction = 0.9;
+struct RawSidesScratch {
+  std::vector<std::uint32_t> fs;
+};
 // Per-thread scratch of the continuous-turn test.
 struct TurnScratch {
   RingScratch rings;
   std::vector<std::uint32_t> ring;
   std::vector<Eigen::Vector3d> ns;
+  RawSidesScratch lite;
   bool test(const TriMesh& mesh, const std::vector<double>& normals, std::uint32_t v, double max_deg) {
     return continuous_turn(ring_spreads(mesh, normals, v, rings, ring, ns), max_deg);
   }
@@ -184,6 +193,40 @@ bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& salienc
            (!along || std::abs((mesh.position(u) - p).normalized().dot(*along)) >= kAlongJumpCos);
   });
 }
+// The turn between the two sides of a raw crease v, read from the input's faces (not the
+// denoised normals): the faces of v's closed 1-ring and of its neighbours' (about 25), split by
+// the plane through v along their normal tensor's crease direction (its least eigenvector) and
+// their mean normal, each side's area-weighted normals summed. Averaging a dozen faces per side cancels most of
+// the noise, not a jump. In degrees; 0 where a side is empty.
+double raw_sides_turn(const TriMesh& mesh, std::uint32_t v, RawSidesScratch& s) {
+  s.fs.assign(mesh.faces_of(v).begin(), mesh.faces_of(v).end());
+  for (std::uint32_t u : mesh.neighbours_of(v))
+    for (std::uint32_t f : mesh.faces_of(u)) s.fs.push_back(f);
+  std::vector<std::uint32_t>& fs = s.fs;
+  std::sort(fs.begin(), fs.end());
+  fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
+  Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();  // the faces' oriented mean normal
+  for (std::uint32_t f : fs) {
+    const Eigen::Vector3d c = mesh.face_cross(f);
+    const double len = c.norm();
+    if (len > 0.0) t += c * c.transpose() / len;
+    mean += c;
+  }
+  // Across the crease within the mean tangent plane (the tensor's top eigenvector may be one
+  // side's normal, and then that side lies in the split plane).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(t);
+  const Eigen::Vector3d across = es.eigenvectors().col(0).cross(mean);
+  const Eigen::Vector3d p = mesh.position(v);
+  Eigen::Vector3d side[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  for (std::uint32_t f : fs) {
+    const Eigen::Vector3d centre =
+        (mesh.position(mesh.corner(f, 0)) + mesh.position(mesh.corner(f, 1)) + mesh.position(mesh.corner(f, 2))) / 3.0;
+    side[(centre - p).dot(across) > 0.0 ? 0 : 1] += mesh.face_cross(f);
+  }
+  if (!(side[0].norm() > 0.0 && side[1].norm() > 0.0)) return 0.0;
+  return std::acos(std::clamp(side[0].normalized().dot(side[1].normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+}
 }  // namespace
 
 std::array<double, 3> ring_spreads(const TriMesh& mesh, const std::vector<double>& normals,
@@ -238,9 +281,10 @@ std::size_t extend_creases(const TriMesh& mesh, const std::vector<double>& norma
 
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
-                            double turn_max_deg, double jump_deg) {
+                            double turn_max_deg, double jump_deg, double sides_crease_deg) {
   if (normals.size() != 3 * mesh.n_vertices() || saliency.size() != mesh.n_vertices())
     throw InvalidInput("confirm_creases: arrays do not match the mesh");
+  const double raw_sides_deg = kRawSidesFraction * sides_crease_deg;
   if (!(min_spread_deg > 0.0)) return 0;
   const double max_cos = std::cos(min_spread_deg * std::numbers::pi / 180.0);
   const double strong_cos = std::cos(std::min(2.0 * min_spread_deg, 180.0) * std::numbers::pi / 180.0);
@@ -258,7 +302,7 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
   // A crease whose spread is a steady turn (a fillet) is demoted too, unless a neighbour spreads
   // by turn_max_deg: a real crease's end, where the smoothing bends its normals towards a corner.
   const double turn_cos = std::cos(turn_max_deg * std::numbers::pi / 180.0);
-  std::vector<std::uint8_t> demote(nv, 0);
+  std::vector<std::uint8_t> demote(nv, 0), sides_pass(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     TurnScratch turn;
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
@@ -276,6 +320,13 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
       for (std::uint32_t u : mesh.neighbours_of(static_cast<std::uint32_t>(v)))
         beside_clear_crease |= spread_cos[u] <= strong_cos;
       demote[v] = !beside_clear_crease;
+      // The smoothing can also blur a real crease into a ramp that no 1-ring spans: along
+      // sharpsphere_noisy0.3's 65° slot rims, 5–10 ē stretches whose denoised 1-ring spreads
+      // are 11–19° within 3 ē of the rim, the 2-ring's 20–29°. The input's faces still hold the
+      // jump: such a crease is kept where its 2-ring's two sides turn by kRawSidesFraction φ
+      // and a neighbour is kept or passes too (raw_sides_turn(), docs/method.md).
+      if (demote[v] && raw_sides_deg > 0.0)
+        sides_pass[v] = raw_sides_turn(mesh, static_cast<std::uint32_t>(v), turn.lite) >= raw_sides_deg;
       // The smoothing blurs a crease over about ±2 rings, and its denoised normals switch sides
       // where the two sides' blended tensors balance, which need not be on the crease: beside a
       // curved side the first row of that side can take the plane's normal (the inflection
@@ -296,6 +347,21 @@ std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& norm
       }
     }
   });
+  // A passing crease alone among demoted ones is noise: under 0.5 ē noise 1–2 % of the noise
+  // creases pass (the revolved part: 57 of 3421 more than 1.5 ē from any curve), and alone
+  // they broke its fillet boundaries' C1 lines (gap recall 0.84 → 0.71 on one seed).
+  if (raw_sides_deg > 0.0) {
+    std::vector<std::uint8_t> keep(nv, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
+      for (std::size_t v = range.begin(); v != range.end(); ++v) {
+        if (!sides_pass[v]) continue;
+        for (std::uint32_t u : mesh.neighbours_of(static_cast<std::uint32_t>(v)))
+          keep[v] |= sides_pass[u] || (saliency[u] != Saliency::surface && !demote[u]);
+      }
+    });
+    for (std::size_t v = 0; v < nv; ++v)
+      if (keep[v]) demote[v] = 0;
+  }
   std::size_t n = 0;
   for (std::size_t v = 0; v < demote.size(); ++v)
     if (demote[v]) saliency[v] = Saliency::surface, ++n;

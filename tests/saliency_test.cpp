@@ -318,6 +318,52 @@ TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
   EXPECT_EQ(confirm_creases(m, on_fold, s, 15.0, 45.0, 45.0), 0u);
 }
 
+TEST(Saliency, ConfirmKeepsACreaseTheSmoothingBlurredIntoARamp) {
+  // Issues 10/11: along sharpsphere_noisy0.3's 65° slot rims the smoothing turned the jump into
+  // a ramp no denoised 1-ring or 2-ring spans (1-ring spreads 11–19°, 2-ring 20–29°): 5–10 ē of
+  // rim lost every crease point. The grid folded by 90° along x = 0 (as above), a column of raw
+  // creases on the fold, and denoised normals turning steadily from z to x over 16 ē (5.6° per
+  // ring): the input's faces still turn by 90° across the fold.
+  const TriMesh flat = test::mesh_of(generate_plane(20, 20.0));
+  TriMesh m = flat;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (flat.position(v).x() > 0.0) m.positions[3 * v + 2] = -flat.position(v).x(), m.positions[3 * v] = 0.0;
+  std::vector<double> ramp(3 * m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const double b = std::clamp((flat.position(v).x() + 8.0) / 16.0, 0.0, 1.0) * 0.5 * std::numbers::pi;
+    ramp[3 * v] = std::sin(b), ramp[3 * v + 2] = std::cos(b);
+  }
+  std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
+  std::size_t n_column = 0;
+  std::uint32_t centre = 0;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const Eigen::Vector3d p = flat.position(v);
+    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
+    if (p.norm() < flat.position(centre).norm()) centre = std::uint32_t(v);
+  }
+  ASSERT_GE(n_column, 10u);
+  std::vector<Saliency> s = column;
+  EXPECT_EQ(confirm_creases(m, ramp, s, 15.0, 45.0, 45.0), n_column);  // the denoised tests: all go
+  s = column;
+  EXPECT_EQ(confirm_creases(m, ramp, s, 15.0, 45.0, 45.0, 45.0), 0u);  // the faces' sides: all stay
+  EXPECT_EQ(s, column);
+  // On the flat grid the same raw creases are the noise's: the faces' sides do not turn.
+  s = column;
+  EXPECT_EQ(confirm_creases(flat, ramp, s, 15.0, 45.0, 45.0, 45.0), n_column);
+  // A crease alone on the fold, no neighbour kept or passing: the noise's too.
+  std::vector<Saliency> lone(m.n_vertices(), Saliency::surface);
+  lone[centre] = Saliency::crease;
+  EXPECT_EQ(confirm_creases(m, ramp, lone, 15.0, 45.0, 45.0, 45.0), 1u);
+  // A fold of less than 0.9 φ does not pass: 30° here.
+  TriMesh shallow = flat;
+  const double c30 = std::cos(std::numbers::pi / 6.0), s30 = std::sin(std::numbers::pi / 6.0);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (flat.position(v).x() > 0.0)
+      shallow.positions[3 * v] = c30 * flat.position(v).x(), shallow.positions[3 * v + 2] = -s30 * flat.position(v).x();
+  s = column;
+  EXPECT_EQ(confirm_creases(shallow, ramp, s, 15.0, 45.0, 45.0, 45.0), n_column);
+}
+
 TEST(Saliency, NoCreaseHoleWhereTheInflectionProfileIsSteepest) {
   // Issue 10: the inflection part, noise 0.1 ē, seed 1. Where the S-profile is steepest the
   // smoothing gives the S side's first row the front face's normal, the raw creases on the

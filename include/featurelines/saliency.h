@@ -45,9 +45,14 @@ std::vector<Saliency> classify_saliency(const TensorFrames& frames, const Salien
 //! sides, their edges within 30° of n × n' of the 2-ring's widest pair), and it lies on the
 //! crease: within 1.5 of its 1-ring's mean edge lengths of the line where its own tangent plane
 //! meets the plane through that pair's other-side member with that member's normal.
+//! \param sides_crease_deg > 0 (the pipeline passes φ): a crease whose 1-ring spreads too little
+//! is also kept where the input's faces round it (its 1-ring's and its neighbours') still turn:
+//! split by the plane through it along their normal tensor's crease direction, the two sides'
+//! area-weighted normals turn by at least 0.9 × \p sides_crease_deg, and a 1-ring neighbour is
+//! kept or passes that test too (the smoothing blurred the crease into a ramp; docs/method.md).
 std::size_t confirm_creases(const TriMesh& mesh, const std::vector<double>& normals,
                             std::vector<Saliency>& saliency, double min_spread_deg,
-                            double turn_max_deg = 0.0, double jump_deg = 0.0);
+                            double turn_max_deg = 0.0, double jump_deg = 0.0, double sides_crease_deg = 0.0);
 
 //! The spreads (largest angle between any two, degrees) of the denoised normals of v with its
 //! 1-, 2- and 3-ring.
