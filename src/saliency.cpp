@@ -110,8 +110,8 @@ constexpr double kLooseTurnGrowth = 1.25;
 constexpr double kTurnPieceFraction = 2.0 / 3.0;
 // The raw sides' turn a crease needs, as a fraction of φ: the split through a vertex a ring off
 // the crease puts the faces between it and the crease on the far side and reads less than the
-// whole jump (sharpsphere_noisy0.3: 0.9 φ recall 0.875 with 50 lines, φ 0.864 with 54, 0.7 φ
-// without the neighbour 0.874 with 60; docs/method.md).
+// whole jump (sharpsphere_noisy0.3: 0.9 φ recall 0.874 with 52 lines; the variants measured,
+// φ and 0.7 φ among them, in docs/method.md, "Ramps: the input's sides").
 constexpr double kRawSidesFraction = 0.9;
 struct RawSidesScratch {
   std::vector<std::uint32_t> fs;
@@ -196,8 +196,8 @@ bool inside_crease_run(const TriMesh& mesh, const std::vector<Saliency>& salienc
 // The turn between the two sides of a raw crease v, read from the input's faces (not the
 // denoised normals): the faces of v's closed 1-ring and of its neighbours' (about 25), split by
 // the plane through v along their normal tensor's crease direction (its least eigenvector) and
-// their mean normal, each side's area-weighted normals summed. Averaging a dozen faces per side cancels most of
-// the noise, not a jump. In degrees; 0 where a side is empty.
+// their mean normal, each side's area-weighted normals summed. Averaging a dozen faces per side
+// cancels most of the noise, not a jump. In degrees; 0 where a side is empty.
 double raw_sides_turn(const TriMesh& mesh, std::uint32_t v, RawSidesScratch& s) {
   s.fs.assign(mesh.faces_of(v).begin(), mesh.faces_of(v).end());
   for (std::uint32_t u : mesh.neighbours_of(v))
