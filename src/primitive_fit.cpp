@@ -220,9 +220,12 @@ struct TorusModel : AxisModel {
 struct TorusLocalModel {
   static constexpr int K = 7;
   using CentreForm = Eigen::Matrix<double, 8, 1>;  // centre (3), unit axis (3), R, r
+  const VectorXd& q;
   CentreForm c0;
   double sign;
-  Eigen::Matrix<double, 8, K> T;  // ∂ centre form / ∂ step
+  // ∂ centre form / ∂ step, made at the first gradient (the cost passes need none).
+  mutable Eigen::Matrix<double, 8, K> T;
+  mutable bool have_T = false;
   static CentreForm centre_form(const VectorXd& q) {
     const Vector3d f = q.head<3>(), a = q.segment<3>(3), e = q.segment<3>(6), u = q.segment<3>(9);
     const double k = clamp_away(q[12]), m = clamp_away(q[13]);
@@ -262,7 +265,9 @@ struct TorusLocalModel {
     p[13] = q[13] + d[6];
     return p;
   }
-  explicit TorusLocalModel(const VectorXd& q) : c0(centre_form(q)), sign(q[12] < 0 ? -1.0 : 1.0) {
+  explicit TorusLocalModel(const VectorXd& state) : q(state), c0(centre_form(q)), sign(q[12] < 0 ? -1.0 : 1.0) {}
+  void make_T() const {
+    have_T = true;
     for (int j = 0; j < K; ++j) {
       Eigen::Matrix<double, K, 1> d = Eigen::Matrix<double, K, 1>::Zero();
       const double step = 1e-6;
@@ -293,6 +298,7 @@ struct TorusLocalModel {
       gc.head<7>().setZero();
     }
     gc[7] = -1.0;
+    if (!have_T) make_T();
     g.head<K>() = sign * (T.transpose() * gc);
     return sign * (s - c0[7]);
   }
