@@ -473,6 +473,10 @@ VectorXd torus_local_state(const Vector3d& c, const Vector3d& a, double R, doubl
   Vector3d w = -g;
   if (w.norm() > 1e-12 * std::max(r, 1.0)) w.normalize();
   else w = e0;
+  // On a spindle torus (r > R) the foot towards the origin may lie across the axis, on the
+  // tube's self-intersecting inner part, where g is not the nearest centre (the dome of the
+  // revolved part: R = 0.8, r = 1.1, its centroid on the axis). Then the foot above or below g.
+  if ((g + r * w - c).dot(e0) < 0) w = (-g).dot(a) < 0 ? Vector3d(-a) : a;
   const Vector3d f = g + r * w, u = -w;
   const Vector3d fc = f - c, fp = fc - fc.dot(a) * a;
   const double dist = fp.norm();

@@ -168,6 +168,24 @@ TEST(PrimitiveFit, GentlyCurvedPatchesReachTheLeastSquaresFit) {
   EXPECT_NEAR(s.radius, R, 0.05 * R);
 }
 
+// A spindle torus's dome (major radius 0.8 < minor radius 1.1, the revolved part's top), all
+// the way round the axis: the points' centroid is on the axis, and the start's foot point must
+// be put on the dome, not across the axis on the tube's inner part (there a fit in the foot-point
+// form ran off to RMS 0.3).
+TEST(PrimitiveFit, SpindleTorusDome) {
+  auto dome = [](double u, double v, Vector3d& x, Vector3d& n) {
+    const double a = 2 * kPi * u, b = (-20.0 + 150.0 * v) * kPi / 180.0;
+    const Vector3d radial(std::cos(a), std::sin(a), 0);
+    n = std::cos(b) * radial + std::sin(b) * Vector3d::UnitZ();
+    x = 0.8 * radial + 1.1 * n;
+  };
+  const fl::PrimitiveFit f = fl::fit_primitive(sample(dome, 60, 20, 0.0, kFrame), kUnit);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::torus) << "torus rms " << f.rms_per_type[4];
+  EXPECT_NEAR(f.primitive.radius, 0.8, 1e-6);
+  EXPECT_NEAR(f.primitive.minor_radius, 1.1, 1e-6);
+  EXPECT_LT(f.rms, 1e-9);
+}
+
 // The same for a torus: a 1 × 1 patch on the outer equator of a torus of major radius 60 and
 // minor radius 20 (principal curvatures 1/20 and 1/80), noise 1e-3. With centre, axis and the
 // two radii as parameters every reweighting round ran to the iteration cap, the centre and both
