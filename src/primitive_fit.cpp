@@ -270,7 +270,12 @@ struct TorusLocalModel {
     have_T = true;
     for (int j = 0; j < K; ++j) {
       Eigen::Matrix<double, K, 1> d = Eigen::Matrix<double, K, 1>::Zero();
-      const double step = 1e-6;
+      // Steps relative to k and m: the centre form goes as 1/k and 1/m, whose third derivatives
+      // (6/k⁴) make a fixed step's central difference wrong where the tube or the axis is far
+      // (a torus fitted to a cylinder: k → 0, its RMS at 15× the noise with a step of 1e-6).
+      const double step = j == 5 ? 1e-5 * std::max(std::abs(q[12]), 1e-3)
+                          : j == 6 ? 1e-5 * std::max(std::abs(q[13]), 1e-3)
+                                   : 1e-6;
       d[j] = step;
       const CentreForm plus = centre_form(retract(q, d));
       d[j] = -step;
