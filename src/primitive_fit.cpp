@@ -203,112 +203,6 @@ struct TorusModel : AxisModel {
   }
 };
 
-// The torus by curvature at a foot point (see SphereModel), so that a gently curved patch does
-// not crawl along the valley where centre, major and minor radius run off together (on the
-// subdivided fandisk every torus round ran to the iteration cap, minor radii of 10–100 patch
-// sizes). State q: foot point f (3), unit axis direction a (3), unit e ⊥ a from f towards the
-// axis (3), unit normal u at f in the meridian plane span(a, e) towards the tube's centre (3),
-// the meridian curvature k (1 / minor radius, signed) and the inverse distance m from f to the
-// axis (signed; 0 = axis at infinity, the cylinder across a). The tube's centre is g = f + u/k,
-// the axis the line through f + e/m along a. The step (7): f along u; the frame (a, e, u)
-// turned about e, about w = a × e and about a (tilting the axis, moving it around f); u alone
-// turned about w (the normal in the meridian plane); k; m. The residual is the centre-form
-// distance (TorusModel) signed by k, so that it passes through k = 0 as the plane distance
-// −u·y (positive on the side away from the centre, as the sphere's); its gradient is
-// TorusModel's mapped through the derivative of the state's centre form with respect to the
-// step, taken by central differences once per model.
-struct TorusLocalModel {
-  static constexpr int K = 7;
-  using CentreForm = Eigen::Matrix<double, 8, 1>;  // centre (3), unit axis (3), R, r
-  const VectorXd& q;
-  CentreForm c0;
-  double sign;
-  // ∂ centre form / ∂ step, made at the first gradient (the cost passes need none).
-  mutable Eigen::Matrix<double, 8, K> T;
-  mutable bool have_T = false;
-  static CentreForm centre_form(const VectorXd& q) {
-    const Vector3d f = q.head<3>(), a = q.segment<3>(3), e = q.segment<3>(6), u = q.segment<3>(9);
-    const double k = clamp_away(q[12]), m = clamp_away(q[13]);
-    const Vector3d g = f + u / k, p0 = f + e / m;
-    const Vector3d gp = g - p0;
-    const double h = gp.dot(a);
-    CentreForm cf;
-    cf.head<3>() = p0 + h * a;
-    cf.segment<3>(3) = a;
-    cf[6] = -(gp - h * a).dot(e);  // the tube's centre circle: radius R on f's side (−e) of the axis
-    cf[7] = 1.0 / std::abs(k);
-    return cf;
-  }
-  static double clamp_away(double v) { return std::abs(v) > 1e-9 ? v : (v < 0 ? -1e-9 : 1e-9); }
-  static VectorXd retract(const VectorXd& q, const Eigen::Matrix<double, K, 1>& d) {
-    const Vector3d f = q.head<3>();
-    Vector3d a = q.segment<3>(3), e = q.segment<3>(6), u = q.segment<3>(9);
-    const Vector3d w = a.cross(e);
-    VectorXd p = q;
-    p.head<3>() = f + d[0] * u;
-    const Vector3d rot = d[1] * e + d[2] * w + d[3] * a;
-    const double angle = rot.norm();
-    if (angle > 0) {
-      const Eigen::AngleAxisd R(angle, rot / angle);
-      a = R * a;
-      e = R * e;
-      u = R * u;
-    }
-    if (d[4] != 0) u = Eigen::AngleAxisd(d[4], a.cross(e).normalized()) * u;
-    a.normalize();
-    e = (e - e.dot(a) * a).normalized();
-    u = (u.dot(a) * a + u.dot(e) * e).normalized();  // keep u in the meridian plane
-    p.segment<3>(3) = a;
-    p.segment<3>(6) = e;
-    p.segment<3>(9) = u;
-    p[12] = q[12] + d[5];
-    p[13] = q[13] + d[6];
-    return p;
-  }
-  explicit TorusLocalModel(const VectorXd& state) : q(state), c0(centre_form(q)), sign(q[12] < 0 ? -1.0 : 1.0) {}
-  void make_T() const {
-    have_T = true;
-    for (int j = 0; j < K; ++j) {
-      Eigen::Matrix<double, K, 1> d = Eigen::Matrix<double, K, 1>::Zero();
-      // Steps relative to k and m: the centre form goes as 1/k and 1/m, whose third derivatives
-      // (6/k⁴) make a fixed step's central difference wrong where the tube or the axis is far
-      // (a torus fitted to a cylinder: k → 0, its RMS at 15× the noise with a step of 1e-6).
-      const double step = j == 5 ? 1e-5 * std::max(std::abs(q[12]), 1e-3)
-                          : j == 6 ? 1e-5 * std::max(std::abs(q[13]), 1e-3)
-                                   : 1e-6;
-      d[j] = step;
-      const CentreForm plus = centre_form(retract(q, d));
-      d[j] = -step;
-      const CentreForm minus = centre_form(retract(q, d));
-      T.col(j) = (plus - minus) / (2 * step);
-    }
-  }
-  double r(const Vector3d& x) const {
-    const Vector3d v = x - c0.head<3>();
-    const Vector3d a = c0.segment<3>(3);
-    const double h = v.dot(a);
-    const double d = (v - h * a).norm() - c0[6];
-    return sign * (std::sqrt(d * d + h * h) - c0[7]);
-  }
-  double rg(const Vector3d& x, Grad& g) const {
-    const Vector3d a = c0.segment<3>(3);
-    const AxisFrame fr = axis_frame(x - c0.head<3>(), a);
-    const double major = c0[6], d = fr.rho - major, s = std::sqrt(d * d + fr.h * fr.h);
-    CentreForm gc;
-    if (s > 0) {
-      gc.head<3>() = -(d * fr.e + fr.h * a) / s;
-      gc.segment<3>(3) = fr.h * major / s * fr.e;
-      gc[6] = -d / s;
-    } else {
-      gc.head<7>().setZero();
-    }
-    gc[7] = -1.0;
-    if (!have_T) make_T();
-    g.head<K>() = sign * (T.transpose() * gc);
-    return sign * (s - c0[7]);
-  }
-};
-
 struct Work {
   std::vector<Vector3d> x, n;  // centred, scaled points; normals
   std::vector<double> w;       // normalised weights (sum 1)
@@ -465,33 +359,6 @@ void foot_state(const Vector3d& c, const Vector3d& axis, double R, Vector3d& f, 
   u = -w;
 }
 
-// The curvature state (TorusLocalModel) of the torus of centre c, unit axis a, major radius R
-// and minor radius r: the foot point on the tube nearest the points' centroid (the origin of
-// the fit's frame), the normal there towards the tube's centre, and the axis seen from it.
-VectorXd torus_local_state(const Vector3d& c, const Vector3d& a, double R, double r) {
-  Vector3d v = -c;
-  v -= v.dot(a) * a;
-  Vector3d e0, t;
-  if (v.norm() > 1e-12 * std::max(std::abs(R), 1.0)) e0 = v.normalized();
-  else frame_of(a, e0, t);
-  const Vector3d g = c + R * e0;  // the tube's centre in the origin's meridian half-plane
-  Vector3d w = -g;
-  if (w.norm() > 1e-12 * std::max(r, 1.0)) w.normalize();
-  else w = e0;
-  // On a spindle torus (r > R) the foot towards the origin may lie across the axis, on the
-  // tube's self-intersecting inner part, where g is not the nearest centre (the dome of the
-  // revolved part: R = 0.8, r = 1.1, its centroid on the axis). Then the foot above or below g.
-  if ((g + r * w - c).dot(e0) < 0) w = (-g).dot(a) < 0 ? Vector3d(-a) : a;
-  const Vector3d f = g + r * w, u = -w;
-  const Vector3d fc = f - c, fp = fc - fc.dot(a) * a;
-  const double dist = fp.norm();
-  Vector3d e = dist > 1e-12 ? Vector3d(-fp / dist) : Vector3d(-e0);
-  VectorXd q(14);
-  const Vector3d um = (u.dot(a) * a + u.dot(e) * e).normalized();
-  q << f, a, e, um, 1.0 / r, 1.0 / std::max(dist, 1e-9);
-  return q;
-}
-
 // The starts. Each returns false when the data show no such surface.
 bool start_plane(const Work& s, VectorXd& q) {
   const Vector3d c = weighted_mean(s.x, s.w);
@@ -595,7 +462,8 @@ bool start_torus(const Work& s, VectorXd& q) {
   Eigen::Vector2d c;
   double r = 0;
   if (!circle_fit(prof, s.w, c, r)) return false;
-  q = torus_local_state(p0 + c.y() * a, a, c.x(), r);
+  q.resize(8);
+  q << p0 + c.y() * a, a, c.x(), r;
   return true;
 }
 
@@ -630,14 +498,12 @@ Primitive to_primitive(PrimitiveType type, const VectorXd& q, const Vector3d& ce
       p.axis = q.segment<3>(3).normalized();
       p.half_angle_deg = q[6] / kDeg;
       break;
-    case PrimitiveType::torus: {
-      const TorusLocalModel::CentreForm cf = TorusLocalModel::centre_form(q);
-      p.point = centre + scale * cf.head<3>();
-      p.axis = cf.segment<3>(3).normalized();
-      p.radius = scale * cf[6];
-      p.minor_radius = scale * std::abs(cf[7]);
+    case PrimitiveType::torus:
+      p.point = centre + scale * q.head<3>();
+      p.axis = q.segment<3>(3).normalized();
+      p.radius = scale * q[6];
+      p.minor_radius = scale * std::abs(q[7]);
       break;
-    }
     case PrimitiveType::freeform: break;
   }
   return p;
@@ -697,16 +563,13 @@ double refine_type(const Work& s, PrimitiveType type, double unit, double scale,
       robust_refine<CylinderModel>(s, q, params, u), rms = weighted_rms<CylinderModel>(s, q);
       break;
     case PrimitiveType::cone: robust_refine<ConeModel>(s, q, params, u), rms = weighted_rms<ConeModel>(s, q); break;
-    case PrimitiveType::torus:
-      robust_refine<TorusLocalModel>(s, q, params, u), rms = weighted_rms<TorusLocalModel>(s, q);
-      break;
+    case PrimitiveType::torus: robust_refine<TorusModel>(s, q, params, u), rms = weighted_rms<TorusModel>(s, q); break;
     case PrimitiveType::freeform: break;
   }
   rms *= scale;
   // A curvature of (nearly) zero is a plane (the plane's own fit covers it) and has no centre.
   const bool flat = (type == PrimitiveType::sphere && !(std::abs(q[6]) > 1e-9)) ||
-                    (type == PrimitiveType::cylinder && !(std::abs(q[9]) > 1e-9)) ||
-                    (type == PrimitiveType::torus && !(std::abs(q[12]) > 1e-9));
+                    (type == PrimitiveType::cylinder && !(std::abs(q[9]) > 1e-9));
   return std::isfinite(rms) && q.allFinite() && !flat ? rms : kInf;
 }
 

@@ -168,53 +168,6 @@ TEST(PrimitiveFit, GentlyCurvedPatchesReachTheLeastSquaresFit) {
   EXPECT_NEAR(s.radius, R, 0.05 * R);
 }
 
-// A spindle torus's dome (major radius 0.8 < minor radius 1.1, the revolved part's top), all
-// the way round the axis: the points' centroid is on the axis, and the start's foot point must
-// be put on the dome, not across the axis on the tube's inner part (there a fit in the foot-point
-// form ran off to RMS 0.3).
-TEST(PrimitiveFit, SpindleTorusDome) {
-  auto dome = [](double u, double v, Vector3d& x, Vector3d& n) {
-    const double a = 2 * kPi * u, b = (-20.0 + 150.0 * v) * kPi / 180.0;
-    const Vector3d radial(std::cos(a), std::sin(a), 0);
-    n = std::cos(b) * radial + std::sin(b) * Vector3d::UnitZ();
-    x = 0.8 * radial + 1.1 * n;
-  };
-  const fl::PrimitiveFit f = fl::fit_primitive(sample(dome, 60, 20, 0.0, kFrame), kUnit);
-  ASSERT_EQ(f.primitive.type, PrimitiveType::torus) << "torus rms " << f.rms_per_type[4];
-  EXPECT_NEAR(f.primitive.radius, 0.8, 1e-6);
-  EXPECT_NEAR(f.primitive.minor_radius, 1.1, 1e-6);
-  EXPECT_LT(f.rms, 1e-9);
-}
-
-// The same for a torus: a 1 × 1 patch on the outer equator of a torus of major radius 60 and
-// minor radius 20 (principal curvatures 1/20 and 1/80), noise 1e-3. With centre, axis and the
-// two radii as parameters every reweighting round ran to the iteration cap, the centre and both
-// radii running off together; the foot-point form (TorusLocalModel) converges.
-TEST(PrimitiveFit, GentlyCurvedTorusPatchReachesTheLeastSquaresFit) {
-  const double R = 60.0, r = 20.0;
-  auto patch = [R, r](double u, double v, Vector3d& x, Vector3d& n) {
-    const double a = (u - 0.5) / (R + r), b = (v - 0.5) / r;
-    const Vector3d radial(std::cos(a), std::sin(a), 0);
-    n = std::cos(b) * radial + std::sin(b) * Vector3d::UnitZ();
-    x = R * radial + r * n;
-  };
-  fl::Primitive truth;
-  truth.type = PrimitiveType::torus;
-  truth.point = kFrame.t;
-  truth.axis = kFrame.n(Vector3d::UnitZ());
-  truth.radius = R;
-  truth.minor_radius = r;
-  const PointSet s = sample(patch, 30, 30, 1e-3, kFrame);
-  double sum = 0;
-  for (const auto& x : s.points) sum += std::pow(fl::primitive_distance(truth, x), 2);
-  const double true_rms = std::sqrt(sum / static_cast<double>(s.points.size()));
-  double rms = 0;
-  const fl::Primitive t = fl::fit_primitive_type(s, PrimitiveType::torus, kUnit, rms);
-  ASSERT_EQ(t.type, PrimitiveType::torus);
-  EXPECT_LE(rms, true_rms * (1 + 1e-3)) << "minor " << t.minor_radius << " major " << t.radius;
-  EXPECT_NEAR(t.minor_radius, r, 0.1 * r);
-}
-
 TEST(PrimitiveFit, ExactCone) {
   const PointSet s = sample(cone_patch, 40, 20, 0.0, kFrame);
   const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit);
