@@ -244,25 +244,39 @@ TEST(Saliency, APieceOfCreasesOnASteadyTurnIsDemotedWhole) {
   EXPECT_THROW(demote_turning_pieces(m, std::vector<double>(3), s, 45.0), InvalidInput);
 }
 
+// The 20 × 20 grid folded by 90° along x = 0 (the side x > 0 turned into the plane x = 0,
+// normal x), for the confirm tests below; `flat` is the grid before the fold.
+TriMesh folded_grid(const TriMesh& flat) {
+  TriMesh m = flat;
+  for (std::size_t v = 0; v < m.n_vertices(); ++v)
+    if (flat.position(v).x() > 0.0) m.positions[3 * v + 2] = -flat.position(v).x(), m.positions[3 * v] = 0.0;
+  return m;
+}
+
+// A column of raw creases on the fold (|y| < 6), their number and the vertex nearest the origin.
+std::vector<Saliency> fold_column(const TriMesh& flat, std::size_t* n_column, std::uint32_t* centre) {
+  std::vector<Saliency> column(flat.n_vertices(), Saliency::surface);
+  *n_column = 0, *centre = 0;
+  for (std::size_t v = 0; v < flat.n_vertices(); ++v) {
+    const Eigen::Vector3d p = flat.position(v);
+    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++*n_column;
+    if (p.norm() < flat.position(*centre).norm()) *centre = std::uint32_t(v);
+  }
+  return column;
+}
+
 TEST(Saliency, ConfirmKeepsACreaseWhoseDenoisedJumpIsARingOff) {
   // The grid folded by 90° along x = 0 (the side x > 0 turned into the plane x = 0, normal x)
   // and a column of raw creases on the fold whose denoised normals switch between the columns
   // x = 1 and x = 2 (the smoothing put the jump a ring off, as beside the inflection part's
   // curved side): every closed 1-ring lies on one side, every 2-ring holds the jump.
   const TriMesh flat = test::mesh_of(generate_plane(20, 20.0));
-  TriMesh m = flat;
-  for (std::size_t v = 0; v < m.n_vertices(); ++v)
-    if (flat.position(v).x() > 0.0) m.positions[3 * v + 2] = -flat.position(v).x(), m.positions[3 * v] = 0.0;
+  const TriMesh m = folded_grid(flat);
   std::vector<double> n(3 * m.n_vertices());
   for (std::size_t v = 0; v < m.n_vertices(); ++v) (flat.position(v).x() < 1.5 ? n[3 * v + 2] : n[3 * v]) = 1.0;
-  std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
   std::size_t n_column = 0;
   std::uint32_t centre = 0;
-  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const Eigen::Vector3d p = flat.position(v);
-    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
-    if (p.norm() < flat.position(centre).norm()) centre = std::uint32_t(v);
-  }
+  const std::vector<Saliency> column = fold_column(flat, &n_column, &centre);
   ASSERT_GE(n_column, 10u);
   std::vector<Saliency> s = column;
   EXPECT_EQ(confirm_creases(m, n, s, 15.0, 45.0), n_column);  // the 1-ring test alone: all go
@@ -325,22 +339,15 @@ TEST(Saliency, ConfirmKeepsACreaseTheSmoothingBlurredIntoARamp) {
   // creases on the fold, and denoised normals turning steadily from z to x over 16 ē (5.6° per
   // ring): the input's faces still turn by 90° across the fold.
   const TriMesh flat = test::mesh_of(generate_plane(20, 20.0));
-  TriMesh m = flat;
-  for (std::size_t v = 0; v < m.n_vertices(); ++v)
-    if (flat.position(v).x() > 0.0) m.positions[3 * v + 2] = -flat.position(v).x(), m.positions[3 * v] = 0.0;
+  const TriMesh m = folded_grid(flat);
   std::vector<double> ramp(3 * m.n_vertices());
   for (std::size_t v = 0; v < m.n_vertices(); ++v) {
     const double b = std::clamp((flat.position(v).x() + 8.0) / 16.0, 0.0, 1.0) * 0.5 * std::numbers::pi;
     ramp[3 * v] = std::sin(b), ramp[3 * v + 2] = std::cos(b);
   }
-  std::vector<Saliency> column(m.n_vertices(), Saliency::surface);
   std::size_t n_column = 0;
   std::uint32_t centre = 0;
-  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
-    const Eigen::Vector3d p = flat.position(v);
-    if (std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 6.0) column[v] = Saliency::crease, ++n_column;
-    if (p.norm() < flat.position(centre).norm()) centre = std::uint32_t(v);
-  }
+  const std::vector<Saliency> column = fold_column(flat, &n_column, &centre);
   ASSERT_GE(n_column, 10u);
   std::vector<Saliency> s = column;
   EXPECT_EQ(confirm_creases(m, ramp, s, 15.0, 45.0, 45.0), n_column);  // the denoised tests: all go
