@@ -745,8 +745,9 @@ namespace {
 //! is the sign line's flank, which remove_parallel_duplicates() cuts). That is a flat strip between a convex round
 //! and a concave fillet: the two boundaries bound it, and the sign line is the smoothed
 //! curvature's zero crossing in the strip's middle, a boundary no surface has (noisy revolved
-//! part at 0.3 ē, the flange's strip between its round and its fillet). A real inflection has
-//! no pair of opposite gap lines beside it (its flanks are detection's flank filter's matter).
+//! part at 0.3 ē, the flange's strip between its round and its fillet). A real inflection's
+//! flank lines lie nearer than the duplicate distance or on one side of it only (the noisy
+//! inflection part: 0.9 ē both sides at 0.1 ē; 1.6-1.9 ē on its concave side at 0.3 ē).
 //! \return lines removed.
 std::size_t drop_sign_lines_inside_gap_lines(std::vector<LineChain>& chains, double dist, double ebar) {
   auto is_sign = [](const LineChain& c) { return !c.c0 && dominant_cause(c) == 3 && c.points.size() >= 2; };
@@ -960,9 +961,9 @@ std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& 
     }
     for (std::size_t k = 0; k < n; ++k) {
       if (!has[k] && !(carried_run[k] <= kBandCarry * ebar)) continue;
-      std::uint32_t hint = c.hints[k];
+      std::uint32_t hint = k < c.hints.size() ? c.hints[k] : 0;
       c.points[k] = project_to_mesh(mesh, c.points[k] + carried[k], hint, &hint);
-      c.hints[k] = hint;
+      if (k < c.hints.size()) c.hints[k] = hint;
     }
     for (int v = 0; v < 4; ++v) c.votes[v] += chains[s].votes[v];
     // ... and the shorter line's points beside the moved line (where the carried offset moved
@@ -994,7 +995,7 @@ std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& 
         continue;
       }
       piece.points.push_back(sc.points[k]);
-      piece.hints.push_back(sc.hints[k]);
+      piece.hints.push_back(k < sc.hints.size() ? sc.hints[k] : 0);
     }
     flush();
     drop[s] = 1;
