@@ -220,9 +220,7 @@ double raw_sides_turn(const TriMesh& mesh, std::uint32_t v, RawSidesScratch& s) 
   const Eigen::Vector3d p = mesh.position(v);
   Eigen::Vector3d side[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   for (std::uint32_t f : fs) {
-    const Eigen::Vector3d centre =
-        (mesh.position(mesh.corner(f, 0)) + mesh.position(mesh.corner(f, 1)) + mesh.position(mesh.corner(f, 2))) / 3.0;
-    side[(centre - p).dot(across) > 0.0 ? 0 : 1] += mesh.face_cross(f);
+    side[(mesh.face_centroid(f) - p).dot(across) > 0.0 ? 0 : 1] += mesh.face_cross(f);
   }
   if (!(side[0].norm() > 0.0 && side[1].norm() > 0.0)) return 0.0;
   return std::acos(std::clamp(side[0].normalized().dot(side[1].normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
@@ -491,16 +489,13 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
     const Eigen::Vector3d pa = mesh.position(e.a), t = mesh.position(e.b) - pa;
     const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(e.f0)]), n1(&faces.normals[3 * std::size_t(e.f1)]);
     Eigen::Vector3d across = t.cross(n0 + n1);
-    auto centre = [&](std::uint32_t f) -> Eigen::Vector3d {
-      return (mesh.position(mesh.corner(f, 0)) + mesh.position(mesh.corner(f, 1)) + mesh.position(mesh.corner(f, 2))) / 3.0;
-    };
-    if ((centre(e.f0) - pa).dot(across) < 0) across = -across;  // f0's side positive
+    if ((mesh.face_centroid(e.f0) - pa).dot(across) < 0) across = -across;  // f0's side positive
     Eigen::Vector3d side[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     for (std::uint32_t v : {e.a, e.b})
       for (std::uint32_t f : mesh.faces_of(v)) {
         if (v == e.b && (mesh.corner(f, 0) == e.a || mesh.corner(f, 1) == e.a || mesh.corner(f, 2) == e.a))
           continue;  // counted from e.a
-        const double s = (centre(f) - pa).dot(across);
+        const double s = (mesh.face_centroid(f) - pa).dot(across);
         if (s == 0.0) continue;
         side[s > 0 ? 0 : 1] += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
       }

@@ -1363,7 +1363,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     // completeness 0.983 → 0.956, type accuracy 0.968 → 0.933 with the rule at every boundary).
     const double cos_tangent = std::cos(params.split_normal_deg * std::numbers::pi / 180.0);
     auto tangent = [&](std::uint32_t f, const Primitive& a, const Primitive& b) {
-      const Vector3d c = (vpos(mesh, mesh.corner(f, 0)) + vpos(mesh, mesh.corner(f, 1)) + vpos(mesh, mesh.corner(f, 2))) / 3.0;
+      const Vector3d c = mesh.face_centroid(f);
       return std::abs(primitive_normal(a, c).dot(primitive_normal(b, c))) >= cos_tangent;
     };
     auto corner_dists = [&](std::uint32_t f, const Primitive& p) {

@@ -52,6 +52,10 @@ struct TriMesh {
     const Eigen::Vector3d a = position(corner(f, 0));
     return (position(corner(f, 1)) - a).cross(position(corner(f, 2)) - a);
   }
+  //! The mean of face f's three corners.
+  Eigen::Vector3d face_centroid(std::size_t f) const {
+    return (position(corner(f, 0)) + position(corner(f, 1)) + position(corner(f, 2))) / 3.0;
+  }
   bool is_isolated(std::size_t v) const { return vf_offsets[v] == vf_offsets[v + 1]; }
   //! The number of faces on the edge (v, u) (2 on a manifold edge); the first two go to shared.
   std::uint32_t faces_of_edge(std::uint32_t v, std::uint32_t u, std::uint32_t shared[2]) const {
