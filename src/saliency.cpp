@@ -13,6 +13,7 @@
 #include <numbers>
 #include <string>
 
+#include "detail/disjoint_sets.h"
 #include "detail/neighbourhood.h"
 #include "featurelines/errors.h"
 
@@ -514,16 +515,9 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
   auto index = [&](std::uint32_t v) {
     return static_cast<std::uint32_t>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
   };
-  std::vector<std::uint32_t> parent(verts.size());
-  for (std::uint32_t k = 0; k < parent.size(); ++k) parent[k] = k;
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Edge& e : edges) {
-    const std::uint32_t ra = find(index(e.a)), rb = find(index(e.b));
-    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-  }
+  detail::DisjointSets pieces(verts.size());
+  for (const Edge& e : edges) pieces.unite(index(e.a), index(e.b));
+  auto find = [&](std::uint32_t k) { return pieces.find(k); };
   std::vector<double> length(verts.size(), 0.0);
   for (const Edge& e : edges) length[find(index(e.a))] += (mesh.position(e.a) - mesh.position(e.b)).norm();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;

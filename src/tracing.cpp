@@ -18,11 +18,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "detail/disjoint_sets.h"
 #include "detail/neighbourhood.h"
 #include "featurelines/cancel.h"
 #include "featurelines/errors.h"
 #include "featurelines/line_steps.h"
-
 
 namespace fl {
 namespace {
@@ -602,17 +602,10 @@ void crease_tree_links(const std::vector<Representative>& reps, double reach, do
     return x.w != y.w ? x.w < y.w : (x.a != y.a ? x.a < y.a : x.b < y.b);
   });
   // 2. The minimum spanning forest (Kruskal).
-  std::vector<std::uint32_t> root_of(n);
-  for (std::uint32_t i = 0; i < n; ++i) root_of[i] = i;
-  auto root = [&](std::uint32_t x) {
-    while (root_of[x] != x) x = root_of[x] = root_of[root_of[x]];
-    return x;
-  };
+  detail::DisjointSets forest(n);
   std::vector<std::vector<std::uint32_t>> tree(n);
   for (const Edge& e : edges) {
-    const std::uint32_t ra = root(e.a), rb = root(e.b);
-    if (ra == rb) continue;
-    root_of[ra] = rb;
+    if (!forest.unite(e.a, e.b)) continue;
     tree[e.a].push_back(e.b);
     tree[e.b].push_back(e.a);
   }
