@@ -516,9 +516,8 @@ bool sign_condition(const Context& ctx, std::uint32_t v, const Eigen::Vector3d& 
         // strip (0.3 ē: lines per curve 1.67 → 1.78, p95 0.86 → 1.01 ē).
         const Eigen::Vector3d tw = ctx.params.gap_half_step ? Eigen::Vector3d::Zero() : ctx.across(w);
         const double kw_own = tw.squaredNorm() > 0.0 ? ctx.curvature_along(w, tw) : across_curvature(w);
-        const double kv_own = std::abs(kv);
         const double kw = across_curvature(w);
-        if ((kv > 0) != (kw > 0) && kv_own <= std::abs(kw_own)) on_crossing = true;
+        if ((kv > 0) != (kw > 0) && std::abs(kv) <= std::abs(kw_own)) on_crossing = true;
       }
     }
     return steep && !flat_between && on_crossing && std::min(pf, pb) >= ctx.params.gap_ratio * ctx.floor;
