@@ -1141,6 +1141,63 @@ std::size_t remove_parallel_duplicates(std::vector<LineChain>& chains, double me
   return removed;
 }
 
+std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edge_length, double distance) {
+  const double ebar = mean_edge_length > 0 ? mean_edge_length : 1.0;
+  const double dist = distance * ebar;
+  if (!(dist > 0.0)) return 0;
+  // A branch is short: the lines a user sees as features are longer than the 10 ē over which
+  // a band's side branch keeps within 1.5 ē of its line (sharp sphere at 0.3 ē: 4-8 ē).
+  constexpr double kBranchMaxLength = 10.0, kBranchShare = 0.8;
+  std::vector<double> lengths(chains.size());
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t i = 0; i < chains.size(); ++i) {
+    lengths[i] = chain_length(chains[i]);
+    if (chains[i].c0 && !chains[i].on_vertices && chains[i].points.size() >= 2 &&
+        lengths[i] < kBranchMaxLength * ebar)
+      order.push_back(i);
+  }
+  if (order.empty()) return 0;
+  struct Segment {
+    std::uint32_t chain;
+    Eigen::Vector3d a, b;
+  };
+  std::vector<Segment> segments;
+  const double cell = dist / 0.75;
+  PointGrid grid(cell);
+  for (std::uint32_t g = 0; g < chains.size(); ++g) {
+    const LineChain& c = chains[g];
+    if (!c.c0 || c.points.size() < 2) continue;
+    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
+    for (std::size_t k = 0; k < m; ++k) {
+      insert_segment(grid, c.points[k], c.points[(k + 1) % n], cell, static_cast<std::uint32_t>(segments.size()));
+      segments.push_back({g, c.points[k], c.points[(k + 1) % n]});
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return lengths[a] < lengths[b]; });
+  std::vector<std::uint8_t> drop(chains.size(), 0);
+  std::size_t removed = 0;
+  for (const std::uint32_t i : order) {
+    const LineChain& c = chains[i];
+    std::size_t near = 0;
+    for (const Eigen::Vector3d& p : c.points) {
+      bool hit = false;
+      grid.for_near(p, [&](std::uint32_t id) {
+        const Segment& s = segments[id];
+        if (hit || s.chain == i || drop[s.chain] || !(lengths[s.chain] > lengths[i])) return;
+        hit = (closest_on_segment(p, s.a, s.b) - p).norm() <= dist;
+      });
+      near += hit ? 1 : 0;
+    }
+    if (double(near) >= kBranchShare * double(c.points.size())) drop[i] = 1, ++removed;
+  }
+  if (removed == 0) return 0;
+  std::vector<LineChain> kept;
+  for (std::size_t i = 0; i < chains.size(); ++i)
+    if (!drop[i]) kept.push_back(std::move(chains[i]));
+  chains = std::move(kept);
+  return removed;
+}
+
 std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double>& normals,
                                    const std::vector<double>& k1,
                                    const std::vector<std::uint8_t>& near_sharp,

@@ -352,6 +352,11 @@ const ParameterInfo kParameters[] = {
      "apart are one band's flanks and become one line on its middle, mean edge lengths (0 = off; "
      "the noisy path sets 2.5)",
      false, true, "", FL_FIELD(tracing.unresolved_band)},
+    {"crease_branch_distance", "", T::real, 0, 1000, false, false,
+     "A C0 piece shorter than 10 mean edge lengths with 80 % of its points within this distance "
+     "of a longer C0 line is a crease band's side branch and is removed, mean edge lengths (0 = "
+     "off; the noisy path sets 1.5)",
+     false, true, "", FL_FIELD(tracing.crease_branch_distance)},
     {"min_side_ratio", "", T::real, 0, 1000, false, false,
      "A C1 gap line whose two sides' median |k1| differ by less than this factor is dropped "
      "(0 = off; the noisy path sets 2 = e)",

@@ -1327,6 +1327,8 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   if (params.end_reach > 0.0) result.n_junctions += connect_ends_to_lines(mesh, polylines, ebar, params.end_reach);
   if (params.duplicate_distance > 0.0)
     result.n_duplicates_removed = remove_parallel_duplicates(polylines, ebar, params.duplicate_distance, 2.0, params.flank_distance);
+  if (params.crease_branch_distance > 0.0)
+    result.n_duplicates_removed += drop_crease_branches(polylines, ebar, params.crease_branch_distance);
   if (params.min_side_ratio > 0.0)
     result.n_featureless_removed = drop_featureless_lines(mesh, frames.e1, curvature.k1, curvature.near_sharp, polylines,
                                                           params.min_side_ratio, 0.02 / ebar);

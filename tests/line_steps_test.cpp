@@ -296,6 +296,29 @@ TEST(LineSteps, AParallelDuplicateIsCutAndACrossingIsKept) {
   EXPECT_EQ(d.size(), 2u);
 }
 
+TEST(LineSteps, AShortCreaseBranchBesideALineGoesAFarOrLongOneStays) {
+  const TriMesh m = grid(40);
+  const double e = m.mean_edge_length;
+  const double off = 1.3 * e;  // past the 1.25 ē duplicate distance, within the 1.5 ē branch distance
+  std::vector<LineChain> c = {chain(run({5, 20}, {32, 20}), true),
+                              chain(run({10, 20 + off}, {16, 20 + off}, 0.5), true),   // 6 ≈ 5.3 ē branch
+                              chain(run({10, 20 + 3 * e}, {16, 20 + 3 * e}, 0.5), true),  // 3 ē off: a line
+                              chain(run({8, 20 - off}, {22, 20 - off}, 0.5), true),    // 14 ≈ 12 ē: a line
+                              chain(run({24, 20 + off}, {30, 20 + off}, 0.5))};        // C1: not a crease
+  EXPECT_EQ(drop_crease_branches(c, e, 1.5), 1u);
+  ASSERT_EQ(c.size(), 4u);
+  for (const LineChain& k : c) EXPECT_FALSE(k.c0 && std::abs(k.points.front().y() - (20 + off)) < 1e-9);
+  // A piece only partly beside the line (its far half runs off at 45°) stays.
+  std::vector<LineChain> d = {chain(run({5, 20}, {32, 20}), true), chain(run({10, 20 + off}, {14, 20 + off}, 0.5), true)};
+  for (const auto& q : run({14, 20 + off}, {18, 24 + off}, 0.5)) {
+    d[1].points.emplace_back(q.x(), q.y(), 0.0);
+    d[1].hints.push_back(d[1].hints.back());
+  }
+  EXPECT_EQ(drop_crease_branches(d, e, 1.5), 0u);
+  EXPECT_EQ(d.size(), 2u);
+  EXPECT_EQ(drop_crease_branches(d, e, 0.0), 0u);  // off
+}
+
 TEST(LineSteps, AShortSignLineAlongAGapLineGoesNotTheGapLine) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;

@@ -117,6 +117,14 @@ std::size_t connect_ends_to_lines(const TriMesh& mesh, std::vector<LineChain>& c
 std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& chains, double mean_edge_length,
                                    double min_separation, double max_separation);
 
+//! \brief Crease branches: a C0 piece shorter than 10 ē with at least 80 % of its points within
+//! \p distance ē of a longer C0 line (either kind) is removed. A noisy crease band is several
+//! points wide; the spanning tree that links its points (TracingParams::crease_tree_links)
+//! leaves side branches that run beside the line 1.25-1.5 ē off, past the duplicate distance,
+//! and the band's concave flank beside a convex crease reads as a short concave piece.
+//! Pieces are taken shortest first against the lines not removed. \return the pieces removed.
+std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edge_length, double distance);
+
 //! \brief Parallel duplicates: a run of a chain that lies within \p distance ē of a longer chain
 //! of the same class and runs parallel to it (30°) for at least \p min_run ē is cut out (two rows
 //! of representatives in one band become one line). Crossings are kept (not parallel).

@@ -134,6 +134,12 @@ struct TracingParams {
   //! its middle (merge_unresolved_bands(), line_steps.h). 0 = off (the CAD path, where two
   //! fillet boundaries 2 ē apart are a narrow fillet); the noisy path sets 2.5.
   double unresolved_band = 0.0;
+  //! A C0 piece shorter than 10 ē lying (≥ 80 % of its points) within this distance (ē) of a
+  //! longer C0 line is a side branch of a noisy crease band and is removed
+  //! (drop_crease_branches(), line_steps.h). 0 = off (the CAD path: its creases are single
+  //! rows of vertices, and a short sharp edge beside a line is a real edge); the noisy path
+  //! sets 1.5.
+  double crease_branch_distance = 0.0;
   //! A C1 gap line whose two sides' median |k1| differ by less than this factor is removed
   //! (drop_featureless_lines()). 0 = off (the CAD path: its estimates are noise-free); the
   //! noisy path sets 2 (= e, the gap ratio of C1).
