@@ -1469,8 +1469,29 @@ std::vector<Eigen::Vector3d> smooth_on_surface(const TriMesh& mesh, const LineCh
   // a point half a loop away can stop on another sheet (the revolved part's bore, 12 ē across
   // the wall: a whole C2 circle drawn on it), every later point following it there.
   const std::size_t first = chain.closed && !corners.empty() ? corners.front() : 0;
-  std::uint32_t hint = chain.hints.size() == n ? chain.hints[first] : (chain.hints.empty() ? 0 : chain.hints.front());
-  for (auto& p : dense) p = project_to_mesh(mesh, p, hint, &hint);
+  const bool own_hints = chain.hints.size() == n;
+  std::uint32_t hint = own_hints ? chain.hints[first] : (chain.hints.empty() ? 0 : chain.hints.front());
+  // Each point's descent also starts from the vertex of the chain point nearest it, and the
+  // nearer of the two projections is kept: a greedy descent from the previous point's vertex
+  // stops in a local minimum where the line crosses a hole several ē long (the chord runs
+  // across a groove of a noisy sphere), and every later point followed it there, piling up
+  // on one vertex: the line ended 2 ē short.
+  std::size_t near = first;
+  for (auto& p : dense) {
+    if (own_hints)
+      for (std::size_t step = 0; step + 1 < n; ++step) {
+        const std::size_t next = chain.closed ? (near + 1) % n : std::min(near + 1, n - 1);
+        if (next == near || (pts[next] - p).squaredNorm() >= (pts[near] - p).squaredNorm()) break;
+        near = next;
+      }
+    const Eigen::Vector3d target = p;
+    p = project_to_mesh(mesh, target, hint, &hint);
+    if (own_hints && chain.hints[near] != hint) {
+      std::uint32_t own = chain.hints[near];
+      const Eigen::Vector3d q = project_to_mesh(mesh, target, own, &own);
+      if ((q - target).squaredNorm() < (p - target).squaredNorm()) p = q, hint = own;
+    }
+  }
   return dense;
 }
 

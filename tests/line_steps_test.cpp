@@ -515,6 +515,63 @@ TEST(LineSteps, SmoothingRemovesAZigZagAndStaysOnTheSurface) {
   for (std::size_t k = 1; k < out.size(); ++k) EXPECT_NEAR((out[k] - out[k - 1]).norm(), e, 0.2 * e);
 }
 
+// A strip folded into a U: sheet A (z = 0) and sheet B (z = 2) over x in [0, 6], joined by a
+// half cylinder of radius 1 beyond x = 6; y in [0, 5]; spacing 0.5.
+TriMesh folded_strip() {
+  std::vector<Eigen::Vector2d> profile;  // (x, z) along the fold
+  for (int i = 0; i <= 12; ++i) profile.emplace_back(0.5 * i, 0.0);
+  for (int i = 1; i < 6; ++i) {
+    const double a = -0.5 * std::numbers::pi + std::numbers::pi * i / 6.0;
+    profile.emplace_back(6.0 + std::cos(a), 1.0 + std::sin(a));
+  }
+  for (int i = 12; i >= 0; --i) profile.emplace_back(0.5 * i, 2.0);
+  const int nu = static_cast<int>(profile.size()), ny = 11;
+  std::vector<double> pos;
+  std::vector<std::uint32_t> tri;
+  for (int j = 0; j < ny; ++j)
+    for (const auto& q : profile) pos.insert(pos.end(), {q.x(), 0.5 * j, q.y()});
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const std::uint32_t a = i + nu * j, b = a + 1, c = a + nu, d = c + 1;
+      tri.insert(tri.end(), {a, b, d, a, d, c});
+    }
+  return build_mesh(pos, tri);
+}
+
+TEST(LineSteps, AProjectedPointAcrossAHoleLandsOnItsOwnSheet) {
+  // A line on sheet A for y in [0, 2], then (across a hole: the chord runs through the air) on
+  // sheet B for y in [3, 5], x = 3. From A's last vertex a greedy descent towards a point above
+  // it on B stops on A, 2 below it; the chain point's own vertex on B brings it there.
+  const TriMesh m = folded_strip();
+  LineChain c;
+  c.c0 = true;
+  c.votes = {8, 0, 0, 0};
+  for (double y : {0.0, 0.5, 1.0, 1.5, 2.0}) c.points.emplace_back(3.0, y, 0.0);
+  for (double y : {3.0, 3.5, 4.0, 4.5, 5.0}) c.points.emplace_back(3.0, y, 2.0);
+  for (const auto& p : c.points) {
+    std::uint32_t best = 0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+      if ((m.position(v) - p).squaredNorm() < (m.position(best) - p).squaredNorm()) best = v;
+    c.hints.push_back(best);
+  }
+  LineSmoothingParams no_smoothing;
+  no_smoothing.iterations = 0;
+  const std::vector<Eigen::Vector3d> out = smooth_on_surface(m, c, no_smoothing);
+  std::size_t on_a = 0, on_b = 0;
+  for (const auto& p : out) {
+    if (p.y() <= 1.5) {
+      EXPECT_NEAR(p.z(), 0.0, 1e-9) << p.transpose();
+      ++on_a;
+    }
+    if (p.y() >= 3.5) {
+      EXPECT_NEAR(p.z(), 2.0, 1e-9) << p.transpose();
+      ++on_b;
+    }
+  }
+  EXPECT_GE(on_a, 2u);
+  EXPECT_GE(on_b, 2u);
+}
+
 TEST(LineSteps, SmoothingKeepsTheCornersOfASquareLoopAndRoundsNoCircle) {
   const TriMesh m = grid(40);
   const double e = m.mean_edge_length;
