@@ -70,10 +70,18 @@ std::array<double, 3> field_color(double t) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Lines and dots are lifted towards the eye by this many mean edge lengths of the mesh (at
+// least the fixed bias below): on a noisy scan the surface's bumps (a few tenths of ē) rise
+// over a line lying on it wherever the surface is seen at a grazing angle, and a whole line
+// was drawn as dashes (fandisk_noisy0.3). Walls are thicker than this, so lines behind the
+// object stay hidden.
+constexpr double kLiftEdges = 1.0;
+
 // Camera: an orthonormal frame (right, up, toward-eye) and an orthographic box around the mesh.
 
 struct Camera {
   Vec3 right, up, back;  // back points from the model towards the eye
+  double lift = 0.0;      // lines and dots drawn this much nearer the eye (model units)
   Vec3 centre;           // model point at the middle of the picture
   double half_w = 1, half_h = 1, near_z = -1, far_z = 1;  // box in eye coordinates
 };
@@ -117,7 +125,7 @@ Camera orient(View view, std::optional<double> azimuth, std::optional<double> el
 }
 
 // Fits the box to the projections of all vertices, with a margin, for a viewport aspect.
-void frame(Camera& cam, std::span<const double> p, double aspect) {
+void frame(Camera& cam, std::span<const double> p, double aspect, double mean_edge = 0.0) {
   double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                   std::numeric_limits<double>::max()};
   double hi[3] = {-lo[0], -lo[1], -lo[2]};
@@ -138,9 +146,14 @@ void frame(Camera& cam, std::span<const double> p, double aspect) {
   cam.half_h = hw / aspect;
   const double cx = 0.5 * (hi[0] + lo[0]), cy = 0.5 * (hi[1] + lo[1]), cz = 0.5 * (hi[2] + lo[2]);
   cam.centre = cx * cam.right + cy * cam.up + cz * cam.back;
-  // Depth slab with room for the line bias; the mesh depth is linear (orthographic).
-  cam.near_z = -ez * 1.1 - 1e-6 * hw;
-  cam.far_z = ez * 1.1 + 1e-6 * hw;
+  // The lines' lift off the surface (kLiftEdges ē), at most 2 % of the model's size: on a
+  // coarse mesh an edge is a large share of the model, and lines just behind a silhouette
+  // would show through.
+  cam.lift = std::min(kLiftEdges * mean_edge, 0.02 * 2.0 * std::max({ex, ey, ez}));
+  if (!std::isfinite(cam.lift) || cam.lift < 0.0) cam.lift = 0.0;
+  // Depth slab with room for the line bias and the lift; the mesh depth is linear (orthographic).
+  cam.near_z = -ez * 1.1 - 1e-6 * hw - 2.0 * cam.lift;
+  cam.far_z = ez * 1.1 + 1e-6 * hw + 2.0 * cam.lift;
 }
 
 // Eye coordinates (x right, y up, z towards the eye) of a model point relative to cam.centre.
@@ -347,9 +360,13 @@ struct Programs {
 constexpr double kLineBias = 0.012;
 constexpr double kPointBias = 0.02;
 
+
 // Draws one view into the current viewport (already cleared).
 void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera& cam,
                const GpuMesh& gm, const Programs& pr, const Viewport& vp, double line_px) {
+  // NDC depth spans the slab far_z − near_z by 2.
+  const double lift = 2.0 * cam.lift / (cam.far_z - cam.near_z);
+  const double line_bias = std::max(kLineBias, lift), point_bias = std::max(kPointBias, lift);
   glViewport(vp.x, vp.y, vp.w, vp.h);
   // Column-major model-view (rotation to eye axes, translation by origin − centre) and MVP.
   float mv[16] = {}, mvp[16] = {};
@@ -419,7 +436,7 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
   if (opt.draw_lines) {
     for (int pass = 0; pass < 2; ++pass) {
       const double r = pass == 0 ? r_outline : r_line;
-      const double bias = pass == 0 ? kLineBias * 0.5 : kLineBias;
+      const double bias = pass == 0 ? line_bias * 0.5 : line_bias;
       for (const FeatureLine& l : scene.lines) {
         if (l.points.empty()) continue;
         std::array<float, 3> c = to_float(line_color(l, opt.colors));
@@ -441,7 +458,7 @@ void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera&
     const double r_dot = 0.85 * line_px;  // line_px >= 2 px already
     for (int pass = 0; pass < 2; ++pass) {
       const double r = pass == 0 ? r_dot + std::max(1.0, 0.35 * line_px) : r_dot;
-      const double bias = pass == 0 ? kPointBias * 0.75 : kPointBias;
+      const double bias = pass == 0 ? point_bias * 0.75 : point_bias;
       for (std::size_t v = 0; v < scene.feature.size(); ++v) {
         if (scene.feature[v] == 0) continue;
         const int cv = scene.convexity.empty() ? 0 : scene.convexity[v];
@@ -735,11 +752,28 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
   } else {
     cells = {{{0, 0, W, H}, opt.view}};
   }
+  // Mean edge length (each face's three edges), for the lines' lift off the surface.
+  double mean_edge = 0.0;
+  {
+    const std::size_t nf = scene.triangles.size() / 3;
+    double sum = 0.0;
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = scene.triangles[3 * f + k], b = scene.triangles[3 * f + (k + 1) % 3];
+        double d2 = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          const double d = scene.positions[3 * std::size_t(a) + c] - scene.positions[3 * std::size_t(b) + c];
+          d2 += d * d;
+        }
+        sum += std::sqrt(d2);
+      }
+    if (nf > 0 && std::isfinite(sum)) mean_edge = sum / double(3 * nf);
+  }
   for (const Cell& cell : cells) {
     const bool custom = !opt.sheet;
     Camera cam = orient(cell.view, custom ? opt.azimuth : std::nullopt,
                         custom ? opt.elevation : std::nullopt, opt.up);
-    frame(cam, scene.positions, static_cast<double>(cell.vp.w) / cell.vp.h);
+    frame(cam, scene.positions, static_cast<double>(cell.vp.w) / cell.vp.h, mean_edge);
     const int cw = cell.vp.w / ss, ch = cell.vp.h / ss;
     const double line_px = (opt.line_width > 0 ? opt.line_width
                                                : std::max(2.0, std::min(cw, ch) / 192.0)) * ss;

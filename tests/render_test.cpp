@@ -206,6 +206,39 @@ TEST(Render, FieldShowsBothEndsOfTheColourMapOnATorus) {
   EXPECT_EQ(coloured, 0);
 }
 
+TEST(Render, ALineOnABumpySurfaceStaysWhole) {
+  // A 40 × 40 grid of unit cells with bumps of 0.3 (a quarter of an edge: a noisy scan) and a
+  // line along its middle row of vertices, seen from 30° above the surface (the iso view's
+  // elevation is 35°). Without the lift the bumps in front of the line covered it in places: a
+  // whole line drawn as dashes.
+  GeneratedMesh g;
+  const int n = 40;
+  auto z = [](double x, double y) { return 0.3 * std::sin(2.1 * x + 0.7) * std::sin(1.9 * y + 0.2); };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) g.positions.insert(g.positions.end(), {double(i), double(j), z(i, j)});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t a = i + (n + 1) * j, b = a + 1, c = a + n + 1, d = c + 1;
+      g.triangles.insert(g.triangles.end(), {a, b, d, a, d, c});
+    }
+  FeatureLine line;
+  line.kind = LineKind::convex;
+  for (int i = 5; i <= 35; ++i) line.points.emplace_back(double(i), 20.0, z(i, 20));
+  RenderOptions o = small();
+  o.width = 400;
+  o.height = 200;
+  o.azimuth = 0.0;
+  o.elevation = 30.0;
+  const std::vector<FeatureLine> lines = {line};
+  const Image img = render_image(scene_of(g, lines), o);
+  // The line spans the middle three quarters of the model, which fills the width: every pixel
+  // column of the middle 40 % shows it.
+  int missing = 0;
+  for (int x = int(0.3 * img.width); x < int(0.7 * img.width); ++x)
+    missing += count(img, palette::convex, x, 0, x + 1, img.height) == 0;
+  EXPECT_EQ(missing, 0);
+}
+
 TEST(Render, SheetHasFourFramedViews) {
   const GeneratedMesh cube = generate_cube(1.0, 4);
   RenderOptions o = small();
