@@ -187,6 +187,28 @@ function setField(name) {
 // --- lines: one object per (kind, continuity) so that both toggles are plain visibility ------
 const lineMaterial = new LineMaterial({ linewidth: 3.5, vertexColors: true, worldUnits: false });
 lineMaterial.resolution.set(window.innerWidth, window.innerHeight);
+// Lines are drawn one mean edge length nearer the eye (at most 2 % of the model's size), as in
+// `featurelines render`: on a noisy scan the surface's bumps otherwise rise over a line lying
+// on it wherever the surface is seen obliquely, and a whole line shows as dashes.
+const lineLift = (() => {
+  let sum = 0;
+  const nF = indices.length / 3;
+  for (let f = 0; f < nF; ++f)
+    for (let k = 0; k < 3; ++k) {
+      const a = 3 * indices[3 * f + k], b = 3 * indices[3 * f + (k + 1) % 3];
+      sum += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+    }
+  const meanEdge = nF > 0 && Number.isFinite(sum) ? sum / (3 * nF) : 0;
+  return Math.min(meanEdge, 0.04 * radius);
+})();
+lineMaterial.onBeforeCompile = (shader) => {
+  shader.uniforms.lineLift = { value: lineLift };
+  shader.vertexShader = 'uniform float lineLift;\n' + shader.vertexShader.replace(
+    'vec4 end = modelViewMatrix * vec4( instanceEnd, 1.0 );',
+    'vec4 end = modelViewMatrix * vec4( instanceEnd, 1.0 );\n' +
+    '\t\t\tstart.xyz -= normalize( start.xyz ) * lineLift;\n' +
+    '\t\t\tend.xyz -= normalize( end.xyz ) * lineLift;');
+};
 const lineGroups = [];  // {kind, c0, object, geometry, nSegments}
 function lineColor(kind, c0, scheme) {
   return linear(scheme === 'c0c1' ? (c0 ? SRGB.c0 : SRGB.c1) : SRGB[KIND_NAMES[kind]]);

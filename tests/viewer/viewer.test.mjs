@@ -81,6 +81,26 @@ function writeInput(stem, n) {
   fs.writeFileSync(path.join(workdir, `${stem}.lines.json`), JSON.stringify({ format: 'featurelines.lines/1', lines }));
 }
 
+// A 40 × 40 grid of unit cells with bumps of 0.3 (a quarter of an edge: a noisy scan), and one
+// convex line along its middle row of vertices.
+function writeBumpy(stem) {
+  const n = 40, P = [], F = [];
+  const z = (x, y) => 0.3 * Math.sin(2.1 * x + 0.7) * Math.sin(1.9 * y + 0.2);
+  for (let j = 0; j <= n; ++j) for (let i = 0; i <= n; ++i) P.push([i - n / 2, j - n / 2, z(i, j)]);
+  for (let j = 0; j < n; ++j)
+    for (let i = 0; i < n; ++i) {
+      const a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      F.push([a, b, c], [a, c, d]);
+    }
+  const header = ['ply', 'format ascii 1.0', `element vertex ${P.length}`, 'property float x', 'property float y',
+    'property float z', `element face ${F.length}`, 'property list uchar int vertex_indices', 'end_header'];
+  fs.writeFileSync(path.join(workdir, `${stem}.vertices.ply`),
+    [...header, ...P.map((p) => p.join(' ')), ...F.map((f) => `3 ${f.join(' ')}`)].join('\n') + '\n');
+  const points = Array.from({ length: 31 }, (_, k) => [5 + k - n / 2, 0, z(5 + k, n / 2)]);
+  fs.writeFileSync(path.join(workdir, `${stem}.lines.json`), JSON.stringify({ format: 'featurelines.lines/1',
+    lines: [{ id: 0, continuity: 'C0', kind: 'convex', closed: false, points }] }));
+}
+
 // A large binary PLY (torus grid) for the load-time measurement.
 function writeBig(stem, nFaces) {
   const nu = Math.round(Math.sqrt(nFaces)), nv = Math.round(nFaces / 2 / nu);
@@ -233,6 +253,22 @@ try {
     assert(errors.length === 0, `console errors: ${errors.join(' | ')}`);
   });
   await page.close();
+
+  await test('a line on a bumpy surface is drawn whole, not as dashes', async () => {
+    writeBumpy('bumpy');
+    const bhtml = path.join(workdir, 'bumpy.html');
+    const r = runCli(['view', path.join(workdir, 'bumpy.vertices.ply'), '--lines', path.join(workdir, 'bumpy.lines.json'),
+      '--three', path.join(nodeModules, 'three'), '-o', bhtml]);
+    assert(r.code === 0, `exit ${r.code}: ${r.stderr}`);
+    const o = await openPage(bhtml);
+    const shown = (await countColours(o.page, { red: COLOURS.red })).red;
+    await o.page.uncheck('#show-mesh');
+    await o.page.evaluate(() => window.flViewer.frameDone());
+    const whole = (await countColours(o.page, { red: COLOURS.red })).red;
+    // Without the lift the bumps in front of the line hid 22 % of it (653 of 840 pixels shown).
+    assert(whole > 300 && shown >= 0.95 * whole, `line pixels with the mesh ${shown}, without ${whole}`);
+    await o.page.close();
+  });
 
   await test('view --regions colours the surface by region, a colour per face', async () => {
     // Six regions, one per cube face (the writeInput faces come in blocks of 2·8² triangles).
