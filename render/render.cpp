@@ -70,12 +70,53 @@ std::array<double, 3> field_color(double t) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Lines and dots are lifted towards the eye by this many mean edge lengths of the mesh (at
-// least the fixed bias below): on a noisy scan the surface's bumps (a few tenths of ē) rise
-// over a line lying on it wherever the surface is seen at a grazing angle, and a whole line
-// was drawn as dashes (fandisk_noisy0.3). Walls are thicker than this, so lines behind the
-// object stay hidden.
-constexpr double kLiftEdges = 1.0;
+// How far lines and dots are drawn nearer the eye than the surface they lie on (model units;
+// the fixed depth bias below comes on top): three times the surface's roughness — the median
+// distance of a vertex from the mean of its neighbours, along its normal — between 0.1 and 1
+// mean edge length ē. On a noisy scan the bumps rise over a line lying on the surface wherever
+// it is seen obliquely, and a whole line was drawn as dashes (fandisk_noisy0.3: 1 ē). A clean
+// CAD mesh is flat between its edges (roughness 0): 0.1 ē, so that a line at the bottom of a
+// narrow slot a few ē deep stays behind the slot's wall.
+double surface_lift(const RenderScene& scene) {
+  const std::size_t nv = scene.positions.size() / 3, nf = scene.triangles.size() / 3;
+  if (nv == 0 || nf == 0) return 0.0;
+  std::vector<double> normal(3 * nv, 0.0), neighbours(3 * nv, 0.0);
+  std::vector<std::uint32_t> count(nv, 0);
+  double edge_sum = 0.0;
+  auto at = [&](std::uint32_t v, int c) { return scene.positions[3 * std::size_t(v) + c]; };
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::uint32_t t[3] = {scene.triangles[3 * f], scene.triangles[3 * f + 1], scene.triangles[3 * f + 2]};
+    const Vec3 a{at(t[0], 0), at(t[0], 1), at(t[0], 2)}, b{at(t[1], 0), at(t[1], 1), at(t[1], 2)},
+        c{at(t[2], 0), at(t[2], 1), at(t[2], 2)};
+    const Vec3 n = cross(b - a, c - a);  // area-weighted
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = t[k], w = t[(k + 1) % 3];
+      double d2 = 0.0;
+      for (int j = 0; j < 3; ++j) d2 += (at(u, j) - at(w, j)) * (at(u, j) - at(w, j));
+      edge_sum += std::sqrt(d2);
+      normal[3 * u] += n.x, normal[3 * u + 1] += n.y, normal[3 * u + 2] += n.z;
+      for (const auto& [from, to] : {std::pair{u, w}, std::pair{w, u}}) {
+        for (int j = 0; j < 3; ++j) neighbours[3 * std::size_t(from) + j] += at(to, j);
+        ++count[from];
+      }
+    }
+  }
+  const double ebar = edge_sum / double(3 * nf);
+  std::vector<double> rough;
+  rough.reserve(nv);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const double len = std::sqrt(normal[3 * v] * normal[3 * v] + normal[3 * v + 1] * normal[3 * v + 1] +
+                                 normal[3 * v + 2] * normal[3 * v + 2]);
+    if (count[v] == 0 || !(len > 0.0)) continue;
+    double d = 0.0;
+    for (int j = 0; j < 3; ++j) d += (at(std::uint32_t(v), j) - neighbours[3 * v + j] / count[v]) * normal[3 * v + j] / len;
+    rough.push_back(std::abs(d));
+  }
+  if (rough.empty() || !std::isfinite(ebar)) return 0.0;
+  std::nth_element(rough.begin(), rough.begin() + long(rough.size() / 2), rough.end());
+  const double lift = std::clamp(3.0 * rough[rough.size() / 2], 0.1 * ebar, ebar);
+  return std::isfinite(lift) ? lift : 0.0;
+}
 
 // Camera: an orthonormal frame (right, up, toward-eye) and an orthographic box around the mesh.
 
@@ -125,7 +166,7 @@ Camera orient(View view, std::optional<double> azimuth, std::optional<double> el
 }
 
 // Fits the box to the projections of all vertices, with a margin, for a viewport aspect.
-void frame(Camera& cam, std::span<const double> p, double aspect, double mean_edge = 0.0) {
+void frame(Camera& cam, std::span<const double> p, double aspect, double lift = 0.0) {
   double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                   std::numeric_limits<double>::max()};
   double hi[3] = {-lo[0], -lo[1], -lo[2]};
@@ -146,10 +187,10 @@ void frame(Camera& cam, std::span<const double> p, double aspect, double mean_ed
   cam.half_h = hw / aspect;
   const double cx = 0.5 * (hi[0] + lo[0]), cy = 0.5 * (hi[1] + lo[1]), cz = 0.5 * (hi[2] + lo[2]);
   cam.centre = cx * cam.right + cy * cam.up + cz * cam.back;
-  // The lines' lift off the surface (kLiftEdges ē), at most 2 % of the model's size: on a
+  // The lines' lift off the surface (surface_lift()), at most 2 % of the model's size: on a
   // coarse mesh an edge is a large share of the model, and lines just behind a silhouette
   // would show through.
-  cam.lift = std::min(kLiftEdges * mean_edge, 0.02 * 2.0 * std::max({ex, ey, ez}));
+  cam.lift = std::min(lift, 0.02 * 2.0 * std::max({ex, ey, ez}));
   if (!std::isfinite(cam.lift) || cam.lift < 0.0) cam.lift = 0.0;
   // Depth slab with room for the line bias and the lift; the mesh depth is linear (orthographic).
   cam.near_z = -ez * 1.1 - 1e-6 * hw - 2.0 * cam.lift;
@@ -752,28 +793,12 @@ Image render_image(const RenderScene& scene, const RenderOptions& opt) {
   } else {
     cells = {{{0, 0, W, H}, opt.view}};
   }
-  // Mean edge length (each face's three edges), for the lines' lift off the surface.
-  double mean_edge = 0.0;
-  {
-    const std::size_t nf = scene.triangles.size() / 3;
-    double sum = 0.0;
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = scene.triangles[3 * f + k], b = scene.triangles[3 * f + (k + 1) % 3];
-        double d2 = 0.0;
-        for (int c = 0; c < 3; ++c) {
-          const double d = scene.positions[3 * std::size_t(a) + c] - scene.positions[3 * std::size_t(b) + c];
-          d2 += d * d;
-        }
-        sum += std::sqrt(d2);
-      }
-    if (nf > 0 && std::isfinite(sum)) mean_edge = sum / double(3 * nf);
-  }
+  const double lift = surface_lift(scene);
   for (const Cell& cell : cells) {
     const bool custom = !opt.sheet;
     Camera cam = orient(cell.view, custom ? opt.azimuth : std::nullopt,
                         custom ? opt.elevation : std::nullopt, opt.up);
-    frame(cam, scene.positions, static_cast<double>(cell.vp.w) / cell.vp.h, mean_edge);
+    frame(cam, scene.positions, static_cast<double>(cell.vp.w) / cell.vp.h, lift);
     const int cw = cell.vp.w / ss, ch = cell.vp.h / ss;
     const double line_px = (opt.line_width > 0 ? opt.line_width
                                                : std::max(2.0, std::min(cw, ch) / 192.0)) * ss;

@@ -187,19 +187,48 @@ function setField(name) {
 // --- lines: one object per (kind, continuity) so that both toggles are plain visibility ------
 const lineMaterial = new LineMaterial({ linewidth: 3.5, vertexColors: true, worldUnits: false });
 lineMaterial.resolution.set(window.innerWidth, window.innerHeight);
-// Lines are drawn one mean edge length nearer the eye (at most 2 % of the model's size), as in
-// `featurelines render`: on a noisy scan the surface's bumps otherwise rise over a line lying
-// on it wherever the surface is seen obliquely, and a whole line shows as dashes.
+// Lines are drawn nearer the eye than the surface they lie on, as in `featurelines render`: by
+// three times the surface's roughness (the median distance of a vertex from the mean of its
+// neighbours, along its normal), between 0.1 and 1 mean edge length, at most 2 % of the model's
+// size. On a noisy scan the bumps otherwise rise over a line lying on the surface wherever it is
+// seen obliquely, and a whole line shows as dashes; a clean CAD mesh (roughness 0) gets 0.1 ē,
+// so that a line at the bottom of a narrow slot stays behind the slot's wall.
 const lineLift = (() => {
-  let sum = 0;
   const nF = indices.length / 3;
-  for (let f = 0; f < nF; ++f)
+  if (nF === 0 || nV === 0) return 0;
+  const normal = new Float64Array(3 * nV), nb = new Float64Array(3 * nV), count = new Uint32Array(nV);
+  let edgeSum = 0;
+  for (let f = 0; f < nF; ++f) {
+    const t = [indices[3 * f], indices[3 * f + 1], indices[3 * f + 2]];
+    const p = t.map((v) => [positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]]);
+    const u = [0, 1, 2].map((k) => p[1][k] - p[0][k]), w = [0, 1, 2].map((k) => p[2][k] - p[0][k]);
+    const n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
     for (let k = 0; k < 3; ++k) {
-      const a = 3 * indices[3 * f + k], b = 3 * indices[3 * f + (k + 1) % 3];
-      sum += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+      const a = t[k], b = t[(k + 1) % 3];
+      edgeSum += Math.hypot(positions[3 * a] - positions[3 * b], positions[3 * a + 1] - positions[3 * b + 1],
+        positions[3 * a + 2] - positions[3 * b + 2]);
+      for (let j = 0; j < 3; ++j) {
+        normal[3 * a + j] += n[j];
+        nb[3 * a + j] += positions[3 * b + j];
+        nb[3 * b + j] += positions[3 * a + j];
+      }
+      ++count[a]; ++count[b];
     }
-  const meanEdge = nF > 0 && Number.isFinite(sum) ? sum / (3 * nF) : 0;
-  return Math.min(meanEdge, 0.04 * radius);
+  }
+  const meanEdge = edgeSum / (3 * nF);
+  const rough = new Float64Array(nV);
+  let m = 0;
+  for (let v = 0; v < nV; ++v) {
+    const len = Math.hypot(normal[3 * v], normal[3 * v + 1], normal[3 * v + 2]);
+    if (count[v] === 0 || !(len > 0)) continue;
+    let d = 0;
+    for (let j = 0; j < 3; ++j) d += (positions[3 * v + j] - nb[3 * v + j] / count[v]) * normal[3 * v + j] / len;
+    rough[m++] = Math.abs(d);
+  }
+  if (m === 0 || !Number.isFinite(meanEdge)) return 0;
+  const sorted = rough.subarray(0, m).sort();  // typed: numeric order
+  const lift = Math.min(Math.max(3 * sorted[m >> 1], 0.1 * meanEdge), meanEdge, 0.04 * radius);
+  return Number.isFinite(lift) ? lift : 0;
 })();
 lineMaterial.onBeforeCompile = (shader) => {
   shader.uniforms.lineLift = { value: lineLift };
