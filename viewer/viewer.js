@@ -199,20 +199,18 @@ const lineLift = (() => {
   const normal = new Float64Array(3 * nV), nb = new Float64Array(3 * nV), count = new Uint32Array(nV);
   let edgeSum = 0;
   for (let f = 0; f < nF; ++f) {
-    const t = [indices[3 * f], indices[3 * f + 1], indices[3 * f + 2]];
-    const p = t.map((v) => [positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]]);
-    const u = [0, 1, 2].map((k) => p[1][k] - p[0][k]), w = [0, 1, 2].map((k) => p[2][k] - p[0][k]);
-    const n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+    const i0 = 3 * indices[3 * f], i1 = 3 * indices[3 * f + 1], i2 = 3 * indices[3 * f + 2];
+    const ux = positions[i1] - positions[i0], uy = positions[i1 + 1] - positions[i0 + 1], uz = positions[i1 + 2] - positions[i0 + 2];
+    const wx = positions[i2] - positions[i0], wy = positions[i2 + 1] - positions[i0 + 1], wz = positions[i2 + 2] - positions[i0 + 2];
+    const nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;  // area-weighted
     for (let k = 0; k < 3; ++k) {
-      const a = t[k], b = t[(k + 1) % 3];
-      edgeSum += Math.hypot(positions[3 * a] - positions[3 * b], positions[3 * a + 1] - positions[3 * b + 1],
-        positions[3 * a + 2] - positions[3 * b + 2]);
-      for (let j = 0; j < 3; ++j) {
-        normal[3 * a + j] += n[j];
-        nb[3 * a + j] += positions[3 * b + j];
-        nb[3 * b + j] += positions[3 * a + j];
-      }
-      ++count[a]; ++count[b];
+      const a = 3 * indices[3 * f + k], b = 3 * indices[3 * f + (k + 1) % 3];
+      const dx = positions[a] - positions[b], dy = positions[a + 1] - positions[b + 1], dz = positions[a + 2] - positions[b + 2];
+      edgeSum += Math.sqrt(dx * dx + dy * dy + dz * dz);
+      normal[a] += nx; normal[a + 1] += ny; normal[a + 2] += nz;
+      nb[a] += positions[b]; nb[a + 1] += positions[b + 1]; nb[a + 2] += positions[b + 2];
+      nb[b] += positions[a]; nb[b + 1] += positions[a + 1]; nb[b + 2] += positions[a + 2];
+      ++count[a / 3]; ++count[b / 3];
     }
   }
   const meanEdge = edgeSum / (3 * nF);
