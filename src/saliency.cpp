@@ -418,6 +418,14 @@ namespace fl {
 // 26°, sharpsphere_noisy0.3 28°, the rocker arm 6.6° and the hammer scan 2.2°. Six times keeps φ
 // at 0.1 ē and rises above any turn noise makes at 0.3 ē and more (docs/method.md).
 constexpr double kSharpChainNoiseFactor = 6.0;
+// An edge whose two sides turn by more than this is sharp whatever the noise's scale. The normal
+// tensor is blind to the normals' signs: a turn of θ > 90° reads as one of 180° − θ, so a knife
+// edge of 140° (sharpsphere_noisy0.3's slot ends near its poles, where the slot wall meets the
+// sphere at an acute angle) is a 40° "crease" to Eq. (2), under φ, and the noise (median face
+// turn 28° there, so 6× is 168°) hides it from the sharp-chain test too. Measured: 120° changes
+// no output but the sphere's among the generated parts (noise 0–0.5 ē) and the public noisy
+// meshes; 110° also changes the inflection part at 0.5 ē and fandisk_noisy0.3 (docs/method.md).
+constexpr double kKnifeSidesDeg = 120.0;
 
 std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const FaceGeometry& faces,
                                                    double angle_deg, double min_length) {
@@ -464,12 +472,14 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
     double deg;
     std::uint32_t f0, f1;
   };
+  // Knife edges (kKnifeSidesDeg) need only the face turn of φ, not the noise's multiple.
+  const double low = angle_deg;
   std::vector<std::uint8_t> has(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& range) {
     std::uint32_t shared[2];
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi)
       for (std::uint32_t u : mesh.neighbours_of(vi))
-        if (u > vi && turn_of(static_cast<std::uint32_t>(vi), u, shared) > high) has[vi] = 1;
+        if (u > vi && turn_of(static_cast<std::uint32_t>(vi), u, shared) > low) has[vi] = 1;
   });
   std::vector<Edge> edges;
   for (std::uint32_t v = 0; v < nv; ++v) {
@@ -478,7 +488,7 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
     for (std::uint32_t u : mesh.neighbours_of(v)) {
       if (u < v) continue;
       const double deg = turn_of(v, u, shared);
-      if (deg > high) edges.push_back({v, u, deg, shared[0], shared[1]});
+      if (deg > low) edges.push_back({v, u, deg, shared[0], shared[1]});
     }
   }
   // And the edge's sides, each the area-weighted normal of the faces round its two ends on that
@@ -486,7 +496,7 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
   // the noise, not a jump. Noise at 0.3–0.5 ē folds single faces by 70–120° and chains them
   // (the rounded box, which has no sharp edge, at 0.3 ē: 7 pieces ≥ 3 ē; 0 with the sides).
   const double side_cos = std::cos(angle_deg * std::numbers::pi / 180.0);
-  auto sides_turn = [&](const Edge& e) {
+  auto sides_cos = [&](const Edge& e) {  // the cosine of the sides' turn, 2 where a side is empty
     const Eigen::Vector3d pa = mesh.position(e.a), t = mesh.position(e.b) - pa;
     const Eigen::Vector3d n0(&faces.normals[3 * std::size_t(e.f0)]), n1(&faces.normals[3 * std::size_t(e.f1)]);
     Eigen::Vector3d across = t.cross(n0 + n1);
@@ -500,12 +510,20 @@ std::vector<SharpChainVertex> sharp_chain_vertices(const TriMesh& mesh, const Fa
         if (s == 0.0) continue;
         side[s > 0 ? 0 : 1] += faces.areas[f] * Eigen::Vector3d(&faces.normals[3 * std::size_t(f)]);
       }
-    if (!(side[0].norm() > 0.0 && side[1].norm() > 0.0)) return false;
-    return side[0].normalized().dot(side[1].normalized()) < side_cos;
+    if (!(side[0].norm() > 0.0 && side[1].norm() > 0.0)) return 2.0;  // no side: not sharp
+    return side[0].normalized().dot(side[1].normalized());
   };
-  for (Edge& e : edges)
-    if (!sides_turn(e)) e.deg = 0.0;  // not sharp
-  std::erase_if(edges, [&](const Edge& e) { return !(e.deg > high); });
+  // Or, whatever the noise's scale, the sides turn by more than kKnifeSidesDeg: a knife edge,
+  // which Eq. (2) reads as a smaller crease than it is, or not at all.
+  const double knife_cos = std::cos(kKnifeSidesDeg * std::numbers::pi / 180.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 256), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      Edge& e = edges[i];
+      const double c = sides_cos(e);
+      e.deg = (e.deg > high && c < side_cos) || c < knife_cos ? 1.0 : 0.0;  // 1 = sharp
+    }
+  });
+  std::erase_if(edges, [&](const Edge& e) { return !(e.deg > 0.0); });
   // Connected pieces of sharp edges: union-find over their vertices, indexed compactly
   // (sequential, so the result does not depend on the thread count).
   std::vector<std::uint32_t> verts;

@@ -467,6 +467,53 @@ TEST(Saliency, SharpChainsFollowTheEdgesAboveTheNoise) {
   }
 }
 
+// A grid of unit cells folded along x = n/2: the half x > n/2 turned about that line so that the
+// surface's normal turns by turn_deg across it (140°: a knife edge with a 40° wedge), with noise F.
+GeneratedMesh folded_grid(int n, double turn_deg, double noise, std::uint64_t seed) {
+  GeneratedMesh g;
+  const double c = 0.5 * n, t = turn_deg * std::numbers::pi / 180.0;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = i - c;
+      if (x <= 0) g.positions.insert(g.positions.end(), {double(i), double(j), 0.0});
+      else g.positions.insert(g.positions.end(), {c + x * std::cos(t), double(j), x * std::sin(t)});
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t a = std::uint32_t(i + (n + 1) * j), b = a + 1, d = a + std::uint32_t(n + 1), e = d + 1;
+      g.triangles.insert(g.triangles.end(), {a, b, e, a, e, d});
+    }
+  g.mean_edge_length = build_mesh(g.positions, g.triangles).mean_edge_length;
+  if (noise > 0) add_noise(g, noise, seed);
+  return g;
+}
+
+TEST(Saliency, SharpChainsFindKnifeEdgesUnderStrongNoise) {
+  // The normal tensor reads a turn θ > 90° as 180° − θ: a 140° knife edge is a 40° "crease" to
+  // Eq. (2), under φ. At F = 0.7 on this grid the median face turn is 26° (sharpsphere_noisy0.3:
+  // 28°), so 6× it exceeds 140° and only a few of the knife's edges turn by more; the sides'
+  // turn above 120° finds 79 of its 200 vertices over seeds 1–8 (without it 0), and nothing
+  // on a plane or a 90° fold under the same noise. (At F = 1.0, median turn 41°, a plane
+  // has 11 chain vertices over the 8 seeds: the sides of a dozen faces no longer cancel it.)
+  const int n = 24;
+  std::size_t on = 0, along = 0, total = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const TriMesh m = test::mesh_of(folded_grid(n, 140.0, 0.7, seed));
+    for (const SharpChainVertex& x : sharp_chain_vertices(m, face_geometry(m), 45.0, 3.0)) {
+      ++total;
+      on += std::abs(int(x.vertex % (n + 1)) - n / 2) <= 1;
+      along += std::abs(x.direction.y()) > std::cos(30.0 * std::numbers::pi / 180.0);
+    }
+    for (double turn : {0.0, 90.0}) {
+      const TriMesh other = test::mesh_of(folded_grid(n, turn, 0.7, seed));
+      EXPECT_TRUE(sharp_chain_vertices(other, face_geometry(other), 45.0, 3.0).empty()) << turn << " " << seed;
+    }
+  }
+  EXPECT_EQ(on, total);       // all on the edge (its column or the next)
+  EXPECT_GE(on, 60u);         // 79 of the 8 × 25 edge vertices
+  EXPECT_GE(double(along), 0.75 * double(total));  // 63 of the 79 (noise zig-zags the edges)
+}
+
 TEST(Saliency, SharpChainsCloseTheCubesCreaseHoles) {
   // `featurelines generate cube --tess irregular --noise 0.1 --seed 1`: the confirm demoted a
   // stretch of one edge's raw creases (worst curve integrity 0.852); the sharp chains keep them.

@@ -111,7 +111,10 @@ struct SharpChainVertex {
 
 //! \brief Noisy path: the vertices of sharp edges that stand out of the noise. An edge is sharp
 //! where its two faces turn by more than max(\p angle_deg, 6 × the median turning angle of all
-//! interior edges — the noise's scale); a connected piece of sharp edges whose length is at
+//! interior edges — the noise's scale) and its two sides (the area-weighted normals of the faces
+//! round its ends, split by the edge) by more than \p angle_deg; or, a knife edge, where its
+//! faces turn by more than \p angle_deg and its sides by more than 120° (the normal tensor reads
+//! a turn θ > 90° as 180° − θ, so Eq. (2) under-reads such edges); a connected piece of sharp edges whose length is at
 //! least \p min_length mean edge lengths is a chain (noise turns single edges, a sharp edge turns
 //! a run of them). The smoothing that the confirm reads blends the two sides of a narrow strip
 //! (fandisk) and rounds small edges, where the input's face normals still show the jump.
