@@ -63,6 +63,12 @@ std::string sniff_format(std::string_view bytes) {
   return {};
 }
 
+std::string_view skip_utf8_bom(std::string_view bytes, MeshData& data) {
+  if (bytes.substr(0, 3) != "\xEF\xBB\xBF") return bytes;
+  data.report.warnings.push_back("UTF-8 byte-order mark skipped");
+  return bytes.substr(3);
+}
+
 std::string quote(std::string_view token) {
   std::string out = "'";
   const std::size_t n = std::min<std::size_t>(token.size(), 32);

@@ -170,6 +170,9 @@ void on_face(void* user, tinyobj::index_t* indices, int n) {
 }  // namespace
 
 MeshData read_obj(std::string_view bytes, const std::string& name) {
+  MeshData data;
+  data.report.format = "obj";
+  bytes = detail::skip_utf8_bom(bytes, data);
   if (bytes.empty()) fail(name, "empty file");
   // tinyobjloader works on C strings: a NUL would silently cut a line short.
   if (std::memchr(bytes.data(), '\0', bytes.size()) != nullptr) {
@@ -177,8 +180,6 @@ MeshData read_obj(std::string_view bytes, const std::string& name) {
     fail(name, "not a text OBJ file (contains NUL bytes" +
                    (kind.empty() ? std::string() : "; the content looks like " + kind) + ")");
   }
-  MeshData data;
-  data.report.format = "obj";
   const Scan scan = validate(bytes, name, data.positions);
   if (scan.n_faces == 0) {
     const std::string kind = detail::sniff_format(bytes);

@@ -44,6 +44,7 @@ OffKeyword parse_off_keyword(std::string_view t) {
 MeshData read_off(std::string_view bytes, const std::string& name) {
   MeshData data;
   data.report.format = "off";
+  bytes = detail::skip_utf8_bom(bytes, data);
   detail::Cursor cursor(bytes, 0, true);
   auto line = [&] { return ", line " + std::to_string(cursor.last_line()); };
   const std::string_view keyword = cursor.next();

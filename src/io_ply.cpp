@@ -616,6 +616,7 @@ class AsciiBody : public RecordReader<AsciiBody> {
 
 MeshData read_ply(std::string_view bytes, const std::string& name, const ReadOptions& options) {
   MeshData data;
+  bytes = detail::skip_utf8_bom(bytes, data);
   const Header header = parse_header(bytes, name);
   const Plan plan = make_plan(header, name, options, data);
   data.report.n_file_vertices = static_cast<std::size_t>(plan.n_vertices);

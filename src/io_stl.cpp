@@ -225,6 +225,7 @@ bool equals_nocase(std::string_view a, std::string_view b) {
 MeshData read_ascii(std::string_view bytes, const std::string& name) {
   MeshData data;
   data.report.format = "stl-ascii";
+  bytes = detail::skip_utf8_bom(bytes, data);
   detail::Cursor cursor(bytes, 0, false);
   Welder welder(data.positions, 0);
   std::size_t welded = 0, facet = 0;
@@ -326,7 +327,7 @@ MeshData read_stl(std::string_view bytes, const std::string& name) {
     n = n32;
   }
   const std::uint64_t expected = 84 + 50 * n;
-  std::size_t lead = 0;
+  std::size_t lead = bytes.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // see skip_utf8_bom
   while (lead < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[lead]))) ++lead;
   const bool says_solid = equals_nocase(bytes.substr(lead, 5), "solid");
   // Ascii STL never contains a NUL byte; binary headers and float data nearly always do.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -781,6 +782,31 @@ TEST_F(IoTest, ObjMalformed) {
   EXPECT_CONTAINS(invalid("fjunk.obj", v4 + "f 1 2 x\n"), "vertex index 'x' is not an integer");
   EXPECT_CONTAINS(invalid("trunc.obj", v4 + "f 1 2 3\nf 1 2"), "face 1: 2 vertices");
   EXPECT_CONTAINS(invalid("nof.obj", v4), "no faces");
+}
+
+// A UTF-8 byte-order mark in front of a text file (session 13 sweep): it made OFF's keyword
+// "unknown", sent ascii STL to the binary branch ("truncated binary STL"), and silently dropped
+// an OBJ's first vertex (its 'v' became an unknown record), so a later index was out of range.
+TEST_F(IoTest, Utf8ByteOrderMarkIsSkippedInEveryTextFormat) {
+  const std::string bom = "\xEF\xBB\xBF";
+  auto expect_tetra = [&](const fl::MeshData& m) {
+    EXPECT_EQ(m.positions, kTetraPositions);
+    EXPECT_EQ(m.triangles, kTetraTriangles);
+    EXPECT_EQ(std::count(m.report.warnings.begin(), m.report.warnings.end(), "UTF-8 byte-order mark skipped"), 1);
+  };
+  expect_tetra(fl::read_mesh(write("bom.obj", bom + kTetraObj)));
+  expect_tetra(fl::read_mesh(write("bom.off", bom + kTetraOff)));
+  expect_tetra(fl::read_mesh(write("bom.ply", bom + kTetraAsciiPly)));
+  const std::string stl =
+      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+      "endloop\nendfacet\nendsolid t\n";
+  const auto s = fl::read_mesh(write("bom.stl", bom + stl));
+  EXPECT_EQ(s.report.format, "stl-ascii");
+  EXPECT_EQ(s.positions, (std::vector<double>{0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  EXPECT_EQ(s.triangles, (std::vector<std::uint32_t>{0, 1, 2}));
+  // Only a mark at the very start is skipped: one inside the keyword is still an error.
+  EXPECT_CONTAINS(invalid("mid.off", "O" + bom + "FF\n3 1 0\n"), "not an OFF file");
+  EXPECT_CONTAINS(invalid("only.off", bom), "empty file");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -24,6 +24,11 @@ std::size_t line_of(std::string_view bytes, std::size_t pos);
 //! Returns an empty string when nothing is recognised.
 std::string sniff_format(std::string_view bytes);
 
+//! \p bytes without a leading UTF-8 byte-order mark (EF BB BF), which some Windows editors put
+//! in front of text files. It is not part of the first keyword or record: left in, it made
+//! "OFF" unknown and silently dropped an OBJ's first 'v' line. A warning says it was skipped.
+std::string_view skip_utf8_bom(std::string_view bytes, MeshData& data);
+
 //! Quotes a token for an error message, cut short and with control bytes escaped.
 std::string quote(std::string_view token);
 
