@@ -96,7 +96,11 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
 
   t0 = std::chrono::steady_clock::now();
   if (callback) callback("adjacency", 0.0);
-  run.mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+  try {
+    run.mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(input + ": " + e.what());  // every input error names its file
+  }
   info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
   for (auto& w : mesh_warnings(run.mesh.report)) info.warnings.push_back(std::move(w));
 

@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -43,6 +44,40 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
     x = parent[x];
   }
   return x;
+}
+
+// Why no face survived, for the error: the counts, and the scale when it is the cause. Faces of
+// a mesh whose coordinates reach 1e150 or whose extent is below 1e-150 all test as zero area,
+// because their squared lengths overflow or underflow a double; saying only "no usable faces"
+// hid that the mesh itself may be fine, just out of range.
+// (Duplicates alone never empty a mesh: the first of each is kept.)
+std::string no_faces_message(const std::vector<double>& positions, std::size_t n_input) {
+  if (n_input == 0) return "mesh has no faces";
+  std::string what = "mesh has no usable faces: all " + std::to_string(n_input) +
+                     " faces are degenerate (a repeated corner or zero area)";
+  double max_abs = 0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (std::size_t i = 0; i + 2 < positions.size(); i += 3) {
+    const Eigen::Vector3d q(positions[i], positions[i + 1], positions[i + 2]);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    max_abs = std::max(max_abs, q.cwiseAbs().maxCoeff());
+  }
+  const double extent = positions.empty() ? 0.0 : (hi - lo).maxCoeff();
+  char number[32];
+  if (max_abs > 1e150) {
+    std::snprintf(number, sizeof number, "%.3g", max_abs);
+    what += "; coordinates reach " + std::string(number) +
+            ", where squared lengths overflow a double: rescale the mesh";
+  } else if (extent == 0) {
+    what += "; all vertices are at one point";
+  } else if (extent < 1e-150) {
+    std::snprintf(number, sizeof number, "%.3g", extent);
+    what += "; the mesh spans only " + std::string(number) +
+            ", where squared lengths underflow a double: rescale the mesh";
+  }
+  return what;
 }
 
 }  // namespace
@@ -173,7 +208,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   }
   mesh.triangles = std::move(triangles);
   const std::size_t nf = mesh.n_faces();
-  if (nf == 0) throw InvalidInput("mesh has no usable faces");
+  if (nf == 0) throw InvalidInput(no_faces_message(mesh.positions, mesh.report.n_degenerate_faces_dropped));
 
   // vertex -> faces by a counting sort: faces appear in increasing index order per vertex.
   detail::assign_huge(mesh.vf_offsets, nv + 1, 0u);
