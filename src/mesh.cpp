@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -46,38 +47,64 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
-// Why no face survived, for the error: the counts, and the scale when it is the cause. Faces of
-// a mesh whose coordinates reach 1e150 or whose extent is below 1e-150 all test as zero area,
-// because their squared lengths overflow or underflow a double; saying only "no usable faces"
-// hid that the mesh itself may be fine, just out of range.
-// (Duplicates alone never empty a mesh: the first of each is kept.)
+// Why no face survived, for the error. (Duplicates alone never empty a mesh: the first of each
+// is kept.) A mesh whose vertices all coincide is named as such: "degenerate" alone reads as if
+// the file were broken.
 std::string no_faces_message(const std::vector<double>& positions, std::size_t n_input) {
   if (n_input == 0) return "mesh has no faces";
   std::string what = "mesh has no usable faces: all " + std::to_string(n_input) +
                      " faces are degenerate (a repeated corner or zero area)";
-  double max_abs = 0;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (std::size_t i = 0; i + 2 < positions.size(); i += 3) {
-    const Eigen::Vector3d q(positions[i], positions[i + 1], positions[i + 2]);
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-    max_abs = std::max(max_abs, q.cwiseAbs().maxCoeff());
-  }
-  const double extent = positions.empty() ? 0.0 : (hi - lo).maxCoeff();
-  char number[32];
-  if (max_abs > 1e150) {
-    std::snprintf(number, sizeof number, "%.3g", max_abs);
-    what += "; coordinates reach " + std::string(number) +
-            ", where squared lengths overflow a double: rescale the mesh";
-  } else if (extent == 0) {
-    what += "; all vertices are at one point";
-  } else if (extent < 1e-150) {
-    std::snprintf(number, sizeof number, "%.3g", extent);
-    what += "; the mesh spans only " + std::string(number) +
-            ", where squared lengths underflow a double: rescale the mesh";
-  }
+  bool one_point = true;
+  for (std::size_t i = 3; i < positions.size() && one_point; ++i) one_point = positions[i] == positions[i % 3];
+  if (one_point) what += "; all vertices are at one point";
   return what;
+}
+
+// The scales the arithmetic holds. Face areas and their squares go as length^4 (and the zero-area
+// test squares a cross product), so coordinates of 1e77 overflow a double and extents of 1e-77
+// underflow it. Measured on a cube (session 13): at 1e100 every normal is NaN and extract wrote 0
+// lines with exit 0; at 1e-100 every face tested as zero area. 1e±50 leaves a margin for sums over
+// millions of faces and keeps length^4 and its inverse normal (not subnormal) doubles.
+constexpr double kMaxCoordinate = 1e50;
+constexpr double kMinExtent = 1e-50;
+
+void check_scale(const std::vector<double>& positions) {
+  struct Range {
+    double max_abs = 0;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  };
+  const std::size_t nv = positions.size() / 3;
+  // min/max are exact, so the reduction does not depend on the thread count.
+  const Range r = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nv, 1 << 15), Range{},
+      [&](const tbb::blocked_range<std::size_t>& range, Range acc) {
+        for (std::size_t v = range.begin(); v != range.end(); ++v) {
+          const Eigen::Vector3d q(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+          acc.lo = acc.lo.cwiseMin(q);
+          acc.hi = acc.hi.cwiseMax(q);
+          acc.max_abs = std::max(acc.max_abs, q.cwiseAbs().maxCoeff());
+        }
+        return acc;
+      },
+      [](Range a, const Range& b) {
+        a.lo = a.lo.cwiseMin(b.lo);
+        a.hi = a.hi.cwiseMax(b.hi);
+        a.max_abs = std::max(a.max_abs, b.max_abs);
+        return a;
+      });
+  char number[32];
+  if (r.max_abs > kMaxCoordinate) {
+    std::snprintf(number, sizeof number, "%.3g", r.max_abs);
+    throw InvalidInput("coordinates reach " + std::string(number) +
+                       ": beyond 1e50 the method's squared areas overflow a double; rescale the mesh");
+  }
+  const double extent = nv == 0 ? 0.0 : (r.hi - r.lo).maxCoeff();
+  if (extent > 0 && extent < kMinExtent) {
+    std::snprintf(number, sizeof number, "%.3g", extent);
+    throw InvalidInput("the mesh spans only " + std::string(number) +
+                       ": below 1e-50 the method's squared areas underflow a double; rescale the mesh");
+  }
 }
 
 }  // namespace
@@ -117,6 +144,8 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
                              std::to_string(triangles[i]) + " out of range (" +
                              std::to_string(nv) + " vertices)");
   }
+
+  check_scale(positions);
 
   TriMesh mesh;
   mesh.positions = std::move(positions);

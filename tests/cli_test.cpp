@@ -174,24 +174,22 @@ TEST_F(CliTest, BadInputGivesOneLineErrorExitOneAndNoOutput) {
 }
 
 // Session 13 sweep: a readable mesh whose every face is degenerate was "mesh has no usable
-// faces", naming neither the file nor why. The message now starts with the path and says why,
-// including the case of a fine mesh scaled beyond what squared lengths hold in a double.
-TEST_F(CliTest, MeshWithoutUsableFacesNamesTheFileAndTheReason) {
+// faces", naming neither the file nor why; a cube scaled by 1e100 gave 0 lines and exit 0 (NaN
+// normals), one scaled by 1e-100 "no usable faces". Each now fails naming the file and the cause.
+TEST_F(CliTest, MeshWithoutUsableFacesOrOutOfScaleNamesTheFileAndTheReason) {
   const std::string tet = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   std::ofstream(dir_ / "point.off") << "OFF\n4 4 0\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n" << tet;
-  std::ofstream(dir_ / "huge.off") << "OFF\n4 4 0\n0 0 0\n1e300 0 0\n0 1e300 0\n0 0 1e300\n" << tet;
-  std::ofstream(dir_ / "tiny.off") << "OFF\n4 4 0\n0 0 0\n1e-300 0 0\n0 1e-300 0\n0 0 1e-300\n" << tet;
+  std::ofstream(dir_ / "huge.off") << "OFF\n4 4 0\n0 0 0\n1e100 0 0\n0 1e100 0\n0 0 1e100\n" << tet;
+  std::ofstream(dir_ / "tiny.off") << "OFF\n4 4 0\n0 0 0\n1e-100 0 0\n0 1e-100 0\n0 0 1e-100\n" << tet;
   const std::pair<const char*, const char*> cases[] = {
-      {"point.off", "all 4 faces are degenerate (a repeated corner or zero area); all vertices are at one point"},
-      {"huge.off", "coordinates reach 1e+300, where squared lengths overflow a double: rescale the mesh"},
-      {"tiny.off", "the mesh spans only 1e-300, where squared lengths underflow a double: rescale the mesh"}};
+      {"point.off", "mesh has no usable faces: all 4 faces are degenerate (a repeated corner or zero area); all vertices are at one point"},
+      {"huge.off", "coordinates reach 1e+100: beyond 1e50 the method's squared areas overflow a double; rescale the mesh"},
+      {"tiny.off", "the mesh spans only 1e-100: below 1e-50 the method's squared areas underflow a double; rescale the mesh"}};
   for (const auto& [name, reason] : cases) {
     const fs::path input = dir_ / name;
     const CliRun r = run("extract " + input.string() + " -o " + (dir_ / "out").string());
     EXPECT_EQ(r.code, 1) << r.err;
-    EXPECT_EQ(r.err.rfind("featurelines: error: " + input.string() + ": mesh has no usable faces: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err, "featurelines: error: " + input.string() + ": " + reason + "\n");
     EXPECT_FALSE(fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out")) << name;
   }
 }

@@ -143,6 +143,33 @@ TEST(Mesh, RejectsBadArrays) {
   EXPECT_THROW(build_mesh({0, 0, 0, 1, 0, 0}, {}), InvalidInput);
 }
 
+// The scales the arithmetic holds (session 13 sweep): up to 1e50 in coordinates, down to 1e-50
+// in extent. A triangle at either edge still builds, with its area exact to rounding; one step
+// beyond is an InvalidInput saying why, not NaN normals or "no usable faces" later.
+TEST(Mesh, CoordinateScaleIsCheckedAtBothEnds) {
+  for (const double s : {1e50, 1e-50, 1e-49 * 3}) {
+    const TriMesh m = build_mesh({0, 0, 0, s, 0, 0, 0, s, 0}, {0, 1, 2});
+    ASSERT_EQ(m.n_faces(), 1u) << s;
+    EXPECT_NEAR(m.face_cross(0).norm() / (s * s), 1.0, 1e-12) << s;
+  }
+  // An offset far from the origin is not a small extent: 1e40 + a unit triangle is fine.
+  EXPECT_EQ(build_mesh({1e40, 0, 0, 1e40, 1e30, 0, 1e40, 0, 1e30}, {0, 1, 2}).n_faces(), 1u);
+  auto message = [](std::vector<double> p) {
+    try {
+      build_mesh(std::move(p), {0, 1, 2});
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message({0, 0, 0, 2e50, 0, 0, 0, 1, 0}),
+            "coordinates reach 2e+50: beyond 1e50 the method's squared areas overflow a double; rescale the mesh");
+  EXPECT_EQ(message({0, 0, 0, -3e60, 0, 0, 0, 1, 0}),
+            "coordinates reach 3e+60: beyond 1e50 the method's squared areas overflow a double; rescale the mesh");
+  EXPECT_EQ(message({0, 0, 0, 5e-51, 0, 0, 0, 5e-51, 0}),
+            "the mesh spans only 5e-51: below 1e-50 the method's squared areas underflow a double; rescale the mesh");
+}
+
 TEST(Mesh, FaceGeometryGivesUnitNormalsAndAreas) {
   const TriMesh m = octahedron();
   const FaceGeometry g = face_geometry(m);
