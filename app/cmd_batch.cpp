@@ -112,7 +112,7 @@ std::set<std::string> finished_inputs(const fs::path& report, const fs::path& ou
   for (std::string line; std::getline(in, line);) {
     const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("input") || !j["input"].is_string()) continue;
-    const std::string input = j["input"];
+    const std::string input = j["input"];  // valid_utf8() of the path: see the comparison below
     last[input] = j.value("status", "") == "ok";
     if (j.contains("stem") && j["stem"].is_string()) where[input] = j["stem"];
   }
@@ -166,7 +166,7 @@ nlohmann::json ok_record(const std::string& input, const std::string& stem, cons
   for (const FeatureLine& l : run.result.tracing.lines) c0 += l.c0;
   nlohmann::json timings = nlohmann::json::object();  // lines.json's "timings_ms"
   for (const auto& [name, ms] : run_timings_ms(run.result, run.info)) timings[name] = ms;
-  return {{"input", input},
+  return {{"input", valid_utf8(input)},
           {"status", "ok"},
           {"error", nullptr},
           {"stem", stem},
@@ -203,7 +203,7 @@ int run_batch(const BatchCommand& c) {
 
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < inputs.size(); ++i)
-    if (!done_before.count(inputs[i])) todo.push_back(i);
+    if (!done_before.count(valid_utf8(inputs[i]))) todo.push_back(i);
 
   // Append with --resume, start afresh otherwise. Each record is one write of one whole line,
   // flushed at once: an interrupted batch leaves a report of complete lines.
@@ -219,7 +219,9 @@ int run_batch(const BatchCommand& c) {
   bool report_failed = false;
 
   auto record = [&](const nlohmann::json& j, bool ok, const std::string& line_for_stdout) {
-    const std::string text = j.dump() + "\n";
+    // Paths and error messages may hold non-UTF-8 bytes (file names are bytes): replaced, not
+    // thrown, so that one oddly named file cannot end the batch.
+    const std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     std::lock_guard lock(mutex);
     if (std::fwrite(text.data(), 1, text.size(), report) != text.size() || std::fflush(report) != 0)
       report_failed = true;
@@ -265,7 +267,7 @@ int run_batch(const BatchCommand& c) {
       // A failed run leaves no output directory behind if it wrote nothing.
       std::error_code rm;
       if (fs::is_empty(outdir / stems[i], rm)) fs::remove(outdir / stems[i], rm);
-      const nlohmann::json j = {{"input", input}, {"status", "error"}, {"error", error},
+      const nlohmann::json j = {{"input", valid_utf8(input)}, {"status", "error"}, {"error", error},
                                 {"stem", stems[i]}, {"mode", c.options->mode()}};
       record(j, false, "error  " + (error.rfind(input, 0) == 0 ? error : input + ": " + error));
     }

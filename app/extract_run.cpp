@@ -26,6 +26,41 @@ std::string default_text(const ParameterInfo& p) {
 
 }  // namespace
 
+std::string valid_utf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char c = byte(i);
+    // Sequence length and the range of the second byte (RFC 3629 table: no overlongs, no
+    // surrogates, nothing above U+10FFFF).
+    std::size_t n = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c < 0x80) n = 1;
+    else if (c >= 0xC2 && c <= 0xDF) n = 2;
+    else if (c == 0xE0) n = 3, lo = 0xA0;
+    else if (c == 0xED) n = 3, hi = 0x9F;
+    else if (c >= 0xE1 && c <= 0xEF) n = 3;
+    else if (c == 0xF0) n = 4, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3) n = 4;
+    else if (c == 0xF4) n = 4, hi = 0x8F;
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      const unsigned char b = byte(i + k);
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (ok) {
+      out.append(text.substr(i, n));
+      i += n;
+    } else {
+      out += "\xEF\xBF\xBD";  // U+FFFD for the one offending byte; the next byte starts afresh
+      ++i;
+    }
+  }
+  return out;
+}
+
 void add_extract_options(CLI::App* cmd, const std::shared_ptr<ExtractOptions>& o) {
   cmd->add_option("--mode", o->mode_name,
                   "auto: the noise is estimated and a clean tessellation takes the cad path, "
@@ -86,7 +121,7 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
   make_params(o.mode(), o.overrides);  // a bad parameter fails before the file is read
   ProgressFn callback = progress ? progress->callback() : ProgressFn{};
   RunInfo& info = run.info;
-  info.input = input;
+  info.input = valid_utf8(input);  // lines.json / regions.json "input"
   auto t0 = std::chrono::steady_clock::now();
   if (callback) callback("read", 0.0);
   MeshData data = read_mesh(input);
@@ -131,13 +166,14 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
   }
 
   throw_if_cancelled();
-  if (callback) callback("write", 0.0);
   OutputOptions out;
   out.colours = o.colours == "c0c1"      ? ColourScheme::c0c1
                 : o.colours == "regions" ? ColourScheme::regions
                                          : ColourScheme::kinds;
   out.ascii = o.ascii;
-  write_outputs(outdir, stem, run.mesh, run.result, run.params, info, out);
+  // The PNG is rendered before the outputs and removed if they fail, so that a run either
+  // leaves all of its files or none (before, a --png into a missing directory failed the run
+  // with exit 1 after the three outputs were in place).
 #ifdef FL_HAVE_RENDER
   if (!o.png.empty()) {
     if (callback) callback("render", 0.0);
@@ -166,6 +202,14 @@ ExtractRun extract_file(const ExtractOptions& o, const std::string& input,
     render::render_png(scene, ro, o.png);
   }
 #endif
+  if (callback) callback("write", 0.0);
+  try {
+    write_outputs(outdir, stem, run.mesh, run.result, run.params, info, out);
+  } catch (...) {
+    std::error_code ec;
+    if (!o.png.empty()) std::filesystem::remove(o.png, ec);
+    throw;
+  }
   return run;
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "featurelines/dihedral.h"
 #include "featurelines/mesh.h"
@@ -40,6 +41,12 @@ struct ExtractRun {
   ExtractResult result;
   RunInfo info;
 };
+
+// \p text with every byte that is not part of a well-formed UTF-8 sequence replaced by U+FFFD.
+// Linux file names are bytes (a Latin-1 "caf\xe9.off" is a valid name) but JSON strings must be
+// UTF-8: nlohmann::json throws type_error 316 on dump, which made extract on such a file an
+// internal error after two of its three outputs were written.
+std::string valid_utf8(std::string_view text);
 
 // Reads \p input, runs the method with \p o, writes OUTDIR/STEM.{vertices.ply,lines.obj,
 // lines.json} (and --png). Throws what the library throws (InvalidInput, IoError, Cancelled).

@@ -625,7 +625,9 @@ void write_lines_json(const std::filesystem::path& path, const TriMesh& mesh,
   }
   doc["lines"] = std::move(lines);
   AtomicFile file(path, false);
-  file.stream() << doc.dump(1) << '\n';
+  // Bytes that are not UTF-8 (a library caller's input name) become U+FFFD instead of a throw
+  // (the CLI passes valid_utf8() of the path already).
+  file.stream() << doc.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   file.commit();
 }
 
@@ -637,27 +639,32 @@ void write_outputs(const std::filesystem::path& outdir, const std::string& stem,
   std::error_code ec;
   fs::create_directories(outdir, ec);
   if (!fs::is_directory(outdir)) throw IoError(outdir.string() + ": cannot create output directory");
-  std::vector<fs::path> written;
-  auto between_files = [&] {
-    if (!cancel_requested()) return;
-    for (const fs::path& p : written) fs::remove(p, ec);
-    throw Cancelled();
+  // Each file is atomic on its own (AtomicFile); the catch below makes the set of them so:
+  // whatever stops the run between files (an interrupt, a full disk, a writer that throws)
+  // removes the ones already written. (Session 13: a non-UTF-8 input name made the lines.json
+  // writer throw after vertices.ply and lines.obj were in place.)
+  std::vector<fs::path> written;  // only files this run has put in place
+  auto write = [&](const std::string& suffix, const auto& writer) {
+    const fs::path path = outdir / (stem + suffix);
+    writer(path);
+    written.push_back(path);
+    throw_if_cancelled();
   };
-  written.push_back(outdir / (stem + ".vertices.ply"));
-  write_vertex_ply(written.back(), mesh, vertex_attributes(mesh, result, options.colours), options.ascii);
-  between_files();
-  written.push_back(outdir / (stem + ".lines.obj"));
-  write_lines_obj(written.back(), result.tracing.lines);
-  between_files();
-  info.extra_timings_ms.emplace_back(
-      "write", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  written.push_back(outdir / (stem + ".lines.json"));
-  write_lines_json(written.back(), mesh, result, params, info);
-  between_files();
-  if (params.segment) {
-    written.push_back(outdir / (stem + ".regions.json"));
-    write_regions_json(written.back(), result.segmentation, mesh, params.segmentation, info.input);
-    between_files();
+  try {
+    write(".vertices.ply", [&](const fs::path& p) {
+      write_vertex_ply(p, mesh, vertex_attributes(mesh, result, options.colours), options.ascii);
+    });
+    write(".lines.obj", [&](const fs::path& p) { write_lines_obj(p, result.tracing.lines); });
+    info.extra_timings_ms.emplace_back(
+        "write", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    write(".lines.json", [&](const fs::path& p) { write_lines_json(p, mesh, result, params, info); });
+    if (params.segment)
+      write(".regions.json", [&](const fs::path& p) {
+        write_regions_json(p, result.segmentation, mesh, params.segmentation, info.input);
+      });
+  } catch (...) {
+    for (const fs::path& p : written) fs::remove(p, ec);
+    throw;
   }
 }
 

@@ -194,6 +194,57 @@ TEST_F(CliTest, MeshWithoutUsableFacesOrOutOfScaleNamesTheFileAndTheReason) {
   }
 }
 
+// Session 13 sweep: a Linux file name is bytes, a JSON string is UTF-8. Extract on a Latin-1
+// "caf\xe9.off" was an internal error (nlohmann type_error 316 in the lines.json writer, exit 3)
+// after vertices.ply and lines.obj were written; batch ended on it. The name's bad byte is now
+// U+FFFD in the JSON "input", and every output is written.
+TEST_F(CliTest, NonUtf8InputNameIsReplacedInTheJsonNotFatal) {
+  const GeneratedMesh cube = generate_cube(2.0, 4);
+  const fs::path input = dir_ / "caf\xe9.ply";
+  write_mesh(input, cube.positions, cube.triangles);
+  const CliRun r = run("extract '" + input.string() + "' -q --segment -o " + (dir_ / "out").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string expected = (dir_ / "caf\xEF\xBF\xBD.ply").string();  // U+FFFD for the byte 0xE9
+  for (const char* suffix : {".lines.json", ".regions.json"}) {
+    std::ifstream in(dir_ / "out" / (std::string("caf\xe9") + suffix));
+    ASSERT_TRUE(in) << suffix;
+    EXPECT_EQ(nlohmann::json::parse(in)["input"], expected) << suffix;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "caf\xe9.vertices.ply"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "caf\xe9.lines.obj"));
+  const CliRun b = run("batch '" + input.string() + "' -q -o " + (dir_ / "batch").string());
+  ASSERT_EQ(b.code, 0) << b.err;
+  std::ifstream report(dir_ / "batch" / "report.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(report, line));
+  const nlohmann::json j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["input"], expected);
+}
+
+// A run that fails while writing leaves none of its files: each file is atomic, and the set is
+// made so by removing the ones already in place (the lines.json target is a non-empty directory
+// here, so its rename fails after vertices.ply and lines.obj were written); and a --png that
+// cannot be written fails before any output is (session 13: exit 1 with all three outputs left).
+TEST_F(CliTest, FailedWriteLeavesNoOutputsOfTheRun) {
+  const GeneratedMesh cube = generate_cube(2.0, 4);
+  write_mesh(dir_ / "cube.ply", cube.positions, cube.triangles);
+  fs::create_directories(dir_ / "out" / "cube.lines.json" / "blocker");
+  const CliRun r = run("extract " + (dir_ / "cube.ply").string() + " -q -o " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("cube.lines.json: cannot rename the temporary file onto it"), std::string::npos) << r.err;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"cube.lines.json"}) << "only the blocking directory";
+  const CliRun p = run("extract " + (dir_ / "cube.ply").string() + " -q -o " + (dir_ / "png_out").string() +
+                       " --png " + (dir_ / "missing" / "x.png").string());
+  if (p.err.find("--png") != std::string::npos && p.code == 2) GTEST_SKIP() << "built without the renderer";
+  EXPECT_EQ(p.code, 1) << p.err;
+  EXPECT_NE(p.err.find("x.png: cannot open for writing"), std::string::npos) << p.err;
+  EXPECT_TRUE(!fs::exists(dir_ / "png_out") || fs::is_empty(dir_ / "png_out"));
+}
+
 TEST_F(CliTest, UsageErrorsExitTwoAndHelpExitsZero) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("extract").code, 2);

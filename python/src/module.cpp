@@ -196,7 +196,11 @@ std::unique_ptr<Result> extract_path(const std::string& path, const std::string&
     r->info.warnings = data.report.warnings;
     throw_if_cancelled();
     t0 = std::chrono::steady_clock::now();
-    r->mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+    try {
+      r->mesh = build_mesh(std::move(data.positions), std::move(data.triangles));
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(path + ": " + e.what());  // as the CLI: every input error names its file
+    }
     r->info.extra_timings_ms.emplace_back("adjacency", ms_since(t0));
     for (auto& w : mesh_warnings(r->mesh.report)) r->info.warnings.push_back(std::move(w));
     return run_extract(std::move(r), mode, overrides, segment);
