@@ -149,6 +149,26 @@ def test_io_errors_are_os_errors_and_malformed_files_value_errors(tmp_path):
         fl.extract(tmp_path / "broken.off")
 
 
+def test_unusable_or_out_of_scale_meshes_name_the_file(tmp_path):
+    # Session 13 sweep: build_mesh's errors carry the path, as the readers' do, and say why.
+    faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
+    point = tmp_path / "point.off"
+    point.write_text("OFF\n4 4 0\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n" + faces)
+    with pytest.raises(ValueError) as e:
+        fl.extract(point)
+    assert str(e.value) == (f"{point}: mesh has no usable faces: all 4 faces are degenerate "
+                            "(a repeated corner or zero area); all vertices are at one point")
+    huge = tmp_path / "huge.off"
+    huge.write_text("OFF\n4 4 0\n0 0 0\n1e100 0 0\n0 1e100 0\n0 0 1e100\n" + faces)
+    with pytest.raises(ValueError, match="huge.off: coordinates reach 1e\\+100: beyond 1e50"):
+        fl.extract(huge)
+    # A UTF-8 byte-order mark is skipped: the tetrahedron keeps its first vertex.
+    bom = tmp_path / "bom.obj"
+    bom.write_bytes(b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    V, F = fl.read_mesh(bom)
+    assert V.shape == (4, 3) and F.shape == (4, 3) and V[0].tolist() == [0, 0, 0]
+
+
 def test_read_write_mesh_round_trip(tmp_path):
     V, F, _, _ = cube()
     fl.write_mesh(tmp_path / "c.ply", V, F)
