@@ -6,12 +6,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -43,6 +45,66 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
     x = parent[x];
   }
   return x;
+}
+
+// Why no face survived, for the error. (Duplicates alone never empty a mesh: the first of each
+// is kept.) A mesh whose vertices all coincide is named as such: "degenerate" alone reads as if
+// the file were broken.
+std::string no_faces_message(const std::vector<double>& positions, std::size_t n_input) {
+  if (n_input == 0) return "mesh has no faces";
+  std::string what = "mesh has no usable faces: all " + std::to_string(n_input) +
+                     " faces are degenerate (a repeated corner or zero area)";
+  bool one_point = true;
+  for (std::size_t i = 3; i < positions.size() && one_point; ++i) one_point = positions[i] == positions[i % 3];
+  if (one_point) what += "; all vertices are at one point";
+  return what;
+}
+
+// The scales the arithmetic holds. Face areas and their squares go as length^4 (and the zero-area
+// test squares a cross product), so coordinates of 1e77 overflow a double and extents of 1e-77
+// underflow it. Measured on a cube (session 13): at 1e100 every normal is NaN and extract wrote 0
+// lines with exit 0; at 1e-100 every face tested as zero area. 1e±50 leaves a margin for sums over
+// millions of faces and keeps length^4 and its inverse normal (not subnormal) doubles.
+constexpr double kMaxCoordinate = 1e50;
+constexpr double kMinExtent = 1e-50;
+
+void check_scale(const std::vector<double>& positions) {
+  struct Range {
+    double max_abs = 0;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  };
+  const std::size_t nv = positions.size() / 3;
+  // min/max are exact, so the reduction does not depend on the thread count.
+  const Range r = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nv, 1 << 15), Range{},
+      [&](const tbb::blocked_range<std::size_t>& range, Range acc) {
+        for (std::size_t v = range.begin(); v != range.end(); ++v) {
+          const Eigen::Vector3d q(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+          acc.lo = acc.lo.cwiseMin(q);
+          acc.hi = acc.hi.cwiseMax(q);
+          acc.max_abs = std::max(acc.max_abs, q.cwiseAbs().maxCoeff());
+        }
+        return acc;
+      },
+      [](Range a, const Range& b) {
+        a.lo = a.lo.cwiseMin(b.lo);
+        a.hi = a.hi.cwiseMax(b.hi);
+        a.max_abs = std::max(a.max_abs, b.max_abs);
+        return a;
+      });
+  char number[32];
+  if (r.max_abs > kMaxCoordinate) {
+    std::snprintf(number, sizeof number, "%.3g", r.max_abs);
+    throw InvalidInput("coordinates reach " + std::string(number) +
+                       ": beyond 1e50 the method's squared areas overflow a double; rescale the mesh");
+  }
+  const double extent = nv == 0 ? 0.0 : (r.hi - r.lo).maxCoeff();
+  if (extent > 0 && extent < kMinExtent) {
+    std::snprintf(number, sizeof number, "%.3g", extent);
+    throw InvalidInput("the mesh spans only " + std::string(number) +
+                       ": below 1e-50 the method's squared areas underflow a double; rescale the mesh");
+  }
 }
 
 }  // namespace
@@ -82,6 +144,8 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
                              std::to_string(triangles[i]) + " out of range (" +
                              std::to_string(nv) + " vertices)");
   }
+
+  check_scale(positions);
 
   TriMesh mesh;
   mesh.positions = std::move(positions);
@@ -173,7 +237,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   }
   mesh.triangles = std::move(triangles);
   const std::size_t nf = mesh.n_faces();
-  if (nf == 0) throw InvalidInput("mesh has no usable faces");
+  if (nf == 0) throw InvalidInput(no_faces_message(mesh.positions, mesh.report.n_degenerate_faces_dropped));
 
   // vertex -> faces by a counting sort: faces appear in increasing index order per vertex.
   detail::assign_huge(mesh.vf_offsets, nv + 1, 0u);
