@@ -5,6 +5,8 @@
 // damping schedule suit parts of any size (the scale sweep in the tests checks this).
 #include "featurelines/primitive_fit.h"
 
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -671,7 +673,7 @@ constexpr PrimitiveType kOrder[5] = {PrimitiveType::plane, PrimitiveType::sphere
 
 }  // namespace
 
-PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params) {
+PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params, bool parallel_types) {
   // The candidates are the types whose RMS is within complexity_factor × the best + slack. A
   // candidate loses to a candidate nested in it (the simpler explanation of the same points);
   // of the candidates left, which are not nested in each other (a sphere and a cylinder), the
@@ -705,10 +707,22 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   const double ceiling = params.freeform_rms * unit;
   auto rms_of = [&](PrimitiveType t) { return out.rms_per_type[static_cast<int>(t)]; };
   double best = kInf;
+  // With parallel_types the types after the first are fitted at once, and the loop below takes
+  // their results in order, stopping where it would have stopped fitting them one by one (the
+  // fits of the types after the stop are dropped): the same choice and numbers.
+  std::array<Primitive, 5> ahead;
+  std::array<double, 5> ahead_rms;
   for (int fitted = 0; fitted < 5; ++fitted) {
     const PrimitiveType t = kOrder[fitted];
     const int ti = static_cast<int>(t);
-    out.per_type[ti] = fit_type_on(sub, centre, scale, t, unit, params, out.rms_per_type[ti], q[ti]);
+    if (parallel_types && fitted == 1) {
+      tbb::parallel_for(1, 5, [&](int k) {
+        const int tk = static_cast<int>(kOrder[k]);
+        ahead[tk] = fit_type_on(sub, centre, scale, kOrder[k], unit, params, ahead_rms[tk], q[tk]);
+      });
+    }
+    if (parallel_types && fitted >= 1) out.per_type[ti] = ahead[ti], out.rms_per_type[ti] = ahead_rms[ti];
+    else out.per_type[ti] = fit_type_on(sub, centre, scale, t, unit, params, out.rms_per_type[ti], q[ti]);
     best = std::min(best, rms_of(t));
     auto sure_in = [&](PrimitiveType x) { return rms_of(x) <= slack && rms_of(x) <= ceiling; };
     auto contains_sure = [&](PrimitiveType x) {

@@ -737,7 +737,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     for (auto f : remaining) area_left += geo.areas[f];
     if (area_left < min_area) break;
     const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
-    // Seeds go one at a time (each grow is parallel inside). A seed that lies in a part an
+    // Seeds go in seed order (each grow is parallel inside). A seed that lies in a part an
     // earlier seed grew, or in a candidate carried over from an earlier round (pool, above), is
     // skipped: it would grow that surface again (the greedy loop's cost was ~3 full-region grows
     // per seed). The largest candidate is kept (the oldest on ties). Until session 9 the seeds
@@ -771,30 +771,58 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
         if (holds[sj] >> si & 1) return true;
       return false;
     };
-    for (std::size_t si = 0; si < n_seeds; ++si) {
-      if (in_earlier_part(si)) continue;
+    // A seed's candidate depends only on the faces unclaimed at the round's start (scratch is
+    // not written in the loop), so the seeds that go on are evaluated in waves of one per
+    // thread, in parallel, and then taken in seed order with the skip rule above: a seed held
+    // by the part of an earlier seed of the round is dropped (its candidate was speculative), as
+    // if it had never been grown. The candidates and the parts kept are those of the one-seed-
+    // at-a-time loop for any thread count and wave size; the drops are the cost (the split of
+    // the subdivided fandisk's freeform faces, one region, was a serial ~0.25 s of fits).
+    std::vector<std::uint8_t> finished(n_seeds, 0);  // grown twice (holds[] then counts)
+    auto evaluate = [&](std::size_t si) {
       const std::uint32_t seed = seeds[si];
       std::vector<std::uint32_t> patch;
       grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch);
-      if (patch.size() < 8) continue;
-      PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
+      if (patch.size() < 8) return;
+      PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit, true);
       // A patch straddling two surfaces (a cylinder and its corner sphere) fits some third
       // type loosely; such a start would grow across both, so only clean patches start parts.
-      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) continue;
+      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) return;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       touched[si] = patch;
       touched[si].insert(touched[si].end(), grown[si].begin(), grown[si].end());
       // Refit on what grew (a patch is too small for an accurate radius), then grow again.
-      fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit);
+      fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit, true);
       if (fit.primitive.type == PrimitiveType::freeform) {
         grown[si].clear();
-        continue;
+        return;
       }
       tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       for (auto f : grown[si]) grown_area[si] += geo.areas[f];
-      holds[si] = seeds_in(grown[si]);  // for in_earlier_part
+      finished[si] = 1;
+    };
+    const auto wave = static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
+    for (std::size_t next = 0; next < n_seeds;) {
+      // The next `wave` seeds not already known to be skipped (in_earlier_part only grows).
+      std::vector<std::size_t> batch;
+      std::size_t last = next;
+      for (std::size_t si = next; si < n_seeds && batch.size() < wave; ++si)
+        if (!in_earlier_part(si)) batch.push_back(si), last = si;
+      if (batch.empty()) break;
+      // Isolated: a thread waiting for the wave must not take up another region's whole split.
+      tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t b) { evaluate(batch[b]); });
+      });
+      for (const std::size_t si : batch) {
+        if (in_earlier_part(si)) {  // held by a part of this wave's earlier seed: never grown
+          grown[si].clear(), touched[si].clear(), grown_area[si] = 0, finished[si] = 0;
+          continue;
+        }
+        if (finished[si]) holds[si] = seeds_in(grown[si]);  // for in_earlier_part
+      }
+      next = last + 1;
     }
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > 0)
@@ -1602,14 +1630,12 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       while (parent[x] != x) x = parent[x] = parent[parent[x]];
       return x;
     };
-    bool merged = false;
-    for (const auto& [key, n] : touching) {
-      const int a = find(key.first), b = find(key.second);
-      if (a == b) continue;
+    // Whether the union of roots a and b fits their common type as well as each does (fu: its
+    // fit). Reads members and fits only, so tests of several pairs can run at once.
+    auto union_fits = [&](int a, int b, PrimitiveFit& fu) {
       const PrimitiveFit& fa = out.regions[a].fit;
       const PrimitiveFit& fb = out.regions[b].fit;
       const PrimitiveType t = fa.primitive.type;
-      if (t == PrimitiveType::freeform || fb.primitive.type != t) continue;
       std::vector<std::uint32_t> both = members[a];
       both.insert(both.end(), members[b].begin(), members[b].end());
       const double allowed = params.fit.complexity_factor * std::max(fa.rms, fb.rms) +
@@ -1627,17 +1653,69 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         FitParams pre = params.fit;
         pre.max_points = std::max(params.fit.choice_points, 50);
         fit_primitive_type(union_points, t, ebar, rms_t, pre);
-        if (!(rms_t <= 2.0 * allowed)) continue;
+        if (!(rms_t <= 2.0 * allowed)) return false;
       }
       fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
-      if (!(rms_t <= allowed)) continue;
-      const PrimitiveFit fu = fit_primitive(union_points, ebar, params.fit);
-      if (fu.primitive.type != t || !(fu.rms <= allowed)) continue;
+      if (!(rms_t <= allowed)) return false;
+      fu = fit_primitive(union_points, ebar, params.fit);
+      return fu.primitive.type == t && fu.rms <= allowed;
+    };
+    // The pairs go in order, each on the regions as the merges before it left them. A pair's
+    // test depends only on its two regions, so the tests are run ahead in parallel waves (this
+    // pair and the next ones still to test, against the current regions) and a result is used
+    // when neither region has changed since (a merge bumps the survivor's version; the other
+    // is no longer a root): the merges of the one-pair-at-a-time loop for any thread count.
+    // The loop was a serial ~0.3 s of fits on the subdivided fandisk (591 pairs, 57 merges).
+    struct Trial {
+      int a = -1, b = -1;
+      std::uint32_t va = 0, vb = 0;
+      bool done = false, pass = false;
+      PrimitiveFit fu;
+    };
+    std::vector<std::pair<int, int>> keys;
+    keys.reserve(touching.size());
+    for (const auto& kv : touching) keys.push_back(kv.first);
+    std::vector<Trial> trial(keys.size());
+    std::vector<std::uint32_t> version(members.size(), 0);
+    // The current roots of pair i, false when it needs no test (one region, or not one type).
+    auto roots = [&](std::size_t i, int& a, int& b) {
+      a = find(keys[i].first), b = find(keys[i].second);
+      if (a == b) return false;
+      const PrimitiveType t = out.regions[a].fit.primitive.type;
+      return t != PrimitiveType::freeform && out.regions[b].fit.primitive.type == t;
+    };
+    auto current = [&](const Trial& tr, int a, int b) {
+      return tr.done && tr.a == a && tr.b == b && tr.va == version[a] && tr.vb == version[b];
+    };
+    const int threads = tbb::this_task_arena::max_concurrency();
+    const std::size_t wave = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    bool merged = false;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      int a = -1, b = -1;
+      if (!roots(i, a, b)) continue;
+      if (!current(trial[i], a, b)) {
+        std::vector<std::size_t> batch;
+        for (std::size_t k = i; k < keys.size() && batch.size() < wave; ++k) {
+          int ak = -1, bk = -1;
+          if (!roots(k, ak, bk) || current(trial[k], ak, bk)) continue;
+          trial[k] = Trial{ak, bk, version[ak], version[bk], false, false, {}};
+          batch.push_back(k);
+        }
+        tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t q) {
+          Trial& tr = trial[batch[q]];
+          tr.pass = union_fits(tr.a, tr.b, tr.fu);
+          tr.done = true;
+        });
+      }
+      if (!trial[i].pass) continue;
       const int lo = std::min(a, b), hi = std::max(a, b);
+      std::vector<std::uint32_t> both = members[a];
+      both.insert(both.end(), members[b].begin(), members[b].end());
       parent[hi] = lo;
       members[lo] = std::move(both);
       members[hi].clear();
-      out.regions[lo].fit = fu;
+      out.regions[lo].fit = std::move(trial[i].fu);
+      ++version[lo];
       merged = true;
       ++out.n_regions_merged;
     }

@@ -3,6 +3,7 @@
 #include "featurelines/primitive_fit.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -247,6 +248,40 @@ TEST(PrimitiveFit, ChoiceOnSubsampleRefitsTheWinnerOnAllPoints) {
   EXPECT_NEAR(f.primitive.radius, direct.radius, 1e-4 * 2.15);
   EXPECT_LT((f.primitive.point - direct.point).norm(), 1e-4);
   EXPECT_LT(angle_deg(f.primitive.axis, direct.axis), 1e-3);
+}
+
+// parallel_types fits the types after the plane at once and drops what the one-by-one order
+// would have spared: every field must be the same bits, on clean shapes (where the order stops
+// after one to four types: the dropped fits must not leak into rms_per_type / per_type) and on
+// noisy ones (all five fitted), with a TBB pool of two threads.
+TEST(PrimitiveFit, ParallelTypesGiveTheSameFit) {
+  tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+  auto same = [](const fl::Primitive& a, const fl::Primitive& b) {
+    return a.type == b.type && a.point == b.point && a.axis == b.axis && a.radius == b.radius &&
+           a.minor_radius == b.minor_radius && a.half_angle_deg == b.half_angle_deg;
+  };
+  auto bits_equal = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; };
+  const std::vector<PointSet> sets = {
+      sample(plane_patch, 30, 20, 0.0, kFrame),       sample(cylinder_patch, 24, 40, 0.0, kFrame),
+      sample(cone_patch, 40, 20, 0.0, kFrame),        sample(sphere_patch, 20, 20, 0.0, kFrame),
+      sample(torus_patch, 120, 12, 0.0, kFrame),      sample(cylinder_patch, 24, 40, 0.3 * kUnit, kFrame),
+      sample(torus_patch, 120, 12, 0.3 * kUnit, kFrame)};
+  int fitted_all = 0;
+  for (const PointSet& s : sets) {
+    const fl::PrimitiveFit a = fl::fit_primitive(s, kUnit, {}, false);
+    const fl::PrimitiveFit b = fl::fit_primitive(s, kUnit, {}, true);
+    EXPECT_TRUE(same(a.primitive, b.primitive));
+    EXPECT_EQ(a.rms, b.rms);
+    int n_fitted = 0;
+    for (int t = 0; t < 5; ++t) {
+      EXPECT_TRUE(bits_equal(a.rms_per_type[t], b.rms_per_type[t])) << "type " << t;
+      EXPECT_TRUE(same(a.per_type[t], b.per_type[t])) << "type " << t;
+      n_fitted += !std::isnan(a.rms_per_type[t]);
+    }
+    fitted_all += n_fitted == 5;
+  }
+  EXPECT_EQ(std::isnan(fl::fit_primitive(sets[0], kUnit).rms_per_type[4]), true);  // the order stops early
+  EXPECT_GE(fitted_all, 1);  // and somewhere it fits all five
 }
 
 // A tenth of the points from another surface (a neighbouring plane left in the region): the

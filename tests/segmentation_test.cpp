@@ -3,6 +3,7 @@
 #include "featurelines/segmentation.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <map>
@@ -314,6 +315,42 @@ TEST(Segmentation, NarrowSurfacesWithoutACoreBecomeRegions) {
     EXPECT_LE(e.radius_error_max, 0.03) << what;
     EXPECT_EQ(e.n_fillets_found, 2u) << what;
   }
+}
+
+// The split evaluates its seeds in parallel waves and the merge its pairs, and fit_primitive
+// may fit its types at once; each keeps what the one-at-a-time order gives, so the regions
+// file is the same bytes for one, two and three threads (the rounded box: its blend network
+// is split; the noisy revolved part: extract's own lines, with merges).
+TEST(Segmentation, SameRegionsForAnyThreadCount) {
+  std::size_t splits = 0, merges = 0;
+  for (int mesh_case = 0; mesh_case < 2; ++mesh_case) {
+    fl::PartParams pp;
+    pp.tess = fl::Tessellation::irregular;
+    pp.seed = 2;
+    fl::GeneratedMesh g = fl::generate_part(mesh_case == 0 ? "rounded-box" : "revolved", pp);
+    if (mesh_case == 1) fl::add_noise(g, 0.1, 2);
+    const fl::TriMesh mesh = fl::test::mesh_of(g);
+    std::vector<fl::FeatureLine> lines = g.truth;
+    if (mesh_case == 1) {
+      fl::ExtractParams params;
+      lines = fl::extract(mesh, params).tracing.lines;
+    }
+    std::string first;
+    for (const int threads : {1, 2, 3}) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      const fl::SegmentationResult seg = fl::segment_regions(mesh, lines);
+      const std::string text = fl::regions_json_string(seg, mesh, {}, "test");
+      if (threads == 1) {
+        first = text;
+        splits += seg.n_regions_split;
+        merges += seg.n_regions_merged;
+      } else {
+        EXPECT_TRUE(text == first) << "case " << mesh_case << ", " << threads << " threads";
+      }
+    }
+  }
+  EXPECT_GE(splits, 1u);  // the waves ran
+  EXPECT_GE(merges, 1u);
 }
 
 // The rounded box's corner spheres have no line around them: the split grows them after the

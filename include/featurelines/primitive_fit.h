@@ -75,7 +75,11 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
 //! freeform when even the best RMS exceeds params.freeform_rms·unit. Stops once the choice cannot
 //! change (same choice as fitting all five). The choice is made on at most params.choice_points
 //! of the points; the chosen type is then refitted on up to params.max_points (its primitive and
-//! rms are that fit's). \throw InvalidInput on an empty set or unit ≤ 0.
-PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {});
+//! rms are that fit's). \p parallel_types: the types after the plane are fitted in parallel
+//! (TBB) and the fits the one-by-one order would have spared are dropped — the same result,
+//! less wall time for a fit outside a parallel loop, more CPU where the order stops early.
+//! \throw InvalidInput on an empty set or unit ≤ 0.
+PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& params = {},
+                           bool parallel_types = false);
 
 }  // namespace fl
