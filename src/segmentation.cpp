@@ -11,6 +11,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
@@ -803,7 +804,9 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
       for (auto f : grown[si]) grown_area[si] += geo.areas[f];
       finished[si] = 1;
     };
-    const auto wave = static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
+    const std::size_t wave = std::max<std::size_t>(
+        1, std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+                                 tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     for (std::size_t next = 0; next < n_seeds;) {
       // The next `wave` seeds not already known to be skipped (in_earlier_part only grows).
       std::vector<std::size_t> batch;
@@ -1687,19 +1690,30 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     auto current = [&](const Trial& tr, int a, int b) {
       return tr.done && tr.a == a && tr.b == b && tr.va == version[a] && tr.vb == version[b];
     };
-    const int threads = tbb::this_task_arena::max_concurrency();
-    const std::size_t wave = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    // A wave is this pair and the next untested ones on regions none of the wave's others
+    // holds (two per thread): pairs in map order share their first region in runs, and a test
+    // run ahead on a region that then merges is wasted (with the next 16 untested pairs, the
+    // merge's CPU doubled).
+    const auto threads = std::min<std::size_t>(
+        static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    const std::size_t wave = threads > 1 ? 2 * threads : 1;
     bool merged = false;
     for (std::size_t i = 0; i < keys.size(); ++i) {
       int a = -1, b = -1;
       if (!roots(i, a, b)) continue;
       if (!current(trial[i], a, b)) {
         std::vector<std::size_t> batch;
+        std::vector<int> held;  // the batch's regions
         for (std::size_t k = i; k < keys.size() && batch.size() < wave; ++k) {
           int ak = -1, bk = -1;
           if (!roots(k, ak, bk) || current(trial[k], ak, bk)) continue;
+          if (std::find(held.begin(), held.end(), ak) != held.end() ||
+              std::find(held.begin(), held.end(), bk) != held.end())
+            continue;
           trial[k] = Trial{ak, bk, version[ak], version[bk], false, false, {}};
           batch.push_back(k);
+          held.push_back(ak), held.push_back(bk);
         }
         tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t q) {
           Trial& tr = trial[batch[q]];
