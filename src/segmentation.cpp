@@ -14,10 +14,12 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -66,12 +68,16 @@ std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
 class SampleGrid {
  public:
   SampleGrid(std::vector<Sample> samples, double cell) : cell_(cell) {
+    // Keys and sort in parallel: the (key, index) pairs are distinct, so any sort gives the one
+    // order (the grid is built twice per run over ~10^5 samples, serially ~0.1 s at 3.3M faces).
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples.size());
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const auto c = coords(samples[i].p);
-      keyed[i] = {cell_key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keyed.begin(), keyed.end());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 16384), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const auto c = coords(samples[i].p);
+        keyed[i] = {cell_key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
+      }
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end());
     std::size_t n_cells = 0;
     for (std::size_t i = 0; i < keyed.size(); ++i) n_cells += i == 0 || keyed[i].first != keyed[i - 1].first;
     std::size_t cap = 16;
@@ -206,26 +212,35 @@ Vector3d closest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3
 // Samples every step along each line (closing segment included), keeping arc lengths.
 std::vector<Sample> sample_lines(const std::vector<FeatureLine>& lines, double step,
                                  std::vector<double>& lengths) {
-  std::vector<Sample> out;
+  // Per line in parallel, joined in line order (the same samples as one loop).
   lengths.assign(lines.size(), 0.0);
-  for (std::size_t li = 0; li < lines.size(); ++li) {
-    std::vector<Vector3d> pts = lines[li].points;
-    if (pts.empty()) continue;
-    if (lines[li].closed && pts.size() > 2) pts.push_back(pts.front());
+  std::vector<std::vector<Sample>> per_line(lines.size());
+  tbb::parallel_for(std::size_t(0), lines.size(), [&](std::size_t li) {
+    const std::vector<Vector3d>& pts = lines[li].points;
+    if (pts.empty()) return;
+    const bool close = lines[li].closed && pts.size() > 2;  // the closing segment back to the start
+    const std::size_t n = pts.size() + (close ? 1 : 0);
+    auto at = [&](std::size_t k) -> const Vector3d& { return k < pts.size() ? pts[k] : pts[0]; };
+    std::vector<Sample>& out = per_line[li];
     const auto id = static_cast<std::uint32_t>(li);
     out.push_back({pts[0], id, 0.0});
     double s = 0, next = step;
-    for (std::size_t k = 1; k < pts.size(); ++k) {
-      const double len = (pts[k] - pts[k - 1]).norm();
+    for (std::size_t k = 1; k < n; ++k) {
+      const double len = (at(k) - at(k - 1)).norm();
       while (next < s + len) {
-        out.push_back({pts[k - 1] + (next - s) / len * (pts[k] - pts[k - 1]), id, next});
+        out.push_back({at(k - 1) + (next - s) / len * (at(k) - at(k - 1)), id, next});
         next += step;
       }
       s += len;
     }
-    out.push_back({pts.back(), id, s});
+    out.push_back({at(n - 1), id, s});
     lengths[li] = s;
-  }
+  });
+  std::size_t total = 0;
+  for (const auto& v : per_line) total += v.size();
+  std::vector<Sample> out;
+  out.reserve(total);
+  for (const auto& v : per_line) out.insert(out.end(), v.begin(), v.end());
   return out;
 }
 
@@ -274,8 +289,16 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
     for (std::size_t j = 0; j < rays[r].q.size(); ++j)
       all.push_back({rays[r].q[j], n_lines + static_cast<std::uint32_t>(r), static_cast<double>(j)});
   const SampleGrid grid(std::move(all), cell);
-  std::vector<std::size_t> keep(rays.size(), 0);
-  for (std::size_t r = 0; r < rays.size(); ++r) {
+  // The rays are tested in parallel: each raises keep[] entries to a maximum, which is the same
+  // whatever order the raises come in.
+  std::vector<std::atomic<std::size_t>> keep(rays.size());
+  for (auto& k : keep) k.store(0, std::memory_order_relaxed);
+  auto raise = [&](std::size_t r, std::size_t v) {
+    std::size_t cur = keep[r].load(std::memory_order_relaxed);
+    while (cur < v && !keep[r].compare_exchange_weak(cur, v, std::memory_order_relaxed)) {
+    }
+  };
+  tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t r) {
     const Ray& ray = rays[r];
     bool met = false;
     for (std::size_t k = 0; k < ray.q.size() && !met; ++k) {
@@ -286,21 +309,22 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
         if (s.line >= n_lines) {
           const std::size_t other = s.line - n_lines;
           if (other == r) return true;  // its own samples
-          keep[other] = std::max(keep[other], static_cast<std::size_t>(s.s) + 1);
+          raise(other, static_cast<std::size_t>(s.s) + 1);
         } else if (s.line == ray.line && std::abs(s.s - ray.s_end) < reach + 2 * ebar) {
           return true;  // the line it continues
         }
-        keep[r] = std::max(keep[r], k + 1);
+        raise(r, k + 1);
         met = true;
         return false;
       });
     }
-  }
+  });
   std::size_t closed = 0;
   for (std::size_t r = 0; r < rays.size(); ++r) {
-    if (keep[r] == 0) continue;
+    const std::size_t kept = keep[r].load(std::memory_order_relaxed);
+    if (kept == 0) continue;
     ++closed;
-    for (std::size_t k = 0; k < keep[r]; ++k) samples.push_back({rays[r].q[k], rays[r].line, rays[r].s_end});
+    for (std::size_t k = 0; k < kept; ++k) samples.push_back({rays[r].q[k], rays[r].line, rays[r].s_end});
   }
   return closed;
 }
