@@ -69,7 +69,8 @@ class SampleGrid {
  public:
   SampleGrid(std::vector<Sample> samples, double cell) : cell_(cell) {
     // Keys and sort in parallel: the (key, index) pairs are distinct, so any sort gives the one
-    // order (the grid is built twice per run over ~10^5 samples, serially ~0.1 s at 3.3M faces).
+    // order. (Built twice per run, for the gap rays and for the band; with the sampling and the
+    // rays these were a serial ~0.1 s of the 3.3M-face fandisk's stage.)
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 16384), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
