@@ -804,7 +804,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     // if it had never been grown. The candidates and the parts kept are those of the one-seed-
     // at-a-time loop for any thread count and wave size; the drops are the cost (the split of
     // the subdivided fandisk's freeform faces, one region, was a serial ~0.25 s of fits).
-    std::vector<std::uint8_t> finished(n_seeds, 0);  // grown twice (holds[] then counts)
+    std::vector<std::uint8_t> finished(n_seeds, 0);  // reached its second grow: its part holds seeds
     auto evaluate = [&](std::size_t si) {
       const std::uint32_t seed = seeds[si];
       std::vector<std::uint32_t> patch;
