@@ -11,12 +11,15 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -65,12 +68,17 @@ std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
 class SampleGrid {
  public:
   SampleGrid(std::vector<Sample> samples, double cell) : cell_(cell) {
+    // Keys and sort in parallel: the (key, index) pairs are distinct, so any sort gives the one
+    // order. (Built twice per run, for the gap rays and for the band; with the sampling and the
+    // rays these were a serial ~0.1 s of the 3.3M-face fandisk's stage.)
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(samples.size());
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const auto c = coords(samples[i].p);
-      keyed[i] = {cell_key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keyed.begin(), keyed.end());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 16384), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const auto c = coords(samples[i].p);
+        keyed[i] = {cell_key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
+      }
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end());
     std::size_t n_cells = 0;
     for (std::size_t i = 0; i < keyed.size(); ++i) n_cells += i == 0 || keyed[i].first != keyed[i - 1].first;
     std::size_t cap = 16;
@@ -205,26 +213,35 @@ Vector3d closest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3
 // Samples every step along each line (closing segment included), keeping arc lengths.
 std::vector<Sample> sample_lines(const std::vector<FeatureLine>& lines, double step,
                                  std::vector<double>& lengths) {
-  std::vector<Sample> out;
+  // Per line in parallel, joined in line order (the same samples as one loop).
   lengths.assign(lines.size(), 0.0);
-  for (std::size_t li = 0; li < lines.size(); ++li) {
-    std::vector<Vector3d> pts = lines[li].points;
-    if (pts.empty()) continue;
-    if (lines[li].closed && pts.size() > 2) pts.push_back(pts.front());
+  std::vector<std::vector<Sample>> per_line(lines.size());
+  tbb::parallel_for(std::size_t(0), lines.size(), [&](std::size_t li) {
+    const std::vector<Vector3d>& pts = lines[li].points;
+    if (pts.empty()) return;
+    const bool close = lines[li].closed && pts.size() > 2;  // the closing segment back to the start
+    const std::size_t n = pts.size() + (close ? 1 : 0);
+    auto at = [&](std::size_t k) -> const Vector3d& { return k < pts.size() ? pts[k] : pts[0]; };
+    std::vector<Sample>& out = per_line[li];
     const auto id = static_cast<std::uint32_t>(li);
     out.push_back({pts[0], id, 0.0});
     double s = 0, next = step;
-    for (std::size_t k = 1; k < pts.size(); ++k) {
-      const double len = (pts[k] - pts[k - 1]).norm();
+    for (std::size_t k = 1; k < n; ++k) {
+      const double len = (at(k) - at(k - 1)).norm();
       while (next < s + len) {
-        out.push_back({pts[k - 1] + (next - s) / len * (pts[k] - pts[k - 1]), id, next});
+        out.push_back({at(k - 1) + (next - s) / len * (at(k) - at(k - 1)), id, next});
         next += step;
       }
       s += len;
     }
-    out.push_back({pts.back(), id, s});
+    out.push_back({at(n - 1), id, s});
     lengths[li] = s;
-  }
+  });
+  std::size_t total = 0;
+  for (const auto& v : per_line) total += v.size();
+  std::vector<Sample> out;
+  out.reserve(total);
+  for (const auto& v : per_line) out.insert(out.end(), v.begin(), v.end());
   return out;
 }
 
@@ -273,8 +290,16 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
     for (std::size_t j = 0; j < rays[r].q.size(); ++j)
       all.push_back({rays[r].q[j], n_lines + static_cast<std::uint32_t>(r), static_cast<double>(j)});
   const SampleGrid grid(std::move(all), cell);
-  std::vector<std::size_t> keep(rays.size(), 0);
-  for (std::size_t r = 0; r < rays.size(); ++r) {
+  // The rays are tested in parallel: each raises keep[] entries to a maximum, which is the same
+  // whatever order the raises come in.
+  std::vector<std::atomic<std::size_t>> keep(rays.size());
+  for (auto& k : keep) k.store(0, std::memory_order_relaxed);
+  auto raise = [&](std::size_t r, std::size_t v) {
+    std::size_t cur = keep[r].load(std::memory_order_relaxed);
+    while (cur < v && !keep[r].compare_exchange_weak(cur, v, std::memory_order_relaxed)) {
+    }
+  };
+  tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t r) {
     const Ray& ray = rays[r];
     bool met = false;
     for (std::size_t k = 0; k < ray.q.size() && !met; ++k) {
@@ -285,21 +310,22 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
         if (s.line >= n_lines) {
           const std::size_t other = s.line - n_lines;
           if (other == r) return true;  // its own samples
-          keep[other] = std::max(keep[other], static_cast<std::size_t>(s.s) + 1);
+          raise(other, static_cast<std::size_t>(s.s) + 1);
         } else if (s.line == ray.line && std::abs(s.s - ray.s_end) < reach + 2 * ebar) {
           return true;  // the line it continues
         }
-        keep[r] = std::max(keep[r], k + 1);
+        raise(r, k + 1);
         met = true;
         return false;
       });
     }
-  }
+  });
   std::size_t closed = 0;
   for (std::size_t r = 0; r < rays.size(); ++r) {
-    if (keep[r] == 0) continue;
+    const std::size_t kept = keep[r].load(std::memory_order_relaxed);
+    if (kept == 0) continue;
     ++closed;
-    for (std::size_t k = 0; k < keep[r]; ++k) samples.push_back({rays[r].q[k], rays[r].line, rays[r].s_end});
+    for (std::size_t k = 0; k < kept; ++k) samples.push_back({rays[r].q[k], rays[r].line, rays[r].s_end});
   }
   return closed;
 }
@@ -737,7 +763,7 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
     for (auto f : remaining) area_left += geo.areas[f];
     if (area_left < min_area) break;
     const std::size_t n_seeds = std::min<std::size_t>(12, remaining.size());
-    // Seeds go one at a time (each grow is parallel inside). A seed that lies in a part an
+    // Seeds go in seed order (each grow is parallel inside). A seed that lies in a part an
     // earlier seed grew, or in a candidate carried over from an earlier round (pool, above), is
     // skipped: it would grow that surface again (the greedy loop's cost was ~3 full-region grows
     // per seed). The largest candidate is kept (the oldest on ties). Until session 9 the seeds
@@ -771,30 +797,60 @@ std::vector<std::vector<std::uint32_t>> split_by_primitives(
         if (holds[sj] >> si & 1) return true;
       return false;
     };
-    for (std::size_t si = 0; si < n_seeds; ++si) {
-      if (in_earlier_part(si)) continue;
+    // A seed's candidate depends only on the faces unclaimed at the round's start (scratch is
+    // not written in the loop), so the seeds that go on are evaluated in waves of one per
+    // thread, in parallel, and then taken in seed order with the skip rule above: a seed held
+    // by the part of an earlier seed of the round is dropped (its candidate was speculative), as
+    // if it had never been grown. The candidates and the parts kept are those of the one-seed-
+    // at-a-time loop for any thread count and wave size; the drops are the cost (the split of
+    // the subdivided fandisk's freeform faces, one region, was a serial ~0.25 s of fits).
+    std::vector<std::uint8_t> finished(n_seeds, 0);  // reached its second grow: its part holds seeds
+    auto evaluate = [&](std::size_t si) {
       const std::uint32_t seed = seeds[si];
       std::vector<std::uint32_t> patch;
       grow(seed, Primitive{}, 0.0, static_cast<std::size_t>(params.split_patch_faces), patch);
-      if (patch.size() < 8) continue;
-      PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit);
+      if (patch.size() < 8) return;
+      PrimitiveFit fit = fit_primitive(region_points(mesh, geo, patch, max_pts), ebar, params.fit, true);
       // A patch straddling two surfaces (a cylinder and its corner sphere) fits some third
       // type loosely; such a start would grow across both, so only clean patches start parts.
-      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) continue;
+      if (fit.primitive.type == PrimitiveType::freeform || fit.rms > patch_rms_max) return;
       double tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       touched[si] = patch;
       touched[si].insert(touched[si].end(), grown[si].begin(), grown[si].end());
       // Refit on what grew (a patch is too small for an accurate radius), then grow again.
-      fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit);
+      fit = fit_primitive(region_points(mesh, geo, grown[si], max_pts), ebar, params.fit, true);
       if (fit.primitive.type == PrimitiveType::freeform) {
         grown[si].clear();
-        continue;
+        return;
       }
       tol = std::max(3.0 * fit.rms / ebar, params.split_tolerance);
       grow(seed, fit.primitive, tol, faces.size(), grown[si]);
       for (auto f : grown[si]) grown_area[si] += geo.areas[f];
-      holds[si] = seeds_in(grown[si]);  // for in_earlier_part
+      finished[si] = 1;
+    };
+    const std::size_t wave = std::max<std::size_t>(
+        1, std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+                                 tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    for (std::size_t next = 0; next < n_seeds;) {
+      // The next `wave` seeds not already known to be skipped (in_earlier_part only grows).
+      std::vector<std::size_t> batch;
+      std::size_t last = next;
+      for (std::size_t si = next; si < n_seeds && batch.size() < wave; ++si)
+        if (!in_earlier_part(si)) batch.push_back(si), last = si;
+      if (batch.empty()) break;
+      // Isolated: a thread waiting for the wave must not take up another region's whole split.
+      tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t b) { evaluate(batch[b]); });
+      });
+      for (const std::size_t si : batch) {
+        if (in_earlier_part(si)) {  // held by a part of this wave's earlier seed: never grown
+          grown[si].clear(), touched[si].clear(), grown_area[si] = 0, finished[si] = 0;
+          continue;
+        }
+        if (finished[si]) holds[si] = seeds_in(grown[si]);  // for in_earlier_part
+      }
+      next = last + 1;
     }
     for (std::size_t si = 0; si < n_seeds; ++si)
       if (grown_area[si] > 0)
@@ -1602,14 +1658,12 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       while (parent[x] != x) x = parent[x] = parent[parent[x]];
       return x;
     };
-    bool merged = false;
-    for (const auto& [key, n] : touching) {
-      const int a = find(key.first), b = find(key.second);
-      if (a == b) continue;
+    // Whether the union of roots a and b fits their common type as well as each does (fu: its
+    // fit). Reads members and fits only, so tests of several pairs can run at once.
+    auto union_fits = [&](int a, int b, PrimitiveFit& fu) {
       const PrimitiveFit& fa = out.regions[a].fit;
       const PrimitiveFit& fb = out.regions[b].fit;
       const PrimitiveType t = fa.primitive.type;
-      if (t == PrimitiveType::freeform || fb.primitive.type != t) continue;
       std::vector<std::uint32_t> both = members[a];
       both.insert(both.end(), members[b].begin(), members[b].end());
       const double allowed = params.fit.complexity_factor * std::max(fa.rms, fb.rms) +
@@ -1627,17 +1681,80 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
         FitParams pre = params.fit;
         pre.max_points = std::max(params.fit.choice_points, 50);
         fit_primitive_type(union_points, t, ebar, rms_t, pre);
-        if (!(rms_t <= 2.0 * allowed)) continue;
+        if (!(rms_t <= 2.0 * allowed)) return false;
       }
       fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
-      if (!(rms_t <= allowed)) continue;
-      const PrimitiveFit fu = fit_primitive(union_points, ebar, params.fit);
-      if (fu.primitive.type != t || !(fu.rms <= allowed)) continue;
+      if (!(rms_t <= allowed)) return false;
+      fu = fit_primitive(union_points, ebar, params.fit);
+      return fu.primitive.type == t && fu.rms <= allowed;
+    };
+    // The pairs go in order, each on the regions as the merges before it left them. A pair's
+    // test depends only on its two regions, so the tests are run ahead in parallel waves (this
+    // pair and the next ones still to test, against the current regions) and a result is used
+    // when neither region has changed since (a merge bumps the survivor's version; the other
+    // is no longer a root): the merges of the one-pair-at-a-time loop for any thread count.
+    // The loop was a serial ~0.3 s of fits on the subdivided fandisk (591 pairs, 57 merges).
+    struct Trial {
+      int a = -1, b = -1;
+      std::uint32_t va = 0, vb = 0;
+      bool done = false, pass = false;
+      PrimitiveFit fu;
+    };
+    std::vector<std::pair<int, int>> keys;
+    keys.reserve(touching.size());
+    for (const auto& kv : touching) keys.push_back(kv.first);
+    std::vector<Trial> trial(keys.size());
+    std::vector<std::uint32_t> version(members.size(), 0);
+    // The current roots of pair i, false when it needs no test (one region, or not one type).
+    auto roots = [&](std::size_t i, int& a, int& b) {
+      a = find(keys[i].first), b = find(keys[i].second);
+      if (a == b) return false;
+      const PrimitiveType t = out.regions[a].fit.primitive.type;
+      return t != PrimitiveType::freeform && out.regions[b].fit.primitive.type == t;
+    };
+    auto current = [&](const Trial& tr, int a, int b) {
+      return tr.done && tr.a == a && tr.b == b && tr.va == version[a] && tr.vb == version[b];
+    };
+    // A wave is this pair and the next untested ones on regions none of the wave's others
+    // holds (two per thread): pairs in map order share their first region in runs, and a test
+    // run ahead on a region that then merges is wasted (with the next 16 untested pairs, the
+    // merge's CPU doubled).
+    const auto threads = std::min<std::size_t>(
+        static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    const std::size_t wave = threads > 1 ? 2 * threads : 1;
+    bool merged = false;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      int a = -1, b = -1;
+      if (!roots(i, a, b)) continue;
+      if (!current(trial[i], a, b)) {
+        std::vector<std::size_t> batch;
+        std::vector<int> held;  // the batch's regions
+        for (std::size_t k = i; k < keys.size() && batch.size() < wave; ++k) {
+          int ak = -1, bk = -1;
+          if (!roots(k, ak, bk) || current(trial[k], ak, bk)) continue;
+          if (std::find(held.begin(), held.end(), ak) != held.end() ||
+              std::find(held.begin(), held.end(), bk) != held.end())
+            continue;
+          trial[k] = Trial{ak, bk, version[ak], version[bk], false, false, {}};
+          batch.push_back(k);
+          held.push_back(ak), held.push_back(bk);
+        }
+        tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t q) {
+          Trial& tr = trial[batch[q]];
+          tr.pass = union_fits(tr.a, tr.b, tr.fu);
+          tr.done = true;
+        });
+      }
+      if (!trial[i].pass) continue;
       const int lo = std::min(a, b), hi = std::max(a, b);
+      std::vector<std::uint32_t> both = members[a];
+      both.insert(both.end(), members[b].begin(), members[b].end());
       parent[hi] = lo;
       members[lo] = std::move(both);
       members[hi].clear();
-      out.regions[lo].fit = fu;
+      out.regions[lo].fit = std::move(trial[i].fu);
+      ++version[lo];
       merged = true;
       ++out.n_regions_merged;
     }
