@@ -59,11 +59,19 @@ FeatureLine parse_curve(const json& j, const std::string& name, std::size_t inde
   }
   if (j.contains("kind")) {
     if (!j["kind"].is_string()) throw InvalidInput(where + ": 'kind' is not a string");
-    line.kind = line_kind_from_string(j["kind"].get<std::string>());
+    try {
+      line.kind = line_kind_from_string(j["kind"].get<std::string>());
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(where + ": " + e.what());  // the file and the curve, not the bare word
+    }
   }
   if (j.contains("cause")) {
     if (!j["cause"].is_string()) throw InvalidInput(where + ": 'cause' is not a string");
-    line.cause = line_cause_from_string(j["cause"].get<std::string>());
+    try {
+      line.cause = line_cause_from_string(j["cause"].get<std::string>());
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(where + ": " + e.what());
+    }
   } else {
     line.cause = line.c0 ? LineCause::sharp : LineCause::gap;
   }
@@ -237,7 +245,8 @@ TruthFile parse_lines_json(std::string_view text, const std::string& name) {
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double (1e999).
     bad(name, std::string("not valid JSON (") + e.what() + ")");
   }
   if (!doc.is_object()) bad(name, "not a JSON object");

@@ -276,7 +276,9 @@ std::size_t close_gaps(const std::vector<FeatureLine>& lines, const std::vector<
       const Vector3d t = (e - back).normalized();
       if (!t.allFinite()) continue;
       Ray ray{static_cast<std::uint32_t>(li), end == 0 ? 0.0 : lengths[li], {}};
-      for (double d = step; d <= reach + 1e-12; d += step) ray.q.push_back(e + d * t);
+      // The tolerance is relative: an absolute 1e-12 on a mesh at scale 1e-40 made ~1e29
+      // samples (out of memory).
+      for (double d = step; step > 0.0 && d <= reach * (1.0 + 1e-12); d += step) ray.q.push_back(e + d * t);
       rays.push_back(std::move(ray));
     }
   }
@@ -2066,7 +2068,7 @@ RegionsFile read_regions_json(const std::filesystem::path& path) {
   json doc;
   try {
     doc = json::parse(detail::read_text(path));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw InvalidInput(name + ": not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object() || !doc.contains("format") || doc["format"] != "featurelines.regions/1")

@@ -186,6 +186,24 @@ TEST(Evaluate, LinesJsonRoundTrip) {
                                     "[{\"points\": [[0, 0]]}]}", "x"),
                fl::InvalidInput);
   EXPECT_THROW(fl::parse_lines_json("not json", "x"), fl::InvalidInput);
+  // A number beyond double (nlohmann's out_of_range, not a parse_error) and an unknown kind or
+  // cause are bad input naming the file and the curve, not an internal error.
+  auto message = [](const std::string& text) {
+    try {
+      fl::parse_lines_json(text, "f.json");
+    } catch (const fl::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("{\"format\": \"featurelines.lines/1\", \"faces\": 1e999, \"lines\": []}").find("f.json: not valid JSON"),
+            std::string::npos);
+  const std::string bad_kind = message(
+      "{\"format\": \"featurelines.lines/1\", \"lines\": [{\"kind\": \"x\", \"points\": [[0, 0, 0], [1, 0, 0]]}]}");
+  EXPECT_NE(bad_kind.find("f.json: curve 0: unknown line kind 'x'"), std::string::npos) << bad_kind;
+  const std::string bad_cause = message(
+      "{\"format\": \"featurelines.lines/1\", \"lines\": [{\"cause\": \"x\", \"points\": [[0, 0, 0], [1, 0, 0]]}]}");
+  EXPECT_NE(bad_cause.find("f.json: curve 0: unknown line cause 'x'"), std::string::npos) << bad_cause;
 }
 
 // ---- Integrity, matched lines, length ratio, distance percentiles (issue 10) ----------------

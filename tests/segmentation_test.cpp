@@ -69,6 +69,22 @@ TEST(Segmentation, CubeFromTruthLinesHasSixPlanes) {
   EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
 }
 
+// The same cube at 1e-30 (inside build_mesh's scale limits): the same six planes. The gap
+// rays' sampling had an absolute tolerance and ran out of memory at this scale.
+TEST(Segmentation, CubeAtATinyScaleHasSixPlanes) {
+  fl::GeneratedMesh g = fl::generate_part("cube");
+  for (double& x : g.positions) x *= 1e-30;
+  for (auto& l : g.truth)
+    for (auto& p : l.points) p *= 1e-30;
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationResult seg = fl::segment_regions(mesh, g.truth);
+  ASSERT_EQ(seg.regions.size(), 6u);
+  for (const auto& r : seg.regions) {
+    EXPECT_EQ(r.fit.primitive.type, PrimitiveType::plane);
+    EXPECT_NEAR(r.area, 4.0e-60, 1e-69);
+  }
+}
+
 // Lines that stop 2.5 ē short of the corners: without gap closing and splitting the faces
 // leak into each other at the corners; either the extensions or the split alone separate them.
 TEST(Segmentation, GapClosingStopsLeaksAtCorners) {

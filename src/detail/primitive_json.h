@@ -55,7 +55,11 @@ inline Primitive parse_primitive(const nlohmann::json& j, const std::string& whe
   if (!j.contains("type") || !j["type"].is_string())
     throw InvalidInput(where + ": 'type' is missing or not a string");
   Primitive p;
-  p.type = primitive_type_from_string(j["type"].get<std::string>());
+  try {
+    p.type = primitive_type_from_string(j["type"].get<std::string>());
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(where + ": " + e.what());  // the file and the face, not the bare word
+  }
   if (p.type == PrimitiveType::freeform) return p;
   if (!j.contains("params") || !j["params"].is_object())
     throw InvalidInput(where + ": 'params' is missing or not an object");
