@@ -127,6 +127,30 @@ void insert_segment(PointGrid& grid, const Eigen::Vector3d& a, const Eigen::Vect
   for (int i = 0; i <= n; ++i) grid.insert(a + (b - a) * (double(i) / n), id);
 }
 
+// A segment of a chain, by the chain's index.
+struct ChainSegment {
+  std::uint32_t chain;
+  Eigen::Vector3d a, b;
+};
+
+// The segments of every chain that `take(index)` accepts (a closed chain with its closing
+// segment), inserted into `grid` (cell size `cell`) by their index in the returned list.
+template <class Take>
+std::vector<ChainSegment> chain_segments(const std::vector<LineChain>& chains, PointGrid& grid, double cell,
+                                         Take&& take) {
+  std::vector<ChainSegment> segments;
+  for (std::uint32_t g = 0; g < chains.size(); ++g) {
+    if (!take(g)) continue;
+    const LineChain& c = chains[g];
+    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
+    for (std::size_t k = 0; k < m; ++k) {
+      insert_segment(grid, c.points[k], c.points[(k + 1) % n], cell, static_cast<std::uint32_t>(segments.size()));
+      segments.push_back({g, c.points[k], c.points[(k + 1) % n]});
+    }
+  }
+  return segments;
+}
+
 // Closest point of segment ab to p, and its parameter.
 Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                    const Eigen::Vector3d& b) {
@@ -850,22 +874,9 @@ std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& 
     const LineChain& c = chains[i];
     return !c.c0 && !c.on_vertices && dominant_cause(c) == 1 && c.points.size() >= 3 && lengths[i] >= 10.0 * ebar;
   };
-  struct Segment {
-    std::uint32_t chain;
-    Eigen::Vector3d a, b;
-  };
-  std::vector<Segment> segments;
   const double cell = hi / 0.75;
   PointGrid grid(cell);
-  for (std::uint32_t g = 0; g < chains.size(); ++g) {
-    if (!eligible(g)) continue;
-    const LineChain& c = chains[g];
-    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
-    for (std::size_t k = 0; k < m; ++k) {
-      insert_segment(grid, c.points[k], c.points[(k + 1) % n], cell, static_cast<std::uint32_t>(segments.size()));
-      segments.push_back({g, c.points[k], c.points[(k + 1) % n]});
-    }
-  }
+  const std::vector<ChainSegment> segments = chain_segments(chains, grid, cell, eligible);
   if (segments.empty()) return 0;
   // The nearest parallel point of each other eligible line of the same kind, within hi.
   auto nearest_on_others = [&](std::uint32_t self, std::size_t k, std::unordered_map<std::uint32_t, Eigen::Vector3d>& out,
@@ -877,7 +888,7 @@ std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& 
     const Eigen::Vector3d t = (c.points[kn] - c.points[kp]).normalized();
     out.clear(), dist_out.clear();
     grid.for_near(p, [&](std::uint32_t id) {
-      const Segment& s = segments[id];
+      const ChainSegment& s = segments[id];
       if (s.chain == self || chains[s.chain].kind != c.kind) return;
       const Eigen::Vector3d sd = s.b - s.a;
       if (std::abs(t.dot(sd)) < cos_parallel * sd.norm()) return;
@@ -1157,22 +1168,10 @@ std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edg
       order.push_back(i);
   }
   if (order.empty()) return 0;
-  struct Segment {
-    std::uint32_t chain;
-    Eigen::Vector3d a, b;
-  };
-  std::vector<Segment> segments;
   const double cell = dist / 0.75;
   PointGrid grid(cell);
-  for (std::uint32_t g = 0; g < chains.size(); ++g) {
-    const LineChain& c = chains[g];
-    if (!c.c0 || c.points.size() < 2) continue;
-    const std::size_t n = c.points.size(), m = c.closed ? n : n - 1;
-    for (std::size_t k = 0; k < m; ++k) {
-      insert_segment(grid, c.points[k], c.points[(k + 1) % n], cell, static_cast<std::uint32_t>(segments.size()));
-      segments.push_back({g, c.points[k], c.points[(k + 1) % n]});
-    }
-  }
+  const std::vector<ChainSegment> segments =
+      chain_segments(chains, grid, cell, [&](std::uint32_t g) { return chains[g].c0 && chains[g].points.size() >= 2; });
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return lengths[a] < lengths[b]; });
   std::vector<std::uint8_t> drop(chains.size(), 0);
   std::size_t removed = 0;
@@ -1182,7 +1181,7 @@ std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edg
     for (const Eigen::Vector3d& p : c.points) {
       bool hit = false;
       grid.for_near(p, [&](std::uint32_t id) {
-        const Segment& s = segments[id];
+        const ChainSegment& s = segments[id];
         if (hit || s.chain == i || drop[s.chain] || !(lengths[s.chain] > lengths[i])) return;
         hit = (closest_on_segment(p, s.a, s.b) - p).norm() <= dist;
       });
