@@ -141,6 +141,13 @@ TEST(BenchPairs, NoisyPublicMeshesAgainstTheirCleanLines) {
     // whole (sharpsphere_clean: 57 → 29 lines), so each noisy piece covers a smaller share of
     // its truth line than of the old fragments (0.33 → 0.24 at noise 0.3).
     EXPECT_GE(r.e.integrity, 0.2) << noisy;
+    // With no flags every pair meets issues 10 and 11 (session 13: recall 0.904-0.924,
+    // precision 0.963-0.973, 0.81-1.22x the clean file's lines; docs/accuracy.md).
+    if (mode == "auto") {
+      EXPECT_GE(r.e.recall, 0.9) << noisy;
+      EXPECT_GE(r.e.precision, 0.9) << noisy;
+      EXPECT_LE(r.noisy_lines, 1.5 * r.clean_lines) << noisy;
+    }
   }
   EXPECT_THROW(bench::pair_accuracy(data / "fandisk.obj", data / "fandisk_noisy0.1.off", 2.0, "cad"), InvalidInput);
 }
