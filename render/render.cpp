@@ -71,7 +71,7 @@ std::array<double, 3> field_color(double t) {
 
 // ---------------------------------------------------------------------------------------------
 // How far lines and dots are drawn nearer the eye than the surface they lie on (model units;
-// the fixed depth bias below comes on top): three times the surface's roughness — the median
+// never less than the fixed depth bias below): three times the surface's roughness — the median
 // distance of a vertex from the mean of its neighbours, along its normal — between 0.1 and 1
 // mean edge length ē. On a noisy scan the bumps rise over a line lying on the surface wherever
 // it is seen obliquely, and a whole line was drawn as dashes (fandisk_noisy0.3: 1 ē). A clean
@@ -400,7 +400,6 @@ struct Programs {
 // behind the object stay hidden.
 constexpr double kLineBias = 0.012;
 constexpr double kPointBias = 0.02;
-
 
 // Draws one view into the current viewport (already cleared).
 void draw_view(const RenderScene& scene, const RenderOptions& opt, const Camera& cam,
