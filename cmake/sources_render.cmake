@@ -25,7 +25,7 @@ endforeach()
 string(APPEND _fl_viewer_body "}  // namespace fl::viewer::assets\n")
 file(CONFIGURE OUTPUT ${_fl_viewer_gen} CONTENT "${_fl_viewer_body}")
 
-add_library(featurelines_viewer STATIC render/viewer_html.cpp render/scene_files.cpp ${_fl_viewer_gen})
+add_library(featurelines_viewer STATIC render/viewer_html.cpp render/scene_files.cpp render/surface_lift.cpp ${_fl_viewer_gen})
 target_include_directories(featurelines_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_link_libraries(featurelines_viewer PUBLIC featurelines::core)
 # Where `featurelines view` looks for three.js when neither --three nor FEATURELINES_THREE_DIR
@@ -46,7 +46,8 @@ if(PNG_FOUND AND FL_OSMESA_INCLUDE_DIR AND FL_OSMESA_LIBRARY)
   add_library(featurelines_render STATIC render/render.cpp)
   target_include_directories(featurelines_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render
     PRIVATE ${FL_OSMESA_INCLUDE_DIR})
-  target_link_libraries(featurelines_render PUBLIC featurelines::core PRIVATE ${FL_OSMESA_LIBRARY} PNG::PNG)
+  # featurelines_viewer: surface_lift() (no GL), shared with `view`.
+  target_link_libraries(featurelines_render PUBLIC featurelines::core featurelines_viewer PRIVATE ${FL_OSMESA_LIBRARY} PNG::PNG)
   fl_set_warnings(featurelines_render)
   list(APPEND FL_APP_SOURCES app/cmd_render.cpp)
   list(APPEND FL_TEST_SOURCES tests/render_test.cpp)

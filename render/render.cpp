@@ -70,54 +70,6 @@ std::array<double, 3> field_color(double t) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// How far lines and dots are drawn nearer the eye than the surface they lie on (model units;
-// never less than the fixed depth bias below): three times the surface's roughness — the median
-// distance of a vertex from the mean of its neighbours, along its normal — between 0.1 and 1
-// mean edge length ē. On a noisy scan the bumps rise over a line lying on the surface wherever
-// it is seen obliquely, and a whole line was drawn as dashes (fandisk_noisy0.3: 1 ē). A clean
-// CAD mesh is flat between its edges (roughness 0): 0.1 ē, so that a line at the bottom of a
-// narrow slot a few ē deep stays behind the slot's wall.
-double surface_lift(const RenderScene& scene) {
-  const std::size_t nv = scene.positions.size() / 3, nf = scene.triangles.size() / 3;
-  if (nv == 0 || nf == 0) return 0.0;
-  std::vector<double> normal(3 * nv, 0.0), neighbours(3 * nv, 0.0);
-  std::vector<std::uint32_t> count(nv, 0);
-  double edge_sum = 0.0;
-  auto at = [&](std::uint32_t v, int c) { return scene.positions[3 * std::size_t(v) + c]; };
-  for (std::size_t f = 0; f < nf; ++f) {
-    const std::uint32_t t[3] = {scene.triangles[3 * f], scene.triangles[3 * f + 1], scene.triangles[3 * f + 2]};
-    const Vec3 a{at(t[0], 0), at(t[0], 1), at(t[0], 2)}, b{at(t[1], 0), at(t[1], 1), at(t[1], 2)},
-        c{at(t[2], 0), at(t[2], 1), at(t[2], 2)};
-    const Vec3 n = cross(b - a, c - a);  // area-weighted
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t u = t[k], w = t[(k + 1) % 3];
-      double d2 = 0.0;
-      for (int j = 0; j < 3; ++j) d2 += (at(u, j) - at(w, j)) * (at(u, j) - at(w, j));
-      edge_sum += std::sqrt(d2);
-      normal[3 * u] += n.x, normal[3 * u + 1] += n.y, normal[3 * u + 2] += n.z;
-      for (const auto& [from, to] : {std::pair{u, w}, std::pair{w, u}}) {
-        for (int j = 0; j < 3; ++j) neighbours[3 * std::size_t(from) + j] += at(to, j);
-        ++count[from];
-      }
-    }
-  }
-  const double ebar = edge_sum / double(3 * nf);
-  std::vector<double> rough;
-  rough.reserve(nv);
-  for (std::size_t v = 0; v < nv; ++v) {
-    const double len = std::sqrt(normal[3 * v] * normal[3 * v] + normal[3 * v + 1] * normal[3 * v + 1] +
-                                 normal[3 * v + 2] * normal[3 * v + 2]);
-    if (count[v] == 0 || !(len > 0.0)) continue;
-    double d = 0.0;
-    for (int j = 0; j < 3; ++j) d += (at(std::uint32_t(v), j) - neighbours[3 * v + j] / count[v]) * normal[3 * v + j] / len;
-    rough.push_back(std::abs(d));
-  }
-  if (rough.empty() || !std::isfinite(ebar)) return 0.0;
-  std::nth_element(rough.begin(), rough.begin() + long(rough.size() / 2), rough.end());
-  const double lift = std::clamp(3.0 * rough[rough.size() / 2], 0.1 * ebar, ebar);
-  return std::isfinite(lift) ? lift : 0.0;
-}
-
 // Camera: an orthonormal frame (right, up, toward-eye) and an orthographic box around the mesh.
 
 struct Camera {

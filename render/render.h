@@ -99,6 +99,16 @@ void write_png(const Image& image, const std::filesystem::path& path);
 void render_png(const RenderScene& scene, const RenderOptions& options,
                 const std::filesystem::path& path);
 
+//! \brief How far `render` and `view` draw lines and dots nearer the eye than the surface they
+//! lie on, in model units: three times the surface's roughness — the median distance of a
+//! vertex from the mean of its neighbours, along its normal — kept between 0.1 and 1 mean edge
+//! length ē (each tool also caps it at 2 % of the model's size). On a noisy scan the bumps rise
+//! over a line lying on the surface wherever it is seen obliquely, and a whole line was drawn
+//! as dashes (fandisk_noisy0.3: 1 ē). A clean CAD mesh is flat between its edges (roughness 0):
+//! 0.1 ē, so that a line at the bottom of a narrow slot a few ē deep stays behind the slot's
+//! wall. 0 for an empty mesh. (surface_lift.cpp: no GL, shared by both tools.)
+double surface_lift(const RenderScene& scene);
+
 //! Parsers shared by the CLI (throw InvalidInput naming the accepted values).
 View view_from_string(const std::string& s);
 Field field_from_string(const std::string& s);

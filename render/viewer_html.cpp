@@ -252,7 +252,9 @@ std::string viewer_html(const render::RenderScene& s, const ViewerOptions& o) {
   data += "\"title\":" + json_string(o.title) + ",\"up\":\"" + std::string(1, o.up) +
           "\",\"centre\":" + num + ",\"n_vertices\":" + std::to_string(n) +
           ",\"n_faces\":" + std::to_string(tri.size() / 3) + ",\"n_lines\":" +
-          std::to_string(s.lines.size()) + ",\"buffers\":{";
+          std::to_string(s.lines.size());
+  std::snprintf(num, sizeof num, "%.17g", surface_lift(s));  // the page caps it at 2 % of the model
+  data += std::string(",\"line_lift\":") + num + ",\"buffers\":{";
   bool first = true;
   const auto buffer = [&](const char* name, const std::string& b64) {
     data += std::string(first ? "" : ",") + "\"" + name + "\":\"" + b64 + "\"";

@@ -187,47 +187,11 @@ function setField(name) {
 // --- lines: one object per (kind, continuity) so that both toggles are plain visibility ------
 const lineMaterial = new LineMaterial({ linewidth: 3.5, vertexColors: true, worldUnits: false });
 lineMaterial.resolution.set(window.innerWidth, window.innerHeight);
-// Lines are drawn nearer the eye than the surface they lie on, as in `featurelines render`: by
-// three times the surface's roughness (the median distance of a vertex from the mean of its
-// neighbours, along its normal), between 0.1 and 1 mean edge length, at most 2 % of the model's
-// size. On a noisy scan the bumps otherwise rise over a line lying on the surface wherever it is
-// seen obliquely, and a whole line shows as dashes; a clean CAD mesh (roughness 0) gets 0.1 ē,
-// so that a line at the bottom of a narrow slot stays behind the slot's wall.
-const lineLift = (() => {
-  const nF = indices.length / 3;
-  if (nF === 0 || nV === 0) return 0;
-  const normal = new Float64Array(3 * nV), nb = new Float64Array(3 * nV), count = new Uint32Array(nV);
-  let edgeSum = 0;
-  for (let f = 0; f < nF; ++f) {
-    const i0 = 3 * indices[3 * f], i1 = 3 * indices[3 * f + 1], i2 = 3 * indices[3 * f + 2];
-    const ux = positions[i1] - positions[i0], uy = positions[i1 + 1] - positions[i0 + 1], uz = positions[i1 + 2] - positions[i0 + 2];
-    const wx = positions[i2] - positions[i0], wy = positions[i2 + 1] - positions[i0 + 1], wz = positions[i2 + 2] - positions[i0 + 2];
-    const nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;  // area-weighted
-    for (let k = 0; k < 3; ++k) {
-      const a = 3 * indices[3 * f + k], b = 3 * indices[3 * f + (k + 1) % 3];
-      const dx = positions[a] - positions[b], dy = positions[a + 1] - positions[b + 1], dz = positions[a + 2] - positions[b + 2];
-      edgeSum += Math.sqrt(dx * dx + dy * dy + dz * dz);
-      normal[a] += nx; normal[a + 1] += ny; normal[a + 2] += nz;
-      nb[a] += positions[b]; nb[a + 1] += positions[b + 1]; nb[a + 2] += positions[b + 2];
-      nb[b] += positions[a]; nb[b + 1] += positions[a + 1]; nb[b + 2] += positions[a + 2];
-      ++count[a / 3]; ++count[b / 3];
-    }
-  }
-  const meanEdge = edgeSum / (3 * nF);
-  const rough = new Float64Array(nV);
-  let m = 0;
-  for (let v = 0; v < nV; ++v) {
-    const len = Math.hypot(normal[3 * v], normal[3 * v + 1], normal[3 * v + 2]);
-    if (count[v] === 0 || !(len > 0)) continue;
-    let d = 0;
-    for (let j = 0; j < 3; ++j) d += (positions[3 * v + j] - nb[3 * v + j] / count[v]) * normal[3 * v + j] / len;
-    rough[m++] = Math.abs(d);
-  }
-  if (m === 0 || !Number.isFinite(meanEdge)) return 0;
-  const sorted = rough.subarray(0, m).sort();  // typed: numeric order
-  const lift = Math.min(Math.max(3 * sorted[m >> 1], 0.1 * meanEdge), meanEdge, 0.04 * radius);
-  return Number.isFinite(lift) ? lift : 0;
-})();
+// Lines are drawn nearer the eye than the surface they lie on by render::surface_lift() (the
+// page's line_lift: three times the surface's roughness, 0.1-1 mean edge length), at most 2 % of
+// the model's size, as in `featurelines render`: on a noisy scan the bumps otherwise rise over a
+// line lying on the surface wherever it is seen obliquely, and a whole line shows as dashes.
+const lineLift = Math.min(Number.isFinite(data.line_lift) ? data.line_lift : 0, 0.04 * radius);
 lineMaterial.onBeforeCompile = (shader) => {
   shader.uniforms.lineLift = { value: lineLift };
   shader.vertexShader = 'uniform float lineLift;\n' + shader.vertexShader.replace(
