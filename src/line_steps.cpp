@@ -1197,6 +1197,103 @@ std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edg
   return removed;
 }
 
+std::size_t remove_folds(std::vector<Eigen::Vector3d>& pts, std::vector<std::uint32_t>* hints, bool closed,
+                         double distance, std::array<bool, 2>* ends_cut) {
+  if (!(distance > 0.0)) return 0;
+  const bool with_hints = hints && hints->size() == pts.size();
+  // How far back a return is looked for, and the reversal at its tip: the line turns by more
+  // than 120° there, between its neighbours or over `distance` (a rounded hairpin) before and
+  // after it (a line coming round a small loop to near its own start does not turn back). A
+  // point runs back where it lies within `distance` of the line at least 1.5·distance behind
+  // it: never on a straight line or round a 90° corner (the nearest such points are
+  // 1.06·distance apart).
+  const double window = 20.0 * distance, reach = distance, skip = 1.5 * distance;
+  const double cos_reversal = std::cos(120.0 * kDeg);
+  auto erase = [&](std::size_t from, std::size_t to) {
+    pts.erase(pts.begin() + long(from), pts.begin() + long(to));
+    if (with_hints) hints->erase(hints->begin() + long(from), hints->begin() + long(to));
+  };
+  std::size_t cut = 0;
+  // Each round scans on from the last cut: the points before it, and the line before them,
+  // are as they were, so no scan is repeated (a line of n points costs n·window, not n²).
+  std::size_t start = 2;
+  while (pts.size() > 2) {
+    const std::size_t n = pts.size();
+    std::vector<double> acc(n, 0.0);
+    for (std::size_t k = 1; k < n; ++k) acc[k] = acc[k - 1] + (pts[k] - pts[k - 1]).norm();
+    // Is point k near a segment (j-1, j) with j <= hi, at a point at least `skip` and at most
+    // `window` behind it along the line?
+    auto near_before = [&](std::size_t k, std::size_t hi, double skip) {
+      for (std::size_t j = hi; j >= 1; --j) {
+        if (acc[k] - acc[j - 1] > window) break;
+        if (acc[k] - acc[j - 1] < skip) continue;
+        const Eigen::Vector3d q = closest_on_segment(pts[k], pts[j - 1], pts[j]);
+        if ((q - pts[k]).norm() < distance && acc[k] - (acc[j - 1] + (q - pts[j - 1]).norm()) >= skip) return true;
+      }
+      return false;
+    };
+    auto at_arclength = [&](std::size_t from, double s) {  // the first point at least s away along the line
+      std::size_t k = from;
+      if (s > 0) while (k + 1 < n && acc[k] - acc[from] < s) ++k;
+      else while (k > 0 && acc[from] - acc[k] < -s) --k;
+      return k;
+    };
+    bool changed = false;
+    for (std::size_t k0 = std::max<std::size_t>(start, 2); k0 < n && !changed; ++k0) {
+      if (!near_before(k0, k0 - 1, skip)) continue;
+      // The tip: of the points since the stretch it runs back beside, the one farthest from it.
+      std::size_t first = k0 - 1;
+      while (first >= 1 && acc[k0] - acc[first - 1] <= skip + 1e-12) --first;
+      std::size_t tip = k0 - 1;
+      for (std::size_t m = first; m < k0; ++m)
+        if ((pts[m] - pts[k0]).squaredNorm() > (pts[tip] - pts[k0]).squaredNorm()) tip = m;
+      if (tip == 0) continue;
+      auto reverses = [&](const Eigen::Vector3d& out, const Eigen::Vector3d& back) {
+        return out.norm() > 0.0 && back.norm() > 0.0 && out.normalized().dot(back.normalized()) <= cos_reversal;
+      };
+      if (!reverses(pts[tip] - pts[tip - 1], pts[tip + 1] - pts[tip]) &&
+          !reverses(pts[tip] - pts[at_arclength(tip, -reach)], pts[at_arclength(tip, reach)] - pts[tip]))
+        continue;
+      // The return: the points after the tip near the line before it.
+      std::size_t k1 = tip + 1;
+      while (k1 < n && near_before(k1, tip, 0.0)) ++k1;
+      // The way out: the points before the tip near the return.
+      long j0 = long(tip) - 1;
+      auto near_return = [&](std::size_t j) {
+        for (std::size_t m = tip + 1; m < k1; ++m)
+          if ((closest_on_segment(pts[j], pts[m - 1], pts[m]) - pts[j]).norm() < distance) return true;
+        return false;
+      };
+      while (j0 >= 0 && near_return(std::size_t(j0))) --j0;
+      std::size_t from, to;
+      if (k1 == n && j0 < 0) {  // nothing but the fold: keep the longer arm
+        if (acc[tip] >= acc[n - 1] - acc[tip]) from = tip + 1, to = n;
+        else from = 0, to = tip;
+      } else if (k1 == n) {
+        from = tip + 1, to = n;  // a dead end: the way out stays, up to the tip
+      } else if (j0 < 0) {
+        from = 0, to = tip;  // the line starts with the way out of a dead end: it starts at the tip
+      } else if (acc[k1 - 1] - acc[tip] > 3.0 * distance) {
+        from = std::size_t(j0) + 1, to = k1;  // out along a branch and back: both arms go
+      } else {
+        from = tip + 1, to = k1;  // a step back: a corner overshot keeps its tip, a zigzag runs on
+      }
+      if (n - (to - from) < 2 || to <= from) continue;
+      if (closed && (from == 0 || to == n)) continue;  // a loop has no dead end
+      if (ends_cut) {
+        if (from == 0) (*ends_cut)[0] = true;
+        if (to == n) (*ends_cut)[1] = true;
+      }
+      erase(from, to);
+      ++cut;
+      changed = true;
+      start = from;
+    }
+    if (!changed) break;
+  }
+  return cut;
+}
+
 std::size_t drop_featureless_lines(const TriMesh& mesh, const std::vector<double>& normals,
                                    const std::vector<double>& k1,
                                    const std::vector<std::uint8_t>& near_sharp,

@@ -357,6 +357,10 @@ const ParameterInfo kParameters[] = {
      "of a longer C0 line is a crease band's side branch and is removed, mean edge lengths (0 = "
      "off; the noisy path sets 1.5)",
      false, true, "", FL_FIELD(tracing.crease_branch_distance)},
+    {"fold_distance", "", T::real, 0, 1000, false, false,
+     "A line that turns back and runs back along itself within this distance has the doubled "
+     "stretch cut out, mean edge lengths (0 = off; the noisy path sets 1)",
+     false, true, "", FL_FIELD(tracing.fold_distance)},
     {"min_side_ratio", "", T::real, 0, 1000, false, false,
      "A C1 gap line whose two sides' median |k1| differ by less than this factor is dropped "
      "(0 = off; the noisy path sets 2 = e)",

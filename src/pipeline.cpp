@@ -70,6 +70,7 @@ ExtractParams ExtractParams::noisy() {
   p.tracing.bridge.bend_angle_deg = 40.0;  // noisy creases bend across their holes: line_steps.h
   p.tracing.bridge.offset_lateral = 2.5;  // pieces of a fillet boundary drifted apart: line_steps.h
   p.tracing.crease_branch_distance = 1.5;  // a crease band's side branches: line_steps.h
+  p.tracing.fold_distance = 1.0;  // hairpins and zigzags in noisy crease bands: line_steps.h
   p.tracing.unresolved_band = 2.5;  // a noisy crease read as two fillet boundaries: line_steps.h
   p.tracing.bridge.reach_c1 = 10.0;  // noisy fillet bands have holes of 9-10 ē: method.md §3.3
   p.tracing.crease_side_radius = 4.0;

@@ -1215,6 +1215,8 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
       continue;
     }
     line.points = smooth_on_surface(mesh, pl, smoothing);
+    // Smoothing keeps a corner where a chain stepped back and on (a corner's tip stays).
+    if (params.fold_distance > 0.0) remove_folds(line.points, nullptr, line.closed, params.fold_distance * ebar);
     line.id = static_cast<int>(lines.size());
     lines.push_back(std::move(line));
     if (pl.c0 && pl.on_vertices && pl.hints.size() == pl.points.size()) add_edges(pl.hints, pl.closed);
@@ -1340,6 +1342,14 @@ TracingResult trace_lines(const TriMesh& mesh, const TensorFrames& frames,
   // whose third piece is a spur); spurs dropped; the rest smoothed, resampled and projected.
   if (params.join_shared_ends)
     result.n_joined = join_at_shared_ends(polylines, ebar, params.min_length, params.short_c1_length);
+  if (params.fold_distance > 0.0)
+    for (LineChain& c : polylines) {
+      if (c.on_vertices) continue;
+      std::array<bool, 2> cut{false, false};
+      result.n_folds_removed += remove_folds(c.points, &c.hints, c.closed, params.fold_distance * ebar, &cut);
+      for (int side = 0; side < 2; ++side)
+        if (cut[side]) c.end_fixed[side] = false;
+    }
   result.lines = emit_lines(mesh, polylines, params, &result.n_spurs_dropped);
   return result;
 }

@@ -675,5 +675,100 @@ TEST(LineSteps, AGapLineMustSeparateTwoCurvatures) {
   EXPECT_EQ(drop_featureless_lines(m, normals, k1, near_sharp, s, 2.0, 0.01), 0u);
 }
 
+// remove_folds() on polylines of unit steps, distance 1: what a fold is and what stays.
+std::vector<Eigen::Vector3d> poly(std::initializer_list<std::vector<Eigen::Vector2d>> runs) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& r : runs)
+    for (const auto& q : r) {
+      const Eigen::Vector3d p(q.x(), q.y(), 0.0);
+      if (out.empty() || (out.back() - p).norm() > 1e-9) out.push_back(p);
+    }
+  return out;
+}
+
+TEST(LineSteps, AHairpinAtALinesEndIsCutAtItsTip) {
+  // Out along y = 0 to x = 10, then back along y = 0.4 to x = 5: the return goes, the tip stays.
+  std::vector<Eigen::Vector3d> p = poly({run({0, 0}, {10, 0}), run({9.5, 0.4}, {5.5, 0.4})});
+  std::vector<std::uint32_t> hints(p.size());
+  for (std::size_t i = 0; i < hints.size(); ++i) hints[i] = std::uint32_t(i);
+  std::array<bool, 2> cut{false, false};
+  EXPECT_EQ(remove_folds(p, &hints, false, 1.0, &cut), 1u);
+  ASSERT_EQ(p.size(), 11u);
+  EXPECT_NEAR((p.back() - Eigen::Vector3d(10, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(hints.size(), 11u);
+  EXPECT_EQ(hints.back(), 10u);
+  EXPECT_FALSE(cut[0]);
+  EXPECT_TRUE(cut[1]);
+  // The same reversed: the line starts with the way out of the dead end and now starts at the tip.
+  std::vector<Eigen::Vector3d> q = poly({run({5.5, 0.4}, {9.5, 0.4}), run({10, 0}, {0, 0})});
+  EXPECT_EQ(remove_folds(q, nullptr, false, 1.0), 1u);
+  ASSERT_EQ(q.size(), 11u);
+  EXPECT_NEAR((q.front() - Eigen::Vector3d(10, 0, 0)).norm(), 0.0, 1e-12);
+}
+
+TEST(LineSteps, AZigZagAndAnOvershotCornerLoseTheirStepBack) {
+  // Forward to x = 5, one step back to x = 4.2 beside it, forward on to x = 10.
+  std::vector<Eigen::Vector3d> z = poly({run({0, 0}, {5, 0}), {{4.2, 0.3}}, run({5.5, 0.2}, {10.5, 0.2})});
+  EXPECT_EQ(remove_folds(z, nullptr, false, 1.0), 1u);
+  for (std::size_t i = 1; i < z.size(); ++i) EXPECT_GT(z[i].x(), z[i - 1].x()) << i;  // no step back
+  // Along x to 5, past the corner to 6, back to 5.1 and up along x = 5: the corner at the tip
+  // (6, 0) stays, the step back goes.
+  std::vector<Eigen::Vector3d> c = poly({run({0, 0}, {6, 0}), {{5.1, 0.3}}, run({5, 1.2}, {5, 6.2})});
+  const std::size_t n = c.size();
+  EXPECT_EQ(remove_folds(c, nullptr, false, 1.0), 1u);
+  EXPECT_EQ(c.size(), n - 1);
+  EXPECT_NEAR((c[6] - Eigen::Vector3d(6, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((c[7] - Eigen::Vector3d(5, 1.2, 0)).norm(), 0.0, 1e-12);
+}
+
+TEST(LineSteps, OutAlongABranchAndBackIsCutOutWhole) {
+  // Along y = 0 to x = 5, up a branch to y = 5, back down beside it (x = 5.4), on along y = 0.
+  std::vector<Eigen::Vector3d> p =
+      poly({run({0, 0}, {5, 0}), run({5, 1}, {5, 5}), run({5.4, 4.5}, {5.4, 0.5}), run({6.4, 0}, {10.4, 0})});
+  EXPECT_EQ(remove_folds(p, nullptr, false, 1.0), 1u);
+  for (const Eigen::Vector3d& q : p) EXPECT_LT(q.y(), 1.0) << q.transpose();  // the branch is gone
+  EXPECT_NEAR(p.front().x(), 0.0, 1e-12);
+  EXPECT_NEAR(p.back().x(), 10.4, 1e-12);
+}
+
+TEST(LineSteps, NoFoldInStraightLinesCornersCirclesOrLoops) {
+  auto unchanged = [](std::vector<Eigen::Vector3d> p, bool closed) {
+    const std::vector<Eigen::Vector3d> before = p;
+    EXPECT_EQ(remove_folds(p, nullptr, closed, 1.0), 0u);
+    EXPECT_EQ(p, before);
+  };
+  unchanged(poly({run({0, 0}, {10, 0})}), false);
+  unchanged(poly({run({0, 0}, {5, 0}), run({5, 0}, {5, 5})}), false);  // 90°
+  // A 143° corner: its two arms lie within 1 of each other for 1.5 past it; what goes of
+  // them is a point on the straight arm, and the line's shape stays.
+  std::vector<Eigen::Vector3d> wedge = poly({run({0, 0}, {5, 0}), run({5, 0}, {1, 3})});
+  const std::vector<Eigen::Vector3d> before = wedge;
+  remove_folds(wedge, nullptr, false, 1.0);
+  EXPECT_EQ(wedge.front(), before.front());
+  EXPECT_EQ(wedge.back(), before.back());
+  EXPECT_NE(std::find(wedge.begin(), wedge.end(), Eigen::Vector3d(5, 0, 0)), wedge.end());
+  for (const Eigen::Vector3d& q : before) {
+    double d = 1e9;
+    for (std::size_t i = 1; i < wedge.size(); ++i) {
+      const Eigen::Vector3d ab = wedge[i] - wedge[i - 1];
+      const double t = std::clamp((q - wedge[i - 1]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      d = std::min(d, (wedge[i - 1] + t * ab - q).norm());
+    }
+    EXPECT_LT(d, 1e-9) << q.transpose();
+  }
+  // A circle of radius 2 in unit steps, open and ending 0.5 past its start (a line coming back
+  // round to itself does not turn back), and a closed square.
+  std::vector<Eigen::Vector3d> circle;
+  for (int k = 0; k <= 13; ++k) {
+    const double a = k * (2.0 * std::numbers::pi + 0.25) / 13;
+    circle.emplace_back(2 * std::cos(a), 2 * std::sin(a), 0);
+  }
+  unchanged(circle, false);
+  unchanged(poly({run({0, 0}, {5, 0}), run({5, 1}, {5, 5}), run({4, 5}, {0, 5}), run({0, 4}, {0, 1})}), true);
+  // Off: distance 0.
+  std::vector<Eigen::Vector3d> p = poly({run({0, 0}, {10, 0}), run({9.5, 0.4}, {5.5, 0.4})});
+  EXPECT_EQ(remove_folds(p, nullptr, false, 0.0), 0u);
+}
+
 }  // namespace
 }  // namespace fl

@@ -125,6 +125,22 @@ std::size_t merge_unresolved_bands(const TriMesh& mesh, std::vector<LineChain>& 
 //! Pieces are taken shortest first against the lines not removed. \return the pieces removed.
 std::size_t drop_crease_branches(std::vector<LineChain>& chains, double mean_edge_length, double distance);
 
+//! \brief Folds: where a polyline turns back (by more than 120°) and runs back along itself
+//! (its points within \p distance of the polyline before the tip, the last 1.5·distance of
+//! arclength not counted), the doubled stretch is cut out. A return to the line's end is a dead
+//! end: it goes, the way out stays up to the tip (and a line that starts with the way out of a
+//! dead end starts at the tip; one that is nothing but the fold keeps its longer arm). Inside
+//! the line, a step back (a return of at most 3·distance) goes and the tip stays: a corner
+//! overshot keeps its tip as the corner, a zigzag runs on from it; a longer return is out
+//! along a branch and back, and both arms go. A noisy crease band is several points wide, and
+//! its chain can run up one flank and back down the other, or step back a point between two
+//! joined pieces; the smoothed line kept the hairpin (fandisk_noisy0.3: 13 of 39 lines, 28 ē
+//! run twice). A closed polyline has no ends to cut. \p hints (per point, may be null or
+//! empty) are cut with the points; \p ends_cut (may be null) is set for an end cut. Keeps at
+//! least two points. \return the folds cut.
+std::size_t remove_folds(std::vector<Eigen::Vector3d>& points, std::vector<std::uint32_t>* hints, bool closed,
+                         double distance, std::array<bool, 2>* ends_cut = nullptr);
+
 //! \brief Parallel duplicates: a run of a chain that lies within \p distance ē of a longer chain
 //! of the same class and runs parallel to it (30°) for at least \p min_run ē is cut out (two rows
 //! of representatives in one band become one line). Crossings are kept (not parallel).

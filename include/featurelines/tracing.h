@@ -140,6 +140,11 @@ struct TracingParams {
   //! rows of vertices, and a short sharp edge beside a line is a real edge); the noisy path
   //! sets 1.5.
   double crease_branch_distance = 0.0;
+  //! A line that turns back and runs back along itself within this distance (ē) has the doubled
+  //! stretch cut out (remove_folds(), line_steps.h), in its chain and again after smoothing.
+  //! 0 = off (the CAD path: a line round the end of a wall thinner than an edge turns back
+  //! on mesh edges that are both sharp, ABC 00007681); the noisy path sets 1.
+  double fold_distance = 0.0;
   //! A C1 gap line whose two sides' median |k1| differ by less than this factor is removed
   //! (drop_featureless_lines()). 0 = off (the CAD path: its estimates are noise-free); the
   //! noisy path sets 2 (= e, the gap ratio of C1).
@@ -155,6 +160,7 @@ struct TracingResult {
   std::size_t n_junctions = 0;  //!< line ends extended onto another line (or a sharp line)
   std::size_t n_bridges = 0;    //!< holes bridged between chain ends
   std::size_t n_duplicates_removed = 0;  //!< parallel duplicate runs cut out
+  std::size_t n_folds_removed = 0;  //!< chains' folds cut out (remove_folds())
   std::size_t n_featureless_removed = 0;  //!< C1 gap lines whose two sides agree
   std::size_t n_round_creases = 0;       //!< crease chains that were the middle of a round
   std::size_t n_joined = 0;  //!< pieces joined end to end (join_at_shared_ends())
