@@ -261,7 +261,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   auto slot = [&](std::size_t v) { return std::size_t(mesh.vf_offsets[v]) + v; };
   mesh.is_boundary.assign(nv, 0);
   // Per-vertex partial counts, summed in a fixed order afterwards (deterministic).
-  std::vector<std::uint32_t> boundary_edges(nv, 0), nonmanifold_edges(nv, 0);
+  std::vector<std::uint32_t> boundary_edges(nv, 0), nonmanifold_edges(nv, 0), inconsistent_edges(nv, 0);
   std::vector<std::uint8_t> nonmanifold_vertex(nv, 0);
   std::vector<double> edge_length_sum(nv, 0.0);
   std::atomic<bool> overflow{false};
@@ -275,6 +275,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& range) {
     std::vector<std::uint32_t> local, fan_parent, count, first;
+    std::vector<int> winding;  // per neighbour u: +1 per face running v→u, −1 per face running u→v
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       sorted_ring(v, local);
       degree[v] = static_cast<std::uint32_t>(local.size());
@@ -290,15 +291,18 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
       fan_parent.resize(faces.size());
       std::iota(fan_parent.begin(), fan_parent.end(), 0u);
       count.assign(local.size(), 0);
+      winding.assign(local.size(), 0);
       first.resize(local.size());
       for (std::uint32_t j = 0; j < faces.size(); ++j) {
         const std::uint32_t* t = &mesh.triangles[3 * std::size_t(faces[j])];
+        const int at_v = t[0] == v ? 0 : t[1] == v ? 1 : 2;
         for (int i = 0; i < 3; ++i) {
           if (t[i] == v) continue;
           const std::size_t k = std::size_t(std::lower_bound(local.begin(), local.end(), t[i]) - local.begin());
           if (count[k] == 0) first[k] = j;
           else fan_parent[find_root(fan_parent, j)] = find_root(fan_parent, first[k]);
           ++count[k];
+          winding[k] += i == (at_v + 1) % 3 ? 1 : -1;
         }
       }
       const Eigen::Vector3d pv = mesh.position(v);
@@ -308,6 +312,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
         if (u > v) {
           if (count[k] == 1) ++boundary_edges[v];
           if (count[k] >= 3) ++nonmanifold_edges[v];
+          if (count[k] == 2 && winding[k] != 0) ++inconsistent_edges[v];
           edge_length_sum[v] += (mesh.position(u) - pv).norm();
         }
       }
@@ -342,6 +347,7 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
     total_length += edge_length_sum[v];
     mesh.report.n_boundary_edges += boundary_edges[v];
     mesh.report.n_nonmanifold_edges += nonmanifold_edges[v];
+    mesh.report.n_inconsistent_edges += inconsistent_edges[v];
     mesh.report.n_nonmanifold_vertices += nonmanifold_vertex[v];
     mesh.report.n_isolated_vertices += mesh.is_isolated(v);
     for (std::uint32_t u : mesh.neighbours_of(v)) n_edges += u > v;
@@ -395,7 +401,71 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
     }
     mesh.report.n_components = next;
   }
+  // A face soup whose faces disagree on their winding (30 % of fandisk's faces turned over:
+  // 581 lines for its 37, every edge read as a crease by the curvature's sign) is oriented
+  // first; a consistent mesh costs nothing here.
+  if (mesh.report.n_inconsistent_edges > 0) mesh.report.n_faces_reoriented = orient_faces(mesh);
   return mesh;
+}
+
+std::size_t orient_faces(TriMesh& mesh) {
+  const std::size_t nf = mesh.n_faces();
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  // +1 where face f runs a→b, −1 where it runs b→a, 0 where it does not hold the edge.
+  auto runs = [&](std::size_t f, std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t* t = &mesh.triangles[3 * f];
+    for (int i = 0; i < 3; ++i) {
+      if (t[i] == a && t[(i + 1) % 3] == b) return 1;
+      if (t[i] == b && t[(i + 1) % 3] == a) return -1;
+    }
+    return 0;
+  };
+  std::vector<std::uint32_t> patch(nf, kNone);
+  std::vector<std::uint8_t> flip(nf, 0);
+  std::vector<std::uint32_t> queue, members;
+  std::size_t turned = 0;
+  for (std::size_t seed = 0; seed < nf; ++seed) {
+    if (patch[seed] != kNone) continue;
+    const std::uint32_t id = static_cast<std::uint32_t>(seed);
+    patch[seed] = id;
+    queue.assign(1, id);
+    members.clear();
+    double area_kept = 0.0, area_flipped = 0.0;
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::uint32_t f = queue[head];
+      members.push_back(f);
+      const std::uint32_t* t = &mesh.triangles[3 * std::size_t(f)];
+      const Eigen::Vector3d a = mesh.position(t[0]), b = mesh.position(t[1]), c = mesh.position(t[2]);
+      (flip[f] ? area_flipped : area_kept) += (b - a).cross(c - a).norm();
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = t[i], w = t[(i + 1) % 3];
+        // The edge's other face, if it has exactly two.
+        std::uint32_t other = kNone;
+        int n_holding = 0;
+        for (std::uint32_t g : mesh.faces_of(u))
+          if (runs(g, u, w) != 0) {
+            ++n_holding;
+            if (g != f) other = g;
+          }
+        if (n_holding != 2 || other == kNone || patch[other] != kNone) continue;
+        // f runs u→w (as stored); turned over when flipped. The neighbour must run w→u.
+        const int f_runs = flip[f] ? -1 : 1;
+        flip[other] = runs(other, u, w) == f_runs;
+        patch[other] = id;
+        queue.push_back(other);
+      }
+    }
+    // The patch keeps the winding of most of its input area.
+    const bool invert = area_flipped > area_kept;
+    for (std::uint32_t f : members) {
+      if (invert) flip[f] ^= 1;
+      if (flip[f]) {
+        std::swap(mesh.triangles[3 * std::size_t(f) + 1], mesh.triangles[3 * std::size_t(f) + 2]);
+        ++turned;
+      }
+    }
+  }
+  return turned;
 }
 
 void k_ring(const TriMesh& mesh, std::uint32_t v, int k, RingScratch& scratch,

@@ -535,6 +535,7 @@ std::vector<std::string> mesh_warnings(const MeshReport& m) {
   add(m.n_nonmanifold_vertices, "non-manifold vertices");
   add(m.n_boundary_edges, "open boundary edges");
   add(m.n_isolated_vertices, "isolated vertices (kept, ignored)");
+  add(m.n_faces_reoriented, "faces turned over to agree with their neighbours' winding");
   if (m.n_components > 1) w.push_back(std::to_string(m.n_components) + " connected components");
   return w;
 }

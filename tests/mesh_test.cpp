@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "featurelines/errors.h"
+#include "featurelines/generate.h"
 #include "featurelines/mesh.h"
+#include "featurelines/pipeline.h"
 
 namespace fl {
 namespace {
@@ -177,6 +180,116 @@ TEST(Mesh, FaceGeometryGivesUnitNormalsAndAreas) {
   EXPECT_NEAR(g.normals[0], 1 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(g.normals[2], 1 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(g.areas[0], std::sqrt(3.0) / 2, 1e-12);
+}
+
+// Winding: every manifold edge's two faces run along it in opposite directions.
+std::size_t disagreeing_edges(const TriMesh& m) {
+  std::size_t bad = 0;
+  for (std::size_t f = 0; f < m.n_faces(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = m.triangles[3 * f + i], b = m.triangles[3 * f + (i + 1) % 3];
+      for (std::uint32_t g : m.faces_of(a)) {
+        if (g == f) continue;
+        for (int j = 0; j < 3; ++j)
+          if (m.triangles[3 * g + j] == a && m.triangles[3 * g + (j + 1) % 3] == b) ++bad;
+      }
+    }
+  return bad / 2;
+}
+
+double signed_volume(const TriMesh& m) {
+  double v = 0.0;
+  for (std::size_t f = 0; f < m.n_faces(); ++f)
+    v += m.position(m.triangles[3 * f]).dot(m.position(m.triangles[3 * f + 1]).cross(m.position(m.triangles[3 * f + 2])));
+  return v / 6.0;
+}
+
+// Every k-th face of a generated sphere with its corners swapped (turned over).
+std::vector<std::uint32_t> turn_over_every(std::vector<std::uint32_t> t, std::size_t k, std::size_t* n_turned) {
+  *n_turned = 0;
+  for (std::size_t f = 0; f < t.size() / 3; ++f)
+    if (f % k == 0) std::swap(t[3 * f + 1], t[3 * f + 2]), ++*n_turned;
+  return t;
+}
+
+TEST(Mesh, FacesTurnedOverInASoupAreTurnedBack) {
+  const GeneratedMesh g = generate_sphere(1.0, 3);
+  const TriMesh good = build_mesh(g.positions, g.triangles);
+  ASSERT_EQ(disagreeing_edges(good), 0u);
+  EXPECT_EQ(good.report.n_inconsistent_edges, 0u);
+  EXPECT_EQ(good.report.n_faces_reoriented, 0u);
+  const double volume = signed_volume(good);
+  EXPECT_NEAR(volume, 4.0 / 3.0 * std::numbers::pi, 0.1);  // outward, a unit sphere's volume
+  // A third of the faces turned over: they are a minority of the one patch and are turned back.
+  std::size_t turned = 0;
+  const TriMesh soup = build_mesh(g.positions, turn_over_every(g.triangles, 3, &turned));
+  EXPECT_GT(soup.report.n_inconsistent_edges, 0u);
+  EXPECT_EQ(soup.report.n_faces_reoriented, turned);
+  EXPECT_EQ(disagreeing_edges(soup), 0u);
+  EXPECT_EQ(soup.triangles, good.triangles);
+  EXPECT_NEAR(signed_volume(soup), volume, 1e-9);
+}
+
+TEST(Mesh, AConsistentMeshKeepsItsWindingAndAMajorityDecidesAPatch) {
+  GeneratedMesh g = generate_sphere(1.0, 3);
+  // Inside out, every face: consistent, so nothing is turned (its concave kinds are the input's).
+  std::vector<std::uint32_t> inside_out = g.triangles;
+  for (std::size_t f = 0; f < inside_out.size() / 3; ++f) std::swap(inside_out[3 * f + 1], inside_out[3 * f + 2]);
+  const TriMesh io = build_mesh(g.positions, inside_out);
+  EXPECT_EQ(io.report.n_faces_reoriented, 0u);
+  EXPECT_EQ(io.triangles, inside_out);
+  EXPECT_LT(signed_volume(io), 0.0);
+  // All but every third face turned over: the turned faces are most of the area, so the patch
+  // ends inside out and the third that was outward is what turns.
+  std::size_t kept = 0;
+  std::vector<std::uint32_t> t = g.triangles;
+  for (std::size_t f = 0; f < t.size() / 3; ++f)
+    if (f % 3 != 0) std::swap(t[3 * f + 1], t[3 * f + 2]);
+    else ++kept;
+  const TriMesh m = build_mesh(g.positions, t);
+  EXPECT_EQ(m.report.n_faces_reoriented, kept);
+  EXPECT_EQ(disagreeing_edges(m), 0u);
+  EXPECT_EQ(m.triangles, inside_out);
+}
+
+TEST(Mesh, AMoebiusBandIsWalkedWithoutFailing) {
+  // A Möbius band of 12 quads (24 triangles): not orientable, so one edge keeps disagreeing
+  // whatever the walk does; build_mesh must still finish and count what it turned.
+  std::vector<double> p;
+  std::vector<std::uint32_t> t;
+  const int n = 12;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / n, h = a / 2.0;
+    for (int s = -1; s <= 1; s += 2) {
+      const double r = 2.0 + 0.5 * s * std::cos(h);
+      p.insert(p.end(), {r * std::cos(a), r * std::sin(a), 0.5 * s * std::sin(h)});
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t a0 = 2 * i, a1 = 2 * i + 1;
+    // The last quad joins the first with its two sides exchanged (the half twist).
+    const std::uint32_t b0 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;
+    t.insert(t.end(), {a0, b0, a1, a1, b0, b1});
+  }
+  const TriMesh m = build_mesh(p, t);
+  EXPECT_EQ(m.n_faces(), 24u);
+  EXPECT_GE(disagreeing_edges(m), 1u);
+  EXPECT_EQ(m.report.n_nonmanifold_edges, 0u);
+}
+
+TEST(Mesh, ASoupGivesTheLinesOfTheConsistentMesh) {
+  // The rounded box (sharp edges, fillets, corners) with every fourth face turned over gives the
+  // same lines as the part itself (before the winding pass: every edge a crease).
+  const GeneratedMesh g = generate_part("rounded-box");
+  std::size_t turned = 0;
+  const ExtractResult good = extract(build_mesh(g.positions, g.triangles), ExtractParams{});
+  const ExtractResult soup = extract(build_mesh(g.positions, turn_over_every(g.triangles, 4, &turned)), ExtractParams{});
+  ASSERT_GT(turned, 0u);
+  ASSERT_EQ(soup.tracing.lines.size(), good.tracing.lines.size());
+  for (std::size_t i = 0; i < good.tracing.lines.size(); ++i) {
+    EXPECT_EQ(soup.tracing.lines[i].kind, good.tracing.lines[i].kind) << i;
+    EXPECT_EQ(soup.tracing.lines[i].points, good.tracing.lines[i].points) << i;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,12 @@ struct MeshReport {
   std::size_t n_nonmanifold_vertices = 0;      //!< vertices whose faces form more than one fan
   std::size_t n_isolated_vertices = 0;         //!< vertices referenced by no face (kept, ignored)
   std::size_t n_components = 0;                //!< connected components of the face graph
+  //! Manifold edges whose two faces ran along it the same way, in the input (a face soup
+  //! exported with some faces' corners in the other order).
+  std::size_t n_inconsistent_edges = 0;
+  //! Faces whose corners build_mesh put in the other order so that every manifold edge's two
+  //! faces agree (each patch keeps the winding of most of its area; orient_faces()).
+  std::size_t n_faces_reoriented = 0;
 };
 
 //! Indexed triangle mesh: positions (#V×3 double, row-major flat) and triangles (#F×3 uint32),
@@ -72,11 +78,22 @@ struct TriMesh {
 };
 
 //! \brief Builds the mesh: drops degenerate and duplicate faces (counted in report), builds the
-//! CSR adjacency, boundary flags, components, non-manifold counts and ē.
+//! CSR adjacency, boundary flags, components, non-manifold counts and ē, and where two faces
+//! run along a manifold edge the same way, orients the faces consistently (orient_faces()).
 //! \param positions 3·#V coordinates, all finite (checked: throws InvalidInput otherwise).
 //! \param triangles 3·#F indices < #V (checked: throws InvalidInput otherwise).
 //! \throw InvalidInput when no face survives cleaning (empty mesh).
 TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> triangles);
+
+//! \brief Consistent winding: faces reached from one another across manifold edges (exactly two
+//! faces) form a patch, walked breadth-first from its lowest face; a face whose corners run
+//! along the shared edge the same way as its (already walked) neighbour's is turned over. Each
+//! patch then keeps the winding of most of its input area, so a mesh that was consistent is
+//! never changed and an inside-out one stays inside-out (its concave kinds are the input's).
+//! A non-orientable patch (a Möbius band) keeps the edges the walk could not make agree.
+//! Needs the adjacency of build_mesh (which calls it when an edge disagrees). \return the faces
+//! turned over.
+std::size_t orient_faces(TriMesh& mesh);
 
 //! Reusable scratch for k_ring(): a visit stamp per vertex, so that a query costs O(ring size).
 struct RingScratch {
