@@ -401,11 +401,57 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
     }
     mesh.report.n_components = next;
   }
+  // A soup of open pieces whose twins at the same positions are cracks, not boundaries: welded,
+  // and built again (the welded vertices are then referenced by no face).
+  if (mesh.report.n_boundary_edges > 0) {
+    std::vector<std::uint32_t> welded_to = weld_boundary(mesh);
+    if (!welded_to.empty()) {
+      std::size_t n_welded = 0;
+      for (std::size_t v = 0; v < nv; ++v) n_welded += welded_to[v] != v;
+      std::vector<std::uint32_t> t = std::move(mesh.triangles);
+      for (std::uint32_t& v : t) v = welded_to[v];
+      const MeshReport first = mesh.report;
+      TriMesh welded = build_mesh(std::move(mesh.positions), std::move(t));
+      welded.report.n_degenerate_faces_dropped += first.n_degenerate_faces_dropped;
+      welded.report.n_duplicate_faces_dropped += first.n_duplicate_faces_dropped;
+      welded.report.n_isolated_vertices -= n_welded;  // referenced in the input
+      welded.report.n_vertices_welded = n_welded;
+      welded.welded_to = std::move(welded_to);
+      return welded;
+    }
+  }
   // A face soup whose faces disagree on their winding (30 % of fandisk's faces turned over:
   // 581 lines for its 37, every edge read as a crease by the curvature's sign) is oriented
   // first; a consistent mesh costs nothing here.
   if (mesh.report.n_inconsistent_edges > 0) mesh.report.n_faces_reoriented = orient_faces(mesh);
   return mesh;
+}
+
+std::vector<std::uint32_t> weld_boundary(const TriMesh& mesh) {
+  const std::size_t nv = mesh.n_vertices();
+  std::vector<std::uint32_t> boundary;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (mesh.is_boundary[v]) boundary.push_back(static_cast<std::uint32_t>(v));
+  auto less = [&](std::uint32_t a, std::uint32_t b) {
+    for (int k = 0; k < 3; ++k)
+      if (mesh.positions[3 * a + k] != mesh.positions[3 * b + k]) return mesh.positions[3 * a + k] < mesh.positions[3 * b + k];
+    return a < b;
+  };
+  std::sort(boundary.begin(), boundary.end(), less);
+  auto same = [&](std::uint32_t a, std::uint32_t b) {
+    return mesh.positions[3 * a] == mesh.positions[3 * b] && mesh.positions[3 * a + 1] == mesh.positions[3 * b + 1] &&
+           mesh.positions[3 * a + 2] == mesh.positions[3 * b + 2];
+  };
+  std::vector<std::uint32_t> welded_to;
+  for (std::size_t i = 1; i < boundary.size(); ++i) {
+    if (!same(boundary[i], boundary[i - 1])) continue;
+    if (welded_to.empty()) {
+      welded_to.resize(nv);
+      std::iota(welded_to.begin(), welded_to.end(), 0u);
+    }
+    welded_to[boundary[i]] = welded_to[boundary[i - 1]];  // the group's first (lowest) index
+  }
+  return welded_to;
 }
 
 std::size_t orient_faces(TriMesh& mesh) {

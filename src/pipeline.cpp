@@ -179,7 +179,26 @@ ExtractResult extract_ordered(const TriMesh& mesh, const ExtractParams& params,
 
 }  // namespace
 
-ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
+void copy_to_welded(const TriMesh& mesh, ExtractResult& r) {
+  if (mesh.welded_to.size() != mesh.n_vertices()) return;
+  const std::size_t nv = mesh.n_vertices();
+  auto copy = [&](auto& values) {
+    if (values.empty() || values.size() % nv != 0) return;
+    const std::size_t c = values.size() / nv;
+    for (std::size_t v = 0; v < nv; ++v)
+      if (const std::size_t w = mesh.welded_to[v]; w != v)
+        for (std::size_t k = 0; k < c; ++k) values[c * v + k] = values[c * w + k];
+  };
+  copy(r.frames.sigma), copy(r.frames.e1), copy(r.frames.e2), copy(r.frames.e3);
+  copy(r.saliency);
+  for (Curvatures* c : {&r.curvature, &r.line_curvature})
+    copy(c->k1), copy(c->k2), copy(c->d1), copy(c->d2), copy(c->degenerate), copy(c->near_sharp);
+  copy(r.detection.feature), copy(r.detection.convexity), copy(r.detection.line_direction);
+}
+
+namespace {
+
+ExtractResult extract_unwelded(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
   validate_params(params);  // every range of parameters.h, before any work
   ExtractResult r;
   // Impulsive noise first: every later stage would read an outlier's folded faces as a crease.
@@ -194,6 +213,15 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
       repaired.positions[3 * std::size_t(outliers.vertices[i]) + k] = outliers.repaired[3 * i + k];
   return extract_ordered(repaired, params, progress, std::move(r));
 }
+
+}  // namespace
+
+ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const ProgressFn& progress) {
+  ExtractResult r = extract_unwelded(mesh, params, progress);
+  copy_to_welded(mesh, r);
+  return r;
+}
+
 
 namespace {
 
@@ -535,6 +563,7 @@ std::vector<std::string> mesh_warnings(const MeshReport& m) {
   add(m.n_nonmanifold_vertices, "non-manifold vertices");
   add(m.n_boundary_edges, "open boundary edges");
   add(m.n_isolated_vertices, "isolated vertices (kept, ignored)");
+  add(m.n_vertices_welded, "boundary vertices welded to another at the same position");
   add(m.n_faces_reoriented, "faces turned over to agree with their neighbours' winding");
   if (m.n_components > 1) w.push_back(std::to_string(m.n_components) + " connected components");
   return w;

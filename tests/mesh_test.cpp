@@ -292,5 +292,68 @@ TEST(Mesh, ASoupGivesTheLinesOfTheConsistentMesh) {
   }
 }
 
+// A soup: every face with its own three corners (an exporter writing per-face normals).
+GeneratedMesh soup_of(const GeneratedMesh& g) {
+  GeneratedMesh s = g;
+  s.positions.clear();
+  s.triangles.clear();
+  for (std::size_t f = 0; f < g.triangles.size() / 3; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t v = g.triangles[3 * f + i];
+      s.positions.insert(s.positions.end(), {g.positions[3 * v], g.positions[3 * v + 1], g.positions[3 * v + 2]});
+      s.triangles.push_back(static_cast<std::uint32_t>(3 * f + i));
+    }
+  return s;
+}
+
+TEST(Mesh, ASoupOfOpenFacesIsWeldedAtItsCoincidentCorners) {
+  const GeneratedMesh g = generate_sphere(1.0, 2);
+  const TriMesh good = build_mesh(g.positions, g.triangles);
+  const GeneratedMesh s = soup_of(g);
+  const TriMesh m = build_mesh(s.positions, s.triangles);
+  EXPECT_EQ(m.n_vertices(), s.positions.size() / 3);  // vertex i stays vertex i
+  EXPECT_EQ(m.report.n_vertices_welded, m.n_vertices() - good.n_vertices());
+  EXPECT_EQ(m.report.n_boundary_edges, 0u);
+  EXPECT_EQ(m.report.n_components, 1u);
+  EXPECT_EQ(m.report.n_isolated_vertices, 0u);  // the welded ones were referenced in the input
+  ASSERT_EQ(m.welded_to.size(), m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const std::uint32_t w = m.welded_to[v];
+    EXPECT_LE(w, v);
+    EXPECT_EQ(m.position(w), m.position(v));
+    EXPECT_EQ(m.is_isolated(v), w != v);  // only representatives are referenced
+  }
+  EXPECT_NEAR(m.mean_edge_length, good.mean_edge_length, 1e-12);
+  // A genuinely open surface (a plane: its boundary vertices all differ) is not touched.
+  const TriMesh plane = build_mesh(generate_plane(8, 1.0).positions, generate_plane(8, 1.0).triangles);
+  EXPECT_GT(plane.report.n_boundary_edges, 0u);
+  EXPECT_TRUE(plane.welded_to.empty());
+  EXPECT_EQ(plane.report.n_vertices_welded, 0u);
+}
+
+TEST(Mesh, ASoupGivesTheLinesOfItsWeldedMeshAndEveryCornerItsValues) {
+  const GeneratedMesh g = generate_part("rounded-box");
+  const ExtractResult good = extract(build_mesh(g.positions, g.triangles), ExtractParams{});
+  const GeneratedMesh s = soup_of(g);
+  const TriMesh m = build_mesh(s.positions, s.triangles);
+  const ExtractResult soup = extract(m, ExtractParams{});
+  ASSERT_EQ(soup.tracing.lines.size(), good.tracing.lines.size());
+  auto length = [](const FeatureLine& l) {
+    double L = 0.0;
+    for (std::size_t i = 1; i < l.points.size(); ++i) L += (l.points[i] - l.points[i - 1]).norm();
+    return L;
+  };
+  double total_good = 0.0, total_soup = 0.0;
+  for (const FeatureLine& l : good.tracing.lines) total_good += length(l);
+  for (const FeatureLine& l : soup.tracing.lines) total_soup += length(l);
+  EXPECT_NEAR(total_soup, total_good, 1e-6 * total_good);
+  // Corner 3f+i of the soup is vertex triangles[3f+i] of the part: the same curvature and flags.
+  for (std::size_t c = 0; c < s.triangles.size(); ++c) {
+    const std::uint32_t v = g.triangles[c];
+    ASSERT_NEAR(soup.curvature.k1[c], good.curvature.k1[v], 1e-9) << c;
+    ASSERT_EQ(soup.detection.feature[c], good.detection.feature[v]) << c;
+  }
+}
+
 }  // namespace
 }  // namespace fl

@@ -24,6 +24,9 @@ struct MeshReport {
   //! Faces whose corners build_mesh put in the other order so that every manifold edge's two
   //! faces agree (each patch keeps the winding of most of its area; orient_faces()).
   std::size_t n_faces_reoriented = 0;
+  //! Vertices on open boundaries at exactly the position of another boundary vertex, merged
+  //! into it (a soup written with each face's or each patch's own corners; weld_boundary()).
+  std::size_t n_vertices_welded = 0;
 };
 
 //! Indexed triangle mesh: positions (#V×3 double, row-major flat) and triangles (#F×3 uint32),
@@ -39,6 +42,10 @@ struct TriMesh {
   std::vector<std::uint8_t> is_boundary;   //!< #V; 1 where the vertex lies on an open boundary
   std::vector<std::uint32_t> component;    //!< #V; component id (isolated vertices: UINT32_MAX)
   double mean_edge_length = 0.0;           //!< ē over the unique edges; the unit of lengths
+  //! #V where build_mesh welded vertices (else empty): the vertex a vertex was merged into,
+  //! itself for the rest. A welded vertex is referenced by no face; its outputs are its
+  //! representative's (copy_to_welded(), pipeline.h).
+  std::vector<std::uint32_t> welded_to;
   MeshReport report;
 
   std::size_t n_vertices() const { return positions.size() / 3; }
@@ -78,8 +85,10 @@ struct TriMesh {
 };
 
 //! \brief Builds the mesh: drops degenerate and duplicate faces (counted in report), builds the
-//! CSR adjacency, boundary flags, components, non-manifold counts and ē, and where two faces
-//! run along a manifold edge the same way, orients the faces consistently (orient_faces()).
+//! CSR adjacency, boundary flags, components, non-manifold counts and ē; where boundary
+//! vertices share a position, welds them (weld_boundary()) and builds again; and where two
+//! faces run along a manifold edge the same way, orients the faces consistently
+//! (orient_faces()).
 //! \param positions 3·#V coordinates, all finite (checked: throws InvalidInput otherwise).
 //! \param triangles 3·#F indices < #V (checked: throws InvalidInput otherwise).
 //! \throw InvalidInput when no face survives cleaning (empty mesh).
@@ -94,6 +103,14 @@ TriMesh build_mesh(std::vector<double> positions, std::vector<std::uint32_t> tri
 //! Needs the adjacency of build_mesh (which calls it when an edge disagrees). \return the faces
 //! turned over.
 std::size_t orient_faces(TriMesh& mesh);
+
+//! \brief Open-boundary vertices with exactly the same coordinates (bitwise, as the STL reader
+//! welds) as one vertex: each group's lowest index. A mesh exported with each face's own
+//! corners (or each patch's: split at its sharp edges) is a soup of open pieces whose features
+//! are cracks; the interior and the genuinely open boundaries have no such twins, so nothing
+//! else moves. \return #V, the vertex each vertex merges into (itself for most), or empty when
+//! no two boundary vertices coincide.
+std::vector<std::uint32_t> weld_boundary(const TriMesh& mesh);
 
 //! Reusable scratch for k_ring(): a visit stamp per vertex, so that a query costs O(ring size).
 struct RingScratch {

@@ -187,6 +187,11 @@ void area_weighted_orientation(const TriMesh& mesh, const FaceGeometry& faces, s
 ExtractResult extract(const TriMesh& mesh, const ExtractParams& params = {},
                       const ProgressFn& progress = {});
 
+//! Where build_mesh welded vertices (TriMesh::welded_to), each welded vertex's per-vertex
+//! results become its representative's, so that vertex i of the input has its values in
+//! vertices.ply and Python; extract() calls it.
+void copy_to_welded(const TriMesh& mesh, ExtractResult& result);
+
 //! How the vertex PLY is coloured: by line kind (red convex, blue concave, green inflection,
 //! grey otherwise; Fig. 1), by continuity (red C0, yellow C1; Fig. 2) or by segmentation
 //! region (region_colour(); needs a segmentation, grey without one).
