@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -1202,7 +1203,13 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
     // of connect_ends_to_lines()) is a fillet boundary between two sharp edges or junctions,
     // however short: kept down to short_c1_length.
     if (is_spur(pl, ebar, params.min_length, params.short_c1_length)) {
-      if (pl.sharp_edges_only) {
+      // A sharp chain on mesh vertices from corner to corner (or junction) is one edge of the
+      // part however short (a coarse box: 3.5 ē from corner to corner); it goes with the short
+      // sharp pieces below, which keep what covers new ground and meets the other lines.
+      const bool corner_to_corner = params.short_c0_length > 0.0 && pl.c0 && pl.on_vertices && pl.end_fixed[0] &&
+                                    pl.end_fixed[1] && pl.hints.size() == pl.points.size() &&
+                                    chain_length(pl) >= params.short_c0_length * ebar;
+      if (pl.sharp_edges_only || corner_to_corner) {
         short_sharp.push_back(std::move(line));
         short_sharp_vertices.push_back(pl.hints);
       } else {
@@ -1242,6 +1249,42 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
       for_cells_around(covered_by, p, tau, [&](const Eigen::Vector3d& q) { near = near || (q - p).norm() <= tau; });
       return near;
     };
+    // Short sharp pieces meeting end to end (at a shared vertex) are a network; one at least as
+    // long as a line (min_length) is a feature all along (short_c0_length > 0). On a coarse CAD mesh every edge of a
+    // box is a piece shorter than min_length between two corners, and none met a longer line:
+    // a cube with four mesh edges per side had no line at all (recall 0; six per side: 1.000).
+    std::vector<std::uint8_t> in_long_network(short_sharp.size(), 0);
+    {
+      std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> at_vertex;  // end vertex -> pieces
+      for (std::size_t i = 0; i < short_sharp.size(); ++i) {
+        const std::vector<std::uint32_t>& vs = short_sharp_vertices[i];
+        if (vs.size() != short_sharp[i].points.size() || vs.empty()) continue;
+        at_vertex[vs.front()].push_back(std::uint32_t(i));
+        if (vs.back() != vs.front()) at_vertex[vs.back()].push_back(std::uint32_t(i));
+      }
+      std::vector<std::uint32_t> parent(short_sharp.size());
+      std::iota(parent.begin(), parent.end(), 0u);
+      auto root = [&](std::uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      for (const auto& [v, pieces] : at_vertex)
+        for (std::size_t k = 1; k < pieces.size(); ++k) parent[root(pieces[k])] = root(pieces[0]);
+      std::vector<double> network_length(short_sharp.size(), 0.0);
+      std::vector<std::uint32_t> network_size(short_sharp.size(), 0);
+      for (std::size_t i = 0; i < short_sharp.size(); ++i) {
+        double len = 0.0;
+        for (std::size_t k = 1; k < short_sharp[i].points.size(); ++k)
+          len += (short_sharp[i].points[k] - short_sharp[i].points[k - 1]).norm();
+        network_length[root(std::uint32_t(i))] += len;
+        ++network_size[root(std::uint32_t(i))];
+      }
+      for (std::size_t i = 0; i < short_sharp.size(); ++i) {
+        const std::uint32_t r = root(std::uint32_t(i));
+        in_long_network[i] = params.short_c0_length > 0.0 && network_size[r] >= 2 &&
+                             network_length[r] >= params.min_length * ebar;
+      }
+    }
     for (std::size_t i = 0; i < short_sharp.size(); ++i) {
       FeatureLine& l = short_sharp[i];
       const std::vector<std::uint32_t>& vs = short_sharp_vertices[i];
@@ -1259,7 +1302,7 @@ std::vector<FeatureLine> emit_lines(const TriMesh& mesh, const std::vector<LineC
       // Only a piece that meets the kept lines (between junctions), not an isolated one: on a
       // bumpy mesh single edges turn by φ here and there, and such spurs stay dropped.
       const bool front = near_kept(l.points.front()), back = near_kept(l.points.back());
-      const bool attached = front || back;
+      const bool attached = front || back || in_long_network[i];
       // A bridge across from one kept line to another, at least 1 ē long, not a run along one:
       // its middle stands off the kept lines by at least 0.4 of its chord (the hex nut's edge:
       // 1.5 ē long, 0.5; pieces beside a kept line on crank.off: 0.06-0.2; the sub-ē pieces

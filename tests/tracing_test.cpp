@@ -106,8 +106,13 @@ TEST(Tracing, ASharpEdgeShorterThanTheToleranceBetweenTwoLinesIsALine) {
 }
 
 TEST(Tracing, CubeGivesTwelveStraightSharpLinesBetweenCorners) {
+  // Down to a coarse box: with 4 mesh edges a side an edge is 3.5 ē from corner to corner,
+  // under min_length, and no longer line is there for it to meet (none was drawn before).
+  // (With 3 a side, 8 of the 12: docs/method.md, "Edges from corner to corner".)
+  for (int per_edge : {10, 4})
   for (bool inside_out : {false, true}) {
-    GeneratedMesh g = generate_cube(2.0, 10);
+    SCOPED_TRACE(per_edge);
+    GeneratedMesh g = generate_cube(2.0, per_edge);
     if (inside_out) flip_orientation(g);
     const ExtractResult r = extract(test::mesh_of(g));
     ASSERT_EQ(r.tracing.lines.size(), 12u);
@@ -154,9 +159,14 @@ TEST(Tracing, LongMinimumLengthDropsEverySpur) {
   const TriMesh m = test::mesh_of(generate_cube(2.0, 10));
   ExtractParams p;
   p.tracing.min_length = 100.0;  // edges are 10 mean edge lengths long
+  p.tracing.short_c0_length = 0.0;  // corner to corner, they would stay (the next test)
   const ExtractResult r = extract(m, p);
   EXPECT_TRUE(r.tracing.lines.empty());
   EXPECT_EQ(r.tracing.n_spurs_dropped, 12u);
+  // With the default short_c0_length the twelve edges run from corner to corner, 210 ē of
+  // them meeting end to end: every one stays, min_length or not.
+  p.tracing.short_c0_length = 1.0;
+  EXPECT_EQ(extract(m, p).tracing.lines.size(), 12u);
 }
 
 TEST(Tracing, LocalisationOnTheC1ProfilesAloneGivesTheSameLines) {

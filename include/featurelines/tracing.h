@@ -111,6 +111,12 @@ struct TracingParams {
   //! short on small CAD features (ABC 00007023: 3.3 ē). 0 = off (the noisy path: its short C1
   //! pieces beside noisy creases are noise).
   double short_c1_length = 1.0;
+  //! A sharp line on mesh vertices (CAD path) shorter than min_length whose both ends sit on
+  //! corners or junctions is one edge of the part, kept down to this length (in ē) where it
+  //! covers new ground and meets the other lines, or belongs to a run of such edges at least
+  //! min_length long (emit_lines()): on a coarse CAD mesh a box's edge is 3.5 ē from corner to
+  //! corner. 0 = off.
+  double short_c0_length = 1.0;
   //! Bridge holes between chain ends by direction continuity (bridge_gaps(), line_steps.h).
   bool bridge_gaps = true;
   BridgeParams bridge;
