@@ -255,7 +255,11 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
       if (w[i] == 0) continue;
       const double r = model.rg(s.x[i], gi);
       const VecK j = gi.template head<K>();
-      A.noalias() += (w[i] * j) * j.transpose();  // fixed size: inlined, unlike rankUpdate
+      const VecK wj = w[i] * j;
+      // The lower triangle only: ldlt() reads no other entry, and each entry is the same
+      // product (w·j_r)·j_c summed in the same order as the full outer product (the same bits).
+      for (int c = 0; c < K; ++c)
+        for (int rr = c; rr < K; ++rr) A(rr, c) += wj[rr] * j[c];
       g += (w[i] * r) * j;
     }
     bool improved = false;
