@@ -229,6 +229,15 @@ VectorXd retract_of(const VectorXd& q, const Eigen::Matrix<double, M::K, 1>& d) 
 
 // Levenberg–Marquardt with the analytic Jacobian on weights w (fixed during the call); the
 // normal equations are accumulated point by point (K ≤ 8), no n × K matrix is formed.
+// A round ends at the first accepted step that lowers the cost by less than kGainStop of it
+// (session 14; was 1e-10). On surfaces no type fits exactly (the subdivided fandisk's facets)
+// the curved types crawl along a valley of near-equivalent fits with relative gains of
+// 1e-3–1e-6 per step up to the iteration cap; the next reweighting round starts again from
+// where this one stopped, so a crawl is cut short, not a converging fit (the right type on its
+// surface gains orders of magnitude more per step). Measured on the fandisk: segment_regions
+// CPU −16 % (1e-4: −20 %, 1e-3: −28 % but ABC 00007681 completeness 0.906 → 0.852);
+// docs/method.md, "Speed".
+constexpr double kGainStop = 1e-5;
 template <typename M>
 void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& q, int iterations) {
   constexpr int K = M::K;
@@ -278,7 +287,7 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
         q = p;
         cost = c;
         lambda = std::max(lambda / 3, 1e-12);
-        improved = gain > 1e-10 * std::max(cost, 1e-30) && d.norm() > 1e-12;
+        improved = gain > kGainStop * std::max(cost, 1e-30) && d.norm() > 1e-12;
         break;
       }
       lambda *= 4;
