@@ -211,17 +211,6 @@ struct Work {
 };
 
 template <typename M>
-double weighted_rms(const Work& s, const VectorXd& q) {
-  const M model(q);
-  double sum = 0;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
-    const double r = model.r(s.x[i]);
-    sum += s.w[i] * r * r;
-  }
-  return std::sqrt(sum);
-}
-
-template <typename M>
 VectorXd retract_of(const VectorXd& q, const Eigen::Matrix<double, M::K, 1>& d) {
   if constexpr (requires { M::template retract<M::K>(q, d); }) return M::template retract<M::K>(q, d);
   else return M::retract(q, d);
@@ -238,8 +227,11 @@ VectorXd retract_of(const VectorXd& q, const Eigen::Matrix<double, M::K, 1>& d) 
 // CPU −16 % (1e-4: −20 %, 1e-3: −28 % but ABC 00007681 completeness 0.906 → 0.852);
 // docs/method.md, "Speed".
 constexpr double kGainStop = 1e-5;
+// cost0: the cost of q on w when the caller has it (robust_refine: from the residuals it just
+// computed for the weights, the same sum in the same order), else NaN.
 template <typename M>
-void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& q, int iterations) {
+void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& q, int iterations,
+                         double cost0 = std::numeric_limits<double>::quiet_NaN()) {
   constexpr int K = M::K;
   using MatK = Eigen::Matrix<double, K, K>;
   using VecK = Eigen::Matrix<double, K, 1>;
@@ -254,7 +246,7 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
     }
     return c;
   };
-  double cost = cost_of(q), lambda = 1e-3;
+  double cost = std::isnan(cost0) ? cost_of(q) : cost0, lambda = 1e-3;
   Grad gi = Grad::Zero();
   for (int it = 0; it < iterations; ++it) {
     MatK A = MatK::Zero();
@@ -299,12 +291,25 @@ void levenberg_marquardt(const Work& s, const std::vector<double>& w, VectorXd& 
 // Reweighted refinement: rounds of LM, each with weights from the last residuals: Huber first
 // (convex, safe from a rough start), then Tukey's biweight, which drops points far off the
 // surface entirely (another face's points left in a region).
+// Returns the RMS of the result on the set's own weights (√Σ w·r², points in order), from the
+// last round's residual pass; that round's weights, for a round that does not follow, are not
+// made. Each later round's starting cost is summed from the residuals of the weights' pass
+// (session 14: two point passes fewer per type fit, the same numbers).
 template <typename M>
-void robust_refine(const Work& s, VectorXd& q, const FitParams& params, double unit) {
+double robust_refine(const Work& s, VectorXd& q, const FitParams& params, double unit) {
   std::vector<double> w = s.w, a(s.x.size()), sorted;
+  double cost = std::numeric_limits<double>::quiet_NaN();
   for (int round = 0; round < 5; ++round) {
-    levenberg_marquardt<M>(s, w, q, params.iterations);
+    levenberg_marquardt<M>(s, w, q, params.iterations, cost);
     const M model(q);
+    if (round == 4) {
+      double sum = 0;
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        const double r = model.r(s.x[i]);
+        sum += s.w[i] * r * r;
+      }
+      return std::sqrt(sum);
+    }
     for (std::size_t i = 0; i < s.x.size(); ++i) a[i] = std::abs(model.r(s.x[i]));
     sorted = a;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
@@ -319,7 +324,13 @@ void robust_refine(const Work& s, VectorXd& q, const FitParams& params, double u
         w[i] = u < 1 ? s.w[i] * (1 - u * u) * (1 - u * u) : 0.0;
       }
     }
+    // The next round's starting cost, as levenberg_marquardt's cost_of sums it (zero weights
+    // skipped, (w·r)·r in point order; |r| squares to the same bits).
+    cost = 0;
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (w[i] != 0) cost += w[i] * a[i] * a[i];
   }
+  return kInf;  // not reached
 }
 
 // Smallest-eigenvalue eigenvector of a symmetric 3×3 matrix.
@@ -572,13 +583,13 @@ double refine_type(const Work& s, PrimitiveType type, double unit, double scale,
   const double u = unit / scale;
   double rms = kInf;
   switch (type) {
-    case PrimitiveType::plane: robust_refine<PlaneModel>(s, q, params, u), rms = weighted_rms<PlaneModel>(s, q); break;
-    case PrimitiveType::sphere: robust_refine<SphereModel>(s, q, params, u), rms = weighted_rms<SphereModel>(s, q); break;
+    case PrimitiveType::plane: rms = robust_refine<PlaneModel>(s, q, params, u); break;
+    case PrimitiveType::sphere: rms = robust_refine<SphereModel>(s, q, params, u); break;
     case PrimitiveType::cylinder:
-      robust_refine<CylinderModel>(s, q, params, u), rms = weighted_rms<CylinderModel>(s, q);
+      rms = robust_refine<CylinderModel>(s, q, params, u);
       break;
-    case PrimitiveType::cone: robust_refine<ConeModel>(s, q, params, u), rms = weighted_rms<ConeModel>(s, q); break;
-    case PrimitiveType::torus: robust_refine<TorusModel>(s, q, params, u), rms = weighted_rms<TorusModel>(s, q); break;
+    case PrimitiveType::cone: rms = robust_refine<ConeModel>(s, q, params, u); break;
+    case PrimitiveType::torus: rms = robust_refine<TorusModel>(s, q, params, u); break;
     case PrimitiveType::freeform: break;
   }
   rms *= scale;
