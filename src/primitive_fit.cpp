@@ -664,6 +664,37 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
   return fit_type_on(s, centre, scale, type, unit, params, rms, q);
 }
 
+Primitive fit_primitive_type_staged(const PointSet& pts, PrimitiveType type, double unit, double sub_bound,
+                                    double& rms_sub, double& rms, const FitParams& params) {
+  if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
+      pts.weights.size() != pts.points.size())
+    throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
+  if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
+  const int max_points = std::max(params.max_points, 50);
+  const int choice_points = std::clamp(params.choice_points, 50, max_points);
+  Vector3d centre;
+  double scale = 1;
+  const Work sub = prepare(pts, choice_points, centre, scale);
+  VectorXd q;
+  Primitive p = fit_type_on(sub, centre, scale, type, unit, params, rms_sub, q);
+  rms = kInf;
+  if (!(rms_sub <= sub_bound)) return p;
+  // As fit_primitive refits its chosen type: on all (up to max_points) points, in the
+  // subsample's frame and from its parameters.
+  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
+  if ((pts.points.size() + stride_full - 1) / stride_full <= sub.x.size()) {
+    rms = rms_sub;  // the subsample is every point the full fit would see
+    return p;
+  }
+  const Work full = prepare(pts, max_points, centre, scale, true);
+  const double r = refine_type(full, type, unit, scale, params, q);
+  if (!std::isfinite(r)) return p;
+  const Primitive pf = to_primitive(type, q, centre, scale);
+  if (type == PrimitiveType::cone && !(pf.half_angle_deg > 0.5 && pf.half_angle_deg < 89.5)) return p;
+  rms = r;
+  return pf;
+}
+
 namespace {
 
 // s is a special (or limiting) case of t: a plane of every other type (infinite radius, a

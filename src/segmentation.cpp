@@ -1674,18 +1674,14 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       // would (the union's RMS as t is what the choice reports when it picks t), at one fit
       // instead of up to five; only candidates that pass get the full choice.
       const PointSet union_points = region_points(mesh, geo, both, max_pts);
-      double rms_t = kInf;
       // A pre-test on the choice subsample first (session 11): a pair whose union fits type t
       // on choice_points points no better than twice the allowed RMS is out, at a fifth of the
       // full fit's cost; the factor 2 is margin for the subsample's RMS differing from the full
-      // set's (docs/method.md, "Speed").
-      if (union_points.points.size() > static_cast<std::size_t>(params.fit.choice_points)) {
-        FitParams pre = params.fit;
-        pre.max_points = std::max(params.fit.choice_points, 50);
-        fit_primitive_type(union_points, t, ebar, rms_t, pre);
-        if (!(rms_t <= 2.0 * allowed)) return false;
-      }
-      fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
+      // set's (docs/method.md, "Speed"). The full fit of t then starts from the subsample's
+      // parameters, as fit_primitive's refit does (session 14; it started again from the
+      // closed form).
+      double rms_sub = kInf, rms_t = kInf;
+      fit_primitive_type_staged(union_points, t, ebar, 2.0 * allowed, rms_sub, rms_t, params.fit);
       if (!(rms_t <= allowed)) return false;
       fu = fit_primitive(union_points, ebar, params.fit);
       return fu.primitive.type == t && fu.rms <= allowed;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -248,6 +249,30 @@ TEST(PrimitiveFit, ChoiceOnSubsampleRefitsTheWinnerOnAllPoints) {
   EXPECT_NEAR(f.primitive.radius, direct.radius, 1e-4 * 2.15);
   EXPECT_LT((f.primitive.point - direct.point).norm(), 1e-4);
   EXPECT_LT(angle_deg(f.primitive.axis, direct.axis), 1e-3);
+}
+
+// The staged one-type fit (the merge's test): on the choice subsample first, then refined on
+// all points from there. The torus of 1440 points: the subsample's RMS is the choice's entry
+// for the torus, the refined fit is fit_primitive's chosen torus (the same refit, bit for bit);
+// a plane is out at the subsample (RMS far above a bound of one unit) and not refined.
+TEST(PrimitiveFit, StagedTypeFitIsTheChoicesRefit) {
+  const PointSet s = sample(torus_patch, 120, 12, 0.1 * kUnit, kFrame);  // 1440 points
+  fl::FitParams params;
+  params.choice_points = 300;
+  const fl::PrimitiveFit f = fl::fit_primitive(s, kUnit, params);
+  ASSERT_EQ(f.primitive.type, PrimitiveType::torus);
+  double rms_sub = 0, rms = 0;
+  const fl::Primitive t = fl::fit_primitive_type_staged(s, PrimitiveType::torus, kUnit, 1.0, rms_sub, rms, params);
+  EXPECT_EQ(rms, f.rms);
+  EXPECT_EQ(t.minor_radius, f.primitive.minor_radius);
+  EXPECT_NEAR(t.minor_radius, 0.25, 5e-3 * 0.25);  // noise ±0.005 per coordinate: 2 % of r
+  EXPECT_NEAR(t.radius, 2.15, 1e-3 * 2.15);
+  EXPECT_LT(rms, 0.1 * kUnit);  // at the noise (uniform ±0.1 ē per coordinate)
+  EXPECT_GT(rms_sub, 0.0);
+  double plane_sub = 0, plane = 0;
+  fl::fit_primitive_type_staged(s, PrimitiveType::plane, kUnit, kUnit, plane_sub, plane, params);
+  EXPECT_GT(plane_sub, kUnit);  // a quarter tube of r = 0.25 = 5 units is no plane
+  EXPECT_EQ(plane, std::numeric_limits<double>::infinity());
 }
 
 // parallel_types fits the types after the plane at once and drops what the one-by-one order

@@ -69,6 +69,14 @@ struct PointSet {
 Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
                              const FitParams& params = {});
 
+//! \brief One type in two stages, as fit_primitive() refits its chosen type: first on at most
+//! params.choice_points of the points (its RMS in \p rms_sub, model units); when that is at
+//! most \p sub_bound, refined on up to params.max_points from the subsample's parameters (its
+//! RMS in \p rms; +inf when the subsample's fit is above the bound or a fit failed). A pre-test
+//! that rejects most candidates cheaply, then the full fit without a second closed-form start.
+Primitive fit_primitive_type_staged(const PointSet& pts, PrimitiveType type, double unit, double sub_bound,
+                                    double& rms_sub, double& rms, const FitParams& params = {});
+
 //! \brief Fits plane, sphere, cylinder, cone, torus; of the types within tolerance of the best
 //! keeps one no other nested in it (a plane in all, sphere in torus, cylinder in cone/torus),
 //! by preference plane, cylinder, cone, sphere, torus unless a later one fits clearly better;
