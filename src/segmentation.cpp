@@ -1122,10 +1122,17 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
 
   // 5. A primitive per surviving component (the core, away from the lines).
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
+  // The cores' fits steer the floods and give the noise level; the regions are fitted again on
+  // all their faces in step 7. They keep the model choice's subsample fit (no refit of the
+  // chosen type on max_points points: a third of their cost; session 14, docs/method.md
+  // "Speed"). The split's fits keep their refit: without it the noisy revolved part's split
+  // came apart differently (seed 1 completeness 0.961 → 0.943) at no further gain.
+  FitParams core_params = params.fit;
+  core_params.max_points = std::clamp(params.fit.choice_points, 50, std::max(params.fit.max_points, 50));
   std::vector<Primitive> core(comps.size());
   tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
     if (comps[c].empty()) return;
-    core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+    core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, core_params).primitive;
   });
   // Cores no primitive fits are split before the band is handed out, so that band faces go to
   // the part whose surface they lie on (a freeform core would only attract them by hops).
@@ -1187,7 +1194,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     // Only what changed is fitted again (a freeform core that did not split stays freeform).
     tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
       if (refit[c])
-        core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+        core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, core_params).primitive;
     });
   }
 
