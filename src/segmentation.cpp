@@ -1213,18 +1213,23 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
     using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
-    // The items of face f: its unlabelled neighbours with their cost to f's region.
+    // The items of face f: its unlabelled neighbours with their cost to f's region. An item
+    // depends only on (face, region), so an unlabelled face remembers the region of the last
+    // item queued for it as label −2 − region (still < 0: unlabelled) and the same item is not
+    // costed and queued again: it would pop right after its twin and be skipped (the same
+    // labels; most band faces have two neighbours in the region that reaches them).
     auto items_of = [&](std::uint32_t f, auto&& emit) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || label[g] >= 0) continue;
+        if (g < 0 || label[g] >= 0 || label[g] == -2 - reg) continue;
         if (limit < kInf) {
           const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
-          if (reach <= limit) emit(Item{cost, static_cast<std::uint32_t>(g), reg});
+          if (reach <= limit) emit(Item{cost, static_cast<std::uint32_t>(g), reg}), label[g] = -2 - reg;
           continue;
         }
         emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
+        label[g] = -2 - reg;
       }
     };
     // The first items, in parallel: the items are totally ordered (cost, face, region), so the
@@ -1242,6 +1247,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
             const std::int32_t f = adj[3 * g + k];
             if (f < 0 || label[f] < 0) continue;
             const std::int32_t reg = label[f];
+            // the same item from an earlier neighbour in the same region: once is enough
+            if ((k >= 1 && adj[3 * g] >= 0 && label[adj[3 * g]] == reg) ||
+                (k == 2 && adj[3 * g + 1] >= 0 && label[adj[3 * g + 1]] == reg))
+              continue;
             if (limit < kInf) {
               const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
               if (reach <= limit) v.push_back(Item{cost, static_cast<std::uint32_t>(g), reg});
@@ -1253,6 +1262,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       });
       for (const auto& v : local) first.insert(first.end(), v.begin(), v.end());
     }
+    for (const auto& [c, g, reg] : first) label[g] = -2 - reg;  // queued (items_of, above)
     Queue pq(std::greater<Item>(), std::move(first));
     auto push_neighbours = [&](std::uint32_t f) { items_of(f, [&](const Item& it) { pq.push(it); }); };
     while (!pq.empty()) {
