@@ -1122,10 +1122,17 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
 
   // 5. A primitive per surviving component (the core, away from the lines).
   const auto max_pts = static_cast<std::size_t>(std::max(params.fit.max_points, 50));
+  // The cores' fits steer the floods and give the noise level; the regions are fitted again on
+  // all their faces in step 7. They keep the model choice's subsample fit (no refit of the
+  // chosen type on max_points points: a third of their cost; session 14, docs/method.md
+  // "Speed"). The split's fits keep their refit: without it the noisy revolved part's split
+  // came apart differently (seed 1 completeness 0.961 → 0.943) at no further gain.
+  FitParams core_params = params.fit;
+  core_params.max_points = std::clamp(params.fit.choice_points, 50, std::max(params.fit.max_points, 50));
   std::vector<Primitive> core(comps.size());
   tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
     if (comps[c].empty()) return;
-    core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+    core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, core_params).primitive;
   });
   // Cores no primitive fits are split before the band is handed out, so that band faces go to
   // the part whose surface they lie on (a freeform core would only attract them by hops).
@@ -1187,7 +1194,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
     // Only what changed is fitted again (a freeform core that did not split stays freeform).
     tbb::parallel_for(std::size_t(0), comps.size(), [&](std::size_t c) {
       if (refit[c])
-        core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, params.fit).primitive;
+        core[c] = fit_primitive(region_points(mesh, geo, comps[c], max_pts), ebar, core_params).primitive;
     });
   }
 
@@ -1206,18 +1213,23 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   auto flood = [&](double limit) {
     using Item = std::tuple<double, std::uint32_t, std::int32_t>;
     using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
-    // The items of face f: its unlabelled neighbours with their cost to f's region.
+    // The items of face f: its unlabelled neighbours with their cost to f's region. An item
+    // depends only on (face, region), so an unlabelled face remembers the region of the last
+    // item queued for it as label −2 − region (still < 0: unlabelled) and the same item is not
+    // costed and queued again: it would pop right after its twin and be skipped (the same
+    // labels; most band faces have two neighbours in the region that reaches them).
     auto items_of = [&](std::uint32_t f, auto&& emit) {
       const std::int32_t reg = label[f];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t g = adj[3 * f + k];
-        if (g < 0 || label[g] >= 0) continue;
+        if (g < 0 || label[g] >= 0 || label[g] == -2 - reg) continue;
         if (limit < kInf) {
           const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
-          if (reach <= limit) emit(Item{cost, static_cast<std::uint32_t>(g), reg});
+          if (reach <= limit) emit(Item{cost, static_cast<std::uint32_t>(g), reg}), label[g] = -2 - reg;
           continue;
         }
         emit(Item{face_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar), static_cast<std::uint32_t>(g), reg});
+        label[g] = -2 - reg;
       }
     };
     // The first items, in parallel: the items are totally ordered (cost, face, region), so the
@@ -1235,6 +1247,10 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
             const std::int32_t f = adj[3 * g + k];
             if (f < 0 || label[f] < 0) continue;
             const std::int32_t reg = label[f];
+            // the same item from an earlier neighbour in the same region: once is enough
+            if ((k >= 1 && adj[3 * g] >= 0 && label[adj[3 * g]] == reg) ||
+                (k == 2 && adj[3 * g + 1] >= 0 && label[adj[3 * g + 1]] == reg))
+              continue;
             if (limit < kInf) {
               const auto [reach, cost] = face_reach_cost(mesh, static_cast<std::uint32_t>(g), core[reg], ebar);
               if (reach <= limit) v.push_back(Item{cost, static_cast<std::uint32_t>(g), reg});
@@ -1246,6 +1262,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       });
       for (const auto& v : local) first.insert(first.end(), v.begin(), v.end());
     }
+    for (const auto& [c, g, reg] : first) label[g] = -2 - reg;  // queued (items_of, above)
     Queue pq(std::greater<Item>(), std::move(first));
     auto push_neighbours = [&](std::uint32_t f) { items_of(f, [&](const Item& it) { pq.push(it); }); };
     while (!pq.empty()) {
@@ -1674,18 +1691,14 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
       // would (the union's RMS as t is what the choice reports when it picks t), at one fit
       // instead of up to five; only candidates that pass get the full choice.
       const PointSet union_points = region_points(mesh, geo, both, max_pts);
-      double rms_t = kInf;
       // A pre-test on the choice subsample first (session 11): a pair whose union fits type t
       // on choice_points points no better than twice the allowed RMS is out, at a fifth of the
       // full fit's cost; the factor 2 is margin for the subsample's RMS differing from the full
-      // set's (docs/method.md, "Speed").
-      if (union_points.points.size() > static_cast<std::size_t>(params.fit.choice_points)) {
-        FitParams pre = params.fit;
-        pre.max_points = std::max(params.fit.choice_points, 50);
-        fit_primitive_type(union_points, t, ebar, rms_t, pre);
-        if (!(rms_t <= 2.0 * allowed)) return false;
-      }
-      fit_primitive_type(union_points, t, ebar, rms_t, params.fit);
+      // set's (docs/method.md, "Speed"). The full fit of t then starts from the subsample's
+      // parameters, as fit_primitive's refit does (session 14; it started again from the
+      // closed form).
+      double rms_sub = kInf, rms_t = kInf;
+      fit_primitive_type_staged(union_points, t, ebar, 2.0 * allowed, rms_sub, rms_t, params.fit);
       if (!(rms_t <= allowed)) return false;
       fu = fit_primitive(union_points, ebar, params.fit);
       return fu.primitive.type == t && fu.rms <= allowed;
