@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <Eigen/Geometry>
 #include <chrono>
@@ -482,10 +483,26 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
     });
   }
   rings.clear();  // no later stage reads a stored ring (the reported estimate gathers its own)
+  // The segmentation's mesh-only inputs are built beside the tracing, which is serial.
+  SegmentationMesh segmentation_mesh;
+  tbb::task_group beside_tracing;
+  struct WaitOnUnwind {  // a cancelled or failed tracing must not leave the task running
+    tbb::task_group& group;
+    bool waited = false;
+    ~WaitOnUnwind() {
+      if (!waited) try {
+          group.wait();
+        } catch (...) {
+        }
+    }
+  } guard{beside_tracing};
+  if (params.segment) beside_tracing.run([&] { segmentation_mesh = prepare_segmentation(mesh); });
   r.tracing = timer.run("lines", [&] {
     return trace_lines(mesh, r.frames, r.saliency, r.curvature, r.detection, params.tracing,
                        have_fine ? &fine : nullptr);
   });
+  guard.waited = true;
+  beside_tracing.wait();
   fine = Curvatures{};
   if (separate_output)
     r.line_curvature = std::exchange(
@@ -496,7 +513,7 @@ ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
                                    : timer.run("curvature_output", compute_output_curvature));
   if (params.segment)
     r.segmentation = timer.run("segment", [&] {
-      return segment_regions(mesh, r.tracing.lines, params.segmentation);
+      return segment_regions(mesh, r.tracing.lines, params.segmentation, &segmentation_mesh);
     });
   return r;
 }

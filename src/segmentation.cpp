@@ -985,14 +985,52 @@ const char* to_string(Across a) {
   return "none";
 }
 
+SegmentationMesh prepare_segmentation(const TriMesh& mesh) {
+  const std::size_t nf = mesh.n_faces();
+  SegmentationMesh out;
+  out.areas = face_areas(mesh);
+  // Face adjacency across manifold edges (non-manifold edges separate regions).
+  // The faces around corner 0 hold both neighbours across its two edges (0-1 and 2-0), so two
+  // ring scans per face give all three (a third of the 3.3M-face run's adjacency time); the
+  // result is that of faces_of_edge per edge: the one other face of a manifold edge, else -1.
+  std::vector<std::int32_t>& adj = out.adjacency;
+  detail::assign_huge(adj, 3 * nf, -1);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const std::uint32_t v0 = mesh.corner(f, 0), v1 = mesh.corner(f, 1), v2 = mesh.corner(f, 2);
+      std::uint32_t n01 = 0, n20 = 0, n12 = 0;
+      std::int32_t g01 = -1, g20 = -1, g12 = -1;
+      for (const std::uint32_t g : mesh.faces_of(v0)) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
+        if (t[0] == v1 || t[1] == v1 || t[2] == v1) n01++, g01 = g != f ? static_cast<std::int32_t>(g) : g01;
+        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n20++, g20 = g != f ? static_cast<std::int32_t>(g) : g20;
+      }
+      for (const std::uint32_t g : mesh.faces_of(v1)) {
+        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
+        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n12++, g12 = g != f ? static_cast<std::int32_t>(g) : g12;
+      }
+      if (n01 == 2) adj[3 * f] = g01;
+      if (n12 == 2) adj[3 * f + 1] = g12;
+      if (n20 == 2) adj[3 * f + 2] = g20;
+    }
+  });
+  return out;
+}
+
 SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<FeatureLine>& lines,
-                                   const SegmentationParams& params) {
+                                   const SegmentationParams& params, const SegmentationMesh* prepared) {
   check_params(params);
   const std::size_t nf = mesh.n_faces();
   const double ebar = mesh.mean_edge_length > 0 ? mesh.mean_edge_length : 1.0;
   const double w = params.band_width * ebar;
   SegmentationResult out;
-  const FaceGeometry geo = face_areas(mesh);  // areas only
+  SegmentationMesh own;
+  if (!prepared || prepared->adjacency.size() != 3 * nf || prepared->areas.areas.size() != nf) {
+    own = prepare_segmentation(mesh);
+    prepared = &own;
+  }
+  const FaceGeometry& geo = prepared->areas;
+  const std::vector<std::int32_t>& adj = prepared->adjacency;
   ThreadStamps stamps;  // visited flags of the region grows in split_by_primitives, per thread
 
   // 1. Line samples (+ gap closing) in a grid of cell ≈ ē.
@@ -1026,31 +1064,7 @@ SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<Featur
   }
   for (auto b : band) out.n_band_faces += b;
 
-  // 3. Face adjacency across manifold edges (non-manifold edges separate regions).
-  // The faces around corner 0 hold both neighbours across its two edges (0-1 and 2-0), so two
-  // ring scans per face give all three (a third of the 3.3M-face run's adjacency time); the
-  // result is that of faces_of_edge per edge: the one other face of a manifold edge, else -1.
-  std::vector<std::int32_t> adj;
-  detail::assign_huge(adj, 3 * nf, -1);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const std::uint32_t v0 = mesh.corner(f, 0), v1 = mesh.corner(f, 1), v2 = mesh.corner(f, 2);
-      std::uint32_t n01 = 0, n20 = 0, n12 = 0;
-      std::int32_t g01 = -1, g20 = -1, g12 = -1;
-      for (const std::uint32_t g : mesh.faces_of(v0)) {
-        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
-        if (t[0] == v1 || t[1] == v1 || t[2] == v1) n01++, g01 = g != f ? static_cast<std::int32_t>(g) : g01;
-        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n20++, g20 = g != f ? static_cast<std::int32_t>(g) : g20;
-      }
-      for (const std::uint32_t g : mesh.faces_of(v1)) {
-        const std::uint32_t* t = &mesh.triangles[3 * std::size_t(g)];
-        if (t[0] == v2 || t[1] == v2 || t[2] == v2) n12++, g12 = g != f ? static_cast<std::int32_t>(g) : g12;
-      }
-      if (n01 == 2) adj[3 * f] = g01;
-      if (n12 == 2) adj[3 * f + 1] = g12;
-      if (n20 == 2) adj[3 * f + 2] = g20;
-    }
-  });
+  // 3. Face adjacency: prepare_segmentation().
 
   // 4. Connected components of the non-band faces; slivers dissolved.
   std::vector<std::int32_t> label;

@@ -69,6 +69,33 @@ TEST(Segmentation, CubeFromTruthLinesHasSixPlanes) {
   EXPECT_DOUBLE_EQ(e.type_accuracy, 1.0);
 }
 
+// prepare_segmentation(): the adjacency across manifold edges, and a segmentation given it is
+// the one made without it.
+TEST(Segmentation, PreparedMeshInputsGiveTheSameSegmentation) {
+  const fl::GeneratedMesh g = fl::generate_part("rounded-box");
+  const fl::TriMesh mesh = fl::test::mesh_of(g);
+  const fl::SegmentationMesh prepared = fl::prepare_segmentation(mesh);
+  ASSERT_EQ(prepared.adjacency.size(), 3 * mesh.n_faces());
+  for (std::size_t f = 0; f < mesh.n_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g2 = prepared.adjacency[3 * f + k];
+      ASSERT_GE(g2, 0);  // closed and manifold: every edge has its other face
+      // ... which holds the edge's two corners.
+      const std::uint32_t a = mesh.corner(f, k), b = mesh.corner(f, (k + 1) % 3);
+      int shared = 0;
+      for (int j = 0; j < 3; ++j) shared += mesh.corner(std::size_t(g2), j) == a || mesh.corner(std::size_t(g2), j) == b;
+      EXPECT_EQ(shared, 2);
+    }
+  const fl::SegmentationResult own = fl::segment_regions(mesh, g.truth);
+  const fl::SegmentationResult given = fl::segment_regions(mesh, g.truth, {}, &prepared);
+  EXPECT_EQ(given.face_region, own.face_region);
+  ASSERT_EQ(given.regions.size(), own.regions.size());
+  for (std::size_t i = 0; i < own.regions.size(); ++i) {
+    EXPECT_EQ(given.regions[i].fit.primitive.type, own.regions[i].fit.primitive.type);
+    EXPECT_EQ(given.regions[i].fit.rms, own.regions[i].fit.rms);
+  }
+}
+
 // The same cube at 1e-30 (inside build_mesh's scale limits): the same six planes. The gap
 // rays' sampling had an absolute tolerance and ran out of memory at this scale.
 TEST(Segmentation, CubeAtATinyScaleHasSixPlanes) {

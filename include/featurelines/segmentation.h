@@ -109,11 +109,23 @@ struct SegmentationResult {
   std::size_t n_regions_merged = 0;       //!< merges of touching regions on one surface
 };
 
+//! What segment_regions() reads of the mesh alone, whatever the lines: the face areas and the
+//! adjacency across manifold edges (3·#F, the other face of each edge, −1 at a boundary or a
+//! non-manifold edge). extract() builds it while the lines are traced, a serial stage that
+//! leaves the other cores idle.
+struct SegmentationMesh {
+  FaceGeometry areas;                  //!< areas only
+  std::vector<std::int32_t> adjacency;  //!< 3·#F
+};
+SegmentationMesh prepare_segmentation(const TriMesh& mesh);
+
 //! \brief Segments \p mesh along \p lines (any continuity; points on or near the surface).
 //! Without lines every connected component is one region. Parallel (TBB) and deterministic.
+//! \param prepared prepare_segmentation() of this mesh, or null (built here).
 //! \throw InvalidInput on parameters out of range.
 SegmentationResult segment_regions(const TriMesh& mesh, const std::vector<FeatureLine>& lines,
-                                   const SegmentationParams& params = {});
+                                   const SegmentationParams& params = {},
+                                   const SegmentationMesh* prepared = nullptr);
 
 //! A distinct colour per region (golden-ratio hues); fillets in a family of oranges, chamfers
 //! in violets, so that blends stand out from the faces they join.
