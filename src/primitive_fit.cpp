@@ -651,12 +651,30 @@ double blend_radius(const Primitive& p) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
-                             const FitParams& params) {
+namespace {
+
+// The checks every fit entry makes of its points and unit.
+void check_point_set(const PointSet& pts, double unit) {
   if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
       pts.weights.size() != pts.points.size())
     throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
   if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
+}
+
+// The model choice's subsample (at most choice_points points, in its own frame) and the full
+// fit's point budget, as fit_primitive and fit_primitive_type_staged take them.
+Work choice_subsample(const PointSet& pts, const FitParams& params, int& max_points, Vector3d& centre, double& scale) {
+  max_points = std::max(params.max_points, 50);
+  const int choice_points = std::clamp(params.choice_points, 50, max_points);
+  scale = 1;
+  return prepare(pts, choice_points, centre, scale);
+}
+
+}  // namespace
+
+Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
+                             const FitParams& params) {
+  check_point_set(pts, unit);
   Vector3d centre;
   double scale = 1;
   const Work s = prepare(pts, std::max(params.max_points, 50), centre, scale);
@@ -666,15 +684,11 @@ Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double uni
 
 Primitive fit_primitive_type_staged(const PointSet& pts, PrimitiveType type, double unit, double sub_bound,
                                     double& rms_sub, double& rms, const FitParams& params) {
-  if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
-      pts.weights.size() != pts.points.size())
-    throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
-  if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
-  const int max_points = std::max(params.max_points, 50);
-  const int choice_points = std::clamp(params.choice_points, 50, max_points);
+  check_point_set(pts, unit);
+  int max_points = 0;
   Vector3d centre;
   double scale = 1;
-  const Work sub = prepare(pts, choice_points, centre, scale);
+  const Work sub = choice_subsample(pts, params, max_points, centre, scale);
   VectorXd q;
   Primitive p = fit_type_on(sub, centre, scale, type, unit, params, rms_sub, q);
   rms = kInf;
@@ -746,15 +760,11 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   // subsample's parameters: the five candidates' fits were most of a segmentation's time (on
   // the rounded box at resolution 60, 70 % of the whole process), and the choice compares RMS
   // values within a factor 1.25, which a few hundred points give as well as 1500.
-  if (pts.points.empty() || pts.normals.size() != pts.points.size() ||
-      pts.weights.size() != pts.points.size())
-    throw InvalidInput("fit_primitive: empty point set or mismatched normals/weights");
-  if (!(unit > 0)) throw InvalidInput("fit_primitive: unit must be > 0");
-  const int max_points = std::max(params.max_points, 50);
-  const int choice_points = std::clamp(params.choice_points, 50, max_points);
+  check_point_set(pts, unit);
+  int max_points = 0;
   Vector3d centre;
   double scale = 1;
-  const Work sub = prepare(pts, choice_points, centre, scale);
+  const Work sub = choice_subsample(pts, params, max_points, centre, scale);
   std::array<VectorXd, 5> q;
   PrimitiveFit out;
   out.rms_per_type.fill(std::numeric_limits<double>::quiet_NaN());
