@@ -223,7 +223,6 @@ ExtractResult extract(const TriMesh& mesh, const ExtractParams& params, const Pr
   return r;
 }
 
-
 namespace {
 
 ExtractResult extract_stages(const TriMesh& mesh, const ExtractParams& params,
