@@ -670,6 +670,26 @@ Work choice_subsample(const PointSet& pts, const FitParams& params, int& max_poi
   return prepare(pts, choice_points, centre, scale);
 }
 
+// The chosen type refitted on all (up to max_points) points, in the subsample's frame and from
+// its parameters q, as fit_primitive and fit_primitive_type_staged finish: not needed where the
+// subsample already holds every point the full set would; failed where the refit is not finite
+// or gives a degenerate cone (p and rms are set only when done).
+enum class Refit { not_needed, done, failed };
+Refit refit_on_all_points(const PointSet& pts, const Work& sub, int max_points, Vector3d centre, double scale,
+                          PrimitiveType type, double unit, const FitParams& params, VectorXd q, Primitive& p,
+                          double& rms) {
+  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
+  if ((pts.points.size() + stride_full - 1) / stride_full <= sub.x.size()) return Refit::not_needed;
+  const Work full = prepare(pts, max_points, centre, scale, true);
+  const double r = refine_type(full, type, unit, scale, params, q);
+  if (!std::isfinite(r)) return Refit::failed;
+  const Primitive pf = to_primitive(type, q, centre, scale);
+  if (type == PrimitiveType::cone && !(pf.half_angle_deg > 0.5 && pf.half_angle_deg < 89.5)) return Refit::failed;
+  p = pf;
+  rms = r;
+  return Refit::done;
+}
+
 }  // namespace
 
 Primitive fit_primitive_type(const PointSet& pts, PrimitiveType type, double unit, double& rms,
@@ -693,19 +713,13 @@ Primitive fit_primitive_type_staged(const PointSet& pts, PrimitiveType type, dou
   Primitive p = fit_type_on(sub, centre, scale, type, unit, params, rms_sub, q);
   rms = kInf;
   if (!(rms_sub <= sub_bound)) return p;
-  // As fit_primitive refits its chosen type: on all (up to max_points) points, in the
-  // subsample's frame and from its parameters.
-  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
-  if ((pts.points.size() + stride_full - 1) / stride_full <= sub.x.size()) {
-    rms = rms_sub;  // the subsample is every point the full fit would see
-    return p;
+  // As fit_primitive refits its chosen type; a failed refit leaves rms infinite.
+  Primitive pf;
+  switch (refit_on_all_points(pts, sub, max_points, centre, scale, type, unit, params, std::move(q), pf, rms)) {
+    case Refit::not_needed: rms = rms_sub; return p;  // the subsample is every point the full fit would see
+    case Refit::failed: return p;
+    case Refit::done: break;
   }
-  const Work full = prepare(pts, max_points, centre, scale, true);
-  const double r = refine_type(full, type, unit, scale, params, q);
-  if (!std::isfinite(r)) return p;
-  const Primitive pf = to_primitive(type, q, centre, scale);
-  if (type == PrimitiveType::cone && !(pf.half_angle_deg > 0.5 && pf.half_angle_deg < 89.5)) return p;
-  rms = r;
   return pf;
 }
 
@@ -850,20 +864,8 @@ PrimitiveFit fit_primitive(const PointSet& pts, double unit, const FitParams& pa
   }
   // The chosen type on all (up to max_points) points, in the subsample's frame and from its
   // parameters; the other types keep their subsample fits (rms_per_type).
-  const std::size_t stride_full = std::max<std::size_t>(1, (pts.points.size() + max_points - 1) / max_points);
-  if ((pts.points.size() + stride_full - 1) / stride_full > sub.x.size()) {
-    const Work full = prepare(pts, max_points, centre, scale, true);
-    VectorXd qf = q[chosen];
-    const PrimitiveType t = static_cast<PrimitiveType>(chosen);
-    const double rms = refine_type(full, t, unit, scale, params, qf);
-    if (std::isfinite(rms)) {
-      const Primitive p = to_primitive(t, qf, centre, scale);
-      if (t != PrimitiveType::cone || (p.half_angle_deg > 0.5 && p.half_angle_deg < 89.5)) {
-        out.per_type[chosen] = p;
-        out.rms_per_type[chosen] = rms;
-      }
-    }
-  }
+  refit_on_all_points(pts, sub, max_points, centre, scale, static_cast<PrimitiveType>(chosen), unit, params, q[chosen],
+                      out.per_type[chosen], out.rms_per_type[chosen]);
   out.primitive = out.per_type[chosen];
   out.rms = out.rms_per_type[chosen];
   if (!(out.rms <= ceiling)) out.primitive = Primitive{};
